@@ -1,0 +1,80 @@
+# Finds every package svx is built on and stops with a message naming the one that is missing,
+# together with the Debian package that provides it (scripts/install-deps.sh installs them all).
+
+function(svx_require found name debian_package)
+  if(NOT ${found})
+    message(FATAL_ERROR
+      "svx: required dependency '${name}' was not found. "
+      "On Debian 12 install it with: apt-get install ${debian_package} "
+      "(or run scripts/install-deps.sh, which installs every dependency).")
+  endif()
+endfunction()
+
+find_package(Threads REQUIRED)
+
+find_package(MPI COMPONENTS C QUIET)
+svx_require(MPI_C_FOUND "Open MPI" "libopenmpi-dev openmpi-bin")
+
+find_package(HDF5 COMPONENTS C QUIET)
+svx_require(HDF5_FOUND "HDF5" "libhdf5-dev")
+add_library(svx_hdf5 INTERFACE)
+target_include_directories(svx_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(svx_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+target_compile_definitions(svx_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+
+find_package(LZO QUIET)
+svx_require(LZO_FOUND "LZO" "liblzo2-dev")
+
+find_package(BerkeleyDB QUIET)
+svx_require(BerkeleyDB_FOUND "Berkeley DB (C++ API)" "libdb++-dev")
+
+find_package(TBB CONFIG QUIET)
+svx_require(TBB_FOUND "oneTBB" "libtbb-dev")
+
+find_package(ZLIB QUIET)
+svx_require(ZLIB_FOUND "zlib" "zlib1g-dev")
+
+find_package(PNG QUIET)
+svx_require(PNG_FOUND "libpng" "libpng-dev")
+
+find_package(fmt CONFIG QUIET)
+svx_require(fmt_FOUND "fmt" "libfmt-dev")
+
+find_package(spdlog CONFIG QUIET)
+svx_require(spdlog_FOUND "spdlog" "libspdlog-dev")
+
+find_package(CLI11 CONFIG QUIET)
+svx_require(CLI11_FOUND "CLI11" "libcli11-dev")
+
+find_package(nlohmann_json CONFIG QUIET)
+svx_require(nlohmann_json_FOUND "nlohmann-json" "nlohmann-json3-dev")
+
+find_package(tomlplusplus CONFIG QUIET)
+svx_require(tomlplusplus_FOUND "toml++" "libtomlplusplus-dev")
+
+if(SVX_BUILD_TESTS)
+  find_package(GTest CONFIG QUIET)
+  svx_require(GTest_FOUND "GoogleTest" "libgtest-dev libgmock-dev")
+endif()
+if(SVX_BUILD_BENCH)
+  find_package(benchmark CONFIG QUIET)
+  svx_require(benchmark_FOUND "Google Benchmark" "libbenchmark-dev")
+endif()
+
+set(SVX_HAVE_CUDA OFF)
+if(SVX_WITH_CUDA)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    enable_language(CUDA)
+    set(CMAKE_CUDA_STANDARD 20)
+    set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+    if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES OR CMAKE_CUDA_ARCHITECTURES STREQUAL "52")
+      set(CMAKE_CUDA_ARCHITECTURES 90)
+    endif()
+    find_package(CUDAToolkit REQUIRED)
+    set(SVX_HAVE_CUDA ON)
+    message(STATUS "svx: CUDA device code enabled (${CMAKE_CUDA_COMPILER}, sm_${CMAKE_CUDA_ARCHITECTURES})")
+  else()
+    message(STATUS "svx: nvcc not found, CUDA device code disabled")
+  endif()
+endif()

@@ -1,0 +1,62 @@
+#pragma once
+// Reads an octree database (docs/FORMAT.md). Opens the Berkeley DB file read-only, so any number
+// of processes may read one database at once; one reader is safe to use from several threads.
+// Every record is checked (magic, version, length, CRC-32) as it is read; a bad one raises
+// FormatError naming the file and the offending key.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "core/node_key.h"
+#include "core/node_summary.h"
+#include "core/split_brick.h"
+#include "io/database_header.h"
+
+namespace svx {
+
+struct DatabaseStats {
+  uint64_t brick_records = 0;
+  uint64_t node_records = 0;
+  uint64_t stored_bytes = 0;        // record bytes as stored (compressed)
+  uint64_t uncompressed_bytes = 0;  // brick payload bytes before LZO
+  std::vector<uint64_t> bricks_per_depth;
+  std::vector<uint64_t> nodes_per_depth;
+  std::vector<std::string> problems;  // one line per bad record, with its key; empty if sound
+};
+
+class DatabaseReader {
+ public:
+  // Throws IoError if the file cannot be opened, FormatError if it is not an svx database or
+  // has an unknown major format version.
+  explicit DatabaseReader(const std::filesystem::path& path);
+  ~DatabaseReader();
+  DatabaseReader(const DatabaseReader&) = delete;
+  DatabaseReader& operator=(const DatabaseReader&) = delete;
+
+  const DatabaseHeader& header() const;
+  const std::filesystem::path& path() const;
+
+  // nullopt when the node has no brick record (constant nodes, nodes outside the volume).
+  std::optional<SplitBrick> split_brick(const NodeKey& key) const;
+  std::optional<GridBrick> grid_brick(const NodeKey& key) const;
+  std::optional<NodeSummary> node(const NodeKey& key) const;
+  // Visits node summaries in key order (depth, z, y, x).
+  void for_each_node(const std::function<void(const NodeKey&, const NodeSummary&)>& visit) const;
+  nlohmann::json metadata() const;
+
+  // Reads and checks every record; never throws for a bad record, lists it instead.
+  DatabaseStats scan() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace svx

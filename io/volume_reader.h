@@ -1,0 +1,61 @@
+#pragma once
+// One interface for every input format: dimensions, voxel type, spacing, and reading any box
+// (a z-slab plus halo) without loading the whole volume. open_volume() picks the reader from
+// the file name.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "core/index3.h"
+#include "core/voxel_type.h"
+
+namespace svx {
+
+struct VolumeInfo {
+  std::string path;    // the file the user named
+  std::string format;  // "raw", "nrrd", "nifti", "metaimage", "hdf5"
+  Index3 dims;
+  VoxelType type = VoxelType::kU8;
+  ByteOrder byte_order = ByteOrder::kLittle;  // of the data in the file
+  std::array<double, 3> spacing{1.0, 1.0, 1.0};
+  bool compressed = false;  // gzip / zlib data, read through io/inflate_index.h
+};
+
+class VolumeReader {
+ public:
+  virtual ~VolumeReader() = default;
+
+  const VolumeInfo& info() const { return info_; }
+
+  // Reads `box` (which must lie inside the volume) into dst: x fastest, then y, then z, voxels
+  // of info().type in host byte order. dst.size() == box.volume() * voxel_type_size(type).
+  // Safe to call from several threads. Throws InputError for a box outside the volume or data
+  // missing from the file, IoError when the system fails to read.
+  virtual void read_box(const Box3& box, std::span<std::byte> dst) const = 0;
+
+ protected:
+  VolumeInfo info_;
+};
+
+// What the file itself cannot say, for raw inputs without a sidecar, and the HDF5 dataset path.
+struct VolumeOpenOptions {
+  std::optional<Index3> dims;
+  std::optional<VoxelType> type;
+  ByteOrder byte_order = ByteOrder::kLittle;
+  uint64_t header_bytes = 0;              // raw: bytes to skip before the data
+  std::optional<std::array<double, 3>> spacing;
+  std::string hdf5_dataset;               // HDF5: path inside the file (or "file.h5:/path")
+};
+
+// Chooses by extension: .raw/.bin/.dat (raw, dims/type from options or "<file>.toml" sidecar),
+// .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 ("file.h5:/dataset" also accepted).
+// Throws InputError naming the file and what was wrong or missing.
+std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
+                                          const VolumeOpenOptions& options = {});
+
+}  // namespace svx
