@@ -1,6 +1,7 @@
 #pragma once
 // One annotation for code that runs on the host and on the GPU (pbrt's PBRT_CPU_GPU):
-// under nvcc it expands to __host__ __device__, everywhere else to nothing.
+// under nvcc it expands to __host__ __device__, everywhere else to nothing. Headers using it are
+// also compiled as C++17 by nvcc (CMake 3.25 has no CUDA20 dialect), so they keep to C++17.
 
 #if defined(__CUDACC__)
 #define SVX_HOST_DEVICE __host__ __device__

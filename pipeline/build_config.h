@@ -1,0 +1,28 @@
+#pragma once
+// Everything that determines a build's output. Two builds with equal BuildConfig (and the same
+// input) produce identical databases, whatever the thread count.
+
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "core/split_construction.h"
+#include "core/voxel_type.h"
+#include "io/database_header.h"
+
+namespace svx {
+
+struct BuildConfig {
+  ValueKind value_kind = ValueKind::kIntensity;
+  Reconstruction reconstruction = Reconstruction::kSplit;
+  SplitParams split;
+  int brick_size = 32;  // S: split voxels per brick edge
+  // f32 inputs: the value range mapped onto the samples, and the sample width (8 or 16).
+  std::optional<std::pair<float, float>> f32_range;
+  int f32_bits = 16;
+
+  // Throws InputError naming the offending parameter.
+  void validate() const;
+};
+
+}  // namespace svx

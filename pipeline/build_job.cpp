@@ -1,0 +1,124 @@
+#include "pipeline/build_job.h"
+
+#include <fmt/format.h>
+
+#include <toml++/toml.h>
+
+#include "core/error.h"
+
+namespace svx {
+namespace {
+
+std::string where(const std::filesystem::path& file, const toml::node& node) {
+  const auto& src = node.source();
+  return fmt::format("{}:{}:{}", file.string(), src.begin.line, src.begin.column);
+}
+
+template <typename T>
+T required(const std::filesystem::path& file, const toml::node& node, const char* key,
+           const char* expected) {
+  if (auto v = node.value<T>()) return *v;
+  throw InputError(fmt::format("{}: '{}' must be {}", where(file, node), key, expected));
+}
+
+template <typename T>
+void optional_value(const std::filesystem::path& file, const toml::table& table, const char* key,
+                    const char* expected, T& out) {
+  if (const toml::node* node = table.get(key)) out = required<T>(file, *node, key, expected);
+}
+
+std::array<double, 3> triple(const std::filesystem::path& file, const toml::node& node,
+                             const char* key) {
+  const toml::array* a = node.as_array();
+  if (a == nullptr || a->size() != 3) {
+    throw InputError(fmt::format("{}: '{}' must be an array of 3 numbers", where(file, node), key));
+  }
+  std::array<double, 3> out{};
+  for (std::size_t i = 0; i < 3; ++i) out[i] = required<double>(file, *a->get(i), key, "a number");
+  return out;
+}
+
+}  // namespace
+
+BuildJob load_build_job(const std::filesystem::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: {}", path.string(), e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  BuildJob job;
+  optional_value(path, root, "input", "a file path string", job.input);
+  std::string output;
+  optional_value(path, root, "output", "a file path string", output);
+  job.output = output;
+
+  if (const toml::table* b = root["build"].as_table()) {
+    BuildConfig& c = job.config;
+    SplitParams& p = c.split;
+    std::string kind, solver;
+    optional_value(path, *b, "kind", "\"label\" or \"intensity\"", kind);
+    if (!kind.empty()) {
+      const auto parsed = parse_value_kind(kind);
+      if (!parsed) {
+        throw InputError(fmt::format("{}: 'kind' = \"{}\": expected \"label\" or \"intensity\"",
+                                     where(path, *b->get("kind")), kind));
+      }
+      c.value_kind = *parsed;
+    }
+    int64_t n = p.block_width, m = p.overlap, s = c.brick_size, it = p.max_iterations;
+    optional_value(path, *b, "block_width", "an integer", n);
+    optional_value(path, *b, "overlap", "an integer", m);
+    optional_value(path, *b, "brick_size", "an integer", s);
+    optional_value(path, *b, "max_iterations", "an integer", it);
+    p.block_width = int(n);
+    p.overlap = int(m);
+    c.brick_size = int(s);
+    p.max_iterations = int(it);
+    optional_value(path, *b, "separation_threshold", "a number", p.separation_threshold);
+    optional_value(path, *b, "min_barycentre_distance", "a number", p.min_barycentre_distance);
+    optional_value(path, *b, "solver", "\"lloyd\" or \"exact\"", solver);
+    if (solver == "exact") {
+      p.solver = TwoMeansSolver::kExact;
+    } else if (!solver.empty() && solver != "lloyd") {
+      throw InputError(fmt::format("{}: 'solver' = \"{}\": expected \"lloyd\" or \"exact\"",
+                                   where(path, *b->get("solver")), solver));
+    }
+  }
+  if (const toml::table* in = root["input"].as_table()) {
+    VolumeOpenOptions& o = job.open_options;
+    if (const toml::node* d = in->get("dims")) {
+      const auto v = triple(path, *d, "dims");
+      o.dims = Index3{int64_t(v[0]), int64_t(v[1]), int64_t(v[2])};
+    }
+    std::string type, order;
+    optional_value(path, *in, "type", "a voxel type string", type);
+    if (!type.empty()) {
+      o.type = parse_voxel_type(type);
+      if (!o.type) {
+        throw InputError(fmt::format("{}: 'type' = \"{}\": expected u8, u16, i16 or f32",
+                                     where(path, *in->get("type")), type));
+      }
+    }
+    optional_value(path, *in, "byte_order", "\"little\" or \"big\"", order);
+    if (order == "big") o.byte_order = ByteOrder::kBig;
+    int64_t header_bytes = 0, bits = job.config.f32_bits;
+    optional_value(path, *in, "header_bytes", "an integer", header_bytes);
+    o.header_bytes = uint64_t(header_bytes);
+    optional_value(path, *in, "dataset", "an HDF5 dataset path string", o.hdf5_dataset);
+    if (const toml::node* r = in->get("f32_range")) {
+      const toml::array* a = r->as_array();
+      if (a == nullptr || a->size() != 2) {
+        throw InputError(fmt::format("{}: 'f32_range' must be [low, high]", where(path, *r)));
+      }
+      job.config.f32_range = std::pair{float(required<double>(path, *a->get(0), "f32_range", "a number")),
+                                       float(required<double>(path, *a->get(1), "f32_range", "a number"))};
+    }
+    optional_value(path, *in, "f32_bits", "8 or 16", bits);
+    job.config.f32_bits = int(bits);
+  }
+  return job;
+}
+
+}  // namespace svx

@@ -1,0 +1,32 @@
+#pragma once
+// A build job as a user writes it: a TOML file (configs/*.toml) naming the input, the output
+// and the build parameters. Command-line flags override the file's values (app/build_main.cpp).
+//
+//   input = "data/bonsai.nii.gz"       # any format io/volume_reader.h opens
+//   output = "out/bonsai.svxdb"
+//   [build]  kind, block_width, overlap, brick_size, separation_threshold, max_iterations,
+//            solver = "lloyd" | "exact", min_barycentre_distance
+//   [input]  dims = [x, y, z], type, byte_order, header_bytes (raw files without a sidecar),
+//            dataset (HDF5), f32_range = [lo, hi], f32_bits = 8 | 16
+//
+// Relative paths are taken relative to the current directory, as for command-line paths.
+
+#include <filesystem>
+#include <string>
+
+#include "io/volume_reader.h"
+#include "pipeline/build_config.h"
+
+namespace svx {
+
+struct BuildJob {
+  std::string input;
+  std::filesystem::path output;
+  VolumeOpenOptions open_options;
+  BuildConfig config;
+};
+
+// Throws InputError naming the file, the line and column, and what was expected.
+BuildJob load_build_job(const std::filesystem::path& path);
+
+}  // namespace svx
