@@ -191,13 +191,13 @@ TEST(SceneFile, RejectsOutOfRangeValues) {
 namespace svx::synth {
 namespace {
 
-// The example scenes shipped in configs/scenes/ stay valid and round-trip.
+// The example scenes shipped in configs/synth/ stay valid and round-trip.
 TEST(SceneFile, ShippedExamplesLoad) {
-  const auto dir = std::filesystem::path(SVX_TEST_DATA_DIR) / ".." / "configs" / "scenes";
+  const auto dir = std::filesystem::path(SVX_TEST_DATA_DIR) / ".." / "configs" / "synth";
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (!name.starts_with("synth-") || entry.path().extension() != ".toml") continue;
+    if (entry.path().extension() != ".toml") continue;
     ++count;
     const Scene s = load_scene(entry.path().string());
     EXPECT_FALSE(s.shapes.empty()) << name;
