@@ -1,0 +1,229 @@
+#include "io/hdf5_reader.h"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <array>
+#include <cmath>
+
+#include "core/error.h"
+#include "io/dense_volume_reader.h"
+
+namespace svx {
+namespace {
+
+// Owns one HDF5 identifier; closes it (under the lock, which the owner holds) when done.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), closer_(o.closer_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      closer_ = o.closer_;
+    }
+    return *this;
+  }
+  ~Handle() { reset(); }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  void reset() {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+void silence_hdf5_errors() {
+  // Once per process: errors are reported through exceptions, not printed by the library.
+  static const bool silenced = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)silenced;
+}
+
+hid_t native_type(VoxelType type) {
+  switch (type) {
+    case VoxelType::kU8:
+      return H5T_NATIVE_UINT8;
+    case VoxelType::kU16:
+      return H5T_NATIVE_UINT16;
+    case VoxelType::kI16:
+      return H5T_NATIVE_INT16;
+    case VoxelType::kF32:
+      return H5T_NATIVE_FLOAT;
+  }
+  return H5T_NATIVE_UINT8;
+}
+
+class Hdf5Reader final : public VolumeReader {
+ public:
+  Hdf5Reader(const std::string& file, const std::string& dataset) : dataset_path_(dataset) {
+    std::lock_guard lock(hdf5_mutex());
+    silence_hdf5_errors();
+    try {
+      open(file, dataset);
+    } catch (...) {
+      // Close while still holding the lock (members would otherwise close after it is released).
+      dataset_.reset();
+      file_.reset();
+      throw;
+    }
+  }
+
+  ~Hdf5Reader() override {
+    std::lock_guard lock(hdf5_mutex());
+    dataset_.reset();
+    file_.reset();
+  }
+
+  void read_box(const Box3& box, std::span<std::byte> dst) const override {
+    check_box(info_, box, dst.size());
+    if (box.empty()) return;
+    std::lock_guard lock(hdf5_mutex());
+    const Index3 s = box.size();
+    const std::array<hsize_t, 3> start{static_cast<hsize_t>(box.lo.z),
+                                       static_cast<hsize_t>(box.lo.y),
+                                       static_cast<hsize_t>(box.lo.x)};
+    const std::array<hsize_t, 3> count{static_cast<hsize_t>(s.z), static_cast<hsize_t>(s.y),
+                                       static_cast<hsize_t>(s.x)};
+    Handle file_space(H5Dget_space(dataset_.get()), H5Sclose);
+    Handle memory_space(H5Screate_simple(3, count.data(), nullptr), H5Sclose);
+    if (!file_space.valid() || !memory_space.valid() ||
+        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                            nullptr) < 0 ||
+        H5Dread(dataset_.get(), native_type(info_.type), memory_space.get(), file_space.get(),
+                H5P_DEFAULT, dst.data()) < 0) {
+      throw InputError(
+          describe(fmt::format("{}:{}", info_.path, dataset_path_),
+                   fmt::format("HDF5 failed to read the box [{}, {}) x [{}, {}) x "
+                               "[{}, {}) (corrupt or truncated file?)",
+                               box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z)));
+    }
+  }
+
+ private:
+  void open(const std::string& file, const std::string& dataset) {
+    info_.path = file;
+    info_.format = "hdf5";
+    const std::string where = fmt::format("{}:{}", file, dataset);
+    if (H5Fis_hdf5(file.c_str()) <= 0) {
+      throw InputError(describe(file, "is not an HDF5 file (or cannot be opened)"));
+    }
+    file_ = Handle(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file_.valid()) throw InputError(describe(file, "HDF5 cannot open the file"));
+    if (dataset.empty()) {
+      throw InputError(describe(file, "no dataset given: name it as file.h5:/path/to/dataset"));
+    }
+    // H5Lexists checks one link at a time, so walk the path: a missing group gives a clear
+    // message instead of an HDF5 stack.
+    std::size_t pos = 0;
+    while (pos != std::string::npos) {
+      pos = dataset.find('/', pos + 1);
+      const std::string prefix = dataset.substr(0, pos);
+      if (prefix.empty() || prefix == "/") continue;
+      if (H5Lexists(file_.get(), prefix.c_str(), H5P_DEFAULT) <= 0) {
+        throw InputError(describe(file, fmt::format("no dataset '{}' in the file ('{}' does not "
+                                                    "exist)",
+                                                    dataset, prefix)));
+      }
+    }
+    dataset_ = Handle(H5Dopen2(file_.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!dataset_.valid()) {
+      throw InputError(describe(where, "cannot open as a dataset (is it a group?)"));
+    }
+    Handle space(H5Dget_space(dataset_.get()), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank != 3) {
+      throw InputError(describe(where, fmt::format("dataset has {} dimensions, expected 3 "
+                                                   "([z][y][x])",
+                                                   rank)));
+    }
+    std::array<hsize_t, 3> extent{};
+    H5Sget_simple_extent_dims(space.get(), extent.data(), nullptr);
+    info_.dims = {static_cast<int64_t>(extent[2]), static_cast<int64_t>(extent[1]),
+                  static_cast<int64_t>(extent[0])};
+
+    Handle type(H5Dget_type(dataset_.get()), H5Tclose);
+    const H5T_class_t cls = H5Tget_class(type.get());
+    const std::size_t size = H5Tget_size(type.get());
+    if (cls == H5T_INTEGER && size == 1 && H5Tget_sign(type.get()) == H5T_SGN_NONE) {
+      info_.type = VoxelType::kU8;
+    } else if (cls == H5T_INTEGER && size == 2) {
+      info_.type = H5Tget_sign(type.get()) == H5T_SGN_NONE ? VoxelType::kU16 : VoxelType::kI16;
+    } else if (cls == H5T_FLOAT && size == 4) {
+      info_.type = VoxelType::kF32;
+    } else {
+      const char* kind =
+          cls == H5T_INTEGER
+              ? (H5Tget_sign(type.get()) == H5T_SGN_NONE ? "unsigned integer" : "signed integer")
+          : cls == H5T_FLOAT ? "float"
+                             : "non-numeric";
+      throw InputError(describe(where, fmt::format("element type {} of {} bytes is not supported "
+                                                   "(supported: uint8, uint16, int16, float32)",
+                                                   kind, size)));
+    }
+    info_.byte_order =
+        H5Tget_order(type.get()) == H5T_ORDER_BE ? ByteOrder::kBig : ByteOrder::kLittle;
+    Handle plist(H5Dget_create_plist(dataset_.get()), H5Pclose);
+    info_.compressed = plist.valid() && H5Pget_nfilters(plist.get()) > 0;
+    read_spacing(where);
+  }
+
+  void read_spacing(const std::string& where) {
+    for (const char* name : {"spacing", "element_size_um"}) {
+      if (H5Aexists(dataset_.get(), name) <= 0) continue;
+      Handle attr(H5Aopen(dataset_.get(), name, H5P_DEFAULT), H5Aclose);
+      Handle space(H5Aget_space(attr.get()), H5Sclose);
+      if (H5Sget_simple_extent_npoints(space.get()) != 3) {
+        throw InputError(describe(where, fmt::format("attribute '{}' must hold 3 numbers", name)));
+      }
+      std::array<double, 3> v{};
+      if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, v.data()) < 0) {
+        throw InputError(describe(where, fmt::format("attribute '{}' is not numeric", name)));
+      }
+      if (std::string_view(name) == "element_size_um") std::swap(v[0], v[2]);  // z,y,x -> x,y,z
+      for (int i = 0; i < 3; ++i) {
+        const double sp = std::abs(v[i]);
+        info_.spacing[i] = (std::isfinite(sp) && sp > 0) ? sp : 1.0;
+      }
+      return;
+    }
+  }
+
+  std::string dataset_path_;
+  Handle file_;
+  Handle dataset_;
+};
+
+}  // namespace
+
+std::recursive_mutex& hdf5_mutex() {
+  static std::recursive_mutex mutex;
+  return mutex;
+}
+
+std::pair<std::string, std::string> split_hdf5_spec(const std::string& spec) {
+  for (const char* ext : {".h5:", ".hdf5:", ".H5:", ".HDF5:"}) {
+    const std::size_t at = spec.rfind(ext);
+    if (at != std::string::npos) {
+      const std::size_t colon = at + std::string_view(ext).size() - 1;
+      return {spec.substr(0, colon), spec.substr(colon + 1)};
+    }
+  }
+  return {spec, ""};
+}
+
+std::unique_ptr<VolumeReader> open_hdf5_volume(const std::string& file,
+                                               const std::string& dataset) {
+  return std::make_unique<Hdf5Reader>(file, dataset);
+}
+
+}  // namespace svx

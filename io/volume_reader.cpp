@@ -1,0 +1,46 @@
+#include "io/volume_reader.h"
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "io/hdf5_reader.h"
+#include "io/header_text.h"
+#include "io/metaimage_reader.h"
+#include "io/nifti_reader.h"
+#include "io/nrrd_reader.h"
+#include "io/raw_reader.h"
+
+namespace svx {
+namespace {
+
+bool ends_with(const std::string& s, std::string_view suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
+                                          const VolumeOpenOptions& options) {
+  // "file.h5:/dataset" first: the ':' part would hide the extension.
+  if (auto [file, dataset] = split_hdf5_spec(spec); !dataset.empty()) {
+    return open_hdf5_volume(file, dataset);
+  }
+  const std::string name = header_text::lower(spec);
+  if (ends_with(name, ".h5") || ends_with(name, ".hdf5")) {
+    return open_hdf5_volume(spec, options.hdf5_dataset);
+  }
+  if (ends_with(name, ".raw") || ends_with(name, ".bin") || ends_with(name, ".dat")) {
+    return open_raw_volume(spec, options);
+  }
+  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return open_nrrd_volume(spec);
+  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return open_nifti_volume(spec);
+  if (ends_with(name, ".mhd") || ends_with(name, ".mha")) return open_metaimage_volume(spec);
+  throw InputError(
+      describe(spec,
+               "unknown volume format: supported are .raw/.bin/.dat (with a .toml sidecar or "
+               "dims/type options), .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 "
+               "(\"file.h5:/dataset\")"));
+}
+
+}  // namespace svx
