@@ -23,7 +23,9 @@ svx_add_test_suite(svx_io_tests io svx_io svx_hdf5 ZLIB::ZLIB)
 svx_add_test_suite(svx_partition_tests partition svx_partition)
 svx_add_test_suite(svx_pipeline_tests pipeline svx_merge svx_pipeline svx_io)
 svx_add_test_suite(svx_synth_tests synth svx_synth)
-svx_add_test_suite(svx_app_tests app svx_io)
+svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
+# The CLI tests run the programs themselves.
+add_dependencies(svx_app_tests svx svx-build)
 
 if(SVX_HAVE_CUDA)
   add_subdirectory(cuda)

@@ -1,0 +1,144 @@
+// The programs as a user runs them: the main job on a real scan, a synthetic scene through the
+// whole chain, and bad input that must fail with a clear message, a non-zero exit and no
+// complete-looking output.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult run(const std::string& command) {
+  CommandResult r{-1, {}};
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) r.output += buffer.data();
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kBin = std::string(SVX_BINARY_DIR) + "/app/";
+const std::string kData = SVX_TEST_DATA_DIR;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("svx-cli-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(Cli, BuildsARealSegmentationAndVerifiesIt) {
+  const fs::path dir = temp_dir("torso");
+  const std::string db = (dir / "torso.svxdb").string();
+  const CommandResult build = run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + db +
+                        " --summary-json " + (dir / "summary.json").string());
+  ASSERT_EQ(build.exit_code, 0) << build.output;
+  ASSERT_TRUE(fs::exists(db));
+  EXPECT_FALSE(fs::exists(db + ".partial"));
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
+  EXPECT_EQ(summary["voxels"].get<uint64_t>(), 384ull * 320 * 89);
+  EXPECT_GT(summary["leaf_split_fraction"].get<double>(), 0.0);
+
+  const CommandResult info = run(kBin + "svx info " + db + " --verify --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const nlohmann::json j = nlohmann::json::parse(info.output);
+  EXPECT_EQ(j["dims"], nlohmann::json({384, 320, 89}));
+  EXPECT_EQ(j["value_kind"], "label");
+  EXPECT_EQ(j["depth_count"], 4);  // 64 · 2³ = 512 ≥ 384
+  EXPECT_TRUE(j["verify"]["problems"].empty());
+  EXPECT_EQ(j["levels"][0]["nodes"], 1);
+  // Labels 0–11 are all present, so the default transfer function lists twelve entries.
+  EXPECT_EQ(j["metadata"]["transfer_function"]["labels"].size(), 12u);
+}
+
+TEST(Cli, SynthesisedSceneThroughTheWholeChain) {
+  const fs::path dir = temp_dir("synth");
+  const std::string volume = (dir / "scene.nhdr").string(), db = (dir / "scene.svxdb").string();
+  const CommandResult synth = run(kBin + "svx synth --preset intersecting --dims 96 --kind label -o " + volume);
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  EXPECT_TRUE(fs::exists(dir / "scene.scene.toml"));
+  const CommandResult build = run(kBin + "svx-build " + volume + " --kind label -q -o " + db);
+  ASSERT_EQ(build.exit_code, 0) << build.output;
+  const CommandResult info = run(kBin + "svx info " + db + " --verify");
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("every record is sound"), std::string::npos) << info.output;
+}
+
+TEST(Cli, MissingInputNamesTheFile) {
+  const fs::path dir = temp_dir("missing");
+  const CommandResult r = run(kBin + "svx-build " + (dir / "nope.nii.gz").string() + " -o " +
+                    (dir / "x.svxdb").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("nope.nii.gz"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "x.svxdb"));
+  EXPECT_FALSE(fs::exists(dir / "x.svxdb.partial"));
+}
+
+TEST(Cli, RawVolumeOfTheWrongSizeIsRefused) {
+  const fs::path dir = temp_dir("wrongsize");
+  std::ofstream(dir / "v.raw", std::ios::binary) << std::string(1000, '\1');
+  const CommandResult r = run(kBin + "svx-build " + (dir / "v.raw").string() +
+                    " --dims 10,10,11 --type u8 -o " + (dir / "v.svxdb").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("v.raw"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1100"), std::string::npos) << "names the expected size: " << r.output;
+  EXPECT_FALSE(fs::exists(dir / "v.svxdb"));
+}
+
+TEST(Cli, ExistingDatabaseIsKeptWithoutOverwrite) {
+  const fs::path dir = temp_dir("keep");
+  const std::string db = (dir / "d.svxdb").string();
+  ASSERT_EQ(run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + db).exit_code, 0);
+  const auto size = fs::file_size(db);
+  const CommandResult again = run(kBin + "svx-build " + kData + "/bonsai.nii.gz -q -o " + db);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.output.find("d.svxdb"), std::string::npos) << again.output;
+  EXPECT_EQ(fs::file_size(db), size);
+  EXPECT_EQ(run(kBin + "svx info " + db + " --verify").exit_code, 0);
+}
+
+TEST(Cli, BadConfigNamesFileLineAndKey) {
+  const fs::path dir = temp_dir("config");
+  std::ofstream(dir / "job.toml") << "input = \"x.nii\"\n[build]\nblock_width = \"two\"\n";
+  const CommandResult r = run(kBin + "svx-build --config " + (dir / "job.toml").string() + " -o " +
+                    (dir / "o.svxdb").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("job.toml:3:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("block_width"), std::string::npos) << r.output;
+}
+
+TEST(Cli, InvalidParametersAreRefusedBeforeAnyOutput) {
+  const fs::path dir = temp_dir("params");
+  const CommandResult r = run(kBin + "svx-build " + kData + "/bonsai.nii.gz --block-width 3 -o " +
+                    (dir / "o.svxdb").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("block_width = 3"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o.svxdb.partial"));
+}
+
+TEST(Cli, InfoDescribesEveryBundledVolume) {
+  for (const char* name : {"bonsai.nii.gz", "frogtissue.mhd", "torsoLabel.nii.gz"}) {
+    const CommandResult r = run(kBin + "svx info " + kData + "/" + name + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json j = nlohmann::json::parse(r.output);
+    EXPECT_EQ(j["type"], "u8") << name;
+  }
+}
+
+}  // namespace
