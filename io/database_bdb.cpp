@@ -1,0 +1,180 @@
+#include "io/database_bdb.h"
+
+#include <db_cxx.h>
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "core/error.h"
+#include "io/database_format.h"
+
+namespace svx::dbformat {
+
+namespace {
+
+// Berkeley DB reports the detail of a failure ("unexpected file type or format", the page
+// number of a corrupt page) through the error callback, not the return code. Keep the last
+// message of this thread and append it to the exception text; without a callback Berkeley DB
+// would print it to stderr.
+thread_local std::string last_bdb_message;
+
+void capture_message(const DbEnv*, const char*, const char* message) {
+  last_bdb_message = message ? message : "";
+}
+
+std::string take_message() {
+  std::string message;
+  message.swap(last_bdb_message);
+  return message;
+}
+
+// A Dbt whose returned memory Berkeley DB reallocs (needed on DB_THREAD handles) and that frees
+// it at the end.
+struct ReallocDbt {
+  Dbt dbt;
+  ReallocDbt() { dbt.set_flags(DB_DBT_REALLOC); }
+  ~ReallocDbt() { std::free(dbt.get_data()); }
+  ReallocDbt(const ReallocDbt&) = delete;
+  ReallocDbt& operator=(const ReallocDbt&) = delete;
+
+  void assign(std::span<const uint8_t> bytes) {
+    void* buffer = std::realloc(dbt.get_data(), bytes.empty() ? 1 : bytes.size());
+    if (!buffer) throw std::bad_alloc();
+    if (!bytes.empty()) std::memcpy(buffer, bytes.data(), bytes.size());
+    dbt.set_data(buffer);
+    dbt.set_size(uint32_t(bytes.size()));
+  }
+  std::span<const uint8_t> bytes() const {
+    return {static_cast<const uint8_t*>(dbt.get_data()), dbt.get_size()};
+  }
+};
+
+Dbt input_dbt(std::span<const uint8_t> bytes) {
+  // Berkeley DB only reads input Dbts; its API is not const-correct.
+  return Dbt(const_cast<uint8_t*>(bytes.data()), uint32_t(bytes.size()));
+}
+
+}  // namespace
+
+BdbFile::BdbFile(const std::filesystem::path& path, Mode mode) : path_(path.string()) {
+  try {
+    db_ = new Db(nullptr, DB_CXX_NO_EXCEPTIONS);
+  } catch (const DbException& e) {
+    throw IoError(describe(path_, fmt::format("cannot create a Berkeley DB handle: {}", e.what())));
+  }
+  db_->set_errcall(&capture_message);
+  uint32_t flags = 0;
+  int rc = 0;
+  switch (mode) {
+    case Mode::kCreate:
+      flags = DB_CREATE | DB_EXCL;
+      rc = db_->set_pagesize(kPageSize);
+      if (rc == 0) rc = db_->set_cachesize(0, kWriterCacheBytes, 1);
+      break;
+    case Mode::kReadOnly:
+      flags = DB_RDONLY | DB_THREAD;
+      rc = db_->set_cachesize(0, kReaderCacheBytes, 1);
+      break;
+    case Mode::kUpdate:
+      flags = 0;
+      break;
+  }
+  if (rc == 0) rc = db_->open(nullptr, path_.c_str(), nullptr, DB_BTREE, flags, 0644);
+  if (rc != 0) {
+    const std::string detail = take_message();
+    db_->close(0);  // Berkeley DB requires closing a handle whose open failed
+    delete db_;
+    db_ = nullptr;
+    const std::string what =
+        fmt::format("cannot open as a Berkeley DB btree: {}{}", db_strerror(rc),
+                    detail.empty() ? "" : " (" + detail + ")");
+    // EINVAL from open on an existing file: it is not a btree (another format or garbage).
+    if (rc == EINVAL && mode != Mode::kCreate) {
+      throw FormatError(
+          describe(path_, "not an svx database (not a Berkeley DB btree file): " + what));
+    }
+    throw IoError(describe(path_, what));
+  }
+}
+
+BdbFile::~BdbFile() {
+  if (db_) {
+    db_->close(0);
+    delete db_;
+  }
+}
+
+void BdbFile::check(int rc, const std::string& what) const {
+  if (rc == 0) return;
+  const std::string detail = take_message();
+  const std::string message = describe(
+      path_,
+      fmt::format("{}: {}{}", what, db_strerror(rc), detail.empty() ? "" : " (" + detail + ")"));
+  // Page-level damage is a property of the file, not of the operating system.
+  if (rc == DB_PAGE_NOTFOUND || rc == DB_VERIFY_BAD) throw FormatError(message);
+  throw IoError(message);
+}
+
+void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) {
+  Dbt k = input_dbt(key);
+  Dbt v = input_dbt(value);
+  check(db_->put(nullptr, &k, &v, 0), "cannot write record");
+}
+
+void BdbFile::remove(std::span<const uint8_t> key) {
+  Dbt k = input_dbt(key);
+  check(db_->del(nullptr, &k, 0), "cannot delete record");
+}
+
+std::optional<BdbBuffer> BdbFile::get(std::span<const uint8_t> key) const {
+  Dbt k = input_dbt(key);
+  Dbt v;
+  v.set_flags(DB_DBT_MALLOC);  // each call gets its own buffer: safe on a DB_THREAD handle
+  const int rc = db_->get(nullptr, &k, &v, 0);
+  if (rc == DB_NOTFOUND) return std::nullopt;
+  check(rc, "cannot read record");
+  BdbBuffer buffer;
+  buffer.data.reset(v.get_data());
+  buffer.size = v.get_size();
+  return buffer;
+}
+
+void BdbFile::visit_from(std::span<const uint8_t> start, const Visitor& visit) const {
+  Dbc* cursor = nullptr;
+  check(db_->cursor(nullptr, &cursor, 0), "cannot open a cursor");
+  // Closes the cursor however the loop ends (the visitor may throw).
+  struct CursorCloser {
+    Dbc* c;
+    ~CursorCloser() { c->close(); }
+  } closer{cursor};
+
+  ReallocDbt key;
+  ReallocDbt value;
+  uint32_t flags = DB_FIRST;
+  if (!start.empty()) {
+    key.assign(start);
+    flags = DB_SET_RANGE;
+  }
+  for (;;) {
+    const int rc = cursor->get(&key.dbt, &value.dbt, flags);
+    if (rc == DB_NOTFOUND) return;
+    check(rc, "cannot read the next record");
+    if (!visit(key.bytes(), value.bytes())) return;
+    flags = DB_NEXT;
+  }
+}
+
+void BdbFile::sync() {
+  check(db_->sync(0), "cannot flush the database to disk");
+}
+
+void BdbFile::close() {
+  if (!db_) return;
+  const int rc = db_->close(0);
+  delete db_;  // the handle is gone whatever close returned
+  db_ = nullptr;
+  check(rc, "cannot close the database");
+}
+
+}  // namespace svx::dbformat

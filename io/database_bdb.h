@@ -1,0 +1,69 @@
+#pragma once
+// A thin owner of one Berkeley DB btree handle (no environment) shared by the database writer
+// and reader. Berkeley DB's C++ exceptions are switched off (DB_CXX_NO_EXCEPTIONS): every call's
+// return code goes through one check that turns it into IoError (the OS refused: ENOSPC, EFBIG,
+// EIO, EACCES, …) or FormatError (the file is not a Berkeley DB btree or its pages are
+// corrupt), naming the file and carrying Berkeley DB's own diagnostic text.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+class Db;
+
+namespace svx::dbformat {
+
+// A value Berkeley DB allocated with malloc (DB_DBT_MALLOC), owned until destruction.
+struct BdbBuffer {
+  struct Free {
+    void operator()(void* p) const { std::free(p); }
+  };
+  std::unique_ptr<void, Free> data;
+  std::size_t size = 0;
+
+  std::span<const uint8_t> bytes() const { return {static_cast<const uint8_t*>(data.get()), size}; }
+};
+
+class BdbFile {
+ public:
+  enum class Mode {
+    kCreate,    // new file (must not exist), 64 KiB pages, large cache
+    kReadOnly,  // DB_RDONLY | DB_THREAD: shared by threads here and by other processes
+    kUpdate,    // read-write on an existing file (tests that corrupt records use it)
+  };
+  BdbFile(const std::filesystem::path& path, Mode mode);
+  ~BdbFile();  // closes if still open; errors are ignored there (use close() to see them)
+  BdbFile(const BdbFile&) = delete;
+  BdbFile& operator=(const BdbFile&) = delete;
+
+  const std::string& path() const { return path_; }
+
+  // Replaces an existing value.
+  void put(std::span<const uint8_t> key, std::span<const uint8_t> value);
+  void remove(std::span<const uint8_t> key);
+  std::optional<BdbBuffer> get(std::span<const uint8_t> key) const;
+
+  // Visits records in key order from the first key ≥ start (all records if start is empty)
+  // until visit returns false or the records end.
+  using Visitor = std::function<bool(std::span<const uint8_t> key, std::span<const uint8_t> value)>;
+  void visit_from(std::span<const uint8_t> start, const Visitor& visit) const;
+
+  void sync();
+  // Closes the handle; afterwards only the destructor may be called.
+  void close();
+
+ private:
+  // Throws for rc != 0; `what` says what was being done.
+  void check(int rc, const std::string& what) const;
+
+  std::string path_;
+  Db* db_ = nullptr;
+};
+
+}  // namespace svx::dbformat

@@ -1,0 +1,225 @@
+// docs/FORMAT.md and the code agree: every size and offset the spec states is checked here
+// against bytes the encoders actually produce.
+
+#include "io/database_format.h"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstring>
+
+#include "io/database_payload.h"
+#include "io/record_codec.h"
+#include "tests/io/database_test_support.h"
+
+namespace svx {
+namespace {
+
+using namespace dbformat;
+
+TEST(DatabaseFormat, VersionIsOnePointZero) {
+  EXPECT_EQ(format_major(kFormatV1_0), 1);
+  EXPECT_EQ(format_minor(kFormatV1_0), 0);
+  EXPECT_EQ(kFormatCurrent, kFormatV1_0);
+  EXPECT_TRUE(is_known_major(1));
+  EXPECT_FALSE(is_known_major(0));
+  EXPECT_FALSE(is_known_major(2));
+}
+
+TEST(DatabaseFormat, SizesMatchSpec) {
+  EXPECT_EQ(kRecordHeaderSize, 24u);
+  EXPECT_EQ(kHeaderPayloadSize, 88u);
+  EXPECT_EQ(kNodePayloadSize, 44u);
+  EXPECT_EQ(kNodeKeySize, 14u);
+  EXPECT_EQ(split_brick_payload_size(32, 8), 6u * 32 * 32 * 32);
+  EXPECT_EQ(split_brick_payload_size(32, 16), 8u * 32 * 32 * 32);
+  EXPECT_EQ(grid_brick_payload_size(32, 8), 32u * 32 * 32);
+  EXPECT_EQ(grid_brick_payload_size(32, 16), 2u * 32 * 32 * 32);
+  EXPECT_EQ(kPageSize, 65536u);
+
+  EXPECT_EQ(encode_header_payload(DatabaseHeader{}).size(), 88u);
+  EXPECT_EQ(encode_node_payload(NodeSummary{}).size(), 44u);
+  EXPECT_EQ(encode_split_brick_payload(SplitBrick(32), 8).size(), 196608u);
+  EXPECT_EQ(encode_split_brick_payload(SplitBrick(32), 16).size(), 262144u);
+  EXPECT_EQ(encode_grid_brick_payload(GridBrick(32), 16).size(), 65536u);
+}
+
+TEST(DatabaseFormat, NodeKeyBytesAreBigEndianDepthZYX) {
+  const NodeKey key{5, 0x01020304u, 0x0A0B0C0Du, 0x11223344u};  // depth, x, y, z
+  const auto brick = encode_node_key(kBrickTag, key);
+  const std::array<uint8_t, 14> expected{'B',  5,    0x11, 0x22, 0x33, 0x44, 0x0A,
+                                         0x0B, 0x0C, 0x0D, 0x01, 0x02, 0x03, 0x04};
+  EXPECT_EQ(brick, expected);
+  const auto node = encode_node_key(kNodeTag, key);
+  EXPECT_EQ(node[0], 'N');
+  EXPECT_TRUE(std::equal(node.begin() + 1, node.end(), brick.begin() + 1));
+
+  const auto parsed = parse_key(brick);
+  ASSERT_TRUE(parsed);
+  EXPECT_EQ(parsed->type, RecordType::kBrick);
+  EXPECT_EQ(parsed->node, key);
+  EXPECT_EQ(describe_key(brick), "brick 5-16909060-168496141-287454020");
+}
+
+TEST(DatabaseFormat, FixedKeys) {
+  EXPECT_EQ(std::string(kHeaderKey), "Hheader");
+  EXPECT_EQ(std::string(kMetadataKey), "Mmetadata");
+  EXPECT_EQ(parse_key(test::text_key("Hheader"))->type, RecordType::kHeader);
+  EXPECT_EQ(parse_key(test::text_key("Mmetadata"))->type, RecordType::kMetadata);
+  EXPECT_FALSE(parse_key(test::text_key("Hheade")));
+  EXPECT_FALSE(parse_key(test::text_key("B123")));  // brick tag but not 14 bytes
+  EXPECT_NE(describe_key(test::text_key("zz")).find("unknown key 0x7a7a"), std::string::npos);
+}
+
+TEST(DatabaseFormat, ByteOrderOfKeysIsOctreeOrder) {
+  // memcmp order of encoded keys (Berkeley DB's default btree order) == NodeKey's order.
+  const auto keys = test::all_keys(3);
+  for (std::size_t i = 1; i < keys.size(); ++i) {
+    const auto a = encode_node_key(kBrickTag, keys[i - 1]);
+    const auto b = encode_node_key(kBrickTag, keys[i]);
+    const bool bytes_less = std::memcmp(a.data(), b.data(), a.size()) < 0;
+    EXPECT_EQ(bytes_less, keys[i - 1] < keys[i]) << to_string(keys[i]);
+  }
+  // Tag order: bricks, header, metadata, node summaries.
+  EXPECT_LT(kBrickTag, kHeaderTag);
+  EXPECT_LT(kHeaderTag, kMetadataTag);
+  EXPECT_LT(kMetadataTag, kNodeTag);
+}
+
+TEST(DatabaseFormat, RecordHeaderLayout) {
+  const std::vector<uint8_t> payload{1, 2, 3, 4, 5};
+  const auto record = encode_record(kNodeMagic, payload, Compression::kNever);
+  ASSERT_EQ(record.size(), 24u + 5u);
+  EXPECT_EQ(std::string(record.begin(), record.begin() + 4), "SVXN");
+  EXPECT_EQ(get_le16(&record[4]), 1);    // major
+  EXPECT_EQ(get_le16(&record[6]), 0);    // minor
+  EXPECT_EQ(get_le16(&record[8]), 0);    // codec none
+  EXPECT_EQ(get_le16(&record[10]), 0);   // reserved
+  EXPECT_EQ(get_le32(&record[12]), 5u);  // raw size
+  EXPECT_EQ(get_le32(&record[16]), 5u);  // stored size
+  // CRC-32 over the first 20 bytes, then the stored payload: one pass over bytes 0..19, 24..
+  std::vector<uint8_t> covered(record.begin(), record.begin() + 20);
+  covered.insert(covered.end(), record.begin() + 24, record.end());
+  EXPECT_EQ(get_le32(&record[20]), crc32_of(covered));
+  EXPECT_TRUE(std::equal(payload.begin(), payload.end(), record.begin() + 24));
+  EXPECT_EQ(decode_record(record, kNodeMagic), payload);
+}
+
+TEST(DatabaseFormat, Crc32IsZlibPolynomial) {
+  const std::string check = "123456789";
+  const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(check.data()),
+                                       check.size());
+  EXPECT_EQ(crc32_of(bytes), 0xCBF43926u);  // the standard CRC-32 check value
+}
+
+TEST(DatabaseFormat, CompressedRecordUsesLzoCodec) {
+  const std::vector<uint8_t> payload(10000, 7);
+  const auto record = encode_record(kBrickMagic, payload, Compression::kIfSmaller);
+  EXPECT_EQ(get_le16(&record[8]), 1);  // LZO1X-1
+  EXPECT_EQ(get_le32(&record[12]), 10000u);
+  EXPECT_EQ(get_le32(&record[16]), record.size() - 24);
+  EXPECT_LT(record.size(), 200u);
+  EXPECT_EQ(decode_record(record, kBrickMagic), payload);
+}
+
+TEST(DatabaseFormat, HeaderFieldsAtDocumentedOffsets) {
+  DatabaseHeader h;
+  h.format_major = 1;
+  h.format_minor = 0;
+  h.dims = {0x0102030405LL, 7, 9};
+  h.spacing = {0.5, 2.0, 3.25};
+  h.source_type = VoxelType::kI16;
+  h.value_kind = ValueKind::kLabel;
+  h.value_bits = 16;
+  h.reconstruction = Reconstruction::kLinear;
+  h.block_width = 3;
+  h.overlap = 1;
+  h.brick_size = 0x1234;
+  h.depth_count = 6;
+  h.value_offset = -1024.0;
+  h.value_scale = 0.25;
+  const auto p = encode_header_payload(h);
+  ASSERT_EQ(p.size(), 88u);
+  EXPECT_EQ(get_le16(&p[0]), 1);
+  EXPECT_EQ(get_le16(&p[2]), 0);
+  EXPECT_EQ(get_le32(&p[4]), 0u);
+  EXPECT_EQ(get_le64(&p[8]), 0x0102030405ull);
+  EXPECT_EQ(p[8], 0x05);  // little-endian
+  EXPECT_EQ(get_le64(&p[16]), 7u);
+  EXPECT_EQ(get_le64(&p[24]), 9u);
+  EXPECT_EQ(std::bit_cast<double>(get_le64(&p[32])), 0.5);
+  EXPECT_EQ(std::bit_cast<double>(get_le64(&p[40])), 2.0);
+  EXPECT_EQ(std::bit_cast<double>(get_le64(&p[48])), 3.25);
+  EXPECT_EQ(p[56], 3);  // i16
+  EXPECT_EQ(p[57], 1);  // label
+  EXPECT_EQ(p[58], 16);
+  EXPECT_EQ(p[59], 3);  // linear
+  EXPECT_EQ(p[60], 3);
+  EXPECT_EQ(p[61], 1);
+  EXPECT_EQ(p[62], 0x34);
+  EXPECT_EQ(p[63], 0x12);
+  EXPECT_EQ(p[64], 6);
+  for (int i = 65; i < 72; ++i) EXPECT_EQ(p[std::size_t(i)], 0) << i;
+  EXPECT_EQ(std::bit_cast<double>(get_le64(&p[72])), -1024.0);
+  EXPECT_EQ(std::bit_cast<double>(get_le64(&p[80])), 0.25);
+  EXPECT_EQ(decode_header_payload(p), h);
+}
+
+TEST(DatabaseFormat, NodeFieldsAtDocumentedOffsets) {
+  NodeSummary s;
+  s.min_value = 0x0102;
+  s.max_value = 0x0304;
+  s.flags = NodeSummary::kConstant;
+  s.split_count = 0xA0B0C0D0u;
+  s.occupancy = {1, 2, 3, 0x8000000000000000ull};
+  const auto p = encode_node_payload(s);
+  ASSERT_EQ(p.size(), 44u);
+  EXPECT_EQ(p[0], 0x02);
+  EXPECT_EQ(p[1], 0x01);
+  EXPECT_EQ(get_le16(&p[2]), 0x0304);
+  EXPECT_EQ(get_le32(&p[4]), 1u);
+  EXPECT_EQ(get_le32(&p[8]), 0xA0B0C0D0u);
+  EXPECT_EQ(get_le64(&p[12]), 1u);
+  EXPECT_EQ(get_le64(&p[20]), 2u);
+  EXPECT_EQ(get_le64(&p[28]), 3u);
+  EXPECT_EQ(p[43], 0x80);
+  EXPECT_EQ(decode_node_payload(p), s);
+}
+
+TEST(DatabaseFormat, SplitBrickPayloadIsStructureOfArrays) {
+  SplitBrick b(2);
+  for (std::size_t i = 0; i < b.count(); ++i) {
+    b.set(i, 0x11223300u + uint32_t(i), uint16_t(0x100 + i), uint16_t(0x200 + i));
+  }
+  const auto p16 = encode_split_brick_payload(b, 16);
+  ASSERT_EQ(p16.size(), 8u * 8);
+  EXPECT_EQ(get_le32(&p16[4 * 3]), 0x11223303u);      // plane code of voxel 3
+  EXPECT_EQ(get_le16(&p16[32 + 2 * 5]), 0x105);       // front of voxel 5
+  EXPECT_EQ(get_le16(&p16[32 + 16 + 2 * 7]), 0x207);  // back of voxel 7
+  EXPECT_EQ(decode_split_brick_payload(p16, 2, 16), b);
+
+  for (std::size_t i = 0; i < b.count(); ++i)
+    b.set(i, uint32_t(i), uint16_t(10 + i), uint16_t(20 + i));
+  const auto p8 = encode_split_brick_payload(b, 8);
+  ASSERT_EQ(p8.size(), 6u * 8);
+  EXPECT_EQ(p8[32 + 5], 15);
+  EXPECT_EQ(p8[40 + 7], 27);
+  EXPECT_EQ(decode_split_brick_payload(p8, 2, 8), b);
+}
+
+TEST(DatabaseFormat, VoxelIndexIsXFastest) {
+  SplitBrick b(4);
+  EXPECT_EQ(b.index(1, 0, 0), 1u);
+  EXPECT_EQ(b.index(0, 1, 0), 4u);
+  EXPECT_EQ(b.index(0, 0, 1), 16u);
+}
+
+TEST(DatabaseFormat, EightBitDatabaseRefusesWideValues) {
+  GridBrick g(2);
+  g.values()[3] = 256;
+  EXPECT_THROW(encode_grid_brick_payload(g, 8), FormatError);
+  EXPECT_NO_THROW(encode_grid_brick_payload(g, 16));
+}
+
+}  // namespace
+}  // namespace svx
