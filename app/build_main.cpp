@@ -1,11 +1,17 @@
-// `svx-build`: volume → split-voxel octree database. Reads the input a brick layer at a time,
-// builds leaves and inner levels (pipeline/octree_builder.h), writes metadata and commits the
-// database atomically. A TOML job file (--config) gives defaults; flags override it.
+// `svx-build`: volume → split-voxel octree database, on any number of MPI ranks (or none: it
+// also runs without mpirun). Each rank builds its z-slab's work units (pipeline/level_builds.h),
+// exchanging overlap halos with its neighbours; rank 0 then builds the top levels, assembles the
+// database and commits it atomically. Every unit is checkpointed in "<output>.work/": rerunning
+// the same command after a crash resumes. A TOML job file (--config) gives defaults; flags
+// override it.
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <csignal>
+#include <cstdlib>
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
@@ -16,21 +22,48 @@
 #include "core/error.h"
 #include "io/database_writer.h"
 #include "io/volume_reader.h"
+#include "app/progress_bar.h"
 #include "merge/database_metadata.h"
 #include "pipeline/build_job.h"
+#include "pipeline/mpi_session.h"
 #include "pipeline/octree_builder.h"
 
 namespace {
 
 struct Overrides {
   std::string config, input, output, kind, solver, type, byte_order, dataset, summary_json;
+  std::string reconstruction, memory_limit;
   std::optional<int> block_width, overlap, brick_size, iterations, threads, f32_bits;
   std::optional<double> threshold, min_barycentre_distance;
   std::optional<uint64_t> header_bytes;
   std::vector<int64_t> dims;
   std::vector<float> f32_range;
-  bool overwrite = false, quiet = false;
+  bool overwrite = false, quiet = false, restart = false, merge_only = false, keep_work = false;
 };
+
+// "512M", "2G", "1.5GiB", "100000" (bytes).
+uint64_t parse_bytes(const std::string& text) {
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  std::string unit = text.substr(used);
+  if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
+  if (!unit.empty() && unit.back() == 'i') unit.pop_back();
+  const double scale = unit.empty() ? 1.0
+                       : unit == "K" || unit == "k" ? 1024.0
+                       : unit == "M" || unit == "m" ? 1048576.0
+                       : unit == "G" || unit == "g" ? 1073741824.0
+                       : unit == "T" || unit == "t" ? 1099511627776.0
+                                                    : -1.0;
+  if (used == 0 || scale < 0 || !(value > 0)) {
+    throw svx::InputError("--memory-limit " + text + ": expected a size such as 512M or 2G");
+  }
+  return uint64_t(value * scale);
+}
 
 svx::BuildJob make_job(const Overrides& o) {
   svx::BuildJob job = o.config.empty() ? svx::BuildJob{} : svx::load_build_job(o.config);
@@ -41,6 +74,17 @@ svx::BuildJob make_job(const Overrides& o) {
     const auto kind = svx::parse_value_kind(o.kind);
     if (!kind) throw svx::InputError("--kind " + o.kind + ": expected label or intensity");
     c.value_kind = *kind;
+  }
+  if (!o.reconstruction.empty()) {
+    if (o.reconstruction == "split") {
+      c.reconstruction = svx::Reconstruction::kSplit;
+    } else if (o.reconstruction == "nearest") {
+      c.reconstruction = svx::Reconstruction::kNearest;
+    } else if (o.reconstruction == "linear") {
+      c.reconstruction = svx::Reconstruction::kLinear;
+    } else {
+      throw svx::InputError("--reconstruction " + o.reconstruction + ": expected split, nearest or linear");
+    }
   }
   if (!o.solver.empty()) {
     if (o.solver != "lloyd" && o.solver != "exact") {
@@ -75,7 +119,15 @@ svx::BuildJob make_job(const Overrides& o) {
   return job;
 }
 
-nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::path& output) {
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
+}
+
+nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::path& output, int ranks,
+                            const std::vector<double>& rank_rss_mib, uint64_t memory_limit,
+                            uint64_t units_built, uint64_t units_resumed) {
   uint64_t cells = 0, split = 0, bricks = 0;
   for (const auto& l : r.levels) {
     cells += l.cells;
@@ -84,6 +136,7 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
   }
   const auto& leaf = r.levels.back();
   return {{"output", output.string()},
+          {"ranks", ranks},
           {"seconds", r.seconds},
           {"voxels", r.voxels},
           {"mvoxels_per_second", double(r.voxels) / r.seconds / 1e6},
@@ -92,47 +145,133 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
           {"depth_count", r.levels.size()},
           {"stored_bricks", bricks},
           {"leaf_split_fraction", leaf.cells ? double(leaf.split_cells) / double(leaf.cells) : 0.0},
-          {"split_fraction", cells ? double(split) / double(cells) : 0.0}};
+          {"split_fraction", cells ? double(split) / double(cells) : 0.0},
+          {"memory_limit_mib", double(memory_limit) / 1048576.0},
+          {"peak_rss_mib", rank_rss_mib},
+          {"units_built", units_built},
+          {"units_resumed", units_resumed}};
 }
 
-int run(const Overrides& o) {
+// Fault injection for the checkpoint tests: SIGKILL this process after it committed N units.
+uint64_t kill_after_units() {
+  const char* v = std::getenv("SVX_TEST_KILL_AFTER_UNITS");
+  return v ? std::strtoull(v, nullptr, 10) : 0;
+}
+
+int run(const Overrides& o, const svx::MpiSession& mpi) {
+  const auto start = std::chrono::steady_clock::now();
+  const bool root = mpi.rank() == 0;
   const svx::BuildJob job = make_job(o);
   std::optional<tbb::global_control> threads;
   if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
+  const uint64_t memory_limit = o.memory_limit.empty() ? 0 : parse_bytes(o.memory_limit);
 
   const auto reader = svx::open_volume(job.input, job.open_options);
   const svx::VolumeInfo& info = reader->info();
-  if (!o.quiet) {
-    std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s\n", job.input.c_str(),
-                 info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
-                 (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str());
+  const svx::DatabaseHeader header = svx::make_database_header(info, job.config);
+  const svx::BuildPlan plan(svx::make_plan_inputs(info, job.config, mpi.size(), memory_limit));
+  const svx::WorkDirectory work(job.output.string() + ".work");
+  const svx::BuildContext context{plan, job.config, header,
+                                  svx::ValueMapping::for_type(info.type, job.config.f32_range, job.config.f32_bits)};
+
+  // Rank 0 checks the output and the checkpoints; everyone learns the verdict.
+  std::string problem;
+  std::size_t found_units = 0;
+  if (root) {
+    try {
+      if (!o.overwrite && std::filesystem::exists(job.output)) {
+        throw svx::IoError(svx::describe(job.output.string(), "database already exists (--overwrite to replace it)"));
+      }
+      if (job.output.has_parent_path()) std::filesystem::create_directories(job.output.parent_path());
+      found_units = work.prepare(svx::build_fingerprint(job.input, info, job.config, plan), o.restart);
+    } catch (const std::exception& e) {
+      problem = e.what();
+    }
   }
-  if (job.output.has_parent_path()) std::filesystem::create_directories(job.output.parent_path());
-  svx::DatabaseWriter database(job.output, svx::make_database_header(info, job.config), o.overwrite);
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  auto progress = [&](int depth, int64_t done, int64_t total) {
-    if (o.quiet) return;
-    if (tty) {
-      std::fprintf(stderr, "\r  depth %d: brick layer %lld/%lld", depth, (long long)done,
-                   (long long)total);
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (done == total) {
-      std::fprintf(stderr, "  depth %d: %lld brick layers done\n", depth, (long long)total);
+  problem = mpi.broadcast(problem);
+  if (!problem.empty()) {
+    if (root) throw svx::InputError(problem);
+    return 1;
+  }
+  if (root && !o.quiet) {
+    std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, slab depth %d, %lld-node units%s\n",
+                 job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
+                 (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(), mpi.size(),
+                 mpi.size() == 1 ? "" : "s", plan.slab_depth(), (long long)plan.tile_width(),
+                 found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
+  }
+
+  svx::ProgressChannel channel(mpi);
+  svx::app::ProgressBar bar(plan.total_work(), root && !o.quiet, isatty(STDERR_FILENO) != 0);
+  uint64_t done = 0, resumed = 0, built_units = 0, resumed_units = 0;
+  const uint64_t kill_after = kill_after_units();
+  auto absorb = [&] { done += channel.drain(); };  // work reported by the other ranks
+  const svx::UnitCallback on_unit = [&](const svx::WorkUnit& unit, bool skipped) {
+    const uint64_t w = plan.unit_work(unit);
+    (skipped ? resumed_units : built_units) += 1;
+    if (!skipped && kill_after && built_units == kill_after) std::raise(SIGKILL);
+    if (root) {
+      done += w;
+      resumed += skipped ? w : 0;
+      absorb();
+      bar.update(done, resumed);
+    } else {
+      channel.report(w);
     }
   };
-  const svx::BuildReport report = svx::build_octree(*reader, job.config, database, progress);
+
+  svx::MpiHaloExchange exchange(mpi);
+  if (!o.merge_only) {
+    svx::build_rank_levels(*reader, context, work, mpi.rank(), &exchange, on_unit);
+  } else if (root) {
+    for (const svx::WorkUnit& u : plan.merge_units(plan.layout().leaf_depth())) {
+      if (!work.has_unit(u)) {
+        throw svx::InputError(svx::describe(work.unit_path(u).string(),
+                                            "leaf unit missing: run the build (or resume it) before --merge-only"));
+      }
+    }
+  }
+  mpi.barrier([&] {
+    if (root) {
+      absorb();
+      bar.update(done, resumed);
+    }
+  });
+  const std::vector<double> rank_rss = mpi.gather(peak_rss_mib());
+  if (!root) return 0;
+
+  if (o.merge_only) {
+    // Rebuilds nothing that is committed; builds the inner units a partial run left out.
+    svx::build_rank_levels(*reader, context, work, 0, nullptr, on_unit);
+  }
+  svx::build_merge_levels(context, work, on_unit);
+  bar.finish();
+  svx::DatabaseWriter database(job.output, header, o.overwrite);
+  svx::AssemblyReport assembled = svx::assemble_database(context, work, database);
+  svx::BuildReport report;
+  report.layout = plan.layout();
+  report.header = header;
+  report.levels = std::move(assembled.levels);
+  report.histogram = std::move(assembled.histogram);
+  report.voxels = uint64_t(info.dims.product());
+  report.input_bytes = report.voxels * svx::voxel_type_size(info.type);
   database.put_metadata(svx::make_database_metadata(job.config, report, job.input));
   database.commit();
+  if (!o.keep_work) work.remove();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  const nlohmann::json summary = summary_json(report, job.output);
+  std::vector<double> rss = rank_rss;
+  rss[0] = peak_rss_mib();  // rank 0 also merged
+  const nlohmann::json summary =
+      summary_json(report, job.output, mpi.size(), rss, memory_limit, built_units, resumed_units);
   if (!o.quiet) {
     std::printf("svx-build: wrote %s: %zu levels, %llu bricks, %.1f%% split voxels at the leaves, "
-                "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s\n",
+                "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s, peak RSS %.0f MiB (rank 0)\n",
                 job.output.c_str(), report.levels.size(),
                 (unsigned long long)summary["stored_bricks"].get<uint64_t>(),
                 100.0 * summary["leaf_split_fraction"].get<double>(), double(report.input_bytes) / 1e6,
                 double(summary["output_bytes"].get<uint64_t>()) / 1e6, report.seconds,
-                summary["mvoxels_per_second"].get<double>());
+                summary["mvoxels_per_second"].get<double>(), rss[0]);
   }
   if (!o.summary_json.empty()) {
     std::ofstream out(o.summary_json);
@@ -145,6 +284,13 @@ int run(const Overrides& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::optional<svx::MpiSession> mpi;
+  try {
+    mpi.emplace(argc, argv);
+  } catch (const svx::Error& e) {
+    std::fprintf(stderr, "svx-build: error: %s\n", e.what());
+    return 1;
+  }
   CLI::App app{"svx-build: build a split-voxel octree database from a volume"};
   Overrides o;
   app.add_option("input", o.input, "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset)");
@@ -169,18 +315,31 @@ int main(int argc, char** argv) {
   app.add_option("--f32-bits", o.f32_bits, "f32 input: sample width, 8 or 16");
   app.add_option("--threads", o.threads, "worker threads (default: all cores)");
   app.add_option("--summary-json", o.summary_json, "also write the final summary as JSON");
+  app.add_option("--reconstruction", o.reconstruction, "split (default) | nearest | linear (baseline pyramids)");
+  app.add_option("--memory-limit", o.memory_limit, "per-rank budget for work-unit buffers, e.g. 512M, 2G");
+  app.add_flag("--restart", o.restart, "discard the checkpoints of a different earlier build");
+  app.add_flag("--merge-only", o.merge_only, "only the merge: top levels and the database from committed units");
+  app.add_flag("--keep-work", o.keep_work, "keep <output>.work/ after the database is committed");
   app.add_flag("--overwrite", o.overwrite, "replace an existing output database");
   app.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
+  // An error on one rank of several ends the job (MPI_Abort); committed units stay for a resume.
+  auto fail = [&](const char* what) {
+    if (mpi->size() > 1) {
+      std::fprintf(stderr, "svx-build: rank %d: error: %s\n", mpi->rank(), what);
+      std::fflush(stderr);
+      mpi->abort(1);
+    }
+    std::fprintf(stderr, "svx-build: error: %s\n", what);
+    return 1;
+  };
   try {
     app.parse(argc, argv);
-    return run(o);
+    return run(o, *mpi);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return mpi->rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
   } catch (const svx::Error& e) {
-    std::fprintf(stderr, "svx-build: error: %s\n", e.what());
-    return 1;
+    return fail(e.what());
   } catch (const std::filesystem::filesystem_error& e) {
-    std::fprintf(stderr, "svx-build: error: %s\n", e.what());
-    return 1;
+    return fail(e.what());
   }
 }

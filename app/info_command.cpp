@@ -77,6 +77,7 @@ int database_info(const InfoOptions& o) {
                      {"node_records", stats.node_records},
                      {"stored_bytes", stats.stored_bytes},
                      {"uncompressed_bytes", stats.uncompressed_bytes},
+                     {"content_crc", fmt::format("{:08x}", stats.content_crc)},
                      {"problems", stats.problems}};
     }
     std::printf("%s\n", j.dump(2).c_str());
@@ -106,6 +107,7 @@ int database_info(const InfoOptions& o) {
                   (unsigned long long)stats.brick_records, (unsigned long long)stats.node_records,
                   double(stats.stored_bytes) / 1e6, double(stats.uncompressed_bytes) / 1e6,
                   stats.stored_bytes ? double(stats.uncompressed_bytes) / double(stats.stored_bytes) : 0.0);
+      std::printf("  content CRC   %08x (all records but the header)\n", stats.content_crc);
       for (const std::string& p : stats.problems) std::printf("  problem       %s\n", p.c_str());
       std::printf("  verify        %s\n", stats.problems.empty() ? "every record is sound" : "FAILED");
     }

@@ -1,5 +1,7 @@
 #include "io/database_reader.h"
 
+#include <cstring>
+
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
@@ -169,6 +171,10 @@ DatabaseStats DatabaseReader::scan() const {
   try {
     impl_->db->visit_from({}, [&](std::span<const uint8_t> key, std::span<const uint8_t> value) {
       stats.stored_bytes += value.size();
+      if (key.size() != 7 || std::memcmp(key.data(), "Hheader", 7) != 0) {
+        stats.content_crc = dbformat::crc32_of(key, stats.content_crc);
+        stats.content_crc = dbformat::crc32_of(value, stats.content_crc);
+      }
       try {
         impl_->check_record(key, value, stats);
       } catch (const FormatError& e) {

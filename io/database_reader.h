@@ -29,6 +29,10 @@ struct DatabaseStats {
   std::vector<uint64_t> bricks_per_depth;
   std::vector<uint64_t> nodes_per_depth;
   std::vector<std::string> problems;  // one line per bad record, with its key; empty if sound
+  // CRC-32 over every record but the header (keys and values, in key order): equal for two
+  // databases with the same content, whatever wrote them (the header holds no build-specific
+  // bytes either, but is left out so the digest names the octree alone).
+  uint32_t content_crc = 0;
 };
 
 class DatabaseReader {

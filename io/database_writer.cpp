@@ -13,6 +13,7 @@
 #include "io/database_bdb.h"
 #include "io/database_format.h"
 #include "io/database_payload.h"
+#include "io/record_bytes.h"
 #include "io/record_codec.h"
 
 namespace svx {
@@ -143,11 +144,8 @@ void DatabaseWriter::put_split_brick(const NodeKey& key, const SplitBrick& brick
   impl_->check_reconstruction(true, key);
   impl_->check_brick_size(brick.size(), key);
   const auto record =
-      with_record_context(impl_->path.string(), describe_record(RecordType::kBrick, key), [&] {
-        return encode_record(kBrickMagic,
-                             encode_split_brick_payload(brick, impl_->header.value_bits),
-                             Compression::kIfSmaller);
-      });
+      with_record_context(impl_->path.string(), describe_record(RecordType::kBrick, key),
+                          [&] { return encode_split_brick_record(brick, impl_->header.value_bits); });
   impl_->open_db().put(encode_node_key(kBrickTag, key), record);
 }
 
@@ -156,19 +154,33 @@ void DatabaseWriter::put_grid_brick(const NodeKey& key, const GridBrick& brick) 
   impl_->check_reconstruction(false, key);
   impl_->check_brick_size(brick.size(), key);
   const auto record =
-      with_record_context(impl_->path.string(), describe_record(RecordType::kBrick, key), [&] {
-        return encode_record(kBrickMagic,
-                             encode_grid_brick_payload(brick, impl_->header.value_bits),
-                             Compression::kIfSmaller);
-      });
+      with_record_context(impl_->path.string(), describe_record(RecordType::kBrick, key),
+                          [&] { return encode_grid_brick_record(brick, impl_->header.value_bits); });
   impl_->open_db().put(encode_node_key(kBrickTag, key), record);
 }
 
 void DatabaseWriter::put_node(const NodeKey& key, const NodeSummary& summary) {
   impl_->check_key(key, RecordType::kNode);
-  // 44 bytes: compression would save little and cost a decompression per node visit.
-  const auto record = encode_record(kNodeMagic, encode_node_payload(summary), Compression::kNever);
-  impl_->open_db().put(encode_node_key(kNodeTag, key), record);
+  impl_->open_db().put(encode_node_key(kNodeTag, key), encode_node_record(summary));
+}
+
+void DatabaseWriter::put_record(const NodeKey& key, RecordKind kind,
+                                std::span<const uint8_t> record) {
+  const RecordType type = kind == RecordKind::kBrick ? RecordType::kBrick : RecordType::kNode;
+  impl_->check_key(key, type);
+  // Decoding checks magic, version, sizes, CRC and LZO: a damaged checkpoint never lands.
+  with_record_context(impl_->path.string(), describe_record(type, key), [&] {
+    if (kind == RecordKind::kNode) {
+      decode_node_record(record);
+    } else if (impl_->header.reconstruction == Reconstruction::kSplit) {
+      decode_split_brick_record(record, impl_->header);
+    } else {
+      decode_grid_brick_record(record, impl_->header);
+    }
+    return 0;
+  });
+  impl_->open_db().put(encode_node_key(kind == RecordKind::kBrick ? kBrickTag : kNodeTag, key),
+                       record);
 }
 
 void DatabaseWriter::put_metadata(const nlohmann::json& metadata) {

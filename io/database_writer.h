@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -13,6 +14,7 @@
 #include "core/node_summary.h"
 #include "core/split_brick.h"
 #include "io/database_header.h"
+#include "io/record_bytes.h"
 
 namespace svx {
 
@@ -32,6 +34,8 @@ class DatabaseWriter {
   void put_split_brick(const NodeKey& key, const SplitBrick& brick);
   void put_grid_brick(const NodeKey& key, const GridBrick& brick);
   void put_node(const NodeKey& key, const NodeSummary& summary);
+  // A record already encoded by io/record_bytes.h (a build checkpoint); checked, then stored as is.
+  void put_record(const NodeKey& key, RecordKind kind, std::span<const uint8_t> record);
   // Build parameters, value histogram, default transfer function (UTF-8 JSON).
   void put_metadata(const nlohmann::json& metadata);
 

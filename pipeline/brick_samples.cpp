@@ -1,17 +1,18 @@
 #include "pipeline/brick_samples.h"
 
+#include <tbb/parallel_for.h>
+
 #include <array>
 
 namespace svx {
 
 SplitBrick construct_brick(const BrickSamples& samples, int brick_size, const SplitParams& params,
-                           ValueKind kind, BrickStats* stats) {
+                           ValueKind kind) {
   SplitBrick brick(brick_size);
   const int n = params.block_width, e = params.samples_per_edge();
-  std::array<uint16_t, 8 * 8 * 8> block;  // (N + 2M)³ ≤ 8³
-  const std::span<const uint16_t> view(block.data(), std::size_t(e) * e * e);
-  BrickStats local;
-  for (int cz = 0; cz < brick_size; ++cz) {
+  tbb::parallel_for(0, brick_size, [&](int cz) {
+    std::array<uint16_t, 8 * 8 * 8> block;  // (N + 2M)³ ≤ 8³
+    const std::span<const uint16_t> view(block.data(), std::size_t(e) * e * e);
     for (int cy = 0; cy < brick_size; ++cy) {
       for (int cx = 0; cx < brick_size; ++cx) {
         // Cell (cx, cy, cz) owns samples [c·N, c·N + N) of the central region, which start at
@@ -31,12 +32,9 @@ SplitBrick construct_brick(const BrickSamples& samples, int brick_size, const Sp
                                                         : construct_intensity_split(view, params);
         brick.set(brick.index(cx, cy, cz), encode_split_plane(r.voxel, params), r.voxel.front,
                   r.voxel.back);
-        local.split_voxels += r.voxel.is_uniform() ? 0 : 1;
-        local.lloyd_iterations += uint64_t(r.iterations);
       }
     }
-  }
-  if (stats != nullptr) *stats = local;
+  });
   return brick;
 }
 

@@ -26,13 +26,8 @@ struct BrickSamples {
   }
 };
 
-struct BrickStats {
-  uint64_t split_voxels = 0;  // non-uniform, counted over the whole brick
-  uint64_t lloyd_iterations = 0;
-};
-
-// Runs the split-voxel construction for every cell of the brick.
+// Runs the split-voxel construction for every cell of the brick (TBB over z-slices of cells).
 SplitBrick construct_brick(const BrickSamples& samples, int brick_size, const SplitParams& params,
-                           ValueKind kind, BrickStats* stats = nullptr);
+                           ValueKind kind);
 
 }  // namespace svx

@@ -21,4 +21,17 @@ NodeSummary summarize_brick(const SplitBrick& brick, const Box3& cells, int valu
   return s;
 }
 
+NodeSummary summarize_brick(const GridBrick& brick, const Box3& cells, int value_bits) {
+  NodeSummary s;
+  for (int64_t z = cells.lo.z; z < cells.hi.z; ++z) {
+    for (int64_t y = cells.lo.y; y < cells.hi.y; ++y) {
+      for (int64_t x = cells.lo.x; x < cells.hi.x; ++x) {
+        s.add(brick.values()[brick.index(int(x), int(y), int(z))], value_bits);
+      }
+    }
+  }
+  if (s.min_value == s.max_value) s.flags |= NodeSummary::kConstant;
+  return s;
+}
+
 }  // namespace svx

@@ -11,5 +11,6 @@ namespace svx {
 // brick that lies inside the volume). Marks the node constant when every such cell is uniform
 // with one value.
 NodeSummary summarize_brick(const SplitBrick& brick, const Box3& cells, int value_bits);
+NodeSummary summarize_brick(const GridBrick& brick, const Box3& cells, int value_bits);
 
 }  // namespace svx

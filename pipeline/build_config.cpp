@@ -31,9 +31,6 @@ void BuildConfig::validate() const {
     fail(fmt::format("f32_range = [{}, {}]: expected low < high", f32_range->first,
                      f32_range->second));
   }
-  if (reconstruction != Reconstruction::kSplit) {
-    fail("only the split reconstruction is built by this version of svx-build");
-  }
 }
 
 }  // namespace svx

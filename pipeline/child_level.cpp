@@ -5,48 +5,96 @@
 
 #include "core/dominant_value.h"
 #include "core/error.h"
+#include "io/record_bytes.h"
+#include "pipeline/brick_samples.h"
 
 namespace svx {
 
-ChildLevel::ChildLevel(const OctreeLayout& layout, int depth,
-                       const std::map<NodeKey, NodeSummary>& summaries,
-                       const DatabaseWriter& database)
-    : layout_(layout), depth_(depth), summaries_(summaries), database_(database) {}
+ChildLevel::ChildLevel(const BuildPlan& plan, const DatabaseHeader& header,
+                       const WorkDirectory& work, int depth, int64_t own_begin, int64_t own_end)
+    : plan_(plan), header_(header), work_(work), depth_(depth), own_begin_(own_begin), own_end_(own_end) {}
 
-void ChildLevel::load_layers(int64_t z_begin, int64_t z_end) {
-  const Index3 n = layout_.node_counts(depth_);
-  z_begin = std::max<int64_t>(0, z_begin);
-  z_end = std::min(n.z, z_end);
-  std::erase_if(bricks_, [&](const auto& entry) { return int64_t(entry.first.z) < z_begin; });
-  for (int64_t z = z_begin; z < z_end; ++z) {
-    for (int64_t y = 0; y < n.y; ++y) {
-      for (int64_t x = 0; x < n.x; ++x) {
-        const NodeKey key{uint32_t(depth_), uint32_t(x), uint32_t(y), uint32_t(z)};
-        if (bricks_.contains(key)) continue;
-        const auto summary = summaries_.find(key);
-        if (summary == summaries_.end()) {
-          throw FormatError("internal: node " + to_string(key) + " was not built");
+void ChildLevel::set_halos(HaloSlab below, HaloSlab above) {
+  below_ = std::move(below);
+  above_ = std::move(above);
+}
+
+void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
+  const UnitFile file = work_.load_unit(unit);
+  for (std::size_t i = 0; i < file.records.size(); ++i) {
+    const UnitRecord& rec = file.records[i];
+    if (rec.kind != RecordKind::kNode) continue;
+    if (int64_t(rec.key.x) < x_lo || int64_t(rec.key.x) > x_hi || nodes_.contains(rec.key)) continue;
+    Node n;
+    const bool has_brick = i > 0 && file.records[i - 1].kind == RecordKind::kBrick &&
+                           file.records[i - 1].key == rec.key;
+    if (!has_brick) {
+      n.constant = decode_node_record(rec.bytes).min_value;
+    } else if (header_.reconstruction == Reconstruction::kSplit) {
+      n.split = std::make_shared<const SplitBrick>(decode_split_brick_record(file.records[i - 1].bytes, header_));
+    } else {
+      n.grid = std::make_shared<const GridBrick>(decode_grid_brick_record(file.records[i - 1].bytes, header_));
+    }
+    nodes_.emplace(rec.key, std::move(n));
+  }
+}
+
+void ChildLevel::prepare_for(const WorkUnit& parent) {
+  const Index3 n = plan_.layout().node_counts(depth_);
+  // Children 2·(parent) and 2·(parent)+1, plus one node either side for the overlap.
+  const int64_t reach = header_.overlap > 0 ? 1 : 0;
+  const int64_t x_lo = std::max<int64_t>(0, 2 * parent.x_begin - reach);
+  const int64_t x_hi = std::min(n.x - 1, 2 * parent.x_end - 1 + reach);
+  const int64_t y_lo = std::max<int64_t>(0, 2 * parent.y - reach);
+  const int64_t y_hi = std::min(n.y - 1, 2 * parent.y + 1 + reach);
+  const int64_t z_lo = std::max({int64_t(0), 2 * parent.z - reach, own_begin_});
+  const int64_t z_hi = std::min({n.z - 1, 2 * parent.z + 1 + reach, own_end_ - 1});
+  std::erase_if(nodes_, [&](const auto& e) {
+    const NodeKey& k = e.first;
+    return int64_t(k.x) < x_lo || int64_t(k.x) > x_hi || int64_t(k.y) < y_lo ||
+           int64_t(k.y) > y_hi || int64_t(k.z) < z_lo || int64_t(k.z) > z_hi;
+  });
+  const int64_t tile = plan_.tile_width();
+  for (int64_t z = z_lo; z <= z_hi; ++z) {
+    for (int64_t y = y_lo; y <= y_hi; ++y) {
+      for (int64_t x0 = (x_lo / tile) * tile; x0 <= x_hi; x0 += tile) {
+        bool complete = true;
+        for (int64_t x = std::max(x0, x_lo); x <= std::min(x_hi, x0 + tile - 1); ++x) {
+          complete &= nodes_.contains(NodeKey{uint32_t(depth_), uint32_t(x), uint32_t(y), uint32_t(z)});
         }
-        if (summary->second.is_constant()) {
-          bricks_.emplace(key, nullptr);
-          continue;
-        }
-        auto brick = database_.get_split_brick(key);
-        if (!brick) throw FormatError("internal: brick " + to_string(key) + " missing");
-        bricks_.emplace(key, std::make_shared<const SplitBrick>(std::move(*brick)));
+        if (complete) continue;
+        load_unit(WorkUnit{depth_, z, y, x0, std::min(n.x, x0 + tile)}, x_lo, x_hi);
       }
     }
   }
 }
 
-SplitVoxel ChildLevel::cell(int64_t x, int64_t y, int64_t z) const {
-  const int64_t s = layout_.brick_size();
+const ChildLevel::Node& ChildLevel::node(int64_t x, int64_t y, int64_t z) const {
+  const int64_t s = plan_.layout().brick_size();
   const NodeKey key{uint32_t(depth_), uint32_t(x / s), uint32_t(y / s), uint32_t(z / s)};
-  const auto it = bricks_.find(key);
-  if (it == bricks_.end()) throw FormatError("internal: brick " + to_string(key) + " not resident");
-  if (!it->second) return SplitVoxel::uniform(summaries_.at(key).min_value);
-  const SplitBrick& b = *it->second;
-  return b.voxel(b.index(int(x % s), int(y % s), int(z % s)));
+  const auto it = nodes_.find(key);
+  if (it == nodes_.end()) throw Error("internal: node " + to_string(key) + " not resident");
+  return it->second;
+}
+
+SplitVoxel ChildLevel::split_cell(int64_t x, int64_t y, int64_t z) const {
+  const int64_t s = plan_.layout().brick_size();
+  const int64_t layer = z / s;
+  if (layer < own_begin_ || layer >= own_end_) {
+    const HaloSlab& h = layer < own_begin_ ? below_ : above_;
+    if (!h.holds(z)) throw Error("internal: halo cell layer " + std::to_string(z) + " missing");
+    return h.cell(x, y, z);
+  }
+  const Node& n = node(x, y, z);
+  if (!n.split) return SplitVoxel::uniform(n.constant);
+  return n.split->voxel(n.split->index(int(x % s), int(y % s), int(z % s)));
+}
+
+uint16_t ChildLevel::grid_value(int64_t x, int64_t y, int64_t z) const {
+  const int64_t s = plan_.layout().brick_size();
+  const Node& n = node(x, y, z);
+  if (!n.grid) return n.constant;
+  return n.grid->values()[n.grid->index(int(x % s), int(y % s), int(z % s))];
 }
 
 void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, const NodeKey& key,
@@ -78,7 +126,7 @@ void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, 
         const AxisSample& ax = xs[std::size_t(x)];
         const AxisSample& ay = ys[std::size_t(y)];
         const AxisSample& az = zs[std::size_t(z)];
-        const SplitVoxel v = children.cell(ax.cell, ay.cell, az.cell);
+        const SplitVoxel v = children.split_cell(ax.cell, ay.cell, az.cell);
         const float lo[3] = {ax.lo, ay.lo, az.lo}, hi[3] = {ax.hi, ay.hi, az.hi};
         samples.at(x, y, z) = dominant_value(v, lo, hi);
       }

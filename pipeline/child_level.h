@@ -1,47 +1,62 @@
 #pragma once
-// The finished bricks of one octree depth, as the next level up reads them: the split voxel of
-// any cell, from a stored brick or from a constant node's summary. Bricks are loaded on demand
-// from the database being written and evicted by z, so an inner level needs only a few brick
-// layers of its children in memory at a time.
+// The finished nodes of one depth, as the level above reads them: the split voxel (or grid
+// value) of any cell. Node data comes from committed work units (decoded on demand, only the
+// nodes around the parent unit being built), cells across a slab boundary from halo slabs
+// received from the neighbour ranks.
 
 #include <cstdint>
 #include <map>
 #include <memory>
 
-#include "core/index3.h"
 #include "core/node_key.h"
-#include "core/node_summary.h"
+#include "core/split_construction.h"
 #include "core/split_brick.h"
-#include "io/database_writer.h"
-#include "partition/octree_layout.h"
-#include "pipeline/brick_samples.h"
+#include "io/database_header.h"
+#include "partition/build_plan.h"
+#include "pipeline/halo_slab.h"
+#include "pipeline/work_directory.h"
 
 namespace svx {
 
 class ChildLevel {
  public:
-  ChildLevel(const OctreeLayout& layout, int depth, const std::map<NodeKey, NodeSummary>& summaries,
-             const DatabaseWriter& database);
+  // `depth` is the child depth; node layers [own_begin, own_end) of it are read from `work`,
+  // cells of other layers must come from a halo slab.
+  ChildLevel(const BuildPlan& plan, const DatabaseHeader& header, const WorkDirectory& work,
+             int depth, int64_t own_begin, int64_t own_end);
 
   int depth() const { return depth_; }
-  // Makes the bricks of node layers z ∈ [z_begin, z_end) resident; drops layers below z_begin.
-  void load_layers(int64_t z_begin, int64_t z_end);
-  // The split voxel of a cell of this depth; the cell must be inside the volume and resident.
-  SplitVoxel cell(int64_t x, int64_t y, int64_t z) const;
-  std::size_t resident_bricks() const { return bricks_.size(); }
+  void set_halos(HaloSlab below, HaloSlab above);
+  // Makes the children (and their overlap neighbours) of parent unit `parent` resident and
+  // drops what it does not need.
+  void prepare_for(const WorkUnit& parent);
+
+  // Cells must be inside the volume (callers clamp); safe from several threads after prepare.
+  SplitVoxel split_cell(int64_t x, int64_t y, int64_t z) const;
+  uint16_t grid_value(int64_t x, int64_t y, int64_t z) const;
 
  private:
-  const OctreeLayout& layout_;
+  struct Node {
+    std::shared_ptr<const SplitBrick> split;
+    std::shared_ptr<const GridBrick> grid;
+    uint16_t constant = 0;  // used when neither brick is present
+  };
+  const Node& node(int64_t x, int64_t y, int64_t z) const;
+  void load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi);
+
+  const BuildPlan& plan_;
+  const DatabaseHeader& header_;
+  const WorkDirectory& work_;
   int depth_;
-  const std::map<NodeKey, NodeSummary>& summaries_;
-  const DatabaseWriter& database_;
-  std::map<NodeKey, std::shared_ptr<const SplitBrick>> bricks_;  // null: constant node
+  int64_t own_begin_, own_end_;
+  HaloSlab below_, above_;
+  std::map<NodeKey, Node> nodes_;
 };
 
-// Fills the padded sample grid of inner node `key` (depth = children.depth() − 1) with the
+// Fills the padded sample grid of split node `key` (one depth above `children`) with the
 // dominant values of its children's split voxels (DESIGN §2). One grid sample spans 2/N child
 // cells per axis; samples past the volume's faces clamp to the nearest face sample.
 void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, const NodeKey& key,
-                        const SplitParams& params, BrickSamples& samples);
+                        const SplitParams& params, struct BrickSamples& samples);
 
 }  // namespace svx

@@ -1,30 +1,22 @@
 #pragma once
-// Builds the whole split-voxel octree of a volume into a database, in one process: leaves brick
-// layer by brick layer from z-slabs of the input (TBB across the bricks of a layer), then every
-// inner level from its children, bottom-up to the root. Memory holds one input slab and a few
-// brick layers, not the volume. The distributed build (svx-build under MPI) runs the same
-// per-brick functions on each rank's slab.
+// A whole build in one call: plan, the rank phase with one rank, the merge levels, and assembly
+// into `database` (pipeline/level_builds.h). svx-build runs the same phases across MPI ranks;
+// this entry point is for single-process use (tests, tools, the renderer's fixtures).
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "io/database_writer.h"
 #include "io/value_mapping.h"
 #include "io/volume_reader.h"
-#include "partition/octree_layout.h"
+#include "partition/build_plan.h"
 #include "pipeline/build_config.h"
+#include "pipeline/level_builds.h"
 
 namespace svx {
-
-struct LevelReport {
-  int depth = 0;
-  uint64_t nodes = 0;
-  uint64_t stored_bricks = 0;   // non-constant nodes
-  uint64_t cells = 0;           // cells of the level inside the volume
-  uint64_t split_cells = 0;     // non-uniform among them
-  double seconds = 0.0;
-};
 
 struct BuildReport {
   OctreeLayout layout;
@@ -36,13 +28,21 @@ struct BuildReport {
   double seconds = 0.0;
 };
 
-// Called after each brick layer: (depth, layers done at this depth, layers at this depth).
-using ProgressCallback = std::function<void(int, int64_t, int64_t)>;
+// Called as work completes: (work done, total work), in grid samples (BuildPlan::unit_work).
+using ProgressCallback = std::function<void(uint64_t, uint64_t)>;
 
 // The header a build of a volume with `config` writes (value width, mapping, layout fields).
 DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config);
+// The plan's inputs for a build of `info` with `config` on `ranks` ranks.
+PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config, int ranks,
+                            uint64_t memory_limit);
+// Everything a resumed build must share with the interrupted one (WorkDirectory::prepare).
+nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& info,
+                                 const BuildConfig& config, const BuildPlan& plan);
 
+// Builds in `work_root` (default: a fresh temporary directory, removed afterwards).
 BuildReport build_octree(const VolumeReader& reader, const BuildConfig& config,
-                         DatabaseWriter& database, const ProgressCallback& progress = {});
+                         DatabaseWriter& database, const ProgressCallback& progress = {},
+                         const std::filesystem::path& work_root = {}, uint64_t memory_limit = 0);
 
 }  // namespace svx

@@ -1,0 +1,20 @@
+#pragma once
+// Files that appear complete or not at all: written under "<path>.tmp", fsynced, renamed over
+// <path>, and the directory fsynced. A crash at any instant leaves either the old file (or none)
+// or the new one, never a torn file under the final name.
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <vector>
+
+namespace svx {
+
+// Throws IoError naming the file (ENOSPC, EIO, …); the temporary file is removed on failure.
+void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes);
+// Reads a whole file; IoError when it cannot.
+std::vector<uint8_t> read_whole_file(const std::filesystem::path& path);
+// fsync of a directory, so a rename inside it is durable.
+void sync_directory(const std::filesystem::path& directory);
+
+}  // namespace svx

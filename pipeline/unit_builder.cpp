@@ -1,0 +1,169 @@
+#include "pipeline/unit_builder.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <optional>
+
+#include "io/record_bytes.h"
+#include "pipeline/brick_samples.h"
+#include "pipeline/brick_summary.h"
+#include "pipeline/grid_reduce.h"
+
+namespace svx {
+namespace {
+
+bool is_split(const BuildContext& c) { return c.header.reconstruction == Reconstruction::kSplit; }
+
+// One node's finished records.
+struct BuiltNode {
+  NodeKey key;
+  NodeSummary summary;
+  std::vector<uint8_t> brick_record;  // empty for constant nodes
+};
+
+// The node's cells inside the volume, in brick-local coordinates.
+Box3 local_cells(const OctreeLayout& layout, const NodeKey& key) {
+  const Box3 cells = layout.cells_in_volume(key);
+  const int64_t s = layout.brick_size();
+  const Index3 origin{int64_t(key.x) * s, int64_t(key.y) * s, int64_t(key.z) * s};
+  return {cells.lo - origin, cells.hi - origin};
+}
+
+template <typename Brick>
+BuiltNode finish(const BuildContext& c, const NodeKey& key, const Brick& brick) {
+  BuiltNode node;
+  node.key = key;
+  node.summary = summarize_brick(brick, local_cells(c.plan.layout(), key), c.header.value_bits);
+  if (!node.summary.is_constant()) {
+    if constexpr (std::is_same_v<Brick, SplitBrick>) {
+      node.brick_record = encode_split_brick_record(brick, c.header.value_bits);
+    } else {
+      node.brick_record = encode_grid_brick_record(brick, c.header.value_bits);
+    }
+  }
+  return node;
+}
+
+UnitFile assemble(const WorkUnit& unit, std::vector<BuiltNode>& nodes) {
+  UnitFile file;
+  file.unit = unit;
+  for (BuiltNode& n : nodes) {
+    if (!n.brick_record.empty()) file.records.push_back({n.key, RecordKind::kBrick, std::move(n.brick_record)});
+    file.records.push_back({n.key, RecordKind::kNode, encode_node_record(n.summary)});
+  }
+  return file;
+}
+
+NodeKey unit_key(const WorkUnit& unit, int64_t x) {
+  return {uint32_t(unit.depth), uint32_t(x), uint32_t(unit.y), uint32_t(unit.z)};
+}
+
+}  // namespace
+
+UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, const WorkUnit& unit) {
+  const OctreeLayout& layout = c.plan.layout();
+  const Index3 dims = layout.dims();
+  const int64_t w = layout.node_width(unit.depth);
+  const int64_t m = is_split(c) ? c.config.split.overlap : 0;
+  const Box3 box = intersect(Box3{{unit.x_begin * w - m, unit.y * w - m, unit.z * w - m},
+                                  {unit.x_end * w + m, (unit.y + 1) * w + m, (unit.z + 1) * w + m}},
+                             Box3{{0, 0, 0}, dims});
+  std::vector<uint16_t> samples(std::size_t(box.volume()));
+  {
+    std::vector<std::byte> raw(samples.size() * voxel_type_size(reader.info().type));
+    reader.read_box(box, raw);
+    map_to_samples(c.mapping, raw, samples);
+  }
+  const Index3 extent = box.size();
+  auto sample_at = [&](int64_t x, int64_t y, int64_t z) {  // global voxel, clamped to the volume
+    x = std::clamp<int64_t>(x, 0, dims.x - 1) - box.lo.x;
+    y = std::clamp<int64_t>(y, 0, dims.y - 1) - box.lo.y;
+    z = std::clamp<int64_t>(z, 0, dims.z - 1) - box.lo.z;
+    return samples[std::size_t(x) + std::size_t(extent.x) * (std::size_t(y) + std::size_t(extent.y) * std::size_t(z))];
+  };
+
+  UnitFile file;
+  std::vector<BuiltNode> nodes(std::size_t(unit.width()));
+  const int s = layout.brick_size();
+  tbb::enumerable_thread_specific<std::optional<BrickSamples>> scratch;
+  tbb::parallel_for(int64_t(0), unit.width(), [&](int64_t i) {
+    const NodeKey key = unit_key(unit, unit.x_begin + i);
+    const Index3 origin{int64_t(key.x) * w, int64_t(key.y) * w, int64_t(key.z) * w};
+    if (!is_split(c)) {
+      GridBrick brick(s);
+      for (int z = 0; z < s; ++z)
+        for (int y = 0; y < s; ++y)
+          for (int x = 0; x < s; ++x)
+            brick.values()[brick.index(x, y, z)] = sample_at(origin.x + x, origin.y + y, origin.z + z);
+      nodes[std::size_t(i)] = finish(c, key, brick);
+      return;
+    }
+    auto& local = scratch.local();
+    if (!local) local.emplace(s, c.config.split);
+    BrickSamples& bs = *local;
+    for (int z = 0; z < bs.edge; ++z)
+      for (int y = 0; y < bs.edge; ++y)
+        for (int x = 0; x < bs.edge; ++x)
+          bs.at(x, y, z) = sample_at(origin.x - m + x, origin.y - m + y, origin.z - m + z);
+    nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
+  });
+  UnitFile out = assemble(unit, nodes);
+
+  // The unit's own voxels (not the halo) in the value histogram.
+  out.histogram.assign(256, 0);
+  const int shift = c.header.value_bits <= 8 ? 0 : 8;
+  const Box3 own = intersect(Box3{{unit.x_begin * w, unit.y * w, unit.z * w},
+                                  {unit.x_end * w, (unit.y + 1) * w, (unit.z + 1) * w}},
+                             Box3{{0, 0, 0}, dims});
+  for (int64_t z = own.lo.z; z < own.hi.z; ++z)
+    for (int64_t y = own.lo.y; y < own.hi.y; ++y)
+      for (int64_t x = own.lo.x; x < own.hi.x; ++x) ++out.histogram[sample_at(x, y, z) >> shift];
+  return out;
+}
+
+UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, const WorkUnit& unit) {
+  const OctreeLayout& layout = c.plan.layout();
+  const int s = layout.brick_size();
+  const Index3 child_cells = layout.cell_counts(unit.depth + 1);
+  std::vector<BuiltNode> nodes(std::size_t(unit.width()));
+  tbb::enumerable_thread_specific<std::optional<BrickSamples>> scratch;
+  tbb::parallel_for(int64_t(0), unit.width(), [&](int64_t i) {
+    const NodeKey key = unit_key(unit, unit.x_begin + i);
+    if (!is_split(c)) {
+      GridBrick brick(s);
+      const Index3 origin{int64_t(key.x) * s, int64_t(key.y) * s, int64_t(key.z) * s};
+      tbb::parallel_for(0, s, [&](int z) {
+        uint16_t values[8];
+        for (int y = 0; y < s; ++y) {
+          for (int x = 0; x < s; ++x) {
+            int count = 0;
+            for (int k = 0; k < 8; ++k) {
+              const int64_t cx = 2 * (origin.x + x) + (k & 1), cy = 2 * (origin.y + y) + ((k >> 1) & 1),
+                            cz = 2 * (origin.z + z) + ((k >> 2) & 1);
+              if (cx < child_cells.x && cy < child_cells.y && cz < child_cells.z) {
+                values[count++] = children.grid_value(cx, cy, cz);
+              }
+            }
+            // Cells past the volume clamp to the nearest cell inside, like the split build.
+            brick.values()[brick.index(x, y, z)] =
+                count > 0 ? reduce_children(values, count, c.header.reconstruction, c.config.value_kind)
+                          : children.grid_value(std::min(2 * (origin.x + x), child_cells.x - 1),
+                                                std::min(2 * (origin.y + y), child_cells.y - 1),
+                                                std::min(2 * (origin.z + z), child_cells.z - 1));
+          }
+        }
+      });
+      nodes[std::size_t(i)] = finish(c, key, brick);
+      return;
+    }
+    auto& local = scratch.local();
+    if (!local) local.emplace(s, c.config.split);
+    fill_inner_samples(children, layout, key, c.config.split, *local);
+    nodes[std::size_t(i)] = finish(c, key, construct_brick(*local, s, c.config.split, c.config.value_kind));
+  });
+  return assemble(unit, nodes);
+}
+
+}  // namespace svx

@@ -1,0 +1,41 @@
+#pragma once
+// A committed work unit (partition/build_plan.h): the brick and node-summary records of one row
+// of nodes, exactly as the database will store them, plus the unit's share of the value
+// histogram. One file per unit is the build's checkpoint: written atomically
+// (io/durable_file.h), so a unit file that exists is complete and a crash redoes only the units
+// that were in flight. Layout (little-endian), docs/FORMAT.md §11:
+//
+//   "SVXU"  u16 version (1)  u16 reserved
+//   i32 depth  i64 z  i64 y  i64 x_begin  i64 x_end
+//   u32 record count  u32 histogram bins (0 or 256)  bins × u64
+//   records: u8 kind (1 brick, 2 node)  u8 depth  u32 x  u32 y  u32 z  u32 length  bytes
+//   u32 CRC-32 of everything before it
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/node_key.h"
+#include "io/record_bytes.h"
+#include "partition/build_plan.h"
+
+namespace svx {
+
+struct UnitRecord {
+  NodeKey key;
+  RecordKind kind = RecordKind::kNode;
+  std::vector<uint8_t> bytes;
+};
+
+struct UnitFile {
+  WorkUnit unit;
+  std::vector<UnitRecord> records;  // per node in x order: its brick (if stored), then its summary
+  std::vector<uint64_t> histogram;  // leaf units: 256 bins over the unit's own voxels
+};
+
+std::vector<uint8_t> serialize_unit(const UnitFile& unit);
+// FormatError naming `path` when the bytes are not a complete, intact unit file.
+UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path);
+
+}  // namespace svx

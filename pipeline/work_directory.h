@@ -1,0 +1,42 @@
+#pragma once
+// The checkpoint directory of a build, "<output>.work/" beside the output (a shared file system
+// on a cluster: every rank writes its units there and the merge reads them all):
+//
+//   plan.json              what the build is (input, parameters, plan): a resumed build must match
+//   units/d<depth>/<unit>.unit   one committed work unit each (pipeline/unit_file.h)
+//
+// The journal is the set of unit files: a unit is done exactly when its file exists, because it
+// is only ever renamed into place complete.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "partition/build_plan.h"
+#include "pipeline/unit_file.h"
+
+namespace svx {
+
+class WorkDirectory {
+ public:
+  explicit WorkDirectory(std::filesystem::path root);
+
+  const std::filesystem::path& root() const { return root_; }
+  std::filesystem::path unit_path(const WorkUnit& unit) const;
+  bool has_unit(const WorkUnit& unit) const;
+  void commit_unit(const UnitFile& unit) const;
+  // FormatError / IoError naming the file when it is missing or damaged.
+  UnitFile load_unit(const WorkUnit& unit) const;
+
+  // Creates the directory for a build described by `fingerprint`, or checks that an existing
+  // one belongs to the same build: a different one is refused (InputError listing the keys that
+  // changed) unless `restart`, which discards its units. Returns the number of committed units
+  // found (0 for a fresh build).
+  std::size_t prepare(const nlohmann::json& fingerprint, bool restart) const;
+  // After the database is committed.
+  void remove() const;
+
+ private:
+  std::filesystem::path root_;
+};
+
+}  // namespace svx
