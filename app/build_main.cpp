@@ -164,7 +164,8 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   const svx::BuildJob job = make_job(o);
   std::optional<tbb::global_control> threads;
   if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
-  const uint64_t memory_limit = o.memory_limit.empty() ? 0 : parse_bytes(o.memory_limit);
+  const std::string& limit_text = o.memory_limit.empty() ? job.memory_limit : o.memory_limit;
+  const uint64_t memory_limit = limit_text.empty() ? 0 : parse_bytes(limit_text);
 
   const auto reader = svx::open_volume(job.input, job.open_options);
   const svx::VolumeInfo& info = reader->info();

@@ -89,9 +89,13 @@ int database_info(const InfoOptions& o) {
                 std::string(voxel_type_name(h.source_type)).c_str(),
                 std::string(value_kind_name(h.value_kind)).c_str(), h.spacing[0], h.spacing[1],
                 h.spacing[2]);
-    std::printf("  construction  %s, N = %u, M = %u, S = %u, %u-bit values (%u bytes per split voxel)\n",
-                std::string(reconstruction_name(h.reconstruction)).c_str(), h.block_width, h.overlap,
-                h.brick_size, h.value_bits, h.value_bits == 8 ? 6u : 8u);
+    if (h.reconstruction == Reconstruction::kSplit) {
+      std::printf("  construction  split, N = %u, M = %u, S = %u, %u-bit values (%u bytes per split voxel)\n",
+                  h.block_width, h.overlap, h.brick_size, h.value_bits, h.value_bits == 8 ? 6u : 8u);
+    } else {
+      std::printf("  construction  %s pyramid, G = %u, %u-bit values\n",
+                  std::string(reconstruction_name(h.reconstruction)).c_str(), h.brick_size, h.value_bits);
+    }
     if (meta.contains("build")) std::printf("  parameters    %s\n", meta["build"].dump().c_str());
     std::printf("  %-6s %10s %10s %14s %14s %8s\n", "depth", "nodes", "constant", "cells",
                 "split cells", "split %");

@@ -79,6 +79,17 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     optional_value(path, *b, "separation_threshold", "a number", p.separation_threshold);
     optional_value(path, *b, "min_barycentre_distance", "a number", p.min_barycentre_distance);
     optional_value(path, *b, "solver", "\"lloyd\" or \"exact\"", solver);
+    optional_value(path, *b, "memory_limit", "a size string such as \"2G\"", job.memory_limit);
+    std::string reconstruction;
+    optional_value(path, *b, "reconstruction", "\"split\", \"nearest\" or \"linear\"", reconstruction);
+    if (reconstruction == "nearest") {
+      c.reconstruction = Reconstruction::kNearest;
+    } else if (reconstruction == "linear") {
+      c.reconstruction = Reconstruction::kLinear;
+    } else if (!reconstruction.empty() && reconstruction != "split") {
+      throw InputError(fmt::format("{}: 'reconstruction' = \"{}\": expected split, nearest or linear",
+                                   where(path, *b->get("reconstruction")), reconstruction));
+    }
     if (solver == "exact") {
       p.solver = TwoMeansSolver::kExact;
     } else if (!solver.empty() && solver != "lloyd") {

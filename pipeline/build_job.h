@@ -4,8 +4,9 @@
 //
 //   input = "data/bonsai.nii.gz"       # any format io/volume_reader.h opens
 //   output = "out/bonsai.svxdb"
-//   [build]  kind, block_width, overlap, brick_size, separation_threshold, max_iterations,
-//            solver = "lloyd" | "exact", min_barycentre_distance
+//   [build]  kind, reconstruction = "split" | "nearest" | "linear", block_width, overlap,
+//            brick_size, separation_threshold, max_iterations, solver = "lloyd" | "exact",
+//            min_barycentre_distance, memory_limit = "2G" (per rank)
 //   [input]  dims = [x, y, z], type, byte_order, header_bytes (raw files without a sidecar),
 //            dataset (HDF5), f32_range = [lo, hi], f32_bits = 8 | 16
 //
@@ -24,6 +25,7 @@ struct BuildJob {
   std::filesystem::path output;
   VolumeOpenOptions open_options;
   BuildConfig config;
+  std::string memory_limit;  // as written ("512M"); parsed by the program
 };
 
 // Throws InputError naming the file, the line and column, and what was expected.
