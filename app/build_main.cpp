@@ -6,6 +6,7 @@
 // override it.
 
 #include <fmt/format.h>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
@@ -285,6 +286,9 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Bricks and unit buffers are a few hundred KiB to tens of MiB, allocated and freed per node:
+  // serve them from the heap rather than fresh mmaps (page faults, TLB shootdowns).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
   std::optional<svx::MpiSession> mpi;
   try {
     mpi.emplace(argc, argv);

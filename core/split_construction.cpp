@@ -9,6 +9,7 @@
 #include "core/plane_codec.h"
 #include "core/two_means.h"
 
+
 namespace svx {
 namespace {
 
@@ -43,23 +44,26 @@ bool plane_from_moments(const ClassMoments& f, const ClassMoments& b, const Spli
   return true;
 }
 
+// Coordinate sums of the samples in F and in B (a sample in both counts as F). Branch-free:
+// the classes of neighbouring samples are unpredictable at a boundary.
 template <typename InF, typename InB>
 void accumulate_classes(std::span<const uint16_t> block, int edge, InF in_front, InB in_back,
                         ClassMoments& f, ClassMoments& b) {
   std::size_t i = 0;
+  int64_t fc = 0, fx = 0, fy = 0, fz = 0, bc = 0, bx = 0, by = 0, bz = 0;
   for (int z = 0; z < edge; ++z) {
     for (int y = 0; y < edge; ++y) {
       for (int x = 0; x < edge; ++x, ++i) {
         const uint16_t v = block[i];
-        ClassMoments* m = in_front(v) ? &f : (in_back(v) ? &b : nullptr);
-        if (m == nullptr) continue;
-        ++m->count;
-        m->sx += x;
-        m->sy += y;
-        m->sz += z;
+        const int64_t mf = in_front(v) ? 1 : 0;
+        const int64_t mb = (1 - mf) * (in_back(v) ? 1 : 0);
+        fc += mf, fx += mf * x, fy += mf * y, fz += mf * z;
+        bc += mb, bx += mb * x, by += mb * y, bz += mb * z;
       }
     }
   }
+  f = {uint64_t(fc), fx, fy, fz};
+  b = {uint64_t(bc), bx, by, bz};
 }
 
 bool all_equal(std::span<const uint16_t> block) {
@@ -75,39 +79,59 @@ SplitResult construct_label_split(std::span<const uint16_t> block, const SplitPa
   assert(block.size() == std::size_t(params.sample_count()));
   if (all_equal(block)) return {SplitVoxel::uniform(block[0]), SplitOutcome::kConstant, 0};
 
-  // Distinct labels with counts; blocks hold few labels, so a short list beats a map.
-  std::array<uint16_t, kMaxSamples> labels;
-  std::array<uint16_t, kMaxSamples> counts;
-  int distinct = 0;
+  // Most non-constant blocks hold exactly two labels: find them in one branch-free pass.
+  const uint16_t a = block[0];
+  uint16_t b = a;
+  uint32_t count_a = 0;
+  bool more = false;
   for (uint16_t v : block) {
-    int k = 0;
-    while (k < distinct && labels[k] != v) ++k;
-    if (k == distinct) {
-      labels[distinct] = v;
-      counts[distinct] = 0;
-      ++distinct;
-    }
-    ++counts[k];
+    const bool is_a = v == a;
+    count_a += is_a ? 1u : 0u;
+    b = (b == a && !is_a) ? v : b;
+    more |= !is_a && v != b;
   }
-  auto ranks_before = [&](int a, int b) {
-    return counts[a] > counts[b] || (counts[a] == counts[b] && labels[a] < labels[b]);
-  };
-  int first = 0, second = -1;
-  for (int k = 1; k < distinct; ++k) {
-    if (ranks_before(k, first)) {
-      second = first;
-      first = k;
-    } else if (second < 0 || ranks_before(k, second)) {
-      second = k;
+  uint16_t front, back;
+  if (!more) {
+    const uint32_t count_b = uint32_t(block.size()) - count_a;
+    const bool a_first = count_a > count_b || (count_a == count_b && a < b);
+    front = a_first ? a : b;
+    back = a_first ? b : a;
+  } else {
+    // Three or more labels: a short list of distinct labels with counts beats a map.
+    std::array<uint16_t, kMaxSamples> labels;
+    std::array<uint16_t, kMaxSamples> counts;
+    int distinct = 0;
+    for (uint16_t v : block) {
+      int k = 0;
+      while (k < distinct && labels[k] != v) ++k;
+      if (k == distinct) {
+        labels[distinct] = v;
+        counts[distinct] = 0;
+        ++distinct;
+      }
+      ++counts[k];
     }
+    auto ranks_before = [&](int x, int y) {
+      return counts[x] > counts[y] || (counts[x] == counts[y] && labels[x] < labels[y]);
+    };
+    int first = 0, second = -1;
+    for (int k = 1; k < distinct; ++k) {
+      if (ranks_before(k, first)) {
+        second = first;
+        first = k;
+      } else if (second < 0 || ranks_before(k, second)) {
+        second = k;
+      }
+    }
+    front = labels[first];
+    back = labels[second];
   }
-  const uint16_t front = labels[first], back = labels[second];
-  ClassMoments f, b;
+  ClassMoments fm, bm;
   accumulate_classes(
       block, params.samples_per_edge(), [front](uint16_t v) { return v == front; },
-      [back](uint16_t v) { return v == back; }, f, b);
+      [back](uint16_t v) { return v == back; }, fm, bm);
   Plane plane;
-  if (!plane_from_moments(f, b, params, plane)) {
+  if (!plane_from_moments(fm, bm, params, plane)) {
     return {SplitVoxel::uniform(front), SplitOutcome::kCoincidentBarycentres, 0};
   }
   return {SplitVoxel{front, back, plane}, SplitOutcome::kSplit, 0};
@@ -122,21 +146,25 @@ SplitResult construct_intensity_split(std::span<const uint16_t> block,
     hi = std::max(hi, v);
   }
   if (lo == hi) return {SplitVoxel::uniform(lo), SplitOutcome::kConstant, 0};
+  // One cumulative histogram: Lloyd steps become lookups and every median a binary search.
+  thread_local ValueHistogram histogram;
+  histogram.build(block, lo, hi);
+  const uint32_t n = histogram.count();
+  const uint16_t median = histogram.value_at_rank((n - 1) / 2);
   // The means lie within [lo, hi]: a narrow range can never separate, whatever 2-means finds.
   if (double(hi - lo) < params.separation_threshold) {
-    return {SplitVoxel::uniform(median_in_range(block, lo, hi)), SplitOutcome::kInseparableValues,
-            0};
+    return {SplitVoxel::uniform(median), SplitOutcome::kInseparableValues, 0};
   }
   const TwoMeans m = params.solver == TwoMeansSolver::kExact
-                         ? exact_two_means(block)
-                         : lloyd_two_means(block, lo, hi, params.max_iterations);
+                         ? exact_two_means(histogram)
+                         : lloyd_two_means(histogram, params.max_iterations);
   if (m.high_mean - m.low_mean < params.separation_threshold) {
-    return {SplitVoxel::uniform(median_in_range(block, lo, hi)), SplitOutcome::kInseparableValues,
-            m.iterations};
+    return {SplitVoxel::uniform(median), SplitOutcome::kInseparableValues, m.iterations};
   }
+  const uint32_t k = m.low_count;  // ranks [0, k) are the low cluster
+  const uint16_t back = histogram.value_at_rank((k - 1) / 2);
+  const uint16_t front = histogram.value_at_rank(k + (n - k - 1) / 2);
   const uint16_t split = uint16_t(m.high_from);
-  const uint16_t front = median_in_range(block, split, hi);
-  const uint16_t back = median_in_range(block, lo, uint16_t(split - 1));
   ClassMoments f, b;
   accumulate_classes(
       block, params.samples_per_edge(), [split](uint16_t v) { return v >= split; },

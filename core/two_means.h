@@ -10,6 +10,7 @@
 //     thresholds, on the sorted values, with exact integer arithmetic (ties → lowest threshold).
 // Both are deterministic: integer sums, IEEE double means, fixed tie rules.
 
+#include <array>
 #include <cstdint>
 #include <span>
 
@@ -29,6 +30,42 @@ struct TwoMeans {
 TwoMeans lloyd_two_means(std::span<const uint16_t> values, uint16_t min_value, uint16_t max_value,
                          int max_iterations);
 TwoMeans exact_two_means(std::span<const uint16_t> values);
+
+// The block's values as a cumulative histogram: a Lloyd step is then a lookup, not a pass, and
+// every median a binary search. Bins are every value of [lo, hi] when that range is narrow
+// (counting, no sort), else the distinct values (sorted). Results are identical to the
+// functions above: the same integer sums.
+class ValueHistogram {
+ public:
+  static constexpr int kMaxDenseRange = 4096;
+  static constexpr int kMaxSamples = 512;  // (4 + 2·2)³
+
+  // Requires values.size() ≤ kMaxSamples and lo / hi the minimum and maximum.
+  void build(std::span<const uint16_t> values, uint16_t lo, uint16_t hi);
+
+  uint32_t count() const { return cum_count_[std::size_t(bins_)]; }
+  uint64_t sum() const { return cum_sum_[std::size_t(bins_)]; }
+  // Index of the first bin whose value is ≥ v (bins_ if none).
+  int first_bin_at_least(uint32_t v) const;
+  uint32_t count_below(int bin) const { return cum_count_[std::size_t(bin)]; }
+  uint64_t sum_below(int bin) const { return cum_sum_[std::size_t(bin)]; }
+  int bins() const { return bins_; }
+  uint16_t bin_value(int bin) const { return dense_ ? uint16_t(lo_ + bin) : value_[std::size_t(bin)]; }
+  bool bin_empty(int bin) const { return cum_count_[std::size_t(bin) + 1] == cum_count_[std::size_t(bin)]; }
+  // The value of rank r (0-based) in ascending order.
+  uint16_t value_at_rank(uint32_t rank) const;
+
+ private:
+  int bins_ = 0;
+  uint16_t lo_ = 0;
+  bool dense_ = true;
+  std::array<uint16_t, kMaxSamples> value_{};  // sparse bins only
+  std::array<uint32_t, kMaxDenseRange + 1> cum_count_{};
+  std::array<uint64_t, kMaxDenseRange + 1> cum_sum_{};
+};
+
+TwoMeans lloyd_two_means(const ValueHistogram& histogram, int max_iterations);
+TwoMeans exact_two_means(const ValueHistogram& histogram);
 
 // Lower median (element (n−1)/2 of the sorted values) of the values in [lo, hi]; `values` may
 // contain others, which are ignored. Counting when the range is narrow, selection otherwise.

@@ -1,5 +1,7 @@
 #include "pipeline/child_level.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <vector>
 
@@ -120,18 +122,31 @@ void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, 
   const auto xs = axis_table(key.x, child_cells.x);
   const auto ys = axis_table(key.y, child_cells.y);
   const auto zs = axis_table(key.z, child_cells.z);
-  for (int z = 0; z < e; ++z) {
+  const int64_t s = layout.brick_size();
+  tbb::parallel_for(0, e, [&](int z) {
+    const AxisSample& az = zs[std::size_t(z)];
     for (int y = 0; y < e; ++y) {
+      const AxisSample& ay = ys[std::size_t(y)];
+      // Consecutive samples along x mostly share a child node and often a child cell.
+      int64_t cached_cell = -1;
+      SplitVoxel v;
       for (int x = 0; x < e; ++x) {
         const AxisSample& ax = xs[std::size_t(x)];
-        const AxisSample& ay = ys[std::size_t(y)];
-        const AxisSample& az = zs[std::size_t(z)];
-        const SplitVoxel v = children.split_cell(ax.cell, ay.cell, az.cell);
+        if (ax.cell != cached_cell) {
+          cached_cell = ax.cell;
+          if (az.cell / s >= children.own_begin() && az.cell / s < children.own_end()) {
+            const ChildLevel::Node& n = children.node(ax.cell, ay.cell, az.cell);
+            v = n.split ? n.split->voxel(n.split->index(int(ax.cell % s), int(ay.cell % s), int(az.cell % s)))
+                        : SplitVoxel::uniform(n.constant);
+          } else {
+            v = children.split_cell(ax.cell, ay.cell, az.cell);  // from a halo slab
+          }
+        }
         const float lo[3] = {ax.lo, ay.lo, az.lo}, hi[3] = {ax.hi, ay.hi, az.hi};
         samples.at(x, y, z) = dominant_value(v, lo, hi);
       }
     }
-  }
+  });
 }
 
 }  // namespace svx

@@ -26,6 +26,9 @@ class ChildLevel {
              int depth, int64_t own_begin, int64_t own_end);
 
   int depth() const { return depth_; }
+  // Node layers read from committed units; other layers come from the halo slabs.
+  int64_t own_begin() const { return own_begin_; }
+  int64_t own_end() const { return own_end_; }
   void set_halos(HaloSlab below, HaloSlab above);
   // Makes the children (and their overlap neighbours) of parent unit `parent` resident and
   // drops what it does not need.
@@ -35,13 +38,18 @@ class ChildLevel {
   SplitVoxel split_cell(int64_t x, int64_t y, int64_t z) const;
   uint16_t grid_value(int64_t x, int64_t y, int64_t z) const;
 
- private:
+  // A resident node, for callers that visit many cells of one node (no lookup per cell).
   struct Node {
     std::shared_ptr<const SplitBrick> split;
     std::shared_ptr<const GridBrick> grid;
     uint16_t constant = 0;  // used when neither brick is present
+
+    uint16_t grid_value(std::size_t i) const { return grid ? grid->values()[i] : constant; }
   };
+  // The node holding cell (x, y, z) of this depth; throws when it is not resident.
   const Node& node(int64_t x, int64_t y, int64_t z) const;
+
+ private:
   void load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi);
 
   const BuildPlan& plan_;

@@ -70,12 +70,16 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
   const Box3 box = intersect(Box3{{unit.x_begin * w - m, unit.y * w - m, unit.z * w - m},
                                   {unit.x_end * w + m, (unit.y + 1) * w + m, (unit.z + 1) * w + m}},
                              Box3{{0, 0, 0}, dims});
-  std::vector<uint16_t> samples(std::size_t(box.volume()));
-  {
-    std::vector<std::byte> raw(samples.size() * voxel_type_size(reader.info().type));
-    reader.read_box(box, raw);
-    map_to_samples(c.mapping, raw, samples);
-  }
+  // Reused across units: a fresh multi-megabyte buffer per unit costs page faults and zeroing.
+  thread_local std::vector<uint16_t> sample_buffer;
+  thread_local std::vector<std::byte> raw_buffer;
+  const std::size_t count = std::size_t(box.volume());
+  const std::size_t raw_bytes = count * voxel_type_size(reader.info().type);
+  if (sample_buffer.size() < count) sample_buffer.resize(count);
+  if (raw_buffer.size() < raw_bytes) raw_buffer.resize(raw_bytes);
+  const std::span<uint16_t> samples(sample_buffer.data(), count);
+  reader.read_box(box, std::span(raw_buffer.data(), raw_bytes));
+  map_to_samples(c.mapping, std::span<const std::byte>(raw_buffer.data(), raw_bytes), samples);
   const Index3 extent = box.size();
   auto sample_at = [&](int64_t x, int64_t y, int64_t z) {  // global voxel, clamped to the volume
     x = std::clamp<int64_t>(x, 0, dims.x - 1) - box.lo.x;
@@ -132,8 +136,21 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
   tbb::parallel_for(int64_t(0), unit.width(), [&](int64_t i) {
     const NodeKey key = unit_key(unit, unit.x_begin + i);
     if (!is_split(c)) {
+      // A parent node covers exactly its 2×2×2 children: resolve them once, not per cell.
       GridBrick brick(s);
       const Index3 origin{int64_t(key.x) * s, int64_t(key.y) * s, int64_t(key.z) * s};
+      const ChildLevel::Node* child[8] = {};
+      for (int k = 0; k < 8; ++k) {
+        const int64_t cx = std::min(2 * origin.x + (k & 1) * s, child_cells.x - 1);
+        const int64_t cy = std::min(2 * origin.y + ((k >> 1) & 1) * s, child_cells.y - 1);
+        const int64_t cz = std::min(2 * origin.z + ((k >> 2) & 1) * s, child_cells.z - 1);
+        child[k] = &children.node(cx, cy, cz);
+      }
+      auto child_value = [&](int64_t cx, int64_t cy, int64_t cz) {  // global child cell
+        const int64_t lx = cx - 2 * origin.x, ly = cy - 2 * origin.y, lz = cz - 2 * origin.z;
+        const int k = int(lx >= s) | int(ly >= s) << 1 | int(lz >= s) << 2;
+        return child[k]->grid_value(std::size_t(lx % s) + std::size_t(s) * (std::size_t(ly % s) + std::size_t(s) * std::size_t(lz % s)));
+      };
       tbb::parallel_for(0, s, [&](int z) {
         uint16_t values[8];
         for (int y = 0; y < s; ++y) {
@@ -143,15 +160,15 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
               const int64_t cx = 2 * (origin.x + x) + (k & 1), cy = 2 * (origin.y + y) + ((k >> 1) & 1),
                             cz = 2 * (origin.z + z) + ((k >> 2) & 1);
               if (cx < child_cells.x && cy < child_cells.y && cz < child_cells.z) {
-                values[count++] = children.grid_value(cx, cy, cz);
+                values[count++] = child_value(cx, cy, cz);
               }
             }
             // Cells past the volume clamp to the nearest cell inside, like the split build.
             brick.values()[brick.index(x, y, z)] =
                 count > 0 ? reduce_children(values, count, c.header.reconstruction, c.config.value_kind)
-                          : children.grid_value(std::min(2 * (origin.x + x), child_cells.x - 1),
-                                                std::min(2 * (origin.y + y), child_cells.y - 1),
-                                                std::min(2 * (origin.z + z), child_cells.z - 1));
+                          : child_value(std::min(2 * (origin.x + x), child_cells.x - 1),
+                                        std::min(2 * (origin.y + y), child_cells.y - 1),
+                                        std::min(2 * (origin.z + z), child_cells.z - 1));
           }
         }
       });

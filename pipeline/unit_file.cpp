@@ -59,6 +59,9 @@ class Reader {
 
 std::vector<uint8_t> serialize_unit(const UnitFile& u) {
   Writer w;
+  std::size_t size = 64 + 8 * u.histogram.size();
+  for (const UnitRecord& r : u.records) size += 18 + r.bytes.size();
+  w.bytes.reserve(size);
   w.put_bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(kMagic), 4));
   w.put(kVersion);
   w.put(uint16_t(0));
