@@ -1,0 +1,28 @@
+# The ray caster: LOD cut, brick cache and loader, the per-ray code (header-only, host/device),
+# the TBB CPU backend and, when nvcc exists, the CUDA backend. No MPI.
+set(SVX_RENDER_SOURCES
+  brick_cache.cpp brick_loader.cpp camera.cpp cpu_backend.cpp image_io.cpp lod_cut.cpp
+  renderer.cpp scene_file.cpp transfer_function.cpp)
+add_library(svx_render STATIC ${SVX_RENDER_SOURCES})
+target_link_libraries(svx_render
+  PUBLIC svx_io svx_core TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PNG::PNG tomlplusplus::tomlplusplus fmt::fmt svx_warnings)
+
+if(SVX_HAVE_CUDA)
+  # Device translation units are C++17 (see core/host_device.h); the launch wrapper passes
+  # lambdas to kernels, hence extended lambdas.
+  add_library(svx_render_cuda STATIC cuda/cuda_backend.cu)
+  target_link_libraries(svx_render_cuda PUBLIC svx_core CUDA::cudart)
+  set_target_properties(svx_render_cuda PROPERTIES CUDA_STANDARD 17 CUDA_SEPARABLE_COMPILATION OFF
+                                                   POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(svx_render_cuda PRIVATE
+    $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --extended-lambda -lineinfo>)
+  target_link_libraries(svx_render PUBLIC svx_render_cuda)
+  target_compile_definitions(svx_render PRIVATE SVX_RENDER_HAVE_CUDA=1)
+endif()
+
+# The effects benchmark lives in bench/ with the others but is defined here, beside its library.
+if(SVX_BUILD_BENCH)
+  add_executable(svx_render_effects_bench ${PROJECT_SOURCE_DIR}/bench/render_effects_bench.cpp)
+  target_link_libraries(svx_render_effects_bench PRIVATE svx_render svx_pipeline svx_synth benchmark::benchmark svx_warnings)
+endif()

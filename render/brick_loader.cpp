@@ -1,0 +1,98 @@
+#include "render/brick_loader.h"
+
+#include <exception>
+
+namespace svx::render {
+
+BrickLoader::BrickLoader(const DatabaseReader& reader, int threads)
+    : reader_(reader), split_(reader.header().reconstruction == Reconstruction::kSplit) {
+  for (int i = 0; i < (threads < 1 ? 1 : threads); ++i) threads_.emplace_back([this] { run(); });
+}
+
+BrickLoader::~BrickLoader() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  work_.notify_all();
+  for (auto& t : threads_) t.join();
+}
+
+void BrickLoader::request(const std::vector<NodeKey>& wanted) {
+  {
+    std::lock_guard lock(mutex_);
+    // Keys dropped from the queue are no longer outstanding.
+    for (const NodeKey& k : queue_) outstanding_.erase(k);
+    queue_.clear();
+    for (const NodeKey& k : wanted) {
+      if (!outstanding_.insert(k).second) continue;
+      queue_.push_back(k);
+      ++counters_.requested;
+    }
+  }
+  work_.notify_all();
+}
+
+std::vector<LoadedBrick> BrickLoader::take(bool wait) {
+  std::unique_lock lock(mutex_);
+  if (wait) done_.wait(lock, [&] { return !finished_.empty() || (queue_.empty() && in_flight_ == 0); });
+  std::vector<LoadedBrick> out;
+  out.swap(finished_);
+  for (const LoadedBrick& b : out) outstanding_.erase(b.key);
+  return out;
+}
+
+std::size_t BrickLoader::pending() const {
+  std::lock_guard lock(mutex_);
+  return queue_.size() + in_flight_;
+}
+
+LoaderCounters BrickLoader::counters() const {
+  std::lock_guard lock(mutex_);
+  return counters_;
+}
+
+void BrickLoader::run() {
+  for (;;) {
+    NodeKey key;
+    {
+      std::unique_lock lock(mutex_);
+      work_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (stop_) return;
+      key = queue_.front();
+      queue_.pop_front();
+      ++in_flight_;
+    }
+    LoadedBrick b;
+    b.key = key;
+    uint64_t bytes = 0;
+    // A corrupt record must not kill the thread; it is reported as missing (the renderer
+    // then draws the node empty and says so in its stats).
+    try {
+      if (split_) {
+        b.split = reader_.split_brick(key);
+        if (b.split) bytes = b.split->count() * (4 + 2 * ((reader_.header().value_bits + 7) / 8));
+      } else {
+        b.grid = reader_.grid_brick(key);
+        if (b.grid) bytes = b.grid->count() * ((reader_.header().value_bits + 7) / 8);
+      }
+    } catch (const std::exception&) {
+      b.split.reset();
+      b.grid.reset();
+    }
+    {
+      std::lock_guard lock(mutex_);
+      --in_flight_;
+      if (b.missing()) {
+        ++counters_.missing;
+      } else {
+        ++counters_.loaded;
+        counters_.bytes += bytes;
+      }
+      finished_.push_back(std::move(b));
+    }
+    done_.notify_all();
+  }
+}
+
+}  // namespace svx::render

@@ -1,0 +1,73 @@
+#pragma once
+// Reads bricks off the render thread (DESIGN §4): worker threads take requested node keys, read
+// the record from the Berkeley DB file through DatabaseReader (free-threaded, docs/FORMAT.md
+// §2.5), check and LZO-decode it, and queue the decoded brick. The render thread only moves
+// finished bricks into the cache and the backend's pool.
+//
+// request() replaces the queue of wanted keys (in priority order) each frame, so bricks no
+// longer wanted are never read; keys in flight or finished but not yet taken are not queued
+// twice.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <unordered_set>
+#include <vector>
+
+#include "core/node_key.h"
+#include "core/split_brick.h"
+#include "io/database_reader.h"
+#include "render/summary_store.h"
+
+namespace svx::render {
+
+struct LoadedBrick {
+  NodeKey key;
+  std::optional<SplitBrick> split;  // split databases
+  std::optional<GridBrick> grid;    // grid (nearest/linear) databases
+  bool missing() const { return !split && !grid; }  // no record: the database lacks it
+};
+
+struct LoaderCounters {
+  uint64_t requested = 0;  // keys accepted into the queue
+  uint64_t loaded = 0;     // bricks read and decoded
+  uint64_t bytes = 0;      // decoded brick bytes (the on-disk layout, docs/FORMAT.md §4)
+  uint64_t missing = 0;    // keys without a brick record
+};
+
+class BrickLoader {
+ public:
+  BrickLoader(const DatabaseReader& reader, int threads = 1);
+  ~BrickLoader();
+  BrickLoader(const BrickLoader&) = delete;
+  BrickLoader& operator=(const BrickLoader&) = delete;
+
+  void request(const std::vector<NodeKey>& wanted);
+  // Finished bricks; with `wait`, blocks until at least one is ready (or nothing is pending).
+  std::vector<LoadedBrick> take(bool wait);
+  // Keys queued or being read.
+  std::size_t pending() const;
+  LoaderCounters counters() const;
+
+ private:
+  void run();
+
+  const DatabaseReader& reader_;
+  const bool split_;
+  mutable std::mutex mutex_;
+  std::condition_variable work_;
+  std::condition_variable done_;
+  std::deque<NodeKey> queue_;
+  std::unordered_set<NodeKey, NodeKeyHash> outstanding_;  // in flight or finished, not taken
+  std::size_t in_flight_ = 0;
+  std::vector<LoadedBrick> finished_;
+  LoaderCounters counters_;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace svx::render

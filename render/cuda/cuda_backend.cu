@@ -1,0 +1,151 @@
+// The CUDA backend: the brick pool in device memory (one allocation per array, slot-major),
+// the cut index and the transfer table uploaded per frame (the table only when it changes),
+// one launch per frame of the kernel specialised for the scene's effect set, the image copied
+// back. The per-ray code is render/ray_caster.h, the same the CPU backend runs.
+
+#include <cuda_runtime.h>
+
+#include <string>
+#include <utility>
+
+#include "render/cuda/cuda_parallel_for.cuh"
+#include "render/ray_caster.h"
+#include "render/render_backend.h"
+
+namespace svx::render {
+namespace {
+
+void check(cudaError_t err, const char* what) {
+  if (err != cudaSuccess)
+    throw DeviceError(std::string("CUDA: ") + what + ": " + cudaGetErrorString(err));
+}
+
+template <typename T>
+class DeviceArray {
+ public:
+  DeviceArray() = default;
+  ~DeviceArray() { release(); }
+  DeviceArray(const DeviceArray&) = delete;
+  DeviceArray& operator=(const DeviceArray&) = delete;
+  void resize(std::size_t n, const char* what) {
+    if (n <= capacity_) {
+      size_ = n;
+      return;
+    }
+    release();
+    if (n > 0) check(cudaMalloc(&ptr_, n * sizeof(T)), what);
+    capacity_ = size_ = n;
+  }
+  void upload(const T* src, std::size_t n, std::size_t offset, const char* what) {
+    if (n > 0) check(cudaMemcpy(ptr_ + offset, src, n * sizeof(T), cudaMemcpyHostToDevice), what);
+  }
+  T* data() const { return ptr_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  void release() {
+    if (ptr_ != nullptr) cudaFree(ptr_);
+    ptr_ = nullptr;
+    capacity_ = size_ = 0;
+  }
+  T* ptr_ = nullptr;
+  std::size_t size_ = 0, capacity_ = 0;
+};
+
+template <uint32_t E>
+cudaError_t launch_frame(const FrameView& view, KernelTimer& timer) {
+  return cuda::parallel_for(
+      "trace_rays", work_items(view.camera.width, view.camera.height),
+      [view] __device__(uint64_t i) { render_item<E>(view, i); }, &timer);
+}
+
+using LaunchFn = cudaError_t (*)(const FrameView&, KernelTimer&);
+template <std::size_t... I>
+constexpr LaunchFn launch_table(std::size_t e, std::index_sequence<I...>) {
+  constexpr LaunchFn table[] = {&launch_frame<uint32_t(I)>...};
+  return table[e];
+}
+
+class CudaBackend final : public RenderBackend {
+ public:
+  CudaBackend() {
+    int count = 0;
+    const cudaError_t err = cudaGetDeviceCount(&count);
+    if (err != cudaSuccess || count == 0)
+      throw DeviceError(std::string("no CUDA device available (") +
+                        (err != cudaSuccess ? cudaGetErrorString(err) : "device count is 0") +
+                        "); use --backend cpu");
+    check(cudaSetDevice(0), "cudaSetDevice");
+    cudaDeviceProp prop{};
+    check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
+    description_ = std::string(prop.name) + ", " + std::to_string(prop.totalGlobalMem >> 20) +
+                   " MiB, sm_" + std::to_string(prop.major) + std::to_string(prop.minor);
+  }
+  std::string name() const override { return "cuda"; }
+  std::string device_description() const override { return description_; }
+  void allocate(uint32_t slots, uint64_t cells, bool split) override {
+    cells_ = cells;
+    const std::size_t n = std::size_t(slots) * cells;
+    codes_.resize(split ? n : 0, "brick pool (plane codes)");
+    front_.resize(split ? n : 0, "brick pool (front values)");
+    back_.resize(split ? n : 0, "brick pool (back values)");
+    grid_.resize(split ? 0 : n, "brick pool (grid values)");
+  }
+  void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
+                    const uint16_t* back) override {
+    const std::size_t o = std::size_t(slot) * cells_;
+    codes_.upload(codes, cells_, o, "brick upload");
+    front_.upload(front, cells_, o, "brick upload");
+    back_.upload(back, cells_, o, "brick upload");
+  }
+  void upload_grid(uint32_t slot, const uint16_t* values) override {
+    grid_.upload(values, cells_, std::size_t(slot) * cells_, "brick upload");
+  }
+  void set_transfer(const std::vector<Rgba>& table) override {
+    tf_.resize(table.size(), "transfer table");
+    tf_.upload(table.data(), table.size(), 0, "transfer table upload");
+  }
+  void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
+              std::vector<Rgba>& image, std::vector<RayCounters>* counters) override {
+    const std::size_t pixels = std::size_t(view.camera.width) * std::size_t(view.camera.height);
+    nodes_.resize(nodes.size(), "cut index");
+    nodes_.upload(nodes.data(), nodes.size(), 0, "cut index upload");
+    image_.resize(pixels, "image");
+    if (counters != nullptr) counters_.resize(pixels, "ray counters");
+    view.nodes = nodes_.data();
+    view.node_count = uint32_t(nodes.size());
+    view.pool = {codes_.data(), front_.data(), back_.data(), grid_.data(), cells_};
+    view.tf = {tf_.data(), uint32_t(tf_.size())};
+    view.image = image_.data();
+    view.counters = counters != nullptr ? counters_.data() : nullptr;
+    check(launch_table(effects & (kEffectCount - 1), std::make_index_sequence<kEffectCount>{})(view, timer_),
+          "trace_rays kernel");
+    image.resize(pixels);
+    check(cudaMemcpy(image.data(), image_.data(), pixels * sizeof(Rgba), cudaMemcpyDeviceToHost),
+          "image download");
+    if (counters != nullptr) {
+      counters->resize(pixels);
+      check(cudaMemcpy(counters->data(), counters_.data(), pixels * sizeof(RayCounters),
+                       cudaMemcpyDeviceToHost),
+            "counter download");
+    }
+  }
+  KernelTimer& timer() override { return timer_; }
+
+ private:
+  std::string description_;
+  uint64_t cells_ = 0;
+  DeviceArray<uint32_t> codes_;
+  DeviceArray<uint16_t> front_, back_, grid_;
+  DeviceArray<Rgba> tf_;
+  DeviceArray<CutNode> nodes_;
+  DeviceArray<Rgba> image_;
+  DeviceArray<RayCounters> counters_;
+  KernelTimer timer_;
+};
+
+}  // namespace
+
+std::unique_ptr<RenderBackend> make_cuda_backend() { return std::make_unique<CudaBackend>(); }
+
+}  // namespace svx::render

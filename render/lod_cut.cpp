@@ -1,0 +1,185 @@
+#include "render/lod_cut.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace svx::render {
+namespace {
+
+struct Box {
+  Float3 lo, hi;
+};
+
+// The four side planes of the view frustum through the eye, normals pointing inwards; a box
+// is culled when all its corners are outside one of them (conservative).
+struct Frustum {
+  Float3 normal[4];
+  Float3 eye;
+
+  explicit Frustum(const CameraView& c) : eye(c.eye) {
+    const Float3 corners[4] = {c.forward - c.right - c.up, c.forward + c.right - c.up,
+                               c.forward + c.right + c.up, c.forward - c.right + c.up};
+    for (int i = 0; i < 4; ++i) {
+      Float3 n = cross(corners[i], corners[(i + 1) % 4]);
+      if (dot(n, c.forward) < 0.0f) n = n * -1.0f;
+      normal[i] = n;
+    }
+  }
+  bool outside(const Box& b) const {
+    for (const Float3& n : normal) {
+      bool all_out = true;
+      for (int k = 0; k < 8 && all_out; ++k) {
+        const Float3 p{(k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y,
+                       (k & 4) ? b.hi.z : b.lo.z};
+        if (dot(n, p - eye) >= 0.0f) all_out = false;
+      }
+      if (all_out) return true;
+    }
+    return false;
+  }
+};
+
+float distance_to_box(Float3 p, const Box& b) {
+  const float dx = std::max({b.lo.x - p.x, 0.0f, p.x - b.hi.x});
+  const float dy = std::max({b.lo.y - p.y, 0.0f, p.y - b.hi.y});
+  const float dz = std::max({b.lo.z - p.z, 0.0f, p.z - b.hi.z});
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+}  // namespace
+
+VolumeGeometry volume_geometry(const DatabaseHeader& h) {
+  VolumeGeometry g;
+  g.spacing = {float(h.spacing[0]), float(h.spacing[1]), float(h.spacing[2])};
+  g.extent = {float(double(h.dims.x) * h.spacing[0]), float(double(h.dims.y) * h.spacing[1]),
+              float(double(h.dims.z) * h.spacing[2])};
+  g.brick_size = h.brick_size;
+  g.depth_count = h.depth_count;
+  g.block_width = h.block_width;
+  return g;
+}
+
+LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const CameraView& camera,
+                  const TransferTable& tf, const CutSettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  const VolumeGeometry g = volume_geometry(header);
+  const Frustum frustum(camera);
+  const uint32_t leaf_depth = uint32_t(header.depth_count - 1);
+  const float max_spacing = std::max({g.spacing.x, g.spacing.y, g.spacing.z});
+
+  LodCut cut;
+  std::vector<NodeKey> keys;  // parallel to cut.nodes
+
+  auto node_box = [&](const NodeKey& k) {
+    const double w = double(header.node_width(k.depth));
+    Box b;
+    b.lo = {float(double(k.x) * w * header.spacing[0]), float(double(k.y) * w * header.spacing[1]),
+            float(double(k.z) * w * header.spacing[2])};
+    b.hi = {std::min(float(double(k.x + 1) * w * header.spacing[0]), g.extent.x),
+            std::min(float(double(k.y + 1) * w * header.spacing[1]), g.extent.y),
+            std::min(float(double(k.z + 1) * w * header.spacing[2]), g.extent.z)};
+    return b;
+  };
+  auto exists = [&](const NodeKey& k) {
+    const int64_t w = header.node_width(k.depth);
+    return int64_t(k.x) * w < header.dims.x && int64_t(k.y) * w < header.dims.y &&
+           int64_t(k.z) * w < header.dims.z;
+  };
+  // Classifies a node into a leaf of the cut.
+  auto classify = [&](const NodeKey& k) {
+    CutNode n;
+    n.kind = kEmpty;
+    n.brick_depth = k.depth;
+    n.bx = k.x;
+    n.by = k.y;
+    n.bz = k.z;
+    if (!exists(k)) return n;
+    const NodeSummary* s = summaries.find(k);
+    if (s == nullptr) return n;
+    if (!tf.visible(*s)) {
+      ++cut.stats.transparent;
+      return n;
+    }
+    if (settings.frustum_cull && frustum.outside(node_box(k))) {
+      ++cut.stats.culled;
+      return n;
+    }
+    if (s->is_constant()) {
+      n.kind = kConstant;
+      n.value = s->min_value;
+    } else {
+      n.kind = kBrick;
+    }
+    return n;
+  };
+  auto projected = [&](const NodeKey& k) {
+    const float d = distance_to_box(camera.eye, node_box(k));
+    const float cell = float(header.block_width) * float(uint64_t(1) << (leaf_depth - k.depth)) * max_spacing;
+    return d <= 0.0f ? std::numeric_limits<float>::infinity() : cell * camera.focal_px / d;
+  };
+
+  struct Item {
+    float size;
+    uint32_t index;
+    bool operator<(const Item& o) const { return size < o.size || (size == o.size && index > o.index); }
+  };
+  std::priority_queue<Item> heap;
+
+  const NodeKey root{0, 0, 0, 0};
+  cut.nodes.push_back(classify(root));
+  keys.push_back(root);
+  uint64_t bricks = cut.nodes[0].kind == kBrick ? 1 : 0;
+  if (cut.nodes[0].kind == kBrick) heap.push({projected(root), 0});
+  if (bricks > settings.max_bricks) cut.stats.budget_limited = true;
+
+  while (!heap.empty()) {
+    const Item it = heap.top();
+    heap.pop();
+    const NodeKey k = keys[it.index];
+    if (k.depth >= leaf_depth || it.size <= settings.pixel_tolerance) continue;
+    CutNode children[8];
+    uint64_t child_bricks = 0;
+    for (unsigned c = 0; c < 8; ++c) {
+      children[c] = classify(k.child(c));
+      if (children[c].kind == kBrick) ++child_bricks;
+    }
+    if (bricks - 1 + child_bricks > settings.max_bricks) {
+      cut.stats.budget_limited = true;
+      continue;
+    }
+    bricks = bricks - 1 + child_bricks;
+    const uint32_t first = uint32_t(cut.nodes.size());
+    cut.nodes[it.index].kind = kInner;
+    cut.nodes[it.index].first_child = first;
+    for (unsigned c = 0; c < 8; ++c) {
+      cut.nodes.push_back(children[c]);
+      keys.push_back(k.child(c));
+      if (children[c].kind == kBrick) heap.push({projected(k.child(c)), first + c});
+    }
+  }
+
+  for (uint32_t i = 0; i < cut.nodes.size(); ++i) {
+    const CutNode& n = cut.nodes[i];
+    cut.stats.max_depth = std::max(cut.stats.max_depth, int(keys[i].depth));
+    switch (n.kind) {
+      case kBrick: cut.brick_leaves.push_back(i); break;
+      case kConstant: ++cut.stats.constant_leaves; break;
+      case kEmpty: ++cut.stats.empty_leaves; break;
+      default: break;
+    }
+  }
+  // Coarse first: the loader serves them in this order, so stand-ins arrive before detail.
+  std::stable_sort(cut.brick_leaves.begin(), cut.brick_leaves.end(), [&](uint32_t a, uint32_t b) {
+    return cut.nodes[a].brick_depth < cut.nodes[b].brick_depth;
+  });
+  cut.stats.nodes = cut.nodes.size();
+  cut.stats.brick_leaves = cut.brick_leaves.size();
+  cut.stats.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return cut;
+}
+
+}  // namespace svx::render

@@ -1,0 +1,63 @@
+#pragma once
+// The view-dependent octree cut (DESIGN §4, paper §5), chosen on the CPU each frame.
+//
+// A node of depth d is refined while the projected size of its cells exceeds the pixel
+// tolerance: cell_world_width(d) · focal_px / distance(eye, nearest point of the node's box)
+// (a camera inside the box: distance 0, always refined), down to the leaves. Nodes are refined
+// largest projected cell first, and a refinement that would need more bricks than the brick
+// budget (the cache's slot count) is refused, so the cut always fits the cache: a database far
+// larger than the cache renders at the finest level the budget affords (stats say so).
+//
+// Nodes that cannot contribute never enter the cut as bricks: nodes outside the volume, outside
+// the view frustum, or whose summary (range and occupancy bins) holds only values the *current*
+// transfer function makes transparent become kEmpty leaves; constant nodes (no brick record)
+// become kConstant leaves carrying their value. Summaries are read lazily from the database
+// and kept for the session (render/summary_store.h), so changing the transfer function re-cuts
+// without reading a brick.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/node_key.h"
+#include "io/database_header.h"
+#include "render/camera.h"
+#include "render/cut_index.h"
+#include "render/frame_view.h"
+#include "render/summary_store.h"
+#include "render/transfer_function.h"
+
+namespace svx::render {
+
+struct CutSettings {
+  float pixel_tolerance = 1.0f;
+  uint32_t max_bricks = 1u << 30;  // brick-bearing leaves allowed (cache slots)
+  bool frustum_cull = true;
+};
+
+struct CutStats {
+  uint64_t nodes = 0;            // entries of the flattened index
+  uint64_t brick_leaves = 0;
+  uint64_t constant_leaves = 0;
+  uint64_t empty_leaves = 0;     // outside the volume, culled, or transparent
+  uint64_t transparent = 0;      // of which: skipped by the transfer function
+  uint64_t culled = 0;           // of which: outside the view frustum
+  int max_depth = 0;
+  bool budget_limited = false;   // a wanted refinement did not fit the brick budget
+  double seconds = 0.0;
+};
+
+struct LodCut {
+  // The flattened index; kBrick leaves name their own node (brick_depth, bx, by, bz) and have
+  // no slot yet: the renderer assigns slots (or a resident ancestor) before upload.
+  std::vector<CutNode> nodes;
+  std::vector<uint32_t> brick_leaves;  // indices into nodes, coarse first
+  CutStats stats;
+};
+
+// World geometry of a database's octree (spacing, extent, brick layout).
+VolumeGeometry volume_geometry(const DatabaseHeader& header);
+
+LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const CameraView& camera,
+                  const TransferTable& tf, const CutSettings& settings);
+
+}  // namespace svx::render

@@ -1,0 +1,384 @@
+#pragma once
+// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (DESIGN §4, paper
+// §5). One call traces one pixel:
+//
+//  1. clip the ray to the volume box [0, extent] (t ≥ 0, so a camera inside the volume starts
+//     at its eye);
+//  2. walk the cut index (render/cut_index.h) front to back with a small explicit stack: at an
+//     inner node the ray's interval is cut at the node's three mid-planes, and the (at most
+//     four) children it crosses are pushed in reverse ray order. Each child is chosen by the
+//     point at the middle of its sub-interval, so rays in a mid-plane or through an edge or a
+//     corner pick one child deterministically and empty sub-intervals are dropped;
+//  3. per leaf: kEmpty is skipped (empty space, from the node summaries against the current
+//     transfer function, decided on the CPU); kConstant is one segment; kBrick runs a 3D DDA
+//     (Amanatides & Woo) over the brick's cells inside the leaf's interval, or fixed-step
+//     trilinear sampling for the linear baseline;
+//  4. per split cell with segment [t_in, t_out]: F = B → one unshaded (ambient-weighted)
+//     segment; otherwise the signed plane distance f = n·q + d is evaluated at both ends
+//     (q: block-local coordinates, q = (p − centre) / cell size per axis, so non-cubic spacing
+//     is honoured). Its change f_out − f_in has the sign of n·d_local, the paper's ordering
+//     test: f_in > 0 means F comes first. If the signs differ the plane is crossed at
+//     t_plane = t_in + (t_out − t_in)·f_in / (f_in − f_out) and the first material covers
+//     [t_in, t_plane], the second [t_plane, t_out]; otherwise (t_plane outside the segment, or
+//     a ray parallel to the plane) only the one material is accumulated. Both are shaded with
+//     the plane normal, mapped to world space as n / cell size (normals transform by the
+//     inverse transpose).
+//  5. optical model: extinction τ(s) and colour c(s) from the transfer table; a segment of
+//     length l has α = 1 − exp(−τ·l); front-to-back compositing C += (1 − A)·α·c,
+//     A += (1 − A)·α; stop when A ≥ opacity_cutoff.
+//
+// Effects (render/effects.h) are a template parameter: `if constexpr` removes what the scene
+// does not use.
+
+#include <cmath>
+#include <cstdint>
+
+#include "core/host_device.h"
+#include "core/plane_codec.h"
+#include "render/frame_view.h"
+#include "render/vec_math.h"
+
+namespace svx::render {
+
+inline constexpr float kInf = 3.0e38f;
+// Octree depth ≤ 32 and each inner node pushes ≤ 4 children after popping itself.
+inline constexpr int kTraversalStack = 3 * 32 + 4;
+
+// Slab test of a ray against [lo, hi]. An axis the ray is parallel to is inside or out as a
+// whole (no 0·∞).
+SVX_INLINE bool clip_box(const Ray& ray, Float3 inv, Float3 lo, Float3 hi, float& t0, float& t1) {
+  t0 = -kInf;
+  t1 = kInf;
+  for (int a = 0; a < 3; ++a) {
+    if (ray.dir[a] == 0.0f) {
+      if (ray.origin[a] < lo[a] || ray.origin[a] > hi[a]) return false;
+      continue;
+    }
+    float ta = (lo[a] - ray.origin[a]) * inv[a];
+    float tb = (hi[a] - ray.origin[a]) * inv[a];
+    if (ta > tb) {
+      const float s = ta;
+      ta = tb;
+      tb = s;
+    }
+    t0 = fmaxf(t0, ta);
+    t1 = fminf(t1, tb);
+  }
+  return t1 > t0;
+}
+
+SVX_INLINE Rgba transfer(const TransferView& tf, uint32_t value) {
+  return tf.table[value < tf.size ? value : tf.size - 1];
+}
+
+// Piecewise-linear lookup for interpolated (trilinear) values.
+SVX_INLINE Rgba transfer_linear(const TransferView& tf, float s) {
+  s = clampf(s, 0.0f, float(tf.size - 1));
+  const uint32_t i = uint32_t(s);
+  const uint32_t j = i + 1 < tf.size ? i + 1 : i;
+  const float f = s - float(i);
+  const Rgba a = tf.table[i], b = tf.table[j];
+  return {a.r + (b.r - a.r) * f, a.g + (b.g - a.g) * f, a.b + (b.b - a.b) * f,
+          a.a + (b.a - a.a) * f};
+}
+
+// Accumulates one segment of length l whose material has transfer entry `m`; `normal` (unit,
+// world) is null for unshaded segments. t_mid is the segment's middle (depth cueing).
+template <uint32_t E>
+SVX_INLINE void composite(Rgba& acc, const RenderParams& p, const Ray& ray, Rgba m, float l,
+                          float t_mid, const Float3* normal) {
+  if (!(m.a > 0.0f) || !(l > 0.0f)) return;
+  const float alpha = 1.0f - expf(-m.a * l);
+  Float3 c{m.r, m.g, m.b};
+  const Lighting& light = p.lighting;
+  if constexpr ((E & (kShading | kSpecular)) != 0) {
+    const bool headlight = light.light_dir.x == 0.0f && light.light_dir.y == 0.0f &&
+                           light.light_dir.z == 0.0f;
+    const Float3 ldir = headlight ? ray.dir * -1.0f : light.light_dir;
+    if (normal != nullptr) {
+      Float3 lit = c;
+      if constexpr ((E & kShading) != 0) {
+        lit = c * (light.ambient + light.diffuse * fabsf(dot(*normal, ldir)));
+      }
+      if constexpr ((E & kSpecular) != 0) {
+        const Float3 h = normalize(ldir - ray.dir);
+        const float s = light.specular * powf(fabsf(dot(*normal, h)), light.shininess);
+        lit = lit + Float3{s, s, s};
+      }
+      c = lit;
+    } else if constexpr ((E & kShading) != 0) {
+      c = c * light.ambient;
+    }
+  }
+  if constexpr ((E & kBoundary) != 0) {
+    if (normal != nullptr) {
+      const float e = 1.0f - fabsf(dot(*normal, ray.dir));
+      c = c * fmaxf(0.0f, 1.0f - light.boundary_strength * e * e);
+    }
+  }
+  if constexpr ((E & kFog) != 0) {
+    const float f = expf(-light.fog_density * t_mid);
+    c = c * f + light.fog_color * (1.0f - f);
+  }
+  const float w = (1.0f - acc.a) * alpha;
+  acc.r += w * c.x;
+  acc.g += w * c.y;
+  acc.b += w * c.z;
+  acc.a += w;
+}
+
+// The world box of a brick's cells and the size of one cell, for the node (depth, x, y, z).
+struct BrickFrame {
+  Float3 origin;
+  Float3 cell;  // world size of one cell per axis
+};
+SVX_INLINE BrickFrame brick_frame(const VolumeGeometry& g, uint32_t depth, uint32_t x, uint32_t y,
+                                  uint32_t z) {
+  const Float3 cell = g.spacing * g.cell_voxels(depth);
+  const float s = float(g.brick_size);
+  return {{float(x) * s * cell.x, float(y) * s * cell.y, float(z) * s * cell.z}, cell};
+}
+
+// One split cell over [t_in, t_out].
+template <uint32_t E>
+SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame& bf,
+                           const int* cell, uint64_t index, float t_in, float t_out, Rgba& acc) {
+  const uint16_t f = v.pool.front[index], b = v.pool.back[index];
+  const float l = t_out - t_in;
+  if (f == b) {
+    composite<E>(acc, v.params, ray, transfer(v.tf, f), l, 0.5f * (t_in + t_out), nullptr);
+    return;
+  }
+  const Plane pl = decode_plane(v.pool.plane_codes[index]);
+  const Float3 centre{bf.origin.x + (float(cell[0]) + 0.5f) * bf.cell.x,
+                      bf.origin.y + (float(cell[1]) + 0.5f) * bf.cell.y,
+                      bf.origin.z + (float(cell[2]) + 0.5f) * bf.cell.z};
+  const Float3 pin = ray.origin + ray.dir * t_in - centre;
+  const Float3 pout = ray.origin + ray.dir * t_out - centre;
+  const float f_in = pl.nx * pin.x / bf.cell.x + pl.ny * pin.y / bf.cell.y +
+                     pl.nz * pin.z / bf.cell.z + pl.d;
+  const float f_out = pl.nx * pout.x / bf.cell.x + pl.ny * pout.y / bf.cell.y +
+                      pl.nz * pout.z / bf.cell.z + pl.d;
+  const Float3 normal = normalize(Float3{pl.nx / bf.cell.x, pl.ny / bf.cell.y, pl.nz / bf.cell.z});
+  const bool front_first = f_in > 0.0f;
+  const bool front_last = f_out > 0.0f;
+  if (front_first == front_last) {
+    composite<E>(acc, v.params, ray, transfer(v.tf, front_first ? f : b), l,
+                 0.5f * (t_in + t_out), &normal);
+    return;
+  }
+  const float t_plane = t_in + l * (f_in / (f_in - f_out));
+  composite<E>(acc, v.params, ray, transfer(v.tf, front_first ? f : b), t_plane - t_in,
+               0.5f * (t_in + t_plane), &normal);
+  composite<E>(acc, v.params, ray, transfer(v.tf, front_first ? b : f), t_out - t_plane,
+               0.5f * (t_plane + t_out), &normal);
+}
+
+// 3D DDA over the cells of a brick inside [t0, t1] (split or nearest cells).
+template <uint32_t E, bool kSplitCells>
+SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& ray, Float3 inv,
+                            float t0, float t1, Rgba& acc, RayCounters& counters) {
+  const VolumeGeometry& g = v.geometry;
+  const int s = g.brick_size;
+  const BrickFrame bf = brick_frame(g, leaf.brick_depth, leaf.bx, leaf.by, leaf.bz);
+  // The start cell is the one holding a point just past t0, so a ray entering exactly on a
+  // cell face starts in the cell it enters, not the one it leaves.
+  const float probe = t0 + fminf(0.5f * (t1 - t0), 1e-4f * min3(bf.cell.x, bf.cell.y, bf.cell.z));
+  const Float3 p = ray.origin + ray.dir * probe - bf.origin;
+  int cell[3];
+  int step[3];
+  for (int a = 0; a < 3; ++a) {
+    int c = int(floorf(p[a] / bf.cell[a]));
+    cell[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
+    step[a] = ray.dir[a] > 0.0f ? 1 : (ray.dir[a] < 0.0f ? -1 : 0);
+  }
+  const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const float cutoff = v.params.opacity_cutoff;
+  float t_in = t0;
+  for (;;) {
+    // Exit times recomputed from the cell index each step (no accumulated error).
+    float t_exit[3];
+    for (int a = 0; a < 3; ++a) {
+      t_exit[a] = step[a] == 0 ? kInf
+                               : (bf.origin[a] + float(cell[a] + (step[a] > 0 ? 1 : 0)) * bf.cell[a] -
+                                  ray.origin[a]) * inv[a];
+    }
+    const int axis = t_exit[0] <= t_exit[1] ? (t_exit[0] <= t_exit[2] ? 0 : 2)
+                                            : (t_exit[1] <= t_exit[2] ? 1 : 2);
+    const float t_out = fminf(fmaxf(t_exit[axis], t_in), t1);
+    if (t_out > t_in) {
+      const uint64_t index =
+          base + uint64_t(cell[0]) + uint64_t(s) * (uint64_t(cell[1]) + uint64_t(s) * uint64_t(cell[2]));
+      ++counters.dda_steps;
+      if constexpr (kSplitCells) {
+        split_cell<E>(v, ray, bf, cell, index, t_in, t_out, acc);
+      } else {
+        composite<E>(acc, v.params, ray, transfer(v.tf, v.pool.grid[index]), t_out - t_in,
+                     0.5f * (t_in + t_out), nullptr);
+      }
+    }
+    if (t_out >= t1 || acc.a >= cutoff) return;
+    t_in = t_out;
+    cell[axis] += step[axis];
+    if (cell[axis] < 0 || cell[axis] >= s) return;
+  }
+}
+
+// Trilinear value at world point p from one grid brick, clamped at the brick's borders (the
+// neighbouring bricks are not fetched: the stated approximation of the linear baseline, a
+// half-cell band at brick faces reconstructs with the nearest value along that axis).
+SVX_INLINE float trilinear(const FrameView& v, uint64_t base, const BrickFrame& bf, Float3 p) {
+  const int s = v.geometry.brick_size;
+  int i0[3], i1[3];
+  float f[3];
+  for (int a = 0; a < 3; ++a) {
+    const float gc = (p[a] - bf.origin[a]) / bf.cell[a] - 0.5f;
+    const float fl = floorf(gc);
+    f[a] = gc - fl;
+    const int c = int(fl);
+    i0[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
+    i1[a] = c + 1 < 0 ? 0 : (c + 1 >= s ? s - 1 : c + 1);
+  }
+  auto at = [&](int x, int y, int z) {
+    return float(v.pool.grid[base + uint64_t(x) + uint64_t(s) * (uint64_t(y) + uint64_t(s) * uint64_t(z))]);
+  };
+  const float c00 = at(i0[0], i0[1], i0[2]) + (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2])) * f[0];
+  const float c10 = at(i0[0], i1[1], i0[2]) + (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2])) * f[0];
+  const float c01 = at(i0[0], i0[1], i1[2]) + (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2])) * f[0];
+  const float c11 = at(i0[0], i1[1], i1[2]) + (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2])) * f[0];
+  const float c0 = c00 + (c10 - c00) * f[1];
+  const float c1 = c01 + (c11 - c01) * f[1];
+  return c0 + (c1 - c0) * f[2];
+}
+
+// Fixed-step trilinear sampling over [t0, t1]: n = ⌈l / h⌉ equal steps of the leaf interval,
+// each sample at its step's middle standing for the whole step (opacity from the step length),
+// so consecutive leaves tile the ray without gaps or overlaps.
+template <uint32_t E>
+SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
+                                float t1, Rgba& acc, RayCounters& counters) {
+  const BrickFrame bf = brick_frame(v.geometry, leaf.brick_depth, leaf.bx, leaf.by, leaf.bz);
+  const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const float h0 = fmaxf(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
+  const float l = t1 - t0;
+  const int n = int(fmaxf(1.0f, ceilf(l / h0)));
+  const float h = l / float(n);
+  for (int k = 0; k < n; ++k) {
+    const float t = t0 + (float(k) + 0.5f) * h;
+    const Float3 p = ray.origin + ray.dir * t;
+    const float value = trilinear(v, base, bf, p);
+    ++counters.dda_steps;
+    const Rgba m = transfer_linear(v.tf, value);
+    if constexpr ((E & (kShading | kSpecular | kBoundary)) != 0) {
+      if (m.a > 0.0f) {
+        Float3 grad;
+        for (int a = 0; a < 3; ++a) {
+          Float3 e{0.0f, 0.0f, 0.0f};
+          e[a] = 0.5f * bf.cell[a];
+          grad[a] = (trilinear(v, base, bf, p + e) - trilinear(v, base, bf, p - e)) / bf.cell[a];
+        }
+        const float gl = length(grad);
+        if (gl > 0.0f) {
+          const Float3 normal = grad * (1.0f / gl);
+          composite<E>(acc, v.params, ray, m, h, t, &normal);
+        } else {
+          composite<E>(acc, v.params, ray, m, h, t, nullptr);
+        }
+      }
+    } else {
+      composite<E>(acc, v.params, ray, m, h, t, nullptr);
+    }
+    if (acc.a >= v.params.opacity_cutoff) return;
+  }
+}
+
+struct TraversalEntry {
+  uint32_t node;
+  uint32_t depth;
+  uint32_t x, y, z;
+  float t0, t1;
+};
+
+// Traces the ray of pixel (px, py) and returns its premultiplied colour and opacity.
+template <uint32_t E>
+SVX_HOST_DEVICE inline Rgba trace_ray(const FrameView& v, const Ray& ray, RayCounters& counters) {
+  Rgba acc;
+  if (v.node_count == 0) return acc;
+  const Float3 inv{ray.dir.x != 0.0f ? 1.0f / ray.dir.x : kInf,
+                   ray.dir.y != 0.0f ? 1.0f / ray.dir.y : kInf,
+                   ray.dir.z != 0.0f ? 1.0f / ray.dir.z : kInf};
+  float t0, t1;
+  if (!clip_box(ray, inv, Float3{0.0f, 0.0f, 0.0f}, v.geometry.extent, t0, t1)) return acc;
+  t0 = fmaxf(t0, 0.0f);
+  if (!(t1 > t0)) return acc;
+
+  const VolumeGeometry& g = v.geometry;
+  const float cutoff = v.params.opacity_cutoff;
+  TraversalEntry stack[kTraversalStack];
+  int top = 0;
+  stack[top++] = {0u, 0u, 0u, 0u, 0u, t0, t1};
+  while (top > 0 && acc.a < cutoff) {
+    const TraversalEntry e = stack[--top];
+    const CutNode& node = v.nodes[e.node];
+    if (node.kind == kInner) {
+      const Float3 child = g.spacing * g.node_voxels(e.depth + 1);
+      const Float3 mid{float(2 * e.x + 1) * child.x, float(2 * e.y + 1) * child.y,
+                       float(2 * e.z + 1) * child.z};
+      float cuts[5];
+      int count = 0;
+      cuts[count++] = e.t0;
+      for (int a = 0; a < 3; ++a) {
+        if (ray.dir[a] == 0.0f) continue;
+        const float t = (mid[a] - ray.origin[a]) * inv[a];
+        if (t > e.t0 && t < e.t1) {
+          // insertion into the sorted list
+          int i = count++;
+          while (i > 1 && cuts[i - 1] > t) {
+            cuts[i] = cuts[i - 1];
+            --i;
+          }
+          cuts[i] = t;
+        }
+      }
+      cuts[count] = e.t1;
+      for (int i = count - 1; i >= 0; --i) {
+        const float a = cuts[i], b = cuts[i + 1];
+        if (!(b > a)) continue;
+        const Float3 p = ray.origin + ray.dir * (0.5f * (a + b));
+        const uint32_t cx = p.x >= mid.x ? 1u : 0u;
+        const uint32_t cy = p.y >= mid.y ? 1u : 0u;
+        const uint32_t cz = p.z >= mid.z ? 1u : 0u;
+        stack[top++] = {node.first_child + (cx | (cy << 1) | (cz << 2)), e.depth + 1,
+                        2 * e.x + cx, 2 * e.y + cy, 2 * e.z + cz, a, b};
+      }
+      continue;
+    }
+    if (node.kind == kEmpty) continue;
+    ++counters.leaves;
+    if (node.kind == kConstant) {
+      composite<E>(acc, v.params, ray, transfer(v.tf, node.value), e.t1 - e.t0,
+                   0.5f * (e.t0 + e.t1), nullptr);
+      continue;
+    }
+    switch (v.params.mode) {
+      case Mode::kSplit: march_cells<E, true>(v, node, ray, inv, e.t0, e.t1, acc, counters); break;
+      case Mode::kNearest: march_cells<E, false>(v, node, ray, inv, e.t0, e.t1, acc, counters); break;
+      case Mode::kTrilinear: march_trilinear<E>(v, node, ray, e.t0, e.t1, acc, counters); break;
+    }
+  }
+  return acc;
+}
+
+// One work item of the frame (render/frame_view.h's tile order): trace and store.
+template <uint32_t E>
+SVX_HOST_DEVICE inline void render_item(const FrameView& v, uint64_t item) {
+  int px, py;
+  if (!pixel_of(item, v.camera.width, v.camera.height, px, py)) return;
+  RayCounters counters;
+  const Rgba c = trace_ray<E>(v, v.camera.ray(px, py), counters);
+  const uint64_t i = uint64_t(py) * uint64_t(v.camera.width) + uint64_t(px);
+  v.image[i] = c;
+  if (v.counters != nullptr) v.counters[i] = counters;
+}
+
+}  // namespace svx::render

@@ -1,0 +1,51 @@
+#pragma once
+// Where rays run: the TBB CPU backend (the reference) or CUDA. A backend owns the brick pool
+// (host or device memory), receives the per-frame cut index and transfer table, and launches
+// the one per-ray function of render/ray_caster.h over every pixel. This interface is host
+// code (virtual is fine here); what the rays read is the POD FrameView. C++17, so the CUDA
+// translation unit can implement it.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "render/frame_view.h"
+#include "render/kernel_timer.h"
+
+namespace svx::render {
+
+// A backend that cannot run here (built without CUDA, no device, device out of memory).
+class DeviceError : public Error {
+ public:
+  using Error::Error;
+};
+
+enum class BackendKind { kCpu, kCuda };
+
+class RenderBackend {
+ public:
+  virtual ~RenderBackend() = default;
+  virtual std::string name() const = 0;
+  // (Re)creates the pool: `slots` bricks of `cells` cells; split pools keep plane codes, F and
+  // B, grid pools one value per cell.
+  virtual void allocate(uint32_t slots, uint64_t cells, bool split) = 0;
+  virtual void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
+                            const uint16_t* back) = 0;
+  virtual void upload_grid(uint32_t slot, const uint16_t* values) = 0;
+  virtual void set_transfer(const std::vector<Rgba>& table) = 0;
+  // Renders one frame: `view` carries camera, geometry and parameters (its pointers are filled
+  // by the backend), `effects` picks the specialised kernel. image (and counters, when not
+  // null) are resized to width × height and filled.
+  virtual void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
+                      std::vector<Rgba>& image, std::vector<RayCounters>* counters) = 0;
+  virtual KernelTimer& timer() = 0;
+  virtual std::string device_description() const = 0;
+};
+
+std::unique_ptr<RenderBackend> make_cpu_backend();
+// Throws DeviceError naming the reason when CUDA cannot run (not built, no device).
+std::unique_ptr<RenderBackend> make_cuda_backend();
+
+}  // namespace svx::render

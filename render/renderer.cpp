@@ -1,0 +1,255 @@
+#include "render/renderer.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace svx::render {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+uint64_t brick_cells(const DatabaseHeader& h) {
+  return uint64_t(h.brick_size) * h.brick_size * h.brick_size;
+}
+// Pool bytes per brick: split cells keep u32 code + u16 F + u16 B, grid cells one u16.
+uint64_t pool_bytes_per_brick(const DatabaseHeader& h) {
+  return brick_cells(h) * (h.reconstruction == Reconstruction::kSplit ? 8u : 2u);
+}
+
+std::unique_ptr<DatabaseReader> open_reader(const std::filesystem::path& p) {
+  return std::make_unique<DatabaseReader>(p);
+}
+
+uint32_t slot_count(const DatabaseHeader& h, uint64_t budget, const std::filesystem::path& p) {
+  const uint64_t per = pool_bytes_per_brick(h);
+  if (budget < per)
+    throw InputError(fmt::format("{}: a brick cache of {} bytes holds no brick (one brick takes {} bytes)",
+                                 p.string(), budget, per));
+  return uint32_t(std::min<uint64_t>(budget / per, 1u << 30));
+}
+
+NodeKey key_of(const CutNode& n) { return {n.brick_depth, n.bx, n.by, n.bz}; }
+
+}  // namespace
+
+Renderer::Renderer(const std::filesystem::path& database, const RendererOptions& options)
+    : backend_(options.backend == BackendKind::kCuda ? make_cuda_backend() : make_cpu_backend()),
+      reader_(open_reader(database)),
+      summaries_(*reader_),
+      cache_(slot_count(reader_->header(), options.cache_bytes, database)),
+      loader_(std::make_unique<BrickLoader>(*reader_, options.loader_threads)) {
+  const DatabaseHeader& h = reader_->header();
+  backend_->allocate(cache_.slots(), brick_cells(h), h.reconstruction == Reconstruction::kSplit);
+  // Until a transfer function is set, everything is transparent.
+  TransferFunction none;
+  none.kind = h.value_kind;
+  set_transfer_function(none);
+}
+
+Renderer::~Renderer() { loader_.reset(); }
+
+Mode Renderer::default_mode() const {
+  switch (header().reconstruction) {
+    case Reconstruction::kSplit: return Mode::kSplit;
+    case Reconstruction::kNearest: return Mode::kNearest;
+    case Reconstruction::kLinear: return Mode::kTrilinear;
+  }
+  return Mode::kSplit;
+}
+
+void Renderer::set_transfer_function(const TransferFunction& tf) {
+  table_ = TransferTable(tf, header().value_bits);
+  backend_->set_transfer(table_.entries());
+}
+
+uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
+                             const std::unordered_set<NodeKey, NodeKeyHash>* only) {
+  const auto start = Clock::now();
+  uint64_t uploaded = 0;
+  for (LoadedBrick& b : bricks) {
+    if (b.missing()) {
+      absent_.insert(b.key);
+      continue;
+    }
+    if (only != nullptr && only->count(b.key) == 0) continue;
+    if (cache_.find(b.key)) continue;
+    const auto slot = cache_.insert(b.key, frame_);
+    if (!slot) {
+      // The cut never holds more bricks than slots, so a brick the frame waits for always fits.
+      if (only != nullptr) throw Error("brick cache: no free slot for a brick of the cut");
+      continue;  // progressive: every slot is drawn this frame; dropped, requested again later
+    }
+    if (b.split) {
+      backend_->upload_split(*slot, b.split->plane_codes().data(), b.split->front().data(),
+                             b.split->back().data());
+    } else {
+      backend_->upload_grid(*slot, b.grid->values().data());
+    }
+    ++uploaded;
+  }
+  upload_seconds_ += since(start);
+  return uploaded;
+}
+
+FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& image) {
+  const auto start = Clock::now();
+  ++frame_;
+  upload_seconds_ = 0.0;
+  FrameStats stats;
+  stats.frame = frame_;
+  const Mode expected = default_mode();
+  const bool grid_mode = settings.params.mode != Mode::kSplit;
+  if ((expected == Mode::kSplit) == grid_mode)
+    throw InputError(fmt::format("{}: the database holds {} bricks; mode '{}' cannot draw them",
+                                 reader_->path().string(), reconstruction_name(header().reconstruction),
+                                 grid_mode ? "nearest/trilinear" : "split"));
+
+  CutSettings cs;
+  cs.pixel_tolerance = settings.pixel_tolerance;
+  cs.max_bricks = cache_.slots();
+  cs.frustum_cull = settings.frustum_cull;
+  LodCut cut = select_cut(summaries_, header(), settings.camera, table_, cs);
+  stats.cut_seconds = cut.stats.seconds;
+
+  // Leaves whose own brick is resident take its slot; the rest are wanted.
+  std::vector<uint32_t> wanted;
+  auto resolve_resident = [&](std::vector<uint32_t>& leaves) {
+    std::vector<uint32_t> still;
+    for (uint32_t i : leaves) {
+      CutNode& n = cut.nodes[i];
+      const NodeKey k = key_of(n);
+      if (absent_.count(k) != 0) {
+        n.kind = kEmpty;
+        continue;
+      }
+      if (const auto slot = cache_.find(k)) {
+        cache_.touch(*slot, frame_);
+        n.value = *slot;
+      } else {
+        still.push_back(i);
+      }
+    }
+    leaves.swap(still);
+  };
+  wanted = cut.brick_leaves;
+  resolve_resident(wanted);
+
+  if (settings.wait_complete) {
+    const auto wait_start = Clock::now();
+    std::unordered_set<NodeKey, NodeKeyHash> need;
+    std::vector<NodeKey> keys;
+    for (uint32_t i : wanted) {
+      keys.push_back(key_of(cut.nodes[i]));
+      need.insert(keys.back());
+    }
+    loader_->request(keys);
+    while (!wanted.empty()) {
+      auto batch = loader_->take(true);
+      if (batch.empty() && loader_->pending() == 0) {
+        // Requests can only vanish if replaced; ask again for what is left.
+        keys.clear();
+        for (uint32_t i : wanted) keys.push_back(key_of(cut.nodes[i]));
+        loader_->request(keys);
+        continue;
+      }
+      stats.bricks_uploaded += integrate(batch, &need);
+      resolve_resident(wanted);
+    }
+    stats.wait_seconds = since(wait_start) - upload_seconds_;
+  } else {
+    auto batch = loader_->take(false);
+    stats.bricks_uploaded += integrate(batch, nullptr);
+    resolve_resident(wanted);
+    std::vector<NodeKey> keys;
+    for (uint32_t i : wanted) {
+      CutNode& n = cut.nodes[i];
+      const NodeKey own = key_of(n);
+      keys.push_back(own);
+      NodeKey k = own;
+      bool found = false;
+      while (k.depth > 0 && !found) {
+        k = k.parent();
+        if (const auto slot = cache_.find(k)) {
+          cache_.touch(*slot, frame_);
+          n.value = *slot;
+          n.brick_depth = k.depth;
+          n.bx = k.x;
+          n.by = k.y;
+          n.bz = k.z;
+          found = true;
+        }
+      }
+      if (found) {
+        ++stats.stand_ins;
+      } else {
+        n.kind = kEmpty;
+        ++stats.holes;
+      }
+    }
+    loader_->request(keys);
+    stats.complete = wanted.empty();
+  }
+  stats.upload_seconds = upload_seconds_;
+
+  FrameView view;
+  view.camera = settings.camera;
+  view.geometry = volume_geometry(header());
+  view.params = settings.params;
+  std::vector<RayCounters> counters;
+  const auto kernel_start = Clock::now();
+  backend_->render(view, cut.nodes, settings.effects, image, settings.count_steps ? &counters : nullptr);
+  stats.kernel_seconds = since(kernel_start);
+
+  for (const RayCounters& c : counters) {
+    stats.dda_steps += c.dda_steps;
+    stats.leaves_entered += c.leaves;
+  }
+  stats.rays = uint64_t(settings.camera.width) * uint64_t(settings.camera.height);
+  stats.cut = cut.stats;
+  stats.summaries_read = summaries_.reads();
+  stats.cache_slots = cache_.slots();
+  stats.bricks_resident = cache_.resident();
+  stats.loader = loader_->counters();
+  stats.seconds = since(start);
+  return stats;
+}
+
+nlohmann::json to_json(const FrameStats& s) {
+  return {
+      {"frame", s.frame},
+      {"frame_ms", s.seconds * 1e3},
+      {"cut_ms", s.cut_seconds * 1e3},
+      {"wait_ms", s.wait_seconds * 1e3},
+      {"upload_ms", s.upload_seconds * 1e3},
+      {"kernel_ms", s.kernel_seconds * 1e3},
+      {"cut",
+       {{"nodes", s.cut.nodes},
+        {"brick_leaves", s.cut.brick_leaves},
+        {"constant_leaves", s.cut.constant_leaves},
+        {"empty_leaves", s.cut.empty_leaves},
+        {"transparent_skipped", s.cut.transparent},
+        {"frustum_culled", s.cut.culled},
+        {"max_depth", s.cut.max_depth},
+        {"budget_limited", s.cut.budget_limited}}},
+      {"summaries_read", s.summaries_read},
+      {"cache", {{"slots", s.cache_slots}, {"resident", s.bricks_resident}, {"uploaded", s.bricks_uploaded}}},
+      {"stand_ins", s.stand_ins},
+      {"holes", s.holes},
+      {"complete", s.complete},
+      {"loader",
+       {{"requested", s.loader.requested},
+        {"loaded", s.loader.loaded},
+        {"bytes_read", s.loader.bytes},
+        {"missing", s.loader.missing}}},
+      {"rays", s.rays},
+      {"dda_steps", s.dda_steps},
+      {"leaves_entered", s.leaves_entered},
+  };
+}
+
+}  // namespace svx::render

@@ -1,0 +1,106 @@
+#pragma once
+// One frame, end to end (DESIGN §4): choose the cut on the CPU (render/lod_cut.h), bring its
+// bricks into the cache (render/brick_cache.h) from the loader threads
+// (render/brick_loader.h), fix each brick leaf to a cache slot — or, while its brick is still
+// loading, to the nearest resident ancestor's — and hand the flattened cut to the backend,
+// which traces every pixel (render/ray_caster.h).
+//
+// wait_complete = true (headless renders, tests) blocks until every brick of the cut is
+// resident, so the image is the cut's exact rendering; false (interactive) never blocks: what
+// is missing is requested and drawn from the coarser stand-in meanwhile.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <unordered_set>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "io/database_reader.h"
+#include "render/brick_cache.h"
+#include "render/brick_loader.h"
+#include "render/lod_cut.h"
+#include "render/render_backend.h"
+#include "render/summary_store.h"
+#include "render/transfer_function.h"
+
+namespace svx::render {
+
+struct RendererOptions {
+  BackendKind backend = BackendKind::kCpu;
+  uint64_t cache_bytes = uint64_t(1) << 30;  // brick pool budget (device memory for CUDA)
+  int loader_threads = 1;
+};
+
+struct FrameSettings {
+  CameraView camera;
+  RenderParams params;  // mode must suit the database: split, or nearest/trilinear on grids
+  uint32_t effects = 0;
+  float pixel_tolerance = 1.0f;
+  bool wait_complete = true;
+  bool frustum_cull = true;
+  bool count_steps = true;  // per-ray counters (DDA steps) for the stats
+};
+
+struct FrameStats {
+  uint64_t frame = 0;
+  double seconds = 0.0;         // the whole frame
+  double cut_seconds = 0.0;     // cut selection
+  double wait_seconds = 0.0;    // blocked on the loader (wait_complete)
+  double upload_seconds = 0.0;  // bricks into the pool
+  double kernel_seconds = 0.0;  // the ray-casting launch
+  CutStats cut;
+  uint64_t summaries_read = 0;   // node summaries read from the database so far
+  uint32_t cache_slots = 0;
+  uint32_t bricks_resident = 0;
+  uint64_t bricks_uploaded = 0;  // this frame
+  uint64_t stand_ins = 0;        // brick leaves drawn from an ancestor (progressive)
+  uint64_t holes = 0;            // brick leaves with nothing resident to draw (progressive)
+  bool complete = true;          // every brick of the cut was drawn from its own brick
+  LoaderCounters loader;         // totals since the renderer opened the database
+  uint64_t rays = 0;
+  uint64_t dda_steps = 0;
+  uint64_t leaves_entered = 0;
+};
+
+nlohmann::json to_json(const FrameStats& s);
+
+class Renderer {
+ public:
+  // Throws IoError / FormatError for the database, InputError when the cache budget cannot
+  // hold one brick, DeviceError when the backend cannot run.
+  Renderer(const std::filesystem::path& database, const RendererOptions& options);
+  ~Renderer();
+
+  const DatabaseHeader& header() const { return reader_->header(); }
+  const DatabaseReader& database() const { return *reader_; }
+  RenderBackend& backend() { return *backend_; }
+  // The mode that suits the database: split for split bricks, trilinear for linear pyramids,
+  // nearest for nearest pyramids.
+  Mode default_mode() const;
+
+  void set_transfer_function(const TransferFunction& tf);
+  const TransferTable& transfer_table() const { return table_; }
+
+  FrameStats render(const FrameSettings& settings, std::vector<Rgba>& image);
+
+  LoaderCounters loader_counters() const { return loader_->counters(); }
+  const BrickCache& cache() const { return cache_; }
+
+ private:
+  uint64_t integrate(std::vector<LoadedBrick>& bricks, const std::unordered_set<NodeKey, NodeKeyHash>* only);
+
+  // The backend first: "no CUDA device" is reported before any file is touched.
+  std::unique_ptr<RenderBackend> backend_;
+  std::unique_ptr<DatabaseReader> reader_;
+  SummaryStore summaries_;
+  BrickCache cache_;
+  std::unique_ptr<BrickLoader> loader_;
+  TransferTable table_;
+  std::unordered_set<NodeKey, NodeKeyHash> absent_;  // keys the loader found no record for
+  uint64_t frame_ = 0;
+  double upload_seconds_ = 0.0;
+};
+
+}  // namespace svx::render

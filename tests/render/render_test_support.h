@@ -1,0 +1,255 @@
+#pragma once
+// Shared by the renderer tests: small databases built from synth scenes (through the real
+// single-process build, or written directly for grid pyramids and huge sparse volumes), and the
+// exact analytic render of a scene — ray/shape intervals in double precision, the piecewise-
+// constant value along the ray from the scene's own painter's rule, and the exact integral
+// Σ c_i α_i Π_{j<i} (1 − α_j) with α_i = 1 − exp(−τ_i l_i). It shares no code with render/
+// except the camera's ray directions and the transfer table's values.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/node_summary.h"
+#include "io/database_writer.h"
+#include "io/volume_reader.h"
+#include "partition/octree_layout.h"
+#include "pipeline/octree_builder.h"
+#include "render/camera.h"
+#include "render/vec_math.h"
+#include "synth/scene.h"
+#include "synth/volume_generator.h"
+
+namespace svx::render::testing {
+
+namespace fs = std::filesystem;
+
+inline fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("svx-render-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Scene → NRRD → svx::build_octree (split voxels).
+inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, int n, int m, int s) {
+  synth::GenerateOptions go;
+  go.sync = false;
+  go.threads = 2;
+  const auto gen = synth::generate_volume(scene, (dir / "v.nhdr").string(), go);
+  const auto reader = open_volume(gen.nhdr_path);
+  BuildConfig c;
+  c.value_kind = scene.kind;
+  c.split.block_width = n;
+  c.split.overlap = m;
+  c.brick_size = s;
+  const fs::path out = dir / "v.svxdb";
+  DatabaseWriter w(out, make_database_header(reader->info(), c), true);
+  build_octree(*reader, c, w);
+  w.commit();
+  return out;
+}
+
+// Scene → nearest (mode / median-free: labels use the mode, intensities the average) grid
+// pyramid with G-cell bricks, written directly with put_grid_brick.
+inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, int g, Reconstruction r) {
+  const Index3 dims = scene.dims;
+  const OctreeLayout layout(dims, 1, g);
+  DatabaseHeader h;
+  h.dims = dims;
+  h.value_kind = scene.kind;
+  h.value_bits = 8;
+  h.reconstruction = r;
+  h.block_width = 1;
+  h.overlap = 0;
+  h.brick_size = uint16_t(g);
+  h.depth_count = uint8_t(layout.depth_count());
+  const fs::path out = dir / (std::string("grid-") + std::string(reconstruction_name(r)) + ".svxdb");
+  DatabaseWriter w(out, h, true);
+  // Level values, finest first; a level of depth d has cell_counts(d) cells.
+  std::vector<uint16_t> level(std::size_t(dims.product()));
+  for (int64_t z = 0; z < dims.z; ++z)
+    for (int64_t y = 0; y < dims.y; ++y)
+      for (int64_t x = 0; x < dims.x; ++x)
+        level[std::size_t(x + dims.x * (y + dims.y * z))] = scene.voxel(x, y, z);
+  Index3 cur = dims;
+  for (int d = layout.leaf_depth(); d >= 0; --d) {
+    const Index3 nodes = layout.node_counts(d);
+    for (int64_t nz = 0; nz < nodes.z; ++nz)
+      for (int64_t ny = 0; ny < nodes.y; ++ny)
+        for (int64_t nx = 0; nx < nodes.x; ++nx) {
+          GridBrick b(g);
+          NodeSummary s;
+          for (int k = 0; k < g; ++k)
+            for (int j = 0; j < g; ++j)
+              for (int i = 0; i < g; ++i) {
+                const int64_t cx = nx * g + i, cy = ny * g + j, cz = nz * g + k;
+                const int64_t qx = std::min(cx, cur.x - 1), qy = std::min(cy, cur.y - 1), qz = std::min(cz, cur.z - 1);
+                const uint16_t v = level[std::size_t(qx + cur.x * (qy + cur.y * qz))];
+                b.values()[b.index(i, j, k)] = v;
+                if (cx < cur.x && cy < cur.y && cz < cur.z) s.add(v, 8);
+              }
+          const NodeKey key{uint32_t(d), uint32_t(nx), uint32_t(ny), uint32_t(nz)};
+          if (s.min_value == s.max_value) {
+            s.flags = NodeSummary::kConstant;
+          } else {
+            w.put_grid_brick(key, b);
+          }
+          w.put_node(key, s);
+        }
+    if (d == 0) break;
+    // Parent level: mode (labels) or rounded mean (intensities) of the ≤ 8 children.
+    const Index3 next{(cur.x + 1) / 2, (cur.y + 1) / 2, (cur.z + 1) / 2};
+    std::vector<uint16_t> up(std::size_t(next.product()));
+    for (int64_t z = 0; z < next.z; ++z)
+      for (int64_t y = 0; y < next.y; ++y)
+        for (int64_t x = 0; x < next.x; ++x) {
+          std::vector<uint16_t> vals;
+          for (int c = 0; c < 8; ++c) {
+            const int64_t a = 2 * x + (c & 1), bb = 2 * y + ((c >> 1) & 1), cc = 2 * z + ((c >> 2) & 1);
+            if (a < cur.x && bb < cur.y && cc < cur.z) vals.push_back(level[std::size_t(a + cur.x * (bb + cur.y * cc))]);
+          }
+          uint16_t v = 0;
+          if (scene.kind == ValueKind::kLabel) {
+            std::sort(vals.begin(), vals.end());
+            std::size_t best = 0, run = 0;
+            for (std::size_t i = 0; i < vals.size(); ++i) {
+              run = (i > 0 && vals[i] == vals[i - 1]) ? run + 1 : 1;
+              if (run > best) {
+                best = run;
+                v = vals[i];
+              }
+            }
+          } else {
+            double sum = 0;
+            for (uint16_t q : vals) sum += q;
+            v = uint16_t(std::lround(sum / double(vals.size())));
+          }
+          up[std::size_t(x + next.x * (y + next.y * z))] = v;
+        }
+    level.swap(up);
+    cur = next;
+  }
+  w.commit();
+  return out;
+}
+
+// Entry/exit of the ray o + t·d with one shape; false when it misses.
+inline bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0, double& t1) {
+  if (const auto* s = std::get_if<synth::Sphere>(&shape)) {
+    const synth::Vec3 oc = o - s->center;
+    const double b = synth::dot(oc, d), c = synth::dot(oc, oc) - s->radius * s->radius;
+    const double disc = b * b - c;
+    if (disc < 0) return false;
+    const double r = std::sqrt(disc);
+    t0 = -b - r;
+    t1 = -b + r;
+    return true;
+  }
+  if (const auto* bx = std::get_if<synth::Box>(&shape)) {
+    t0 = -1e300;
+    t1 = 1e300;
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] == 0.0) {
+        if (o[a] < bx->min[a] || o[a] > bx->max[a]) return false;
+        continue;
+      }
+      double ta = (bx->min[a] - o[a]) / d[a], tb = (bx->max[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    return t1 > t0;
+  }
+  if (const auto* sl = std::get_if<synth::Slab>(&shape)) {
+    const double nd = synth::dot(sl->normal, d), no = synth::dot(sl->normal, o) - sl->offset;
+    const double h = 0.5 * sl->thickness;
+    if (nd == 0.0) {
+      if (std::abs(no) > h) return false;
+      t0 = -1e300;
+      t1 = 1e300;
+      return true;
+    }
+    t0 = (-h - no) / nd;
+    t1 = (h - no) / nd;
+    if (t0 > t1) std::swap(t0, t1);
+    return true;
+  }
+  throw std::logic_error("analytic render: only spheres, boxes and slabs");
+}
+
+struct Pixel {
+  double r = 0, g = 0, b = 0, a = 0;
+};
+
+// The exact unshaded render of `scene` (volume box [0, dims]) with transfer table `table`.
+inline std::vector<Pixel> analytic_render(const synth::Scene& scene, const CameraView& cam,
+                                          const std::vector<Rgba>& table) {
+  std::vector<Pixel> img(std::size_t(cam.width) * std::size_t(cam.height));
+  const synth::Box volume{{0, 0, 0}, {double(scene.dims.x), double(scene.dims.y), double(scene.dims.z)}};
+  for (int py = 0; py < cam.height; ++py)
+    for (int px = 0; px < cam.width; ++px) {
+      const Ray ray = cam.ray(px, py);
+      const synth::Vec3 o{ray.origin.x, ray.origin.y, ray.origin.z};
+      const synth::Vec3 d = synth::normalized(synth::Vec3{ray.dir.x, ray.dir.y, ray.dir.z});
+      double v0, v1;
+      Pixel p;
+      if (shape_interval(volume, o, d, v0, v1)) {
+        v0 = std::max(v0, 0.0);
+        std::vector<double> ts{v0, v1};
+        for (const auto& s : scene.shapes) {
+          double a, b;
+          if (!shape_interval(s.shape, o, d, a, b)) continue;
+          if (a > v0 && a < v1) ts.push_back(a);
+          if (b > v0 && b < v1) ts.push_back(b);
+        }
+        std::sort(ts.begin(), ts.end());
+        for (std::size_t i = 0; i + 1 < ts.size() && v1 > v0; ++i) {
+          const double l = ts[i + 1] - ts[i];
+          if (l <= 0) continue;
+          const synth::Vec3 m = o + d * (0.5 * (ts[i] + ts[i + 1]));
+          const uint16_t value = synth::quantize(scene.value_at(m), scene.max_value());
+          const Rgba e = table[value];
+          const double alpha = 1.0 - std::exp(-double(e.a) * l);
+          const double w = (1.0 - p.a) * alpha;
+          p.r += w * e.r;
+          p.g += w * e.g;
+          p.b += w * e.b;
+          p.a += w;
+        }
+      }
+      img[std::size_t(py) * std::size_t(cam.width) + std::size_t(px)] = p;
+    }
+  return img;
+}
+
+struct ImageError {
+  double rmse = 0;       // over all RGBA channels of all pixels
+  double max_abs = 0;    // largest channel difference
+  double bad_fraction = 0;  // pixels with some channel off by more than 0.1
+};
+
+inline ImageError compare(const std::vector<Rgba>& got, const std::vector<Pixel>& want) {
+  ImageError e;
+  double sum = 0;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const double d[4] = {got[i].r - want[i].r, got[i].g - want[i].g, got[i].b - want[i].b, got[i].a - want[i].a};
+    double m = 0;
+    for (double x : d) {
+      sum += x * x;
+      m = std::max(m, std::abs(x));
+    }
+    e.max_abs = std::max(e.max_abs, m);
+    if (m > 0.1) ++bad;
+  }
+  e.rmse = std::sqrt(sum / double(4 * got.size()));
+  e.bad_fraction = double(bad) / double(got.size());
+  return e;
+}
+
+}  // namespace svx::render::testing

@@ -1,0 +1,220 @@
+// The cut, the cache and the loader: transfer-function changes read no brick, a cache smaller
+// than the database still renders correctly, progressive frames converge to the waited-for
+// image, and a 4096³ mostly-constant database (2³⁶ voxels) renders exactly.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "render/renderer.h"
+#include "render_test_support.h"
+
+namespace svx::render {
+namespace {
+
+using namespace svx::render::testing;
+
+TransferFunction tf_for(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> e) {
+  TransferFunction tf;
+  tf.kind = ValueKind::kLabel;
+  for (const auto& [v, c, x] : e) tf.labels.push_back({v, c, x, true});
+  return tf;
+}
+
+FrameStats frame(Renderer& r, const CameraView& cam, float tol, std::vector<Rgba>& img, bool wait = true) {
+  FrameSettings fs;
+  fs.camera = cam;
+  fs.pixel_tolerance = tol;
+  fs.params.mode = r.default_mode();
+  fs.wait_complete = wait;
+  return r.render(fs, img);
+}
+
+synth::Scene two_label_scene() {
+  synth::Scene s;
+  s.dims = {64, 64, 64};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Box{{4.5, 6.2, 5.1}, {40.4, 30.3, 58.6}}, 1});
+  s.shapes.push_back({synth::Sphere{{40.1, 40.7, 30.2}, 18.3}, 2});
+  return s;
+}
+
+class Streaming : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(temp_dir("streaming"));
+    db_ = new fs::path(build_split_db(two_label_scene(), *dir_, 2, 2, 8));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete db_;
+  }
+  static fs::path* dir_;
+  static fs::path* db_;
+};
+fs::path* Streaming::dir_ = nullptr;
+fs::path* Streaming::db_ = nullptr;
+
+const CameraView kCam = make_camera({-50, -40, 100}, {32, 32, 32}, {0, 0, 1}, 40, 64, 64);
+
+TEST_F(Streaming, TransferFunctionChangeReadsNoBrick) {
+  Renderer r(*db_, {});
+  r.set_transfer_function(tf_for({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}}));
+  std::vector<Rgba> a, b, c;
+  frame(r, kCam, 0.5f, a);
+  const LoaderCounters before = r.loader_counters();
+  ASSERT_GT(before.loaded, 0u);
+  // New colours and extinctions, and label 2 hidden: a subset of what is resident.
+  r.set_transfer_function(tf_for({{1, {0, 1, 0}, 0.05f}, {2, {1, 1, 0}, 0.0f}}));
+  const FrameStats s = frame(r, kCam, 0.5f, b);
+  EXPECT_EQ(r.loader_counters().loaded, before.loaded);
+  EXPECT_EQ(r.loader_counters().requested, before.requested);
+  EXPECT_EQ(s.bricks_uploaded, 0u);
+  EXPECT_GT(s.cut.transparent, 0u);  // nodes holding only labels 0 and 2 are skipped now
+  const ImageError e = compare(b, analytic_render(two_label_scene(), kCam, r.transfer_table().entries()));
+  std::printf("[measured] tf_change: rmse %.5f\n", e.rmse);
+  EXPECT_LT(e.rmse, 0.03);
+}
+
+// The database holds far more bricks than the cache: views of different parts evict each
+// other, and every frame equals (bit for bit) the frame of a renderer whose cache holds all.
+TEST_F(Streaming, CacheSmallerThanDatabase) {
+  const auto tf = tf_for({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  RendererOptions big;
+  Renderer all(*db_, big);
+  all.set_transfer_function(tf);
+  RendererOptions small;
+  small.cache_bytes = 12 * 8 * 8 * 8 * 8;  // 12 bricks of 8³ split voxels (8 bytes each)
+  Renderer few(*db_, small);
+  few.set_transfer_function(tf);
+  const DatabaseStats stats = few.database().scan();
+  ASSERT_GT(stats.brick_records, 4 * uint64_t(few.cache().slots()));
+  int compared = 0;
+  // Narrow views of different parts: each cut fits the cache, together they do not.
+  const CameraView views[] = {
+      make_camera({-60, 20, 30}, {20, 20, 30}, {0, 0, 1}, 8, 48, 48),
+      make_camera({120, 40, 30}, {40, 40, 30}, {0, 0, 1}, 8, 48, 48),
+      make_camera({40, 40, 130}, {40, 40, 30}, {0, 1, 0}, 8, 48, 48),
+      make_camera({20, -60, 50}, {20, 20, 50}, {0, 0, 1}, 8, 48, 48),
+      make_camera({-60, 20, 30}, {20, 20, 30}, {0, 0, 1}, 8, 48, 48)};
+  for (const CameraView& v : views) {
+    std::vector<Rgba> a, b;
+    const FrameStats sa = frame(all, v, 0.3f, a);
+    const FrameStats sb = frame(few, v, 0.3f, b);
+    std::printf("[measured] view: %llu brick leaves, %llu uploaded%s\n", static_cast<unsigned long long>(sb.cut.brick_leaves),
+                static_cast<unsigned long long>(sb.bricks_uploaded), sb.cut.budget_limited ? " (budget-limited)" : "");
+    if (sb.cut.budget_limited) continue;  // coarser by design; compared below
+    ASSERT_EQ(sa.cut.brick_leaves, sb.cut.brick_leaves);
+    for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].r, b[i].r);
+    ++compared;
+  }
+  EXPECT_GE(compared, 3);
+  EXPECT_GT(few.cache().evictions(), 0u);
+  // A whole-volume view at pixel tolerance 0.05 wants every leaf; with 12 slots the cut stops
+  // coarser, still a correct image of the scene.
+  std::vector<Rgba> img;
+  const FrameStats s = frame(few, kCam, 0.05f, img);
+  EXPECT_TRUE(s.cut.budget_limited);
+  EXPECT_LE(s.cut.brick_leaves, few.cache().slots());
+  const ImageError e = compare(img, analytic_render(two_label_scene(), kCam, few.transfer_table().entries()));
+  std::printf("[measured] budget_limited (12 slots): rmse %.5f, %llu brick leaves\n", e.rmse,
+              static_cast<unsigned long long>(s.cut.brick_leaves));
+  EXPECT_LT(e.rmse, 0.12);
+}
+
+TEST_F(Streaming, ProgressiveConvergesToCompleteFrame) {
+  const auto tf = tf_for({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  Renderer ref(*db_, {});
+  ref.set_transfer_function(tf);
+  std::vector<Rgba> want;
+  frame(ref, kCam, 0.5f, want);
+  Renderer r(*db_, {});
+  r.set_transfer_function(tf);
+  std::vector<Rgba> img;
+  FrameStats s = frame(r, kCam, 0.5f, img, false);
+  EXPECT_FALSE(s.complete);  // nothing is resident at the first frame
+  for (int i = 0; i < 2000 && !s.complete; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    s = frame(r, kCam, 0.5f, img, false);
+  }
+  ASSERT_TRUE(s.complete);
+  for (std::size_t i = 0; i < img.size(); ++i) ASSERT_EQ(img[i].r, want[i].r);
+}
+
+// 4096³ voxels, N = 2, S = 32: depth_count 7. A box of label 1 at [2048, 2176)³ is aligned to
+// the cells of every level, so every level is exact; everything else is constant 0 and only
+// the nodes on the path to the box are stored (5 bricks, 41 summaries).
+TEST(HugeSparse, Renders4096CubedExactly) {
+  const fs::path dir = temp_dir("huge");
+  DatabaseHeader h;
+  h.dims = {4096, 4096, 4096};
+  h.value_kind = ValueKind::kLabel;
+  h.block_width = 2;
+  h.brick_size = 32;
+  h.depth_count = 7;
+  const fs::path db = dir / "huge.svxdb";
+  {
+    DatabaseWriter w(db, h, true);
+    NodeSummary zero;
+    zero.add(0, 8);
+    zero.flags = NodeSummary::kConstant;
+    NodeSummary one;
+    one.add(1, 8);
+    one.flags = NodeSummary::kConstant;
+    for (uint32_t d = 0; d <= 5; ++d) {
+      const uint32_t nw = uint32_t(h.node_width(d));
+      const uint32_t c = 2048 / nw;
+      const NodeKey key{d, c, c, c};
+      if (d == 5) {
+        w.put_node(key, one);
+      } else {
+        SplitBrick b(32);
+        NodeSummary s;
+        const uint32_t cw = nw / 32;
+        for (int z = 0; z < 32; ++z)
+          for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) {
+              auto in = [&](int i) {
+                const uint32_t v = c * nw + uint32_t(i) * cw;
+                return v >= 2048 && v < 2176;
+              };
+              const uint16_t v = (in(x) && in(y) && in(z)) ? 1 : 0;
+              b.set(b.index(x, y, z), 0, v, v);
+              s.add(v, 8);
+            }
+        w.put_split_brick(key, b);
+        w.put_node(key, s);
+      }
+      if (d == 0) continue;
+      const NodeKey parent = key.parent();
+      for (unsigned i = 0; i < 8; ++i) {
+        const NodeKey sib = parent.child(i);
+        if (!(sib == key)) w.put_node(sib, zero);
+      }
+    }
+    w.commit();
+  }
+  synth::Scene s;
+  s.dims = h.dims;
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Box{{2048, 2048, 2048}, {2176, 2176, 2176}}, 1});
+  Renderer r(db, {});
+  r.set_transfer_function(tf_for({{1, {1, 0.5f, 0}, 0.01f}}));
+  const CameraView cams[] = {make_camera({-3000, -2500, 6000}, {2112, 2112, 2112}, {0, 0, 1}, 4, 64, 64),
+                             make_camera({2100, 2090, 2000}, {2112, 2112, 2112}, {0, 0, 1}, 80, 48, 48)};
+  for (const CameraView& cam : cams) {
+    for (float tol : {0.5f, 8.0f}) {
+      std::vector<Rgba> img;
+      const FrameStats st = frame(r, cam, tol, img);
+      const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
+      std::printf("[measured] huge_sparse tol %.1f: rmse %.6f max %.5f, %llu brick leaves, depth %d\n", tol, e.rmse,
+                  e.max_abs, static_cast<unsigned long long>(st.cut.brick_leaves), st.cut.max_depth);
+      EXPECT_LT(e.max_abs, 2e-3);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace svx::render
