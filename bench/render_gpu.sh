@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # CPU vs CUDA rendering on one GPU machine, in one go (DESIGN §4, docs/RENDERING.md §Bench):
-#  (a) a label volume (svx synth --preset intersecting, ≥ 2048³ by default) built with svx-build
-#      as split voxels and, when svx-build supports it, as a linear grid pyramid — or prebuilt
-#      databases given as arguments;
+#  (a) a label volume (svx synth --preset intersecting, ≥ 2048³ by default) built as split voxels
+#      and as a linear grid pyramid — or prebuilt databases given as arguments. The build uses
+#      bench/svx_fixture_build (the same library path as a one-rank svx-build, without MPI: GPU
+#      machines here have no MPI runtime); set BUILDER=.../svx-build where one exists;
 #  (b) the same scenes rendered by --backend cpu and --backend cuda, float images compared:
 #      max |Δ| and RMSE over all RGBA channels, and the fraction of pixels with a channel off by
 #      more than 0.01; pass = RMSE ≤ 1e-3 and max |Δ| ≤ 0.1 (the DDA may order a tie between
@@ -15,7 +16,8 @@
 #
 # Usage:  bench/render_gpu.sh [SPLIT_DB [LINEAR_DB]]
 #   env:  OUT (default ./out/render-gpu), DIMS (2048), BUILD (build-render), REPEAT (5),
-#         CACHE_MB (16384), WORK (scratch for generated volumes, default $OUT/work)
+#         CACHE_MB (16384), WORK (scratch for generated volumes, default $OUT/work),
+#         BUILDER (default $BUILD/bench/svx_fixture_build)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -25,13 +27,14 @@ BUILD=${BUILD:-$ROOT/build-render}
 REPEAT=${REPEAT:-5}
 CACHE_MB=${CACHE_MB:-16384}
 WORK=${WORK:-$OUT/work}
+BUILDER=${BUILDER:-$BUILD/bench/svx_fixture_build}
 mkdir -p "$OUT" "$WORK"
 log() { echo "[render_gpu] $*" | tee -a "$OUT/log.txt"; }
 
 if [[ ! -x $BUILD/app/svx-render ]]; then
   log "building svx, svx-build, svx-render in $BUILD"
   cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >>"$OUT/log.txt" 2>&1
-  ninja -C "$BUILD" svx svx-build svx-render >>"$OUT/log.txt" 2>&1
+  ninja -C "$BUILD" svx svx_fixture_build svx-render >>"$OUT/log.txt" 2>&1
 fi
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >"$OUT/gpu.txt" 2>&1 || true
 
@@ -41,23 +44,17 @@ if [[ -z $SPLIT_DB ]]; then
   SPLIT_DB=$WORK/intersecting-$DIMS.svxdb
   if [[ ! -f $SPLIT_DB ]]; then
     log "generating ${DIMS}³ label volume"
-    /usr/bin/time -v "$BUILD/app/svx" synth --preset intersecting --dims "$DIMS" --kind label \
+    "$BUILD/app/svx" synth --preset intersecting --dims "$DIMS" --kind label \
       -o "$WORK/intersecting-$DIMS.nhdr" >>"$OUT/log.txt" 2>&1
     log "building split database (this is the long step on few cores)"
-    /usr/bin/time -v "$BUILD/app/svx-build" "$WORK/intersecting-$DIMS.nhdr" --kind label \
-      -o "$SPLIT_DB" --overwrite >>"$OUT/log.txt" 2>&1
+    "$BUILDER" "$WORK/intersecting-$DIMS.nhdr" --kind label -o "$SPLIT_DB" 2>&1 | tee -a "$OUT/log.txt"
   fi
   if [[ -z $LINEAR_DB ]]; then
     LINEAR_DB=$WORK/intersecting-$DIMS-linear.svxdb
     if [[ ! -f $LINEAR_DB ]]; then
-      if "$BUILD/app/svx-build" --help 2>&1 | grep -q -- --reconstruction; then
-        log "building linear grid pyramid"
-        "$BUILD/app/svx-build" "$WORK/intersecting-$DIMS.nhdr" --kind label --reconstruction linear \
-          -o "$LINEAR_DB" --overwrite >>"$OUT/log.txt" 2>&1 || { log "linear build failed"; LINEAR_DB=; }
-      else
-        log "svx-build has no --reconstruction yet: trilinear rows skipped"
-        LINEAR_DB=
-      fi
+      log "building linear grid pyramid"
+      "$BUILDER" "$WORK/intersecting-$DIMS.nhdr" --kind label --reconstruction linear \
+        -o "$LINEAR_DB" 2>&1 | tee -a "$OUT/log.txt" || { log "linear build failed"; LINEAR_DB=; }
     fi
   fi
 fi
@@ -73,7 +70,7 @@ run() {  # name db backend tolerance mode
   log "render $name"
   "$BUILD/app/svx-render" "$SCENE" --database "$db" --backend "$backend" --tolerance "$tol" \
     --reconstruction "$mode" --repeat "$REPEAT" --cache-mb "$CACHE_MB" \
-    -o "$OUT/$name.png" --float "$OUT/$name.f32" --stats "$OUT/$name.json" >>"$OUT/log.txt" 2>&1 \
+    -o "$OUT/$name.png" --float "$WORK/$name.f32" --stats "$OUT/$name.json" >>"$OUT/log.txt" 2>&1 \
     || { log "  $name failed (exit $?)"; return 0; }
 }
 
@@ -95,9 +92,9 @@ if command -v ncu >/dev/null; then
     "$BUILD/app/svx-render" "$SCENE" --backend cuda -o "$OUT/ncu.png" >>"$OUT/log.txt" 2>&1 || true
 fi
 
-python3 - "$OUT" <<'PY'
+python3 - "$OUT" "$WORK" <<'PY'
 import json, math, os, struct, sys
-out = sys.argv[1]
+out, work = sys.argv[1], sys.argv[2]
 def load_img(p):
     h = json.load(open(p + ".json"))
     raw = open(p, "rb").read()
@@ -119,7 +116,7 @@ for mode in ("split", "linear"):
                              steady_frame_ms=steady[len(steady) // 2], steady_kernel_ms=kern[len(kern) // 2],
                              bricks=fr[0]["cut"]["brick_leaves"], bytes_read=fr[0]["loader"]["bytes_read"],
                              dda_steps=fr[-1]["dda_steps"], budget_limited=fr[0]["cut"]["budget_limited"]))
-        a, b = (os.path.join(out, f"{mode}-tol{tol}-{be}.f32") for be in ("cpu", "cuda"))
+        a, b = (os.path.join(work, f"{mode}-tol{tol}-{be}.f32") for be in ("cpu", "cuda"))
         if os.path.exists(a) and os.path.exists(b):
             w, h, x = load_img(a); _, _, y = load_img(b)
             d = [abs(p - q) for p, q in zip(x, y)]
