@@ -207,7 +207,11 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   svx::app::ProgressBar bar(plan.total_work(), root && !o.quiet, isatty(STDERR_FILENO) != 0);
   uint64_t done = 0, resumed = 0, built_units = 0, resumed_units = 0;
   const uint64_t kill_after = kill_after_units();
-  auto absorb = [&] { done += channel.drain(); };  // work reported by the other ranks
+  auto absorb = [&] {  // work reported by the other ranks
+    const auto [other_done, other_resumed] = channel.drain();
+    done += other_done;
+    resumed += other_resumed;
+  };
   const svx::UnitCallback on_unit = [&](const svx::WorkUnit& unit, bool skipped) {
     const uint64_t w = plan.unit_work(unit);
     (skipped ? resumed_units : built_units) += 1;
@@ -218,7 +222,7 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
       absorb();
       bar.update(done, resumed);
     } else {
-      channel.report(w);
+      channel.report(w, skipped ? w : 0);
     }
   };
 
@@ -240,7 +244,14 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
     }
   });
   const std::vector<double> rank_rss = mpi.gather(peak_rss_mib());
+  // The job's unit counts: every rank's, not only rank 0's.
+  const std::vector<double> rank_built = mpi.gather(double(built_units));
+  const std::vector<double> rank_resumed = mpi.gather(double(resumed_units));
   if (!root) return 0;
+  built_units = 0;
+  resumed_units = 0;
+  for (double b : rank_built) built_units += uint64_t(b);
+  for (double r : rank_resumed) resumed_units += uint64_t(r);
 
   if (o.merge_only) {
     // Rebuilds nothing that is committed; builds the inner units a partial run left out.

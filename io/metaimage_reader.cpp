@@ -164,6 +164,7 @@ std::unique_ptr<VolumeReader> open_metaimage_volume(const std::string& path) {
     }
     base = 0;
   }
+  info.data_files = {data_file->path()};
 
   const uint64_t data_bytes =
       static_cast<uint64_t>(info.dims.product()) * voxel_type_size(info.type);

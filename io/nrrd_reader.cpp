@@ -263,6 +263,7 @@ std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
       field("byte skip") ? parse_int(*field("byte skip"), path, "byte skip") : 0;
   if (line_skip < 0) throw InputError(describe(path, "'line skip' must not be negative"));
   if (byte_skip < -1) throw InputError(describe(path, "'byte skip' must be -1 or more"));
+  info.data_files = {data_file->path()};
   base = skip_lines(*data_file, base, line_skip);
 
   const uint64_t data_bytes =

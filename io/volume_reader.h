@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/index3.h"
 #include "core/voxel_type.h"
@@ -24,6 +25,9 @@ struct VolumeInfo {
   ByteOrder byte_order = ByteOrder::kLittle;  // of the data in the file
   std::array<double, 3> spacing{1.0, 1.0, 1.0};
   bool compressed = false;  // gzip / zlib data, read through io/inflate_index.h
+  // Every file the voxels are read from: `path` itself, or the data file a detached header
+  // (NRRD "data file", MetaImage ElementDataFile) names. A resumed build checks these.
+  std::vector<std::string> data_files;
 };
 
 class VolumeReader {

@@ -49,7 +49,9 @@ BuildJob load_build_job(const std::filesystem::path& path) {
                                  e.source().begin.column, e.description()));
   }
   BuildJob job;
-  optional_value(path, root, "input", "a file path string", job.input);
+  if (const toml::node* input = root.get("input"); input != nullptr && !input->is_table()) {
+    job.input = required<std::string>(path, *input, "input", "a file path string or an [input] table");
+  }
   std::string output;
   optional_value(path, root, "output", "a file path string", output);
   job.output = output;
@@ -98,6 +100,7 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     }
   }
   if (const toml::table* in = root["input"].as_table()) {
+    optional_value(path, *in, "path", "a file path string", job.input);
     VolumeOpenOptions& o = job.open_options;
     if (const toml::node* d = in->get("dims")) {
       const auto v = triple(path, *d, "dims");

@@ -7,8 +7,11 @@
 //   [build]  kind, reconstruction = "split" | "nearest" | "linear", block_width, overlap,
 //            brick_size, separation_threshold, max_iterations, solver = "lloyd" | "exact",
 //            min_barycentre_distance, memory_limit = "2G" (per rank)
-//   [input]  dims = [x, y, z], type, byte_order, header_bytes (raw files without a sidecar),
-//            dataset (HDF5), f32_range = [lo, hi], f32_bits = 8 | 16
+//
+// An input that needs more than its name (a raw file without a sidecar, an HDF5 dataset, an
+// f32 range) is an [input] table instead of the `input` string (TOML allows one or the other):
+//   [input]  path, dims = [x, y, z], type, byte_order, header_bytes, dataset (HDF5),
+//            f32_range = [lo, hi], f32_bits = 8 | 16
 //
 // Relative paths are taken relative to the current directory, as for command-line paths.
 

@@ -99,7 +99,7 @@ std::pair<std::vector<uint8_t>, std::vector<uint8_t>> MpiHaloExchange::exchange(
 }
 
 struct ProgressChannel::Pending {
-  uint64_t work = 0;
+  uint64_t work[2] = {0, 0};  // done, of which resumed
   MPI_Request request = MPI_REQUEST_NULL;
 };
 
@@ -110,7 +110,7 @@ ProgressChannel::~ProgressChannel() {
   }
 }
 
-void ProgressChannel::report(uint64_t work) {
+void ProgressChannel::report(uint64_t work, uint64_t resumed) {
   // Finished sends release their buffers first.
   std::erase_if(pending_, [](Pending* p) {
     int done = 0;
@@ -118,23 +118,24 @@ void ProgressChannel::report(uint64_t work) {
     if (done) delete p;
     return done != 0;
   });
-  auto* p = new Pending{work, MPI_REQUEST_NULL};
-  check(MPI_Isend(&p->work, 1, MPI_UINT64_T, 0, kProgressTag, MPI_COMM_WORLD, &p->request), "progress");
+  auto* p = new Pending{{work, resumed}, MPI_REQUEST_NULL};
+  check(MPI_Isend(p->work, 2, MPI_UINT64_T, 0, kProgressTag, MPI_COMM_WORLD, &p->request), "progress");
   pending_.push_back(p);
 }
 
-uint64_t ProgressChannel::drain() {
-  uint64_t total = 0;
+std::pair<uint64_t, uint64_t> ProgressChannel::drain() {
+  std::pair<uint64_t, uint64_t> total{0, 0};
   while (true) {
     int flag = 0;
     MPI_Status status;
     check(MPI_Iprobe(MPI_ANY_SOURCE, kProgressTag, MPI_COMM_WORLD, &flag, &status), "progress");
     if (!flag) return total;
-    uint64_t work = 0;
-    check(MPI_Recv(&work, 1, MPI_UINT64_T, status.MPI_SOURCE, kProgressTag, MPI_COMM_WORLD,
+    uint64_t work[2] = {0, 0};
+    check(MPI_Recv(work, 2, MPI_UINT64_T, status.MPI_SOURCE, kProgressTag, MPI_COMM_WORLD,
                    MPI_STATUS_IGNORE),
           "progress");
-    total += work;
+    total.first += work[0];
+    total.second += work[1];
   }
 }
 

@@ -52,8 +52,10 @@ class ProgressChannel {
  public:
   explicit ProgressChannel(const MpiSession& session) : session_(session) {}
   ~ProgressChannel();
-  void report(uint64_t work);  // non-root ranks
-  uint64_t drain();            // root: work reported since the last call
+  // Work done, of which `resumed` was found already committed (non-root ranks).
+  void report(uint64_t work, uint64_t resumed);
+  // Root: {work, resumed} reported since the last call.
+  std::pair<uint64_t, uint64_t> drain();
 
  private:
   const MpiSession& session_;

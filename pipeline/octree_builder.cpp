@@ -54,13 +54,25 @@ PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config, i
 
 nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& info,
                                  const BuildConfig& config, const BuildPlan& plan) {
-  struct stat st {};
-  const bool have = ::stat(info.path.c_str(), &st) == 0;
+  // Size and modification time of the header and of every data file behind it.
+  auto file_stamp = [](const std::string& path) {
+    struct stat st {};
+    const bool have = ::stat(path.c_str(), &st) == 0;
+    return std::pair<int64_t, int64_t>{have ? int64_t(st.st_size) : -1, have ? int64_t(st.st_mtime) : -1};
+  };
+  const auto [input_bytes, input_mtime] = file_stamp(info.path);
+  nlohmann::json data_files = nlohmann::json::array();
+  for (const std::string& f : info.data_files) {
+    if (f == info.path) continue;
+    const auto [bytes, mtime] = file_stamp(f);
+    data_files.push_back({{"path", f}, {"bytes", bytes}, {"mtime", mtime}});
+  }
   const SplitParams& s = config.split;
   return {
       {"input", input},
-      {"input_bytes", have ? int64_t(st.st_size) : -1},
-      {"input_mtime", have ? int64_t(st.st_mtime) : -1},
+      {"input_bytes", input_bytes},
+      {"input_mtime", input_mtime},
+      {"data_files", data_files},
       {"dims", {info.dims.x, info.dims.y, info.dims.z}},
       {"type", voxel_type_name(info.type)},
       {"value_kind", value_kind_name(config.value_kind)},

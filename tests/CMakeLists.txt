@@ -33,3 +33,23 @@ add_dependencies(svx_app_tests svx svx-build)
 if(SVX_HAVE_CUDA)
   add_subdirectory(cuda)
 endif()
+
+# The distributed build through the real programs under mpirun (tests/mpi/run_mpi_case.sh), and
+# the sbatch scripts of slurm/ with srun replaced by mpirun. Two MPI jobs at once would fight
+# over the cores (and 3-rank cases oversubscribe already): RESOURCE_LOCK serialises them.
+find_program(SVX_MPIRUN mpirun)
+if(SVX_MPIRUN)
+  set(svx_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  foreach(case identical_label identical_intensity kill_injected kill_external changed_config
+               summary_totals merge_only bad_input full_disk)
+    add_test(NAME mpi.${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_mpi_case.sh ${PROJECT_BINARY_DIR}/app ${case})
+    set_tests_properties(mpi.${case} PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 300
+                         ENVIRONMENT "${svx_mpi_env}")
+  endforeach()
+  add_test(NAME slurm.check_scripts
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/check_scripts.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/app)
+  set_tests_properties(slurm.check_scripts PROPERTIES LABELS slurm RESOURCE_LOCK mpi TIMEOUT 300
+                       ENVIRONMENT "${svx_mpi_env}")
+endif()

@@ -1,0 +1,453 @@
+#!/usr/bin/env bash
+# The distributed build as a user runs it: the real programs (svx synth, svx-build under
+# mpirun, svx info --verify --json) on small generated volumes. One case per CTest test:
+#
+#   run_mpi_case.sh BIN_DIR CASE
+#
+#   identical_label, identical_intensity
+#                   1, 2 and 3 ranks, N = 2/4, M = 1/2, --threads 1: one content CRC
+#   kill_injected   SVX_TEST_KILL_AFTER_UNITS on every rank, on rank 1 only, and after the last
+#                   unit (before assembly): the rerun resumes and gives the same content
+#   kill_external   kill -9 of rank 1, then of rank 0 on the resumed run, at a varied instant
+#   changed_config  a changed build after a crash is refused naming the key; --restart accepts
+#                   it; the same build resumes on another rank count
+#   summary_totals  the summary of a resumed 2-rank build counts every rank's units
+#   merge_only      --merge-only after the rank phase; a missing leaf unit is named
+#   bad_input       truncated raw file, wrong dims, unwritable output directory, missing input
+#   full_disk       RLIMIT_FSIZE makes the database, then unit writes, fail: named file, no
+#                   output, checkpoints kept; the rerun without the limit resumes
+#
+# Every failure names the check; the temporary directory is removed on exit (also on failure).
+set -uo pipefail
+
+BIN=${1:?usage: run_mpi_case.sh BIN_DIR CASE}
+CASE=${2:?usage: run_mpi_case.sh BIN_DIR CASE}
+SVX=$BIN/svx
+BUILD=$BIN/svx-build
+[ -x "$SVX" ] && [ -x "$BUILD" ] || { echo "FAIL: $SVX or $BUILD missing: build them first" >&2; exit 1; }
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Every command is bounded: a hung mpirun fails the case instead of stalling the test run.
+LIMIT_S=120
+
+T=$(mktemp -d "${TMPDIR:-/tmp}/svx-mpi-$CASE-XXXXXX")
+BG_PIDS=()
+cleanup() {
+  for p in "${BG_PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  rm -rf "$T"
+}
+trap cleanup EXIT
+
+fail() {
+  echo "FAIL [$CASE]: $*" >&2
+  exit 1
+}
+note() { echo "-- $*"; }
+
+# run NAME CMD...: runs CMD with stdout+stderr in $T/NAME.log; RC holds the exit status.
+run() {
+  local name=$1
+  shift
+  timeout -k 5 "$LIMIT_S" "$@" >"$T/$name.log" 2>&1
+  RC=$?
+  [ "$RC" -ne 124 ] || fail "$name: timed out after ${LIMIT_S}s: $*"
+}
+log_of() { cat "$T/$1.log"; }
+expect_ok() { [ "$RC" -eq 0 ] || fail "$1: exit $RC, expected 0:"$'\n'"$(log_of "$1")"; }
+expect_failure() { [ "$RC" -ne 0 ] || fail "$1: exit 0, expected a failure:"$'\n'"$(log_of "$1")"; }
+expect_log() {
+  grep -qF -- "$2" "$T/$1.log" || fail "$1: output lacks '$2':"$'\n'"$(log_of "$1")"
+}
+expect_no_output() {
+  [ ! -e "$1" ] || fail "$1 exists after a failed build"
+  [ ! -e "$1.partial" ] || fail "$1.partial left behind by a failed build"
+}
+# Committed units under <output>.work/units (temporaries of killed writers end in .tmp).
+units_of() { find "$1.work/units" -name '*.unit' 2>/dev/null | wc -l; }
+
+# mpirun with 2 or 3 ranks (more ranks than the 2 cores need --oversubscribe); arrays, not
+# functions, so that `timeout` can run them.
+MPI2=(mpirun -np 2)
+MPI3=(mpirun -np 3 --oversubscribe)
+
+# The content CRC of a database, after checking every record.
+crc() {
+  "$SVX" info "$1" --verify --json >"$T/info.json" 2>&1 || fail "svx info --verify $1 failed: $(cat "$T/info.json")"
+  grep -q '"problems": \[\]' "$T/info.json" || fail "$1 has bad records: $(cat "$T/info.json")"
+  local c
+  c=$(sed -n 's/.*"content_crc": *"\([0-9a-f]*\)".*/\1/p' "$T/info.json")
+  [ -n "$c" ] || fail "no verify.content_crc in svx info --json of $1"
+  echo "$c"
+}
+
+# synth NAME KIND DIMS: an analytic scene (NRRD header + raw file) $T/NAME.nhdr.
+synth() {
+  run "synth-$1" "$SVX" synth --preset intersecting --dims "$3" --kind "$2" -o "$T/$1.nhdr"
+  expect_ok "synth-$1"
+}
+
+# 72×60×96 at S = 8: node layers per depth 1, 2, 3, 6 for N = 2 (1, 2, 3 for N = 4), so 2 ranks
+# split at depth 1 and build depths 2 and 1 exchanging halos; 3 ranks split at depth 2.
+DIMS=72,60,96
+
+# ---------------------------------------------------------------------------------------------
+identical() {
+  local kind=$1
+  shift
+  synth v "$kind" "$DIMS"
+  local flags=(--kind "$kind" --brick-size 8)
+  local previous=""
+  for nm in "$@"; do
+    local n=${nm%:*} m=${nm#*:}
+    local cfg=(${flags[@]} --block-width "$n" --overlap "$m")
+    run "one-$n-$m" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/one-$n-$m.svxdb"  # no mpirun at all
+    expect_ok "one-$n-$m"
+    run "two-$n-$m" "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two-$n-$m.svxdb"
+    expect_ok "two-$n-$m"
+    expect_log "two-$n-$m" "on 2 ranks, slab depth 1"
+    local a b
+    a=$(crc "$T/one-$n-$m.svxdb") || exit 1
+    b=$(crc "$T/two-$n-$m.svxdb") || exit 1
+    note "$kind N=$n M=$m: 1 rank $a, 2 ranks $b"
+    [ "$a" = "$b" ] || fail "$kind N=$n M=$m: 2 ranks give content $b, 1 rank $a"
+    [ "$a" != "$previous" ] || fail "$kind: N=$n M=$m has the same content as the previous configuration"
+    previous=$a
+  done
+  # 3 ranks (oversubscribed) and one worker thread per rank, on the first configuration.
+  local n=${1%:*} m=${1#*:}
+  local cfg=(${flags[@]} --block-width "$n" --overlap "$m")
+  local ref
+  ref=$(crc "$T/one-$n-$m.svxdb") || exit 1
+  run three "${MPI3[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/three.svxdb"
+  expect_ok three
+  expect_log three "on 3 ranks, slab depth 2"
+  [ "$(crc "$T/three.svxdb")" = "$ref" ] || fail "3 ranks differ from 1 rank"
+  run two-t1 "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --threads 1 -o "$T/two-t1.svxdb"
+  expect_ok two-t1
+  [ "$(crc "$T/two-t1.svxdb")" = "$ref" ] || fail "2 ranks with --threads 1 differ from 1 rank"
+  run one-t1 "$BUILD" "$T/v.nhdr" "${cfg[@]}" --threads 1 -o "$T/one-t1.svxdb"
+  expect_ok one-t1
+  [ "$(crc "$T/one-t1.svxdb")" = "$ref" ] || fail "1 rank with --threads 1 differs from the default"
+}
+
+case_identical_label() { identical label 2:2 2:1 4:2 4:1; }
+case_identical_intensity() { identical intensity 2:2 4:1; }
+
+# ---------------------------------------------------------------------------------------------
+case_kill_injected() {
+  synth v label "$DIMS"
+  local cfg=(--kind label --brick-size 8)
+  run ref "$BUILD" "$T/v.nhdr" "${cfg[@]}" --keep-work -o "$T/ref.svxdb"
+  expect_ok ref
+  local ref total
+  ref=$(crc "$T/ref.svxdb") || exit 1
+  total=$(units_of "$T/ref.svxdb")
+  note "reference $ref, $total units"
+
+  # Every rank raises SIGKILL after its 3rd committed unit.
+  run all-killed env SVX_TEST_KILL_AFTER_UNITS=3 mpirun -np 2 -x SVX_TEST_KILL_AFTER_UNITS \
+    "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/a.svxdb"
+  expect_failure all-killed
+  expect_no_output "$T/a.svxdb"
+  local found
+  found=$(units_of "$T/a.svxdb")
+  [ "$found" -ge 3 ] && [ "$found" -lt "$total" ] || fail "after the kill: $found committed units, expected 3..$((total - 1))"
+  run a-resumed "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/a.svxdb"
+  expect_ok a-resumed
+  expect_log a-resumed "resuming: $found units already committed"
+  [ "$(crc "$T/a.svxdb")" = "$ref" ] || fail "resumed build (all ranks killed) differs from an uninterrupted one"
+  [ ! -e "$T/a.svxdb.work" ] || fail "the work directory outlived the committed database"
+
+  # Only rank 1 is killed, after 2 units: a wrapper sets the variable for that rank alone.
+  cat >"$T/kill-rank1.sh" <<'EOF'
+#!/bin/sh
+[ "${OMPI_COMM_WORLD_RANK:-}" = 1 ] && export SVX_TEST_KILL_AFTER_UNITS=2
+exec "$@"
+EOF
+  chmod +x "$T/kill-rank1.sh"
+  run rank1-killed "${MPI2[@]}" "$T/kill-rank1.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/b.svxdb"
+  expect_failure rank1-killed
+  expect_log rank1-killed "signal 9"
+  expect_no_output "$T/b.svxdb"
+  found=$(units_of "$T/b.svxdb")
+  [ "$found" -ge 2 ] || fail "after killing rank 1: $found committed units, expected at least 2"
+  run b-resumed "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/b.svxdb"
+  expect_ok b-resumed
+  expect_log b-resumed "resuming: $found units already committed"
+  [ "$(crc "$T/b.svxdb")" = "$ref" ] || fail "resumed build (rank 1 killed) differs from an uninterrupted one"
+
+  # One process killed after its last unit: everything is committed but the database.
+  run last-killed env SVX_TEST_KILL_AFTER_UNITS="$total" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/c.svxdb"
+  expect_failure last-killed
+  expect_no_output "$T/c.svxdb"
+  [ "$(units_of "$T/c.svxdb")" -eq "$total" ] || fail "killed after the last unit: $(units_of "$T/c.svxdb") of $total units"
+  run c-resumed "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/c.svxdb"
+  expect_ok c-resumed
+  expect_log c-resumed "resuming: $total units already committed"
+  [ "$(crc "$T/c.svxdb")" = "$ref" ] || fail "build resumed before assembly differs"
+}
+
+# ---------------------------------------------------------------------------------------------
+# Starts a 2-rank build in the background, waits until at least $2 units are committed, then
+# kill -9 the process of rank $1. The build must not finish first.
+kill_rank_after() {
+  local rank=$1 target=$2 out=$3 name=$4
+  shift 4
+  rm -f "$T"/rank*.pid
+  mpirun -np 2 -x SVX_PID_DIR="$T" "$T/pid.sh" "$BUILD" "$@" -o "$out" >"$T/$name.log" 2>&1 &
+  local job=$!
+  BG_PIDS+=("$job")
+  local waited=0
+  while [ "$(units_of "$out")" -lt "$target" ] || [ ! -s "$T/rank$rank.pid" ]; do
+    kill -0 "$job" 2>/dev/null || fail "$name: the build ended before $target units were committed (too small to kill): $(log_of "$name")"
+    sleep 0.02
+    waited=$((waited + 1))
+    [ "$waited" -lt 3000 ] || fail "$name: no $target units after 60 s"
+  done
+  kill -9 "$(cat "$T/rank$rank.pid")" || fail "$name: cannot kill rank $rank"
+  wait "$job"
+  RC=$?
+  expect_failure "$name"
+  expect_no_output "$out"
+  [ ! -e "$out.partial" ] || fail "$name: $out.partial exists"
+  note "$name: rank $rank killed at $(units_of "$out") committed units (target $target)"
+}
+
+case_kill_external() {
+  # Large enough for a few seconds of work with one thread per rank.
+  synth big intensity 192
+  local cfg=(--kind intensity --brick-size 8 --threads 1)
+  run ref "$BUILD" "$T/big.nhdr" --kind intensity --brick-size 8 -o "$T/ref.svxdb"
+  expect_ok ref
+  local ref
+  ref=$(crc "$T/ref.svxdb") || exit 1
+  # Each rank records its own process id (mpirun's pid is not the rank's).
+  cat >"$T/pid.sh" <<'EOF'
+#!/bin/sh
+echo $$ > "$SVX_PID_DIR/rank$OMPI_COMM_WORLD_RANK.pid"
+exec "$@"
+EOF
+  chmod +x "$T/pid.sh"
+  # A varied instant: after 1..40 committed units of ~200 (printed, to reproduce a failure).
+  local first=$((1 + RANDOM % 40))
+  kill_rank_after 1 "$first" "$T/big.svxdb" first-kill "$T/big.nhdr" "${cfg[@]}"
+  local after_first
+  after_first=$(units_of "$T/big.svxdb")
+  # Resume, and kill rank 0 this time, a little further on.
+  kill_rank_after 0 $((after_first + 5 + RANDOM % 20)) "$T/big.svxdb" second-kill "$T/big.nhdr" "${cfg[@]}"
+  expect_log second-kill "resuming: "
+  local found
+  found=$(units_of "$T/big.svxdb")
+  [ "$found" -gt "$after_first" ] || fail "the second run committed nothing new"
+  run resumed "${MPI2[@]}" "$BUILD" "$T/big.nhdr" "${cfg[@]}" -o "$T/big.svxdb"
+  expect_ok resumed
+  expect_log resumed "resuming: $found units already committed"
+  [ "$(crc "$T/big.svxdb")" = "$ref" ] || fail "build resumed after two kill -9 differs from an uninterrupted one"
+}
+
+# ---------------------------------------------------------------------------------------------
+case_changed_config() {
+  synth v label "$DIMS"
+  # A raw input, so that its modification time is in the fingerprint (see the report on
+  # detached headers: tests/pipeline/build_fingerprint_test.cpp).
+  local cfg=(--dims "$DIMS" --type u8 --kind label --brick-size 8)
+  run ref1 "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 1 -o "$T/ref1.svxdb"
+  expect_ok ref1
+  run ref2 "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 2 -o "$T/ref2.svxdb"
+  expect_ok ref2
+  local ref1 ref2
+  ref1=$(crc "$T/ref1.svxdb") || exit 1
+  ref2=$(crc "$T/ref2.svxdb") || exit 1
+
+  run crash env SVX_TEST_KILL_AFTER_UNITS=2 mpirun -np 2 -x SVX_TEST_KILL_AFTER_UNITS \
+    "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 2 -o "$T/c.svxdb"
+  expect_failure crash
+  local found
+  found=$(units_of "$T/c.svxdb")
+  [ "$found" -ge 2 ] || fail "crash left $found units"
+
+  run changed "${MPI2[@]}" "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 1 -o "$T/c.svxdb"
+  expect_failure changed
+  expect_log changed "holds the checkpoints of a different build"
+  expect_log changed "overlap: was 2, now 1"
+  expect_log changed "--restart"
+  expect_no_output "$T/c.svxdb"
+  [ "$(units_of "$T/c.svxdb")" -eq "$found" ] || fail "a refused build touched the checkpoints"
+
+  # A modified input (its mtime) is a different build too.
+  touch -r "$T/v.raw" "$T/stamp"
+  touch -d '2001-02-03 04:05:06' "$T/v.raw"
+  run touched "${MPI2[@]}" "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 2 -o "$T/c.svxdb"
+  expect_failure touched
+  expect_log touched "input_mtime: was"
+  touch -r "$T/stamp" "$T/v.raw"
+
+  # The same build resumes on another rank count and thread count (neither changes the content).
+  run other-ranks "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 2 --threads 1 -o "$T/c.svxdb"
+  expect_ok other-ranks
+  expect_log other-ranks "resuming: $found units already committed"
+  [ "$(crc "$T/c.svxdb")" = "$ref2" ] || fail "2-rank crash resumed on 1 rank differs"
+
+  # --restart discards the old checkpoints and builds the new configuration.
+  run crash2 env SVX_TEST_KILL_AFTER_UNITS=2 mpirun -np 2 -x SVX_TEST_KILL_AFTER_UNITS \
+    "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 2 -o "$T/d.svxdb"
+  expect_failure crash2
+  run restarted "${MPI2[@]}" "$BUILD" "$T/v.raw" "${cfg[@]}" --overlap 1 --restart -o "$T/d.svxdb"
+  expect_ok restarted
+  grep -q "resuming" "$T/restarted.log" && fail "--restart resumed old checkpoints: $(log_of restarted)"
+  [ "$(crc "$T/d.svxdb")" = "$ref1" ] || fail "--restart build differs from a fresh M=1 build"
+  [ "$ref1" != "$ref2" ] || fail "M=1 and M=2 give the same content: the comparison proves nothing"
+}
+
+# ---------------------------------------------------------------------------------------------
+# The job summary (--summary-json) of a resumed 2-rank build counts the units of every rank.
+# Fails today: units_built / units_resumed are rank 0's own counters (app/build_main.cpp).
+case_summary_totals() {
+  synth v label "$DIMS"
+  local cfg=(--kind label --brick-size 8)
+  run crash env SVX_TEST_KILL_AFTER_UNITS=3 mpirun -np 2 -x SVX_TEST_KILL_AFTER_UNITS \
+    "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/a.svxdb"
+  expect_failure crash
+  local found
+  found=$(units_of "$T/a.svxdb")
+  run resumed "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --keep-work -o "$T/a.svxdb" --summary-json "$T/a.json"
+  expect_ok resumed
+  local total
+  total=$(units_of "$T/a.svxdb")
+  grep -q "\"units_resumed\": $found," "$T/a.json" ||
+    fail "summary of a 2-rank resume: expected units_resumed $found: $(grep units_ "$T/a.json")"
+  grep -q "\"units_built\": $((total - found))," "$T/a.json" ||
+    fail "summary of a 2-rank resume: expected units_built $((total - found)): $(grep units_ "$T/a.json")"
+}
+
+# ---------------------------------------------------------------------------------------------
+case_merge_only() {
+  synth v intensity "$DIMS"
+  local cfg=(--kind intensity --brick-size 8)
+  run full "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --keep-work -o "$T/m.svxdb"
+  expect_ok full
+  local ref
+  ref=$(crc "$T/m.svxdb") || exit 1
+  [ -d "$T/m.svxdb.work/units/d3" ] || fail "--keep-work removed the work directory"
+
+  # As after the rank phase: no database, no merge levels (depth 0 is above the slab depth 1);
+  # also one inner unit of a rank level missing, which --merge-only rebuilds.
+  rm -f "$T/m.svxdb"
+  local merge inner
+  merge=$(find "$T/m.svxdb.work/units/d0" -name '*.unit' | wc -l)
+  rm -rf "$T/m.svxdb.work/units/d0"
+  inner=$(find "$T/m.svxdb.work/units/d2" -name '*.unit' | sort | head -1)
+  rm -f "$inner"
+  run merge "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only --keep-work --summary-json "$T/merge.json" -o "$T/m.svxdb"
+  expect_ok merge
+  grep -q "\"units_built\": $((merge + 1))" "$T/merge.json" || fail "--merge-only built other than $((merge + 1)) units: $(cat "$T/merge.json")"
+  [ "$(crc "$T/m.svxdb")" = "$ref" ] || fail "--merge-only database differs from the full build"
+
+  # A missing leaf unit cannot be merged: named, nothing written.
+  rm -f "$T/m.svxdb"
+  local leaf
+  leaf=$(find "$T/m.svxdb.work/units/d3" -name '*.unit' | sort | sed -n 5p)
+  rm -f "$leaf"
+  run missing "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only -o "$T/m.svxdb"
+  expect_failure missing
+  expect_log missing "$leaf"
+  expect_log missing "leaf unit missing"
+  expect_no_output "$T/m.svxdb"
+}
+
+# ---------------------------------------------------------------------------------------------
+case_bad_input() {
+  synth v label "$DIMS"
+  local raw=(--dims "$DIMS" --type u8 --kind label --brick-size 8)
+  cp "$T/v.raw" "$T/short.raw"
+  truncate -s 300000 "$T/short.raw"
+  run truncated "${MPI2[@]}" "$BUILD" "$T/short.raw" "${raw[@]}" -o "$T/t.svxdb"
+  expect_failure truncated
+  expect_log truncated "$T/short.raw: file has 300000 bytes, expected 414720"
+  expect_no_output "$T/t.svxdb"
+  [ ! -e "$T/t.svxdb.work" ] || fail "a build refused at the input created a work directory"
+
+  run wrong-dims "${MPI2[@]}" "$BUILD" "$T/v.raw" --dims 72,60,95 --type u8 --kind label -o "$T/w.svxdb"
+  expect_failure wrong-dims
+  expect_log wrong-dims "$T/v.raw: file has 414720 bytes, expected 410400"
+  expect_no_output "$T/w.svxdb"
+
+  # Root ignores permission bits, so the unwritable place is a path through a regular file.
+  echo "not a directory" >"$T/plain"
+  run unwritable "${MPI2[@]}" "$BUILD" "$T/v.raw" "${raw[@]}" -o "$T/plain/out.svxdb"
+  expect_failure unwritable
+  expect_log unwritable "$T/plain"
+  expect_log unwritable "Not a directory"
+  [ "$(cat "$T/plain")" = "not a directory" ] || fail "the file in the way was modified"
+
+  run missing-input "${MPI2[@]}" "$BUILD" "$T/nothing.raw" "${raw[@]}" -o "$T/n.svxdb"
+  expect_failure missing-input
+  expect_log missing-input "$T/nothing.raw"
+  expect_no_output "$T/n.svxdb"
+
+  # An existing database is not replaced without --overwrite.
+  run first "$BUILD" "$T/v.raw" "${raw[@]}" -o "$T/e.svxdb"
+  expect_ok first
+  local before
+  before=$(crc "$T/e.svxdb") || exit 1
+  run again "${MPI2[@]}" "$BUILD" "$T/v.raw" "${raw[@]}" --overlap 1 -o "$T/e.svxdb"
+  expect_failure again
+  expect_log again "$T/e.svxdb: database already exists (--overwrite to replace it)"
+  [ "$(crc "$T/e.svxdb")" = "$before" ] || fail "a refused build changed the existing database"
+}
+
+# ---------------------------------------------------------------------------------------------
+case_full_disk() {
+  synth v label "$DIMS"
+  local cfg=(--kind label --brick-size 8)
+  run ref "$BUILD" "$T/v.nhdr" "${cfg[@]}" --keep-work -o "$T/ref.svxdb"
+  expect_ok ref
+  local ref total db_kib
+  ref=$(crc "$T/ref.svxdb") || exit 1
+  total=$(units_of "$T/ref.svxdb")
+  db_kib=$(($(stat -c %s "$T/ref.svxdb") / 1024))
+  # A full disk as RLIMIT_FSIZE per rank (mpirun itself needs larger files for its shared
+  # memory): writes past the limit fail with EFBIG, SIGXFSZ ignored so they return an error.
+  cat >"$T/fsize.sh" <<'EOF'
+#!/bin/bash
+trap '' XFSZ
+ulimit -f "$SVX_FSIZE_KIB"
+exec "$@"
+EOF
+  chmod +x "$T/fsize.sh"
+
+  # Units fit, the database does not: the failure names the partial database.
+  local limit=$((db_kib / 2))
+  run db-full mpirun -np 2 -x SVX_FSIZE_KIB="$limit" "$T/fsize.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/a.svxdb"
+  expect_failure db-full
+  expect_log db-full "$T/a.svxdb.partial"
+  expect_log db-full "File too large"
+  expect_no_output "$T/a.svxdb"
+  [ "$(units_of "$T/a.svxdb")" -eq "$total" ] || fail "database write failed but only $(units_of "$T/a.svxdb") of $total units are kept"
+  run a-resumed "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/a.svxdb"
+  expect_ok a-resumed
+  expect_log a-resumed "resuming: $total units already committed"
+  [ "$(crc "$T/a.svxdb")" = "$ref" ] || fail "resumed after a full disk (database) differs"
+
+  # Small units fit, large ones do not: the failure names the unit file; the committed units are
+  # intact (the resumed build reads every one of them back, checksums included).
+  local sizes small
+  sizes=$(find "$T/ref.svxdb.work/units" -name '*.unit' -printf '%s\n' | sort -n)
+  small=$(echo "$sizes" | awk '{ a[NR] = $1 } END { print int(a[int(NR / 2)] / 1024) + 1 }')
+  run unit-full mpirun -np 2 -x SVX_FSIZE_KIB="$small" "$T/fsize.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/b.svxdb"
+  expect_failure unit-full
+  expect_log unit-full "$T/b.svxdb.work/units/d"
+  expect_log unit-full "File too large"
+  expect_no_output "$T/b.svxdb"
+  local kept
+  kept=$(units_of "$T/b.svxdb")
+  [ "$kept" -gt 0 ] && [ "$kept" -lt "$total" ] || fail "unit writes failed at ${small} KiB: $kept of $total units kept, expected some"
+  note "file size limit ${small} KiB: $kept of $total units committed before the failure"
+  run b-resumed "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/b.svxdb"
+  expect_ok b-resumed
+  expect_log b-resumed "resuming: $kept units already committed"
+  [ "$(crc "$T/b.svxdb")" = "$ref" ] || fail "resumed after a full disk (units) differs"
+}
+
+declare -F "case_$CASE" >/dev/null || fail "unknown case '$CASE'"
+"case_$CASE"
+echo "PASS [$CASE]"
