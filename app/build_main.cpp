@@ -27,7 +27,8 @@
 #include "merge/database_metadata.h"
 #include "pipeline/build_job.h"
 #include "pipeline/mpi_session.h"
-#include "pipeline/octree_builder.h"
+#include "merge/merge_levels.h"
+#include "merge/octree_builder.h"
 
 namespace {
 

@@ -4,4 +4,4 @@ target_link_libraries(svx_primitive_bench PRIVATE svx_core benchmark::benchmark 
 
 # Single-process fixture builder for GPU benchmark machines without an MPI runtime.
 add_executable(svx_fixture_build fixture_build.cpp)
-target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_pipeline svx_io CLI11::CLI11 TBB::tbb svx_warnings)
+target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_io CLI11::CLI11 TBB::tbb svx_warnings)

@@ -14,7 +14,7 @@
 #include "core/error.h"
 #include "io/database_writer.h"
 #include "merge/database_metadata.h"
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"single-process split-voxel build for benchmark fixtures"};

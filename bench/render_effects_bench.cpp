@@ -14,7 +14,7 @@
 
 #include "render/renderer.h"
 #include "render/scene_file.h"
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 #include "synth/presets.h"
 #include "synth/volume_generator.h"
 

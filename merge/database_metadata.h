@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/build_config.h"
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 
 namespace svx {
 

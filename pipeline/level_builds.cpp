@@ -4,20 +4,6 @@
 #include "pipeline/halo_slab.h"
 
 namespace svx {
-namespace {
-
-template <typename Build>
-void run_units(const std::vector<WorkUnit>& units, const WorkDirectory& work,
-               const UnitCallback& on_unit, Build build) {
-  for (const WorkUnit& unit : units) {
-    const bool skipped = work.has_unit(unit);
-    if (!skipped) work.commit_unit(build(unit));
-    if (on_unit) on_unit(unit, skipped);
-  }
-}
-
-}  // namespace
-
 void build_rank_levels(const VolumeReader& reader, const BuildContext& c, const WorkDirectory& work,
                        int rank, HaloExchange* exchange, const UnitCallback& on_unit) {
   const BuildPlan& plan = c.plan;
@@ -50,44 +36,6 @@ void build_rank_levels(const VolumeReader& reader, const BuildContext& c, const 
       return build_inner_unit(children, c, u);
     });
   }
-}
-
-void build_merge_levels(const BuildContext& c, const WorkDirectory& work, const UnitCallback& on_unit) {
-  const BuildPlan& plan = c.plan;
-  for (int depth = plan.slab_depth() - 1; depth >= 0; --depth) {
-    ChildLevel children(plan, c.header, work, depth + 1, 0, plan.layout().node_counts(depth + 1).z);
-    run_units(plan.merge_units(depth), work, on_unit, [&](const WorkUnit& u) {
-      children.prepare_for(u);
-      return build_inner_unit(children, c, u);
-    });
-  }
-}
-
-AssemblyReport assemble_database(const BuildContext& c, const WorkDirectory& work, DatabaseWriter& database) {
-  const OctreeLayout& layout = c.plan.layout();
-  AssemblyReport report;
-  report.levels.resize(std::size_t(layout.depth_count()));
-  report.histogram.assign(256, 0);
-  for (int depth = 0; depth <= layout.leaf_depth(); ++depth) {
-    LevelReport& level = report.levels[std::size_t(depth)];
-    level.depth = depth;
-    for (const WorkUnit& unit : c.plan.merge_units(depth)) {
-      const UnitFile file = work.load_unit(unit);
-      for (const UnitRecord& rec : file.records) {
-        database.put_record(rec.key, rec.kind, rec.bytes);
-        if (rec.kind == RecordKind::kBrick) {
-          ++level.stored_bricks;
-          level.stored_bytes += rec.bytes.size();
-          continue;
-        }
-        ++level.nodes;
-        level.cells += uint64_t(layout.cells_in_volume(rec.key).volume());
-        level.split_cells += decode_node_record(rec.bytes).split_count;
-      }
-      for (std::size_t b = 0; b < file.histogram.size() && b < 256; ++b) report.histogram[b] += file.histogram[b];
-    }
-  }
-  return report;
 }
 
 }  // namespace svx

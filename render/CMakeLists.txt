@@ -24,5 +24,5 @@ endif()
 # The effects benchmark lives in bench/ with the others but is defined here, beside its library.
 if(SVX_BUILD_BENCH)
   add_executable(svx_render_effects_bench ${PROJECT_SOURCE_DIR}/bench/render_effects_bench.cpp)
-  target_link_libraries(svx_render_effects_bench PRIVATE svx_render svx_pipeline svx_synth benchmark::benchmark svx_warnings)
+  target_link_libraries(svx_render_effects_bench PRIVATE svx_render svx_merge svx_synth benchmark::benchmark svx_warnings)
 endif()

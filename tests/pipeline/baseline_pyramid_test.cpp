@@ -14,7 +14,7 @@
 
 #include "io/database_reader.h"
 #include "io/database_writer.h"
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 #include "test_volume.h"
 
 namespace svx {

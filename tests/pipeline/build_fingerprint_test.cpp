@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 #include "test_volume.h"
 
 namespace svx {

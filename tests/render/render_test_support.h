@@ -18,7 +18,7 @@
 #include "io/database_writer.h"
 #include "io/volume_reader.h"
 #include "partition/octree_layout.h"
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 #include "render/camera.h"
 #include "render/vec_math.h"
 #include "synth/scene.h"

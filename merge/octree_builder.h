@@ -1,20 +1,19 @@
 #pragma once
 // A whole build in one call: plan, the rank phase with one rank, the merge levels, and assembly
-// into `database` (pipeline/level_builds.h). svx-build runs the same phases across MPI ranks;
-// this entry point is for single-process use (tests, tools, the renderer's fixtures).
+// into `database`. svx-build runs the same phases across MPI ranks (app/build_main.cpp); this
+// entry point is for single-process use (tests, tools, the renderer's fixtures).
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "io/database_writer.h"
-#include "io/value_mapping.h"
 #include "io/volume_reader.h"
-#include "partition/build_plan.h"
+#include "merge/database_assembly.h"
+#include "partition/octree_layout.h"
 #include "pipeline/build_config.h"
-#include "pipeline/level_builds.h"
+#include "pipeline/build_setup.h"
 
 namespace svx {
 
@@ -30,15 +29,6 @@ struct BuildReport {
 
 // Called as work completes: (work done, total work), in grid samples (BuildPlan::unit_work).
 using ProgressCallback = std::function<void(uint64_t, uint64_t)>;
-
-// The header a build of a volume with `config` writes (value width, mapping, layout fields).
-DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config);
-// The plan's inputs for a build of `info` with `config` on `ranks` ranks.
-PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config, int ranks,
-                            uint64_t memory_limit);
-// Everything a resumed build must share with the interrupted one (WorkDirectory::prepare).
-nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& info,
-                                 const BuildConfig& config, const BuildPlan& plan);
 
 // Builds in `work_root` (default: a fresh temporary directory, removed afterwards).
 BuildReport build_octree(const VolumeReader& reader, const BuildConfig& config,

@@ -2,7 +2,7 @@
 // structure, that split voxels reproduce the volume at leaves and inner levels, constant-node
 // elision, determinism across thread counts, and that a failed build leaves no database.
 
-#include "pipeline/octree_builder.h"
+#include "merge/octree_builder.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -15,7 +15,7 @@
 #include "io/database_reader.h"
 #include "io/database_writer.h"
 #include "merge/database_metadata.h"
-#include "test_volume.h"
+#include "../pipeline/test_volume.h"
 
 namespace svx {
 namespace {

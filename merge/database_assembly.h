@@ -1,0 +1,33 @@
+#pragma once
+// The merge phase, second half: every committed unit's records, in key order, into the one
+// database file (bulk puts in btree order), with per-level statistics and the value histogram
+// gathered on the way.
+
+#include <cstdint>
+#include <vector>
+
+#include "io/database_writer.h"
+#include "pipeline/unit_builder.h"
+#include "pipeline/work_directory.h"
+
+namespace svx {
+
+struct LevelReport {
+  int depth = 0;
+  uint64_t nodes = 0;
+  uint64_t stored_bricks = 0;  // non-constant nodes
+  uint64_t cells = 0;          // cells of the level inside the volume
+  uint64_t split_cells = 0;    // non-uniform among them
+  uint64_t stored_bytes = 0;   // brick records as stored
+};
+
+struct AssemblyReport {
+  std::vector<LevelReport> levels;  // index = depth
+  std::vector<uint64_t> histogram;  // 256 bins (8-bit: value; 16-bit: high byte)
+};
+
+// Throws FormatError naming the unit file when a unit is missing or damaged.
+AssemblyReport assemble_database(const BuildContext& context, const WorkDirectory& work,
+                                 DatabaseWriter& database);
+
+}  // namespace svx
