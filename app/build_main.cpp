@@ -227,6 +227,9 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
     }
   };
 
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  const auto rank_start = Clock::now();
   svx::MpiHaloExchange exchange(mpi);
   if (!o.merge_only) {
     svx::build_rank_levels(*reader, context, work, mpi.rank(), &exchange, on_unit);
@@ -238,12 +241,15 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
       }
     }
   }
+  const double rank_seconds = since(rank_start);  // this rank's own work, before waiting
   mpi.barrier([&] {
     if (root) {
       absorb();
       bar.update(done, resumed);
     }
   });
+  const double rank_phase_seconds = since(rank_start);
+  const std::vector<double> rank_busy = mpi.gather(rank_seconds);
   const std::vector<double> rank_rss = mpi.gather(peak_rss_mib());
   // The job's unit counts: every rank's, not only rank 0's.
   const std::vector<double> rank_built = mpi.gather(double(built_units));
@@ -258,8 +264,11 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
     // Rebuilds nothing that is committed; builds the inner units a partial run left out.
     svx::build_rank_levels(*reader, context, work, 0, nullptr, on_unit);
   }
+  const auto merge_start = Clock::now();
   svx::build_merge_levels(context, work, on_unit);
   bar.finish();
+  const double merge_seconds = since(merge_start);
+  const auto assembly_start = Clock::now();
   svx::DatabaseWriter database(job.output, header, o.overwrite);
   svx::AssemblyReport assembled = svx::assemble_database(context, work, database);
   svx::BuildReport report;
@@ -271,13 +280,18 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   report.input_bytes = report.voxels * svx::voxel_type_size(info.type);
   database.put_metadata(svx::make_database_metadata(job.config, report, job.input));
   database.commit();
+  const double assembly_seconds = since(assembly_start);
   if (!o.keep_work) work.remove();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   std::vector<double> rss = rank_rss;
   rss[0] = peak_rss_mib();  // rank 0 also merged
-  const nlohmann::json summary =
+  nlohmann::json summary =
       summary_json(report, job.output, mpi.size(), rss, memory_limit, built_units, resumed_units);
+  summary["phase_seconds"] = {{"rank_phase", rank_phase_seconds},
+                              {"rank_busy", rank_busy},
+                              {"merge_levels", merge_seconds},
+                              {"assembly", assembly_seconds}};
   if (!o.quiet) {
     std::printf("svx-build: wrote %s: %zu levels, %llu bricks, %.1f%% split voxels at the leaves, "
                 "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s, peak RSS %.0f MiB (rank 0)\n",

@@ -168,14 +168,17 @@ void DatabaseWriter::put_record(const NodeKey& key, RecordKind kind,
                                 std::span<const uint8_t> record) {
   const RecordType type = kind == RecordKind::kBrick ? RecordType::kBrick : RecordType::kNode;
   impl_->check_key(key, type);
-  // Decoding checks magic, version, sizes, CRC and LZO: a damaged checkpoint never lands.
+  // Magic, version, sizes, CRC and codec, and the payload size this database's bricks or
+  // summaries must have: a damaged checkpoint never lands (the CRC covers every stored byte).
   with_record_context(impl_->path.string(), describe_record(type, key), [&] {
-    if (kind == RecordKind::kNode) {
-      decode_node_record(record);
-    } else if (impl_->header.reconstruction == Reconstruction::kSplit) {
-      decode_split_brick_record(record, impl_->header);
-    } else {
-      decode_grid_brick_record(record, impl_->header);
+    const DatabaseHeader& h = impl_->header;
+    const RecordHeader rh = check_record(record, kind == RecordKind::kNode ? kNodeMagic : kBrickMagic);
+    const std::size_t expected =
+        kind == RecordKind::kNode ? kNodePayloadSize
+        : h.reconstruction == Reconstruction::kSplit ? split_brick_payload_size(h.brick_size, h.value_bits)
+                                                     : grid_brick_payload_size(h.brick_size, h.value_bits);
+    if (rh.raw_size != expected) {
+      throw FormatError(fmt::format("payload of {} bytes, expected {}", rh.raw_size, expected));
     }
     return 0;
   });

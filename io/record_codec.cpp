@@ -124,7 +124,7 @@ RecordHeader parse_record_header(std::span<const uint8_t> record) {
   return header;
 }
 
-std::vector<uint8_t> decode_record(std::span<const uint8_t> record, const Magic& expected) {
+RecordHeader check_record(std::span<const uint8_t> record, const Magic& expected) {
   const RecordHeader header = parse_record_header(record);
   if (header.magic != expected) {
     throw FormatError(fmt::format("wrong record magic '{}' (expected '{}')",
@@ -158,11 +158,18 @@ std::vector<uint8_t> decode_record(std::span<const uint8_t> record, const Magic&
         throw FormatError(fmt::format("uncompressed record with raw size {} != stored size {}",
                                       header.raw_size, header.stored_size));
       }
-      return {stored.begin(), stored.end()};
+      return header;
     case Codec::kLzo1x1:
-      return lzo_decompress(stored, header.raw_size);
+      return header;
   }
   throw FormatError(fmt::format("unknown payload codec {}", uint16_t(header.codec)));
+}
+
+std::vector<uint8_t> decode_record(std::span<const uint8_t> record, const Magic& expected) {
+  const RecordHeader header = check_record(record, expected);
+  const auto stored = record.subspan(kRecordHeaderSize);
+  if (header.codec == Codec::kNone) return {stored.begin(), stored.end()};
+  return lzo_decompress(stored, header.raw_size);
 }
 
 void reseal_record(std::span<uint8_t> record) {

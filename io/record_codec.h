@@ -46,6 +46,8 @@ RecordHeader parse_record_header(std::span<const uint8_t> record);
 
 // Checks length, magic, major version, stored size, CRC and codec, in that order, and returns
 // the raw payload. Each failure is a FormatError with its own message.
+// Every check decode_record makes short of decompressing (magic, version, sizes, CRC, codec).
+RecordHeader check_record(std::span<const uint8_t> record, const Magic& expected);
 std::vector<uint8_t> decode_record(std::span<const uint8_t> record, const Magic& expected);
 
 // Recomputes the CRC of a record in place (tests use it to forge records that pass the CRC

@@ -81,14 +81,33 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
   reader.read_box(box, std::span(raw_buffer.data(), raw_bytes));
   map_to_samples(c.mapping, std::span<const std::byte>(raw_buffer.data(), raw_bytes), samples);
   const Index3 extent = box.size();
-  auto sample_at = [&](int64_t x, int64_t y, int64_t z) {  // global voxel, clamped to the volume
-    x = std::clamp<int64_t>(x, 0, dims.x - 1) - box.lo.x;
-    y = std::clamp<int64_t>(y, 0, dims.y - 1) - box.lo.y;
-    z = std::clamp<int64_t>(z, 0, dims.z - 1) - box.lo.z;
-    return samples[std::size_t(x) + std::size_t(extent.x) * (std::size_t(y) + std::size_t(extent.y) * std::size_t(z))];
+  // Copies the cube of `edge` samples starting at global voxel `start` (clamped to the volume's
+  // faces) into `out` (x fastest); per-axis index tables keep the clamping out of the inner loop.
+  auto copy_cube = [&](Index3 start, int edge, uint16_t* out) {
+    thread_local std::vector<std::size_t> xs, ys, zs;
+    xs.resize(std::size_t(edge));
+    ys.resize(std::size_t(edge));
+    zs.resize(std::size_t(edge));
+    for (int i = 0; i < edge; ++i) {
+      xs[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.x + i, 0, dims.x - 1) - box.lo.x);
+      ys[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.y + i, 0, dims.y - 1) - box.lo.y) * std::size_t(extent.x);
+      zs[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.z + i, 0, dims.z - 1) - box.lo.z) *
+                           std::size_t(extent.x) * std::size_t(extent.y);
+    }
+    const bool inside_x = start.x >= 0 && start.x + edge <= dims.x;
+    for (int z = 0; z < edge; ++z) {
+      for (int y = 0; y < edge; ++y) {
+        const uint16_t* row = samples.data() + zs[std::size_t(z)] + ys[std::size_t(y)];
+        if (inside_x) {
+          std::copy_n(row + xs[0], edge, out);
+        } else {
+          for (int x = 0; x < edge; ++x) out[x] = row[xs[std::size_t(x)]];
+        }
+        out += edge;
+      }
+    }
   };
 
-  UnitFile file;
   std::vector<BuiltNode> nodes(std::size_t(unit.width()));
   const int s = layout.brick_size();
   tbb::enumerable_thread_specific<std::optional<BrickSamples>> scratch;
@@ -97,20 +116,14 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
     const Index3 origin{int64_t(key.x) * w, int64_t(key.y) * w, int64_t(key.z) * w};
     if (!is_split(c)) {
       GridBrick brick(s);
-      for (int z = 0; z < s; ++z)
-        for (int y = 0; y < s; ++y)
-          for (int x = 0; x < s; ++x)
-            brick.values()[brick.index(x, y, z)] = sample_at(origin.x + x, origin.y + y, origin.z + z);
+      copy_cube(origin, s, brick.values().data());
       nodes[std::size_t(i)] = finish(c, key, brick);
       return;
     }
     auto& local = scratch.local();
     if (!local) local.emplace(s, c.config.split);
     BrickSamples& bs = *local;
-    for (int z = 0; z < bs.edge; ++z)
-      for (int y = 0; y < bs.edge; ++y)
-        for (int x = 0; x < bs.edge; ++x)
-          bs.at(x, y, z) = sample_at(origin.x - m + x, origin.y - m + y, origin.z - m + z);
+    copy_cube(Index3{origin.x - m, origin.y - m, origin.z - m}, bs.edge, bs.values.data());
     nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
   });
   UnitFile out = assemble(unit, nodes);
@@ -121,9 +134,13 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
   const Box3 own = intersect(Box3{{unit.x_begin * w, unit.y * w, unit.z * w},
                                   {unit.x_end * w, (unit.y + 1) * w, (unit.z + 1) * w}},
                              Box3{{0, 0, 0}, dims});
-  for (int64_t z = own.lo.z; z < own.hi.z; ++z)
-    for (int64_t y = own.lo.y; y < own.hi.y; ++y)
-      for (int64_t x = own.lo.x; x < own.hi.x; ++x) ++out.histogram[sample_at(x, y, z) >> shift];
+  for (int64_t z = own.lo.z; z < own.hi.z; ++z) {
+    for (int64_t y = own.lo.y; y < own.hi.y; ++y) {
+      const uint16_t* row = samples.data() + std::size_t(own.lo.x - box.lo.x) +
+                            std::size_t(extent.x) * (std::size_t(y - box.lo.y) + std::size_t(extent.y) * std::size_t(z - box.lo.z));
+      for (int64_t x = 0; x < own.hi.x - own.lo.x; ++x) ++out.histogram[row[x] >> shift];
+    }
+  }
   return out;
 }
 
