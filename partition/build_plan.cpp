@@ -17,20 +17,46 @@ BuildPlan::BuildPlan(const PlanInputs& inputs)
   if (inputs.ranks < 1) throw InputError(fmt::format("{} ranks: expected at least 1", inputs.ranks));
   halo_cells_ = inputs.overlap == 0 ? 0 : ceil_div(2 * inputs.overlap, inputs.block_width);
 
-  // Coarsest depth with at least one z-layer per rank (the leaves if there are more ranks).
-  slab_depth_ = layout_.leaf_depth();
-  for (int d = 0; d <= layout_.leaf_depth(); ++d) {
-    if (layout_.node_counts(d).z >= inputs.ranks) {
-      slab_depth_ = d;
-      break;
+  // Slab depth: the coarsest depth whose layers can be shared out with every rank's load
+  // (leaf layers, clipped to the volume) within 5 % of the mean; failing that the most balanced
+  // depth. Coarse slabs leave few levels to the serial merge; balanced ones keep ranks busy.
+  const int leaf = layout_.leaf_depth();
+  const int64_t leaf_layers = layout_.node_counts(leaf).z;
+  double best_imbalance = 1e300;
+  int64_t best_idle = int64_t(inputs.ranks);
+  for (int d = 0; d <= leaf; ++d) {
+    const int64_t layers = layout_.node_counts(d).z;
+    const int64_t span = int64_t(1) << (leaf - d);  // leaf layers per layer of depth d
+    auto load_before = [&](int64_t layer) { return std::min(leaf_layers, layer * span); };
+    std::vector<int64_t> begin(std::size_t(inputs.ranks) + 1, 0);
+    if (layers < inputs.ranks) {
+      // More ranks than layers: one layer each for the first ranks, the rest idle.
+      for (int r = 0; r <= inputs.ranks; ++r) begin[std::size_t(r)] = std::min<int64_t>(r, layers);
+    } else {
+      // Cut where the cumulative load crosses r/P of the total, keeping every slab non-empty.
+      for (int r = 1; r < inputs.ranks; ++r) {
+        const double target = double(leaf_layers) * r / inputs.ranks;
+        int64_t cut = begin[std::size_t(r) - 1] + 1;
+        while (cut < layers - (inputs.ranks - r) && double(load_before(cut)) + 0.5 * double(span) < target) ++cut;
+        begin[std::size_t(r)] = cut;
+      }
+      begin[std::size_t(inputs.ranks)] = layers;
     }
-  }
-  const int64_t layers = layout_.node_counts(slab_depth_).z;
-  slab_begin_.resize(std::size_t(inputs.ranks) + 1);
-  for (int r = 0; r <= inputs.ranks; ++r) {
-    // More ranks than layers: one layer each for the first ranks, the rest idle.
-    slab_begin_[std::size_t(r)] = layers >= inputs.ranks ? int64_t(r) * layers / inputs.ranks
-                                                         : std::min<int64_t>(r, layers);
+    int64_t heaviest = 0;
+    for (int r = 0; r < inputs.ranks; ++r) {
+      heaviest = std::max(heaviest, load_before(begin[std::size_t(r) + 1]) - load_before(begin[std::size_t(r)]));
+    }
+    // Heaviest slab against a perfect share; ties go to fewer idle ranks, then to the coarser
+    // depth (fewer levels left to the serial merge).
+    const double imbalance = double(heaviest) * double(inputs.ranks) / double(leaf_layers);
+    const int64_t idle = std::max<int64_t>(0, inputs.ranks - layers);
+    if (imbalance < best_imbalance - 1e-9 || (imbalance < best_imbalance + 1e-9 && idle < best_idle)) {
+      best_imbalance = imbalance;
+      best_idle = idle;
+      slab_depth_ = d;
+      slab_begin_ = begin;
+    }
+    if (idle == 0 && imbalance <= 1.05) break;
   }
 
   // Widest tile (in nodes) whose every unit fits the limit.

@@ -2,10 +2,10 @@
 // The deterministic plan of a build (DESIGN §3) as pure functions: which ranks build which
 // z-slabs, the work units, the overlap halo, and the memory a unit needs.
 //
-//   * Slabs are aligned to subtrees: the slab depth k is the coarsest depth with at least as
-//     many z-layers of nodes as there are ranks (0 for one rank). Rank r owns a contiguous run
-//     of depth-k layers and therefore every node below them; depths k..D−1 are built on the
-//     ranks, depths k−1..0 by the merge.
+//   * Slabs are aligned to subtrees: the slab depth k is the coarsest depth whose z-layers of
+//     nodes can be shared out among the ranks with every rank's load within 5 % of the mean
+//     (0 for one rank). Rank r owns a contiguous run of depth-k layers and therefore every node
+//     below them; depths k..D−1 are built on the ranks, depths k−1..0 by the merge.
 //   * A work unit is a row of nodes at one depth: (depth, z, y, x_begin..x_end), at most
 //     `tile_width` nodes wide, chosen so that one unit fits the memory limit. Units are the grain
 //     of checkpointing: each is committed as one file.

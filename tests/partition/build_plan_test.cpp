@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 #include <map>
 #include <string>
@@ -53,12 +55,18 @@ void check_plan(const PlanInputs& in) {
   const int leaf = layout.leaf_depth();
   ASSERT_GE(k, 0);
   ASSERT_LE(k, leaf);
-  // The slab depth is the coarsest with one node layer per rank (or the leaves).
-  if (k < leaf) {
-    EXPECT_GE(layout.node_counts(k).z, in.ranks);
-  }
-  if (k > 0) {
-    EXPECT_LT(layout.node_counts(k - 1).z, in.ranks);
+  // The slabs are balanced: the heaviest rank (in leaf layers) is within 5 % of a perfect
+  // share, or no worse than one leaf layer of granularity allows.
+  {
+    const int64_t leaf_layers = layout.node_counts(leaf).z;
+    int64_t heaviest = 0;
+    for (int r = 0; r < in.ranks; ++r) {
+      const auto [b, e] = plan.rank_layers(r, leaf);
+      heaviest = std::max(heaviest, e - b);
+    }
+    const double perfect = double(leaf_layers) / in.ranks;
+    EXPECT_LE(double(heaviest), std::max(1.05 * perfect, std::ceil(perfect)) + 1e-9)
+        << "slab depth " << k << ", heaviest " << heaviest << " of " << leaf_layers << " leaf layers";
   }
   if (in.ranks == 1) {
     EXPECT_EQ(k, 0);
@@ -199,12 +207,13 @@ TEST(BuildPlan, ThreeRanksOnUnevenLayers) {
   const BuildPlan even(inputs({96, 96, 96}, 3, 2, 2, 8));
   EXPECT_EQ(even.slab_depth(), 2);
   EXPECT_EQ(even.rank_layers(2, 3), Layers(4, 6));
-  // 64³: layers 1, 2, 4. Three ranks split at depth 2 with layers 0 | 1 | 2–3.
+  // 64³: layers 1, 2, 4. Three ranks split at depth 2, cut where the cumulative load crosses
+  // 1/3 and 2/3 of the 4 leaf layers: 0 | 1–2 | 3.
   const BuildPlan uneven(inputs({64, 64, 64}, 3, 2, 2, 8));
   EXPECT_EQ(uneven.slab_depth(), 2);
   EXPECT_EQ(uneven.rank_layers(0, 2), Layers(0, 1));
-  EXPECT_EQ(uneven.rank_layers(1, 2), Layers(1, 2));
-  EXPECT_EQ(uneven.rank_layers(2, 2), Layers(2, 4));
+  EXPECT_EQ(uneven.rank_layers(1, 2), Layers(1, 3));
+  EXPECT_EQ(uneven.rank_layers(2, 2), Layers(3, 4));
   EXPECT_EQ(uneven.layer_owner(2, 3), 2);
   // 200 z at node width 16: 13 leaf layers (the last partial) split at depth 2 (4 layers) as 0 | 1 | 2–3
   // and at the leaves as 0–3 | 4–7 | 8–12.
