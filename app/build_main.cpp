@@ -315,6 +315,7 @@ int main(int argc, char** argv) {
   // Bricks and unit buffers are a few hundred KiB to tens of MiB, allocated and freed per node:
   // serve them from the heap rather than fresh mmaps (page faults, TLB shootdowns).
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);  // and keep freed pages instead of faulting them in again
   std::optional<svx::MpiSession> mpi;
   try {
     mpi.emplace(argc, argv);
