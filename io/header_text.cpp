@@ -87,4 +87,16 @@ std::string relative_to_header(const std::string& header_path, std::string_view 
   return (std::filesystem::path(header_path).parent_path() / file).string();
 }
 
+std::optional<std::string> HeaderFields::find(std::string_view name) const {
+  const auto it = fields_.find(lower(name));
+  if (it == fields_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::string HeaderFields::required(std::string_view name) const {
+  auto v = find(name);
+  if (!v) throw InputError(describe(path_, fmt::format("missing required field '{}'", name)));
+  return *v;
+}
+
 }  // namespace svx::header_text

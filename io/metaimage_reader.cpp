@@ -75,16 +75,9 @@ bool parse_bool(const std::string& value, const std::string& path, const char* k
 std::unique_ptr<VolumeReader> open_metaimage_volume(const std::string& path) {
   auto header_file = std::make_shared<FileByteSource>(path);
   const MetaHeader header = read_header(*header_file);
-  auto field = [&](const char* key) -> std::optional<std::string> {
-    auto it = header.fields.find(lower(key));
-    if (it == header.fields.end()) return std::nullopt;
-    return it->second;
-  };
-  auto required = [&](const char* key) {
-    auto v = field(key);
-    if (!v) throw InputError(describe(path, fmt::format("missing required field '{}'", key)));
-    return *v;
-  };
+  const HeaderFields fields(header.fields, path);
+  auto field = [&](const char* key) { return fields.find(key); };
+  auto required = [&](const char* key) { return fields.required(key); };
 
   const int64_t ndims = parse_int(required("NDims"), path, "NDims");
   if (ndims != 3) {

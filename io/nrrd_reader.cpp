@@ -170,16 +170,9 @@ uint64_t skip_lines(const FileByteSource& file, uint64_t start, int64_t lines) {
 std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
   auto header_file = std::make_shared<FileByteSource>(path);
   const NrrdHeader header = read_header(*header_file);
-  auto field = [&](const char* name) -> std::optional<std::string> {
-    auto it = header.fields.find(name);
-    if (it == header.fields.end()) return std::nullopt;
-    return it->second;
-  };
-  auto required = [&](const char* name) {
-    auto v = field(name);
-    if (!v) throw InputError(describe(path, fmt::format("missing required field '{}'", name)));
-    return *v;
-  };
+  const HeaderFields fields(header.fields, path);
+  auto field = [&](const char* name) { return fields.find(name); };
+  auto required = [&](const char* name) { return fields.required(name); };
 
   const int64_t dimension = parse_int(required("dimension"), path, "dimension");
   if (dimension != 3) {
