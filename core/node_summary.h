@@ -1,7 +1,9 @@
 #pragma once
 // What the renderer needs to know about a node without loading its brick (DESIGN §2): the value
-// range and a 256-bin occupancy mask, so it can skip nodes the *current* transfer function makes
-// transparent, and whether the node is constant (then no brick record is stored at all).
+// range and a 256-bin occupancy mask of the node's whole subtree, so it can skip a node — and
+// everything below it — that the *current* transfer function makes transparent, and whether the
+// subtree is constant (then no brick record is stored and nothing below needs visiting). A
+// coarse node whose own cells lost a thin structure still covers it in its summary.
 
 #include <array>
 #include <cstdint>
@@ -28,6 +30,13 @@ struct NodeSummary {
     occupancy[bin >> 6] |= uint64_t(1) << (bin & 63u);
   }
   bool is_constant() const { return (flags & kConstant) != 0; }
+
+  // Widens the value range and occupancy to cover `other` too (a child's subtree).
+  void cover(const NodeSummary& other) {
+    if (other.min_value < min_value) min_value = other.min_value;
+    if (other.max_value > max_value) max_value = other.max_value;
+    for (std::size_t w = 0; w < occupancy.size(); ++w) occupancy[w] |= other.occupancy[w];
+  }
 
   friend bool operator==(const NodeSummary&, const NodeSummary&) = default;
 };

@@ -30,8 +30,9 @@ void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
     Node n;
     const bool has_brick = i > 0 && file.records[i - 1].kind == RecordKind::kBrick &&
                            file.records[i - 1].key == rec.key;
+    n.summary = decode_node_record(rec.bytes);
     if (!has_brick) {
-      n.constant = decode_node_record(rec.bytes).min_value;
+      n.constant = n.summary.min_value;
     } else if (header_.reconstruction == Reconstruction::kSplit) {
       n.split = std::make_shared<const SplitBrick>(decode_split_brick_record(file.records[i - 1].bytes, header_));
     } else {

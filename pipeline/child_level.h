@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "core/node_key.h"
+#include "core/node_summary.h"
 #include "core/split_construction.h"
 #include "core/split_brick.h"
 #include "io/database_header.h"
@@ -43,6 +44,7 @@ class ChildLevel {
     std::shared_ptr<const SplitBrick> split;
     std::shared_ptr<const GridBrick> grid;
     uint16_t constant = 0;  // used when neither brick is present
+    NodeSummary summary;    // of the node's subtree
 
     uint16_t grid_value(std::size_t i) const { return grid ? grid->values()[i] : constant; }
   };

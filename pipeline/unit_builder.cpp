@@ -31,11 +31,27 @@ Box3 local_cells(const OctreeLayout& layout, const NodeKey& key) {
   return {cells.lo - origin, cells.hi - origin};
 }
 
+// Summarises the node's own cells, widened by its children's subtrees (inner nodes): a node is
+// constant — and stores no brick — only when its whole subtree is.
 template <typename Brick>
-BuiltNode finish(const BuildContext& c, const NodeKey& key, const Brick& brick) {
+BuiltNode finish(const BuildContext& c, const NodeKey& key, const Brick& brick,
+                 const ChildLevel* children = nullptr) {
   BuiltNode node;
   node.key = key;
   node.summary = summarize_brick(brick, local_cells(c.plan.layout(), key), c.header.value_bits);
+  if (children != nullptr) {
+    const OctreeLayout& layout = c.plan.layout();
+    const int64_t s = layout.brick_size();
+    const Index3 cells = layout.cell_counts(children->depth());
+    for (unsigned k = 0; k < 8; ++k) {
+      const NodeKey child = key.child(k);
+      if (int64_t(child.x) * s >= cells.x || int64_t(child.y) * s >= cells.y || int64_t(child.z) * s >= cells.z) {
+        continue;  // outside the volume
+      }
+      node.summary.cover(children->node(int64_t(child.x) * s, int64_t(child.y) * s, int64_t(child.z) * s).summary);
+    }
+    if (node.summary.min_value != node.summary.max_value) node.summary.flags &= ~NodeSummary::kConstant;
+  }
   if (!node.summary.is_constant()) {
     if constexpr (std::is_same_v<Brick, SplitBrick>) {
       node.brick_record = encode_split_brick_record(brick, c.header.value_bits);
@@ -189,13 +205,14 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
           }
         }
       });
-      nodes[std::size_t(i)] = finish(c, key, brick);
+      nodes[std::size_t(i)] = finish(c, key, brick, &children);
       return;
     }
     auto& local = scratch.local();
     if (!local) local.emplace(s, c.config.split);
     fill_inner_samples(children, layout, key, c.config.split, *local);
-    nodes[std::size_t(i)] = finish(c, key, construct_brick(*local, s, c.config.split, c.config.value_kind));
+    nodes[std::size_t(i)] =
+        finish(c, key, construct_brick(*local, s, c.config.split, c.config.value_kind), &children);
   });
   return assemble(unit, nodes);
 }

@@ -89,7 +89,10 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
            int64_t(k.z) * w < header.dims.z;
   };
   // Classifies a node into a leaf of the cut.
+  std::vector<uint8_t> hidden;  // parallel to cut.nodes: kEmpty only because transparent here
+  bool last_hidden = false;
   auto classify = [&](const NodeKey& k) {
+    last_hidden = false;
     CutNode n;
     n.kind = kEmpty;
     n.brick_depth = k.depth;
@@ -101,6 +104,7 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
     if (s == nullptr) return n;
     if (!tf.visible(*s)) {
       ++cut.stats.transparent;
+      last_hidden = true;
       return n;
     }
     if (settings.frustum_cull && frustum.outside(node_box(k))) {
@@ -130,34 +134,50 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
 
   const NodeKey root{0, 0, 0, 0};
   cut.nodes.push_back(classify(root));
+  hidden.push_back(last_hidden ? 1 : 0);
   keys.push_back(root);
+  // refine_constant: constant nodes, and nodes transparent at their own level, may hold visible
+  // detail below (their summary describes their own cells only), so they are refined too.
+  auto refinable = [&](const CutNode& n, bool transparent) {
+    return n.kind == kBrick || (settings.refine_constant && (n.kind == kConstant || transparent));
+  };
   uint64_t bricks = cut.nodes[0].kind == kBrick ? 1 : 0;
-  if (cut.nodes[0].kind == kBrick) heap.push({projected(root), 0});
+  if (refinable(cut.nodes[0], hidden[0] != 0)) heap.push({projected(root), 0});
   if (bricks > settings.max_bricks) cut.stats.budget_limited = true;
 
   while (!heap.empty()) {
     const Item it = heap.top();
     heap.pop();
     const NodeKey k = keys[it.index];
-    if (k.depth >= leaf_depth || it.size <= settings.pixel_tolerance) continue;
+    if (k.depth >= leaf_depth || k.depth >= settings.max_depth || it.size <= settings.pixel_tolerance)
+      continue;
+    const uint64_t own = cut.nodes[it.index].kind == kBrick ? 1 : 0;
+    if (own == 0) {  // a constant node (refine_constant): only if its children were stored
+      bool any = false;
+      for (unsigned c = 0; c < 8 && !any; ++c) any = exists(k.child(c)) && summaries.find(k.child(c)) != nullptr;
+      if (!any) continue;
+    }
     CutNode children[8];
+    bool child_hidden[8];
     uint64_t child_bricks = 0;
     for (unsigned c = 0; c < 8; ++c) {
       children[c] = classify(k.child(c));
+      child_hidden[c] = last_hidden;
       if (children[c].kind == kBrick) ++child_bricks;
     }
-    if (bricks - 1 + child_bricks > settings.max_bricks) {
+    if (bricks - own + child_bricks > settings.max_bricks) {
       cut.stats.budget_limited = true;
       continue;
     }
-    bricks = bricks - 1 + child_bricks;
+    bricks = bricks - own + child_bricks;
     const uint32_t first = uint32_t(cut.nodes.size());
     cut.nodes[it.index].kind = kInner;
     cut.nodes[it.index].first_child = first;
     for (unsigned c = 0; c < 8; ++c) {
       cut.nodes.push_back(children[c]);
+      hidden.push_back(child_hidden[c] ? 1 : 0);
       keys.push_back(k.child(c));
-      if (children[c].kind == kBrick) heap.push({projected(k.child(c)), first + c});
+      if (refinable(children[c], child_hidden[c])) heap.push({projected(k.child(c)), first + c});
     }
   }
 

@@ -31,6 +31,13 @@ namespace svx::render {
 struct CutSettings {
   float pixel_tolerance = 1.0f;
   uint32_t max_bricks = 1u << 30;  // brick-bearing leaves allowed (cache slots)
+  // Refine no node deeper than this (fixed-level renders for accuracy studies; with
+  // pixel_tolerance 0 the cut is exactly this level wherever the level has bricks).
+  uint32_t max_depth = 0xFFFFFFFFu;
+  // Also refine constant nodes whose children have summaries (a constant inner node — uniform
+  // at its level — can have non-constant descendants: dominant values / modes of thin
+  // structures). Off by default: the cut then keeps every constant node as a leaf.
+  bool refine_constant = false;
   bool frustum_cull = true;
 };
 

@@ -113,6 +113,8 @@ FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& im
   cs.pixel_tolerance = settings.pixel_tolerance;
   cs.max_bricks = cache_.slots();
   cs.frustum_cull = settings.frustum_cull;
+  cs.max_depth = settings.max_depth;
+  cs.refine_constant = settings.refine_constant;
   LodCut cut = select_cut(summaries_, header(), settings.camera, table_, cs);
   stats.cut_seconds = cut.stats.seconds;
 

@@ -38,6 +38,8 @@ struct FrameSettings {
   RenderParams params;  // mode must suit the database: split, or nearest/trilinear on grids
   uint32_t effects = 0;
   float pixel_tolerance = 1.0f;
+  uint32_t max_depth = 0xFFFFFFFFu;  // cut refined no deeper (CutSettings::max_depth)
+  bool refine_constant = false;      // CutSettings::refine_constant
   bool wait_complete = true;
   bool frustum_cull = true;
   bool count_steps = true;  // per-ray counters (DDA steps) for the stats
@@ -86,6 +88,8 @@ class Renderer {
   FrameStats render(const FrameSettings& settings, std::vector<Rgba>& image);
 
   LoaderCounters loader_counters() const { return loader_->counters(); }
+  // Keys queued or being read by the loader threads (the viewer's overlay, docs/VIEWER.md).
+  std::size_t loader_pending() const { return loader_->pending(); }
   const BrickCache& cache() const { return cache_; }
 
  private:

@@ -13,6 +13,8 @@ packages=(
   zlib1g-dev libpng-dev                 # gzip/zlib inputs, PNG output
   libfmt-dev libspdlog-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
+  libgl1-mesa-dri libglx-mesa0 xvfb xauth  # its tests: software OpenGL in a virtual X server
 )
 
 sudo_cmd=()

@@ -27,6 +27,13 @@ svx_add_test_suite(svx_synth_tests synth svx_synth)
 if(TARGET svx_render)
   svx_add_test_suite(svx_render_tests render svx_render svx_merge svx_synth)
 endif()
+if(TARGET svx-view)
+  add_subdirectory(viewer)  # the viewer under Xvfb (tests/viewer/CMakeLists.txt)
+endif()
+# Hard cases across primitive, build and CPU renderer (DESIGN §5), label `stability`.
+if(TARGET svx_accuracy)
+  svx_add_test_suite(svx_stability_tests stability svx_accuracy svx_render svx_merge svx_pipeline svx_synth svx_io)
+endif()
 svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
 # The CLI tests run the programs themselves.
 add_dependencies(svx_app_tests svx svx-build)

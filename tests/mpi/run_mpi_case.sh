@@ -85,15 +85,19 @@ synth() {
   expect_ok "synth-$1"
 }
 
-# 72×60×96 at S = 8: node layers per depth 1, 2, 3, 6 for N = 2 (1, 2, 3 for N = 4), so 2 ranks
-# split at depth 1 and build depths 2 and 1 exchanging halos; 3 ranks split at depth 2.
+# 72×60×96 at S = 8: node layers per depth 1, 2, 3, 6 for N = 2 (1, 2, 3 for N = 4).
 DIMS=72,60,96
 
 # ---------------------------------------------------------------------------------------------
+# 72×60×128 at S = 8: node layers per depth 1, 2, 4, 8 for N = 2 (1, 2, 4 for N = 4): 2 ranks
+# share depth 1 evenly, so they build depths 2 and 1 exchanging halos (slabs are balanced:
+# partition/build_plan.h); 3 ranks balance best at the leaves.
+IDENTICAL_DIMS=72,60,128
+
 identical() {
   local kind=$1
   shift
-  synth v "$kind" "$DIMS"
+  synth v "$kind" "$IDENTICAL_DIMS"
   local flags=(--kind "$kind" --brick-size 8)
   local previous=""
   for nm in "$@"; do
@@ -119,7 +123,7 @@ identical() {
   ref=$(crc "$T/one-$n-$m.svxdb") || exit 1
   run three "${MPI3[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/three.svxdb"
   expect_ok three
-  expect_log three "on 3 ranks, slab depth 2"
+  expect_log three "on 3 ranks, slab depth 3"
   [ "$(crc "$T/three.svxdb")" = "$ref" ] || fail "3 ranks differ from 1 rank"
   run two-t1 "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --threads 1 -o "$T/two-t1.svxdb"
   expect_ok two-t1

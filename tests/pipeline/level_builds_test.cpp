@@ -179,8 +179,8 @@ uint32_t multi_rank(const Fixture& f, int ranks, const std::string& name, uint64
 }
 
 TEST(LevelBuilds, RanksExchangingHalosGiveTheSameContentAsOneRank) {
-  // 96 z at S = 8, N = 2: node layers 1, 2, 3, 6 per depth; 2 ranks split at depth 1 and
-  // 3 ranks at depth 2, so both exchange halos while building inner levels.
+  // 96 z at S = 8, N = 2: node layers 1, 2, 3, 6 per depth; 3 ranks share depth 2 evenly and
+  // exchange halos while building inner levels (2 and 5 ranks balance best at the leaves).
   struct Case {
     ValueKind kind;
     int n, m;
@@ -189,8 +189,10 @@ TEST(LevelBuilds, RanksExchangingHalosGiveTheSameContentAsOneRank) {
                        Case{ValueKind::kIntensity, 4, 2}, Case{ValueKind::kLabel, 4, 1}}) {
     SCOPED_TRACE(std::string(value_kind_name(c.kind)) + " N=" + std::to_string(c.n) + " M=" + std::to_string(c.m));
     const Fixture f("ranks", {40, 36, 96}, c.kind, c.n, c.m);
-    const BuildPlan two(make_plan_inputs(f.reader->info(), f.config, 2, 0));
-    ASSERT_LT(two.slab_depth(), two.layout().leaf_depth()) << "the slabs must split above the leaves";
+    if (c.n == 2) {  // N = 4: 3 leaf layers, one per rank — no inner level on the ranks
+      const BuildPlan three(make_plan_inputs(f.reader->info(), f.config, 3, 0));
+      ASSERT_LT(three.slab_depth(), three.layout().leaf_depth()) << "the slabs must split above the leaves";
+    }
     const uint32_t one = f.single("one");
     EXPECT_EQ(multi_rank(f, 2, "two"), one);
     EXPECT_EQ(multi_rank(f, 3, "three"), one);

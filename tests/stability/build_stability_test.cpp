@@ -1,0 +1,406 @@
+// Hard cases of the build (DESIGN §5): constant and near-constant volumes, one-voxel and
+// degenerate volumes, slivers, planes through voxel centres, extreme values through every
+// voxel type (u16 0/65535, i16 −32768/32767, f32 NaN/Inf/denormals/extremes), ties everywhere —
+// each builds a finite database whose leaves reproduce the input where the method says they
+// must, with the same content (content CRC) for any thread count and rank count.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <tbb/global_control.h>
+
+#include <cfloat>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "io/database_reader.h"
+#include "io/database_writer.h"
+#include "merge/database_assembly.h"
+#include "merge/merge_levels.h"
+#include "merge/octree_builder.h"
+#include "partition/octree_layout.h"
+#include "pipeline/level_builds.h"
+
+namespace svx {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("svx-stability-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A raw volume of any voxel type, value f(x, y, z) (cast to T), x fastest.
+template <typename T>
+std::unique_ptr<VolumeReader> raw_volume(const fs::path& path, Index3 dims, VoxelType type,
+                                         const std::function<T(int64_t, int64_t, int64_t)>& f) {
+  std::vector<T> data;
+  data.reserve(std::size_t(dims.product()));
+  for (int64_t z = 0; z < dims.z; ++z)
+    for (int64_t y = 0; y < dims.y; ++y)
+      for (int64_t x = 0; x < dims.x; ++x) data.push_back(f(x, y, z));
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size() * sizeof(T)));
+  VolumeOpenOptions o;
+  o.dims = dims;
+  o.type = type;
+  return open_volume(path.string(), o);
+}
+
+BuildConfig config(ValueKind kind, int n = 2, int m = 2, int s = 8) {
+  BuildConfig c;
+  c.value_kind = kind;
+  c.split.block_width = n;
+  c.split.overlap = m;
+  c.brick_size = s;
+  return c;
+}
+
+struct Db {
+  fs::path path;
+  BuildReport report;
+};
+
+Db build(const VolumeReader& reader, const BuildConfig& c, const fs::path& out, int threads = 0) {
+  std::optional<tbb::global_control> limit;
+  if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  Db db{out, {}};
+  DatabaseWriter w(out, make_database_header(reader.info(), c), true);
+  db.report = build_octree(reader, c, w);
+  w.commit();
+  return db;
+}
+
+uint32_t crc(const fs::path& db) {
+  const DatabaseStats s = DatabaseReader(db).scan();
+  EXPECT_TRUE(s.problems.empty()) << db;
+  return s.content_crc;
+}
+
+// The sharp value the leaf level holds at the centre of voxel (x, y, z), and its split voxel.
+struct Leaf {
+  uint16_t value = 0;
+  SplitVoxel voxel;
+  bool constant_node = false;
+};
+Leaf leaf_at(const DatabaseReader& db, int64_t x, int64_t y, int64_t z) {
+  const DatabaseHeader& h = db.header();
+  const int n = h.block_width, s = h.brick_size;
+  const uint32_t d = uint32_t(h.depth_count - 1);
+  const int64_t cx = x / n, cy = y / n, cz = z / n;
+  const NodeKey key{d, uint32_t(cx / s), uint32_t(cy / s), uint32_t(cz / s)};
+  Leaf l;
+  const auto brick = db.split_brick(key);
+  if (!brick) {
+    const auto summary = db.node(key);
+    EXPECT_TRUE(summary.has_value());
+    l.value = summary ? summary->min_value : 0;
+    l.voxel = SplitVoxel::uniform(l.value);
+    l.constant_node = true;
+    return l;
+  }
+  l.voxel = brick->voxel(brick->index(int(cx % s), int(cy % s), int(cz % s)));
+  const float qx = (float(x % n) + 0.5f) / float(n) - 0.5f, qy = (float(y % n) + 0.5f) / float(n) - 0.5f,
+              qz = (float(z % n) + 0.5f) / float(n) - 0.5f;
+  l.value = l.voxel.sharp_value(qx, qy, qz);
+  return l;
+}
+
+bool finite_planes(const DatabaseReader& db) {
+  bool ok = true;
+  db.for_each_node([&](const NodeKey& k, const NodeSummary& s) {
+    if (s.is_constant()) return;
+    const auto b = db.split_brick(k);
+    if (!b) return;
+    for (std::size_t i = 0; i < b->count(); ++i) {
+      const SplitVoxel v = b->voxel(i);
+      if (!v.is_uniform() && !(std::isfinite(v.plane.nx) && std::isfinite(v.plane.ny) && std::isfinite(v.plane.nz) &&
+                               std::isfinite(v.plane.d)))
+        ok = false;
+    }
+  });
+  return ok;
+}
+
+uint64_t split_cells(const BuildReport& r) {
+  uint64_t n = 0;
+  for (const LevelReport& l : r.levels) n += l.split_cells;
+  return n;
+}
+
+class StabilityBuild : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = fresh(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(StabilityBuild, ConstantVolumesStoreNoBricks) {
+  for (uint16_t v : {uint16_t(0), uint16_t(1), uint16_t(65535)}) {
+    const auto r = raw_volume<uint16_t>(dir_ / "c.raw", {40, 33, 19}, VoxelType::kU16, [&](int64_t, int64_t, int64_t) { return v; });
+    for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
+      const Db db = build(*r, config(kind), dir_ / "c.svxdb");
+      const DatabaseReader rd(db.path);
+      const DatabaseStats st = rd.scan();
+      EXPECT_EQ(st.brick_records, 0u) << v;
+      EXPECT_EQ(split_cells(db.report), 0u);
+      const auto root = rd.node({0, 0, 0, 0});
+      ASSERT_TRUE(root.has_value());
+      EXPECT_TRUE(root->is_constant());
+      EXPECT_EQ(root->min_value, v);
+      EXPECT_EQ(leaf_at(rd, 39, 32, 18).value, v);
+    }
+  }
+}
+
+TEST_F(StabilityBuild, NearConstantNoisyIntensityHasNoSplits) {
+  // Values 100..108 (range < threshold 10) everywhere: every block is uniform at every level.
+  const auto r = raw_volume<uint8_t>(dir_ / "n.raw", {48, 48, 48}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
+    return uint8_t(100 + (x * 7 + y * 13 + z * 29) % 9);
+  });
+  const Db db = build(*r, config(ValueKind::kIntensity), dir_ / "n.svxdb");
+  EXPECT_EQ(split_cells(db.report), 0u);
+  const DatabaseReader rd(db.path);
+  for (int64_t x : {0, 17, 47}) {
+    const uint16_t v = leaf_at(rd, x, x, x).value;
+    EXPECT_GE(v, 100);
+    EXPECT_LE(v, 108);
+  }
+}
+
+TEST_F(StabilityBuild, OneVoxelAndLineVolumesBuild) {
+  for (Index3 dims : {Index3{1, 1, 1}, Index3{1, 1, 37}, Index3{29, 1, 1}, Index3{1, 23, 1}, Index3{2, 1, 65}}) {
+    const auto r = raw_volume<uint8_t>(dir_ / "l.raw", dims, VoxelType::kU8,
+                                       [](int64_t x, int64_t y, int64_t z) { return uint8_t((x + y + z) % 11 < 5 ? 3 : 9); });
+    const Db db = build(*r, config(ValueKind::kLabel), dir_ / "l.svxdb");
+    const DatabaseReader rd(db.path);
+    EXPECT_TRUE(rd.scan().problems.empty());
+    EXPECT_TRUE(finite_planes(rd));
+    const uint16_t v = leaf_at(rd, 0, 0, 0).value;
+    EXPECT_TRUE(v == 3 || v == 9);
+  }
+}
+
+TEST_F(StabilityBuild, OneVoxelSliverSurvivesAtTheLeaves) {
+  // A one-voxel slab x = 17 of label 1 in 0: every voxel of it is reproduced at the leaves
+  // (each 2³ cell holds one sliver column, a linearly separable two-label block).
+  const auto r = raw_volume<uint8_t>(dir_ / "s.raw", {40, 24, 24}, VoxelType::kU8,
+                                     [](int64_t x, int64_t, int64_t) { return uint8_t(x == 17 ? 1 : 0); });
+  const Db db = build(*r, config(ValueKind::kLabel), dir_ / "s.svxdb");
+  const DatabaseReader rd(db.path);
+  for (int64_t z = 0; z < 24; ++z)
+    for (int64_t y = 0; y < 24; ++y)
+      for (int64_t x = 14; x < 21; ++x) ASSERT_EQ(leaf_at(rd, x, y, z).value, x == 17 ? 1 : 0) << x << " " << y << " " << z;
+}
+
+TEST_F(StabilityBuild, AxisPlanesThroughCellCentresAreExact) {
+  // Boundary at x = 17 runs through the middle of leaf cells [16, 18): their planes must be
+  // exactly axis-aligned with d = 0 (the codec represents both exactly).
+  const auto r = raw_volume<uint8_t>(dir_ / "p.raw", {32, 16, 16}, VoxelType::kU8,
+                                     [](int64_t x, int64_t, int64_t) { return uint8_t(x >= 17 ? 2 : 1); });
+  const Db db = build(*r, config(ValueKind::kLabel, 2, 0), dir_ / "p.svxdb");
+  const DatabaseReader rd(db.path);
+  for (int64_t z = 0; z < 16; z += 3)
+    for (int64_t y = 0; y < 16; y += 3) {
+      const Leaf l = leaf_at(rd, 16, y, z);
+      ASSERT_FALSE(l.voxel.is_uniform());
+      EXPECT_EQ(std::abs(l.voxel.plane.nx), 1.0f);
+      EXPECT_EQ(l.voxel.plane.ny, 0.0f);
+      EXPECT_EQ(l.voxel.plane.nz, 0.0f);
+      EXPECT_EQ(l.voxel.plane.d, 0.0f);
+      EXPECT_EQ(l.value, 1);
+      EXPECT_EQ(leaf_at(rd, 17, y, z).value, 2);
+    }
+}
+
+TEST_F(StabilityBuild, ExtremeUnsignedSixteenBitValues) {
+  const auto r = raw_volume<uint16_t>(dir_ / "u.raw", {32, 32, 32}, VoxelType::kU16, [](int64_t x, int64_t y, int64_t z) {
+    return uint16_t(2 * x + 3 * y - z > 40 ? 65535 : 0);
+  });
+  for (ValueKind kind : {ValueKind::kIntensity, ValueKind::kLabel}) {
+    const Db db = build(*r, config(kind), dir_ / "u.svxdb");
+    const DatabaseReader rd(db.path);
+    EXPECT_EQ(rd.header().value_bits, 16);
+    EXPECT_TRUE(finite_planes(rd));
+    rd.for_each_node([&](const NodeKey& k, const NodeSummary& s) {
+      EXPECT_TRUE(s.min_value == 0 || s.min_value == 65535) << k.depth;
+      EXPECT_TRUE(s.max_value == 0 || s.max_value == 65535) << k.depth;
+    });
+    EXPECT_EQ(leaf_at(rd, 0, 0, 31).value, 0);
+    EXPECT_EQ(leaf_at(rd, 31, 31, 0).value, 65535);
+  }
+}
+
+TEST_F(StabilityBuild, SignedSixteenBitExtremesThroughTheMapping) {
+  const auto r = raw_volume<int16_t>(dir_ / "i.raw", {24, 24, 24}, VoxelType::kI16, [](int64_t x, int64_t, int64_t) {
+    return int16_t(x < 12 ? -32768 : 32767);
+  });
+  const Db db = build(*r, config(ValueKind::kIntensity), dir_ / "i.svxdb");
+  const DatabaseReader rd(db.path);
+  EXPECT_EQ(rd.header().value_offset, -32768.0);
+  EXPECT_EQ(rd.header().value_scale, 1.0);
+  EXPECT_EQ(leaf_at(rd, 3, 5, 7).value, 0);
+  EXPECT_EQ(leaf_at(rd, 20, 5, 7).value, 65535);
+  EXPECT_EQ(leaf_at(rd, 11, 0, 0).value, 0);
+  EXPECT_EQ(leaf_at(rd, 12, 0, 0).value, 65535);
+}
+
+TEST_F(StabilityBuild, FloatNonFiniteAndExtremeInputsAsDocumented) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float dn = std::numeric_limits<float>::denorm_min();
+  // Blocks of 4³ (aligned with the N = 2 cells): NaN, +Inf, −Inf, denormal, FLT_MAX, −FLT_MAX,
+  // 0.5, 1.0 by block.
+  const float kinds[8] = {nan, inf, -inf, dn, FLT_MAX, -FLT_MAX, 0.5f, 1.0f};
+  const auto r = raw_volume<float>(dir_ / "f.raw", {32, 4, 4}, VoxelType::kF32,
+                                   [&](int64_t x, int64_t, int64_t) { return kinds[x / 4]; });
+  BuildConfig c = config(ValueKind::kIntensity, 2, 0);
+  c.f32_range = std::pair{0.0f, 1.0f};
+  c.f32_bits = 16;
+  const Db db = build(*r, c, dir_ / "f.svxdb");
+  const DatabaseReader rd(db.path);
+  EXPECT_TRUE(finite_planes(rd));
+  const uint16_t want[8] = {0, 65535, 0, 0, 65535, 0, 32768, 65535};
+  for (int b = 0; b < 8; ++b)
+    for (int64_t x = 4 * b; x < 4 * b + 4; ++x) EXPECT_EQ(leaf_at(rd, x, 1, 2).value, want[b]) << "block " << b;
+}
+
+TEST_F(StabilityBuild, LabelTiesEverywhereAreFiniteAndThreadIndependent) {
+  const auto r = raw_volume<uint8_t>(dir_ / "t.raw", {37, 29, 23}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
+    uint32_t h = uint32_t(x * 73856093) ^ uint32_t(y * 19349663) ^ uint32_t(z * 83492791);
+    h ^= h >> 13;
+    h *= 0x5bd1e995u;
+    return uint8_t((h ^ (h >> 15)) % 4);
+  });
+  const Db one = build(*r, config(ValueKind::kLabel), dir_ / "one.svxdb", 1);
+  const Db two = build(*r, config(ValueKind::kLabel), dir_ / "two.svxdb", 2);
+  EXPECT_TRUE(finite_planes(DatabaseReader(one.path)));
+  EXPECT_EQ(crc(one.path), crc(two.path));
+}
+
+// A tilted two-material volume with noise: splits at every level.
+uint8_t tilted(int64_t x, int64_t y, int64_t z) {
+  const bool high = 3 * x + 2 * y + 5 * z > 200 || (x - 20) * (x - 20) + (z - 30) * (z - 30) < 120;
+  return uint8_t((high ? 170 : 40) + (x * 7 + y * 13 + z * 3) % 17);
+}
+
+TEST_F(StabilityBuild, IntensityBuildIsThreadIndependent) {
+  const auto r = raw_volume<uint8_t>(dir_ / "v.raw", {45, 38, 41}, VoxelType::kU8, tilted);
+  for (TwoMeansSolver solver : {TwoMeansSolver::kLloyd, TwoMeansSolver::kExact}) {
+    BuildConfig c = config(ValueKind::kIntensity, 4, 1);
+    c.split.solver = solver;
+    const Db one = build(*r, c, dir_ / "one.svxdb", 1);
+    const Db two = build(*r, c, dir_ / "two.svxdb", 2);
+    EXPECT_GT(split_cells(one.report), 0u);
+    EXPECT_EQ(crc(one.path), crc(two.path));
+  }
+}
+
+// Halo transport between ranks that are threads of this process (the harness of
+// tests/pipeline/level_builds_test.cpp, reduced to what this case needs).
+class Hub {
+ public:
+  class Endpoint final : public HaloExchange {
+   public:
+    Endpoint(Hub& hub, int rank) : hub_(hub), rank_(rank) {}
+    std::pair<std::vector<uint8_t>, std::vector<uint8_t>> exchange(const std::vector<uint8_t>& down,
+                                                                   const std::vector<uint8_t>& up, bool below,
+                                                                   bool above) override {
+      std::unique_lock lock(hub_.mutex_);
+      hub_.posts_[{rank_, round_}] = {down, up};
+      hub_.changed_.notify_all();
+      hub_.changed_.wait(lock, [&] {
+        return (!below || hub_.posts_.count({rank_ - 1, round_})) && (!above || hub_.posts_.count({rank_ + 1, round_}));
+      });
+      std::pair<std::vector<uint8_t>, std::vector<uint8_t>> got;
+      if (below) got.first = hub_.posts_[{rank_ - 1, round_}].second;
+      if (above) got.second = hub_.posts_[{rank_ + 1, round_}].first;
+      ++round_;
+      return got;
+    }
+
+   private:
+    Hub& hub_;
+    int rank_;
+    int round_ = 0;
+  };
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<std::pair<int, int>, std::pair<std::vector<uint8_t>, std::vector<uint8_t>>> posts_;
+};
+
+uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks, const fs::path& dir) {
+  const BuildPlan plan(make_plan_inputs(reader.info(), c, ranks, 0));
+  const DatabaseHeader header = make_database_header(reader.info(), c);
+  const BuildContext context{plan, c, header, ValueMapping::for_type(reader.info().type, c.f32_range, c.f32_bits)};
+  const WorkDirectory work(dir / "work");
+  work.prepare(build_fingerprint("v", reader.info(), c, plan), true);
+  Hub hub;
+  std::vector<std::string> errors(static_cast<std::size_t>(ranks));
+  std::vector<std::thread> threads;
+  for (int r = 0; r < ranks; ++r)
+    threads.emplace_back([&, r] {
+      Hub::Endpoint e(hub, r);
+      try {
+        build_rank_levels(reader, context, work, r, &e, {});
+      } catch (const std::exception& x) {
+        errors[std::size_t(r)] = x.what();
+      }
+    });
+  for (auto& t : threads) t.join();
+  for (const auto& e : errors) EXPECT_EQ(e, "");
+  build_merge_levels(context, work, {});
+  const fs::path out = dir / "ranks.svxdb";
+  {
+    DatabaseWriter w(out, header, true);
+    assemble_database(context, work, w);
+    w.commit();
+  }
+  work.remove();
+  return crc(out);
+}
+
+TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
+  // Extremes and slivers across slab boundaries: 0/255 values, a one-voxel plane at z = 48,
+  // a constant region, on 1 and 3 ranks.
+  const auto r = raw_volume<uint8_t>(dir_ / "r.raw", {24, 20, 96}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
+    if (z == 48) return uint8_t(255);
+    if (x < 6) return uint8_t(0);
+    return uint8_t(x + 2 * y > 30 ? 255 : 0);
+  });
+  for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
+    const BuildConfig c = config(kind);
+    const Db one = build(*r, c, dir_ / "one.svxdb");
+    fs::create_directories(dir_ / "three");
+    EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three"), crc(one.path)) << value_kind_name(kind);
+  }
+}
+
+TEST_F(StabilityBuild, InnerLevelsStayFiniteOnAdversarialLabels) {
+  // Slivers in all three directions, a checkerboard corner and three labels meeting along
+  // lines: every level is built from dominant values of the one below.
+  const auto r = raw_volume<uint8_t>(dir_ / "a.raw", {64, 64, 64}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
+    if (x == 31 || y == 40 || z == 9) return uint8_t(4);
+    if (x < 8 && y < 8 && z < 8) return uint8_t((x + y + z) % 2 ? 1 : 2);
+    return uint8_t(x > y ? (y > z ? 1 : 2) : 3);
+  });
+  const Db db = build(*r, config(ValueKind::kLabel, 2, 2, 8), dir_ / "a.svxdb");
+  const DatabaseReader rd(db.path);
+  EXPECT_TRUE(finite_planes(rd));
+  EXPECT_GE(db.report.levels.size(), 3u);
+  for (const LevelReport& l : db.report.levels) EXPECT_GT(l.split_cells, 0u) << "depth " << l.depth;
+  rd.for_each_node([&](const NodeKey&, const NodeSummary& s) { EXPECT_LE(s.max_value, 4); });
+}
+
+}  // namespace
+}  // namespace svx

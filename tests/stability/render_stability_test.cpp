@@ -1,0 +1,545 @@
+// Hard cases of the CPU render backend (DESIGN §5): rays along the axes, through brick edges and
+// corners, parallel to split planes through voxel centres and cell faces, grazing the volume;
+// cameras inside the volume, on its faces, edges and corners, and exactly on brick corners;
+// degenerate images and fields of view; opaque and zero extinction; 16-bit labels at 65535;
+// a sparse database past 2³² voxels with non-cubic dims; fixed-level cuts. Each frame is
+// finite, within a stated error of the exact analytic render (tests/render/render_test_support.h)
+// and bit-identical for one and two threads.
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <optional>
+
+#include "accuracy/image_metrics.h"
+#include "accuracy/plane_metrics.h"
+#include "render/renderer.h"
+#include "tests/render/render_test_support.h"
+
+namespace svx::render {
+namespace {
+
+using namespace svx::render::testing;
+
+TransferFunction labels_tf(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> entries) {
+  TransferFunction tf;
+  tf.kind = ValueKind::kLabel;
+  for (const auto& [v, c, e] : entries) tf.labels.push_back({v, c, e, true});
+  return tf;
+}
+
+std::vector<Rgba> frame(Renderer& r, const CameraView& cam, float tol, Mode mode, uint32_t effects = 0,
+                        int threads = 0, FrameStats* stats = nullptr, uint32_t max_depth = 0xFFFFFFFFu) {
+  std::optional<tbb::global_control> limit;
+  if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  FrameSettings fs;
+  fs.camera = cam;
+  fs.pixel_tolerance = tol;
+  fs.params.mode = mode;
+  fs.effects = effects;
+  fs.max_depth = max_depth;
+  std::vector<Rgba> img;
+  const FrameStats s = r.render(fs, img);
+  if (stats != nullptr) *stats = s;
+  return img;
+}
+
+// Finite, premultiplied colour within [0, α], α within [0, 1].
+void expect_sane(const std::vector<Rgba>& img, const char* what) {
+  for (std::size_t i = 0; i < img.size(); ++i) {
+    const Rgba& p = img[i];
+    ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.g) && std::isfinite(p.b) && std::isfinite(p.a)) << what << " pixel " << i;
+    ASSERT_GE(p.a, 0.0f) << what;
+    ASSERT_LE(p.a, 1.0001f) << what;
+    ASSERT_GE(std::min({p.r, p.g, p.b}), 0.0f) << what;
+  }
+}
+
+bool identical(const std::vector<Rgba>& a, const std::vector<Rgba>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Rgba)) == 0;
+}
+
+synth::Scene sphere_scene() {
+  synth::Scene s;
+  s.dims = {64, 64, 64};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Sphere{{31.3, 32.6, 30.9}, 20.2}, 1});
+  return s;
+}
+
+// A slab whose faces run exactly through voxel centres (z = 16.5, 23.5) and one whose faces
+// are cell faces (z = 16, 24), in separate volumes.
+synth::Scene slab_scene(double lo, double hi) {
+  synth::Scene s;
+  s.dims = {40, 40, 40};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Slab{{0, 0, 1}, 0.5 * (lo + hi), hi - lo}, 1});
+  return s;
+}
+
+class StabilityRender : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(temp_dir("stability"));
+    sphere_split_ = new fs::path(build_split_db(sphere_scene(), *dir_ / "", 2, 2, 8));
+    fs::create_directories(*dir_ / "grid");
+    sphere_nearest_ = new fs::path(build_grid_db(sphere_scene(), *dir_ / "grid", 16, Reconstruction::kNearest));
+    synth::Scene li = sphere_scene();
+    li.kind = ValueKind::kIntensity;
+    li.shapes[0].value = 200;
+    sphere_linear_ = new fs::path(build_grid_db(li, *dir_ / "grid", 16, Reconstruction::kLinear));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete sphere_split_;
+    delete sphere_nearest_;
+    delete sphere_linear_;
+  }
+  static TransferFunction sphere_tf(float ext = 0.05f) { return labels_tf({{1, {1.0f, 0.5f, 0.2f}, ext}}); }
+  static TransferFunction linear_tf() {
+    TransferFunction tf;
+    tf.kind = ValueKind::kIntensity;
+    tf.points = {{0, {1, 0.5f, 0.2f}, 0.0f}, {99, {1, 0.5f, 0.2f}, 0.0f}, {101, {1, 0.5f, 0.2f}, 0.05f}};
+    return tf;
+  }
+  // Renders the split sphere with `cam`: sane, deterministic over thread counts, within `rmse`
+  // of the analytic render.
+  static ImageError check_sphere(const CameraView& cam, double rmse, const char* what, float tol = 0.05f) {
+    Renderer r(*sphere_split_, {});
+    r.set_transfer_function(sphere_tf());
+    const auto one = frame(r, cam, tol, Mode::kSplit, 0, 1);
+    const auto two = frame(r, cam, tol, Mode::kSplit, 0, 2);
+    expect_sane(one, what);
+    EXPECT_TRUE(identical(one, two)) << what;
+    const ImageError e = compare(one, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
+    std::printf("[measured] %s: rmse %.5f max %.4f\n", what, e.rmse, e.max_abs);
+    EXPECT_LT(e.rmse, rmse) << what;
+    return e;
+  }
+  static fs::path* dir_;
+  static fs::path* sphere_split_;
+  static fs::path* sphere_nearest_;
+  static fs::path* sphere_linear_;
+};
+fs::path* StabilityRender::dir_ = nullptr;
+fs::path* StabilityRender::sphere_split_ = nullptr;
+fs::path* StabilityRender::sphere_nearest_ = nullptr;
+fs::path* StabilityRender::sphere_linear_ = nullptr;
+
+// Leaf nodes are 16 voxels wide (S = 8, N = 2): x, y, z = 16, 32, 48 are brick faces.
+TEST_F(StabilityRender, RaysAlongEveryAxisDirection) {
+  const float c = 32.0f;
+  const Float3 eyes[6] = {{-40, c, c}, {104, c, c}, {c, -40, c}, {c, 104, c}, {c, c, -40}, {c, c, 104}};
+  for (int i = 0; i < 6; ++i) {
+    const Float3 up = i < 4 ? Float3{0, 0, 1} : Float3{0, 1, 0};
+    check_sphere(make_camera(eyes[i], {c, c, c}, up, 50, 33, 33), 0.025, "axis");
+  }
+}
+
+TEST_F(StabilityRender, RaysAlongBrickEdgeLines) {
+  // Centre pixel rays exactly along x = y = 16, x = z = 48 and y = z = 32 (brick edge lines).
+  check_sphere(make_camera({16, 16, -50}, {16, 16, 32}, {0, 1, 0}, 50, 33, 33), 0.025, "edge_z");
+  check_sphere(make_camera({-50, 48, 48}, {32, 48, 48}, {0, 0, 1}, 50, 33, 33), 0.025, "edge_x");
+  check_sphere(make_camera({32, -50, 32}, {32, 16, 32}, {0, 0, 1}, 50, 33, 33), 0.025, "edge_y");
+}
+
+TEST_F(StabilityRender, RaysThroughBrickCorners) {
+  // The main diagonal passes through the brick corners (16,16,16), (32,32,32), (48,48,48).
+  check_sphere(make_camera({-16, -16, -16}, {64, 64, 64}, {0, 0, 1}, 50, 33, 33), 0.025, "corner_diagonal");
+  check_sphere(make_camera({80, -16, -16}, {0, 64, 64}, {0, 0, 1}, 50, 33, 33), 0.025, "anti_diagonal");
+  // Face diagonal through the corner line x = y at z = 32 (a brick face).
+  check_sphere(make_camera({-16, -16, 32}, {64, 64, 32}, {0, 0, 1}, 50, 33, 33), 0.025, "face_diagonal");
+}
+
+TEST_F(StabilityRender, CameraInsideTheVolume) {
+  check_sphere(make_camera({60, 60, 60}, {30, 30, 30}, {0, 0, 1}, 70, 41, 41), 0.025, "inside_volume");
+  check_sphere(make_camera({31, 32, 31}, {0, 0, 0}, {0, 0, 1}, 90, 41, 41), 0.025, "inside_sphere");
+}
+
+TEST_F(StabilityRender, CameraExactlyOnBrickAndCellCorners) {
+  check_sphere(make_camera({16, 16, 16}, {40, 40, 40}, {0, 0, 1}, 80, 41, 41), 0.025, "on_brick_corner");
+  check_sphere(make_camera({32, 32, 32}, {0, 10, 64}, {0, 0, 1}, 80, 41, 41), 0.025, "on_brick_corner_in_sphere");
+  check_sphere(make_camera({2, 4, 6}, {40, 40, 40}, {0, 0, 1}, 80, 41, 41), 0.025, "on_cell_corner");
+}
+
+TEST_F(StabilityRender, CameraOnVolumeFacesEdgesAndCorners) {
+  check_sphere(make_camera({0, 32, 32}, {64, 32, 32}, {0, 0, 1}, 70, 41, 41), 0.025, "on_face_x0");
+  check_sphere(make_camera({64, 32, 32}, {0, 32, 32}, {0, 0, 1}, 70, 41, 41), 0.025, "on_face_x64");
+  check_sphere(make_camera({0, 0, 32}, {64, 64, 32}, {0, 0, 1}, 70, 41, 41), 0.025, "on_edge");
+  check_sphere(make_camera({0, 0, 0}, {64, 64, 64}, {0, 0, 1}, 70, 41, 41), 0.025, "on_corner");
+  check_sphere(make_camera({64, 64, 64}, {0, 0, 0}, {0, 0, 1}, 70, 41, 41), 0.025, "on_far_corner");
+}
+
+TEST_F(StabilityRender, CameraOnFaceLookingOutSeesNothing) {
+  Renderer r(*sphere_split_, {});
+  r.set_transfer_function(sphere_tf());
+  for (const CameraView& cam : {make_camera({0, 32, 32}, {-10, 32, 32}, {0, 0, 1}, 60, 21, 21),
+                                make_camera({64, 64, 64}, {100, 100, 100}, {0, 0, 1}, 40, 21, 21)}) {
+    const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+    expect_sane(img, "looking_out");
+    for (const Rgba& p : img) ASSERT_EQ(p.a, 0.0f);
+  }
+}
+
+TEST_F(StabilityRender, GrazingRaysAlongAVolumeFace) {
+  // Rays within 1e-3 … 1e-6 rad of the face z = 64 (and exactly in it).
+  for (float tilt : {1e-3f, 1e-5f, 1e-6f, 0.0f}) {
+    const CameraView cam = make_camera({-200, 32, 64.0f + 200 * tilt}, {32, 32, 64}, {0, 0, 1}, 10, 33, 33);
+    check_sphere(cam, 0.03, "grazing");
+  }
+}
+
+TEST_F(StabilityRender, RaysMissingTheVolumeGiveZero) {
+  Renderer r(*sphere_split_, {});
+  r.set_transfer_function(sphere_tf());
+  const auto img = frame(r, make_camera({-100, -100, 200}, {-200, -200, 300}, {0, 0, 1}, 30, 24, 24), 1.0f, Mode::kSplit);
+  for (const Rgba& p : img) ASSERT_TRUE(p.r == 0 && p.g == 0 && p.b == 0 && p.a == 0);
+}
+
+TEST_F(StabilityRender, OpaqueExtinctionStaysBounded) {
+  Renderer r(*sphere_split_, {});
+  r.set_transfer_function(labels_tf({{1, {1, 1, 1}, kOpaqueExtinction}}));
+  const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 48, 48);
+  for (uint32_t e = 0; e < kEffectCount; ++e) expect_sane(frame(r, cam, 1.0f, Mode::kSplit, e), "opaque");
+  const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+  const ImageError err = compare(img, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
+  EXPECT_LT(err.rmse, 0.1);  // opaque: only silhouette pixels differ
+}
+
+TEST_F(StabilityRender, ZeroExtinctionEverywhereIsExactlyEmpty) {
+  Renderer r(*sphere_split_, {});
+  r.set_transfer_function(labels_tf({{1, {1, 1, 1}, 0.0f}}));
+  const auto img = frame(r, make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 32, 32), 0.05f, Mode::kSplit, kShading);
+  for (const Rgba& p : img) ASSERT_TRUE(p.r == 0 && p.a == 0);
+}
+
+TEST_F(StabilityRender, SplitFramesAreThreadIndependentWithEveryEffect) {
+  Renderer r(*sphere_split_, {});
+  r.set_transfer_function(sphere_tf(0.3f));
+  const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 40, 40);
+  for (uint32_t e = 0; e < kEffectCount; ++e) {
+    const auto a = frame(r, cam, 1.0f, Mode::kSplit, e, 1);
+    const auto b = frame(r, cam, 1.0f, Mode::kSplit, e, 2);
+    expect_sane(a, "effects");
+    ASSERT_TRUE(identical(a, b)) << "effects " << e;
+  }
+}
+
+TEST_F(StabilityRender, NearestAndTrilinearAreThreadIndependentAtBrickEdges) {
+  const CameraView cams[] = {make_camera({16, 16, -50}, {16, 16, 32}, {0, 1, 0}, 50, 33, 33),
+                             make_camera({-16, -16, -16}, {64, 64, 64}, {0, 0, 1}, 50, 33, 33),
+                             make_camera({60, 60, 60}, {30, 30, 30}, {0, 0, 1}, 70, 33, 33)};
+  Renderer n(*sphere_nearest_, {});
+  n.set_transfer_function(sphere_tf());
+  Renderer l(*sphere_linear_, {});
+  l.set_transfer_function(linear_tf());
+  for (const CameraView& cam : cams) {
+    for (uint32_t e : {0u, uint32_t(kShading | kSpecular)}) {
+      const auto a = frame(n, cam, 0.05f, Mode::kNearest, e, 1);
+      ASSERT_TRUE(identical(a, frame(n, cam, 0.05f, Mode::kNearest, e, 2)));
+      expect_sane(a, "nearest");
+      const auto b = frame(l, cam, 0.05f, Mode::kTrilinear, e, 1);
+      ASSERT_TRUE(identical(b, frame(l, cam, 0.05f, Mode::kTrilinear, e, 2)));
+      expect_sane(b, "trilinear");
+    }
+    const ImageError en = compare(frame(n, cam, 0.05f, Mode::kNearest), analytic_render(sphere_scene(), cam, n.transfer_table().entries()));
+    EXPECT_LT(en.rmse, 0.03);
+  }
+}
+
+TEST_F(StabilityRender, DegenerateImageSizesAndFieldsOfView) {
+  check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 1, 1), 0.05, "1x1");
+  check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 1, 64), 0.05, "1x64");
+  check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 64, 1), 0.05, "64x1");
+  check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 0.5f, 17, 17), 0.05, "fov_0.5");
+  check_sphere(make_camera({32, 32, 32}, {0, 0, 0}, {0, 0, 1}, 175.0f, 31, 31), 0.05, "fov_175");
+}
+
+// Rays exactly parallel to split planes that pass through voxel centres, and to planes on cell
+// faces, at heights exactly in the planes.
+TEST_F(StabilityRender, RaysParallelToSplitPlanes) {
+  struct Case {
+    double lo, hi;
+    const char* name;
+  } cases[] = {{16.5, 23.5, "planes_through_voxel_centres"}, {16.0, 24.0, "planes_on_cell_faces"}};
+  for (const Case& c : cases) {
+    const synth::Scene s = slab_scene(c.lo, c.hi);
+    const fs::path d = *dir_ / c.name;
+    fs::create_directories(d);
+    const fs::path db = build_split_db(s, d, 2, 2, 8);
+    Renderer r(db, {});
+    r.set_transfer_function(labels_tf({{1, {0.3f, 0.8f, 1.0f}, 0.03f}}));
+    for (float z : {float(c.lo), float(c.hi), 20.0f}) {
+      const CameraView cam = make_camera({-40, 20, z}, {20, 20, z}, {0, 0, 1}, 30, 41, 41);
+      const auto one = frame(r, cam, 0.05f, Mode::kSplit, kShading | kBoundary, 1);
+      expect_sane(one, c.name);
+      ASSERT_TRUE(identical(one, frame(r, cam, 0.05f, Mode::kSplit, kShading | kBoundary, 2)));
+      // A ray exactly in a face of the closed slab is a measure-zero tie: the analytic render
+      // counts it inside, the renderer may resolve it to either side. The frame must match the
+      // exact render of the camera moved by ±1e-3 voxel off the face, or at the face.
+      const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+      double best = 1e9;
+      for (float dz : {0.0f, -1e-3f, 1e-3f}) {
+        const CameraView moved = make_camera({-40, 20, z + dz}, {20, 20, z + dz}, {0, 0, 1}, 30, 41, 41);
+        best = std::min(best, compare(img, analytic_render(s, moved, r.transfer_table().entries())).rmse);
+      }
+      std::printf("[measured] %s z=%.1f: rmse %.5f\n", c.name, z, best);
+      EXPECT_LT(best, 0.05) << c.name << " z " << z;
+    }
+  }
+}
+
+TEST_F(StabilityRender, FlatVolumeOneVoxelThick) {
+  synth::Scene s;
+  s.dims = {48, 40, 1};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Sphere{{20.3, 18.1, 0.5}, 11.2}, 1});
+  const fs::path d = *dir_ / "flat";
+  fs::create_directories(d);
+  const fs::path db = build_split_db(s, d, 2, 2, 8);
+  Renderer r(db, {});
+  r.set_transfer_function(labels_tf({{1, {1, 1, 1}, 2.0f}}));
+  const CameraView cam = make_camera({24, 20, 60}, {24, 20, 0.5f}, {0, 1, 0}, 50, 48, 48);
+  const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+  expect_sane(img, "flat");
+  const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
+  EXPECT_LT(e.rmse, 0.08);
+}
+
+TEST_F(StabilityRender, SixteenBitLabelsAtTheTopOfTheRange) {
+  synth::Scene s;
+  s.dims = {32, 32, 32};
+  s.kind = ValueKind::kLabel;
+  s.type = VoxelType::kU16;
+  s.background = 0;
+  s.shapes.push_back({synth::Box{{4.5, 4.5, 4.5}, {20.5, 27.5, 20.5}}, 65535});
+  s.shapes.push_back({synth::Sphere{{22.2, 15.1, 19.6}, 7.7}, 65534});
+  const fs::path d = *dir_ / "u16";
+  fs::create_directories(d);
+  const fs::path db = build_split_db(s, d, 2, 2, 8);
+  Renderer r(db, {});
+  ASSERT_EQ(r.header().value_bits, 16);
+  r.set_transfer_function(labels_tf({{65535, {1, 0, 0}, 0.2f}, {65534, {0, 0, 1}, 0.2f}}));
+  ASSERT_EQ(r.transfer_table().entries().size(), 65536u);
+  const CameraView cam = make_camera({-30, -20, 50}, {16, 16, 16}, {0, 0, 1}, 40, 48, 48);
+  const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+  expect_sane(img, "u16");
+  const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
+  std::printf("[measured] u16 labels: rmse %.5f\n", e.rmse);
+  EXPECT_LT(e.rmse, 0.08);
+  for (const Rgba& p : img) ASSERT_EQ(p.g, 0.0f);  // no value between the two labels appears
+}
+
+TEST_F(StabilityRender, FixedLevelCutsStopAtTheRequestedDepth) {
+  Renderer r(*sphere_split_, {});
+  r.set_transfer_function(sphere_tf());
+  const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 48, 48);
+  const auto ref = analytic_render(sphere_scene(), cam, r.transfer_table().entries());
+  double previous = 1e9;
+  for (uint32_t d = 0; d < r.header().depth_count; ++d) {
+    FrameStats st;
+    const auto img = frame(r, cam, 0.0f, Mode::kSplit, 0, 0, &st, d);
+    expect_sane(img, "level");
+    EXPECT_EQ(st.cut.max_depth, int(d));
+    const double e = compare(img, ref).rmse;
+    EXPECT_LT(e, 0.2);
+    previous = std::min(previous, e);
+  }
+  EXPECT_LT(previous, 0.02);
+}
+
+// An inner node whose own cells are uniform (the dominant value of a thin structure is the
+// background) still has the structure below it: its summary covers its subtree
+// (docs/FORMAT.md §5), so it is not constant and the default cut descends to the slab — the
+// same as with refine_constant.
+TEST_F(StabilityRender, ConstantInnerNodesWithDetailBelow) {
+  synth::Scene s;
+  s.dims = {64, 64, 64};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Slab{synth::normalized({0.2, 0.3, 1.0}), 30.3, 1.3}, 1});
+  const fs::path d = *dir_ / "thin";
+  fs::create_directories(d);
+  const fs::path db = build_split_db(s, d, 2, 2, 8);
+  Renderer r(db, {});
+  r.set_transfer_function(labels_tf({{1, {1, 0.6f, 0.1f}, 0.5f}}));
+  const auto root = r.database().node({0, 0, 0, 0});
+  ASSERT_TRUE(root.has_value());
+  EXPECT_FALSE(root->is_constant()) << "the root's summary must cover the slab below it";
+  EXPECT_EQ(root->max_value, 1);
+  const CameraView cam = make_camera({-40, -70, 90}, {32, 32, 32}, {0, 0, 1}, 40, 48, 48);
+  const auto ref = analytic_render(s, cam, r.transfer_table().entries());
+  FrameSettings fs;
+  fs.camera = cam;
+  fs.pixel_tolerance = 0.05f;
+  std::vector<Rgba> keep, refined;
+  const FrameStats a = r.render(fs, keep);
+  fs.refine_constant = true;
+  r.render(fs, refined);
+  expect_sane(keep, "default");
+  expect_sane(refined, "refined");
+  EXPECT_GT(a.cut.brick_leaves, 0u);
+  EXPECT_EQ(a.cut.max_depth, int(r.header().depth_count) - 1);
+  const double ek = compare(keep, ref).rmse, er = compare(refined, ref).rmse;
+  std::printf("[measured] thin slab under a uniform root: rmse default cut %.4f, refine_constant %.4f\n", ek, er);
+  EXPECT_LT(ek, 0.08);  // a 1.3-voxel slab in 2-voxel leaf cells
+  ASSERT_EQ(keep.size(), refined.size());
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    ASSERT_EQ(std::memcmp(&keep[i], &refined[i], sizeof(keep[i])), 0) << "refine_constant has nothing left to refine";
+  }
+}
+
+// Dims 5000 × 3000 × 700 (1.05·10¹⁰ voxels, past 2³²), N = 2, S = 32: depth_count 8, node
+// widths 8192 … 64. A label-1 box [2560, 2816) × [1536, 1792) × [256, 512) is one constant
+// node of depth 5 and aligned with the cells of every coarser level, so every level is exact;
+// only the path to it is stored (5 bricks), everything else is constant 0 or absent.
+TEST(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
+  const fs::path dir = temp_dir("stability-huge");
+  DatabaseHeader h;
+  h.dims = {5000, 3000, 700};
+  h.value_kind = ValueKind::kLabel;
+  h.block_width = 2;
+  h.brick_size = 32;
+  h.depth_count = 8;
+  ASSERT_GT(uint64_t(h.dims.product()), uint64_t(1) << 32);
+  const uint32_t box_lo[3] = {2560, 1536, 256};
+  const uint32_t box_w = 256;
+  const fs::path db = dir / "huge.svxdb";
+  {
+    DatabaseWriter w(db, h, true);
+    NodeSummary zero;
+    zero.add(0, 8);
+    zero.flags = NodeSummary::kConstant;
+    NodeSummary one;
+    one.add(1, 8);
+    one.flags = NodeSummary::kConstant;
+    auto exists = [&](const NodeKey& k) {
+      const int64_t nw = h.node_width(k.depth);
+      return int64_t(k.x) * nw < h.dims.x && int64_t(k.y) * nw < h.dims.y && int64_t(k.z) * nw < h.dims.z;
+    };
+    for (uint32_t d = 0; d <= 5; ++d) {
+      const uint32_t nw = uint32_t(h.node_width(d));
+      const NodeKey key{d, box_lo[0] / nw, box_lo[1] / nw, box_lo[2] / nw};
+      if (d == 5) {
+        w.put_node(key, one);
+      } else {
+        SplitBrick b(32);
+        NodeSummary s;
+        const uint32_t cw = nw / 32;
+        for (int z = 0; z < 32; ++z)
+          for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) {
+              const uint32_t p[3] = {key.x * nw + uint32_t(x) * cw, key.y * nw + uint32_t(y) * cw, key.z * nw + uint32_t(z) * cw};
+              bool in = true;
+              for (int a = 0; a < 3; ++a) in = in && p[a] >= box_lo[a] && p[a] < box_lo[a] + box_w;
+              const uint16_t v = in ? 1 : 0;
+              b.set(b.index(x, y, z), 0, v, v);
+              if (int64_t(p[0]) < h.dims.x && int64_t(p[1]) < h.dims.y && int64_t(p[2]) < h.dims.z) s.add(v, 8);
+            }
+        w.put_split_brick(key, b);
+        w.put_node(key, s);
+      }
+      if (d == 0) continue;
+      const NodeKey parent = key.parent();
+      for (unsigned i = 0; i < 8; ++i) {
+        const NodeKey sib = parent.child(i);
+        if (!(sib == key) && exists(sib)) w.put_node(sib, zero);
+      }
+    }
+    w.commit();
+  }
+  synth::Scene s;
+  s.dims = h.dims;
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Box{{2560, 1536, 256}, {2816, 1792, 512}}, 1});
+  Renderer r(db, {});
+  r.set_transfer_function(labels_tf({{1, {1, 0.5f, 0}, 0.01f}}));
+  const CameraView cams[] = {make_camera({-3000, -2500, 4000}, {2688, 1664, 384}, {0, 0, 1}, 6, 48, 48),
+                             make_camera({2700, 1700, 300}, {2000, 1000, 600}, {0, 0, 1}, 90, 40, 40),
+                             make_camera({2560, 1536, 256}, {2816, 1792, 512}, {0, 0, 1}, 60, 40, 40)};
+  for (const CameraView& cam : cams) {
+    const auto ref = analytic_render(s, cam, r.transfer_table().entries());
+    for (float tol : {0.5f, 8.0f}) {
+      const auto a = frame(r, cam, tol, Mode::kSplit, 0, 1);
+      expect_sane(a, "huge");
+      ASSERT_TRUE(identical(a, frame(r, cam, tol, Mode::kSplit, 0, 2)));
+      const ImageError e = compare(a, ref);
+      EXPECT_GT(std::count_if(ref.begin(), ref.end(), [](const Pixel& p) { return p.a > 0.3; }), 10) << "box in view";
+      std::printf("[measured] huge non-cubic tol %.1f: rmse %.6f max %.5f\n", tol, e.rmse, e.max_abs);
+      EXPECT_LT(e.max_abs, 2e-3);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// The accuracy metrics themselves (accuracy/): the distance transform against brute force, the
+// silhouette measure on known displacements, and the plane metric on an exact sphere.
+TEST(StabilityMetrics, DistanceTransformIsExact) {
+  const int w = 37, h = 23;
+  for (int seed = 0; seed < 5; ++seed) {
+    std::vector<uint8_t> seeds(std::size_t(w * h), 0);
+    uint32_t x = 12345u + uint32_t(seed);
+    for (int i = 0; i < 6 + seed * 5; ++i) {
+      x = x * 1664525u + 1013904223u;
+      seeds[(x >> 8) % seeds.size()] = 1;
+    }
+    const auto dt = accuracy::squared_distance_transform(seeds, w, h);
+    for (int p = 0; p < w * h; ++p) {
+      double best = 1e30;
+      for (int q = 0; q < w * h; ++q)
+        if (seeds[std::size_t(q)]) {
+          const double dx = p % w - q % w, dy = p / w - q / w;
+          best = std::min(best, dx * dx + dy * dy);
+        }
+      ASSERT_EQ(double(dt[std::size_t(p)]), best) << p;
+    }
+  }
+}
+
+TEST(StabilityMetrics, SilhouetteDisplacementOfShiftedDiscs) {
+  const int w = 80, h = 60;
+  auto disc = [&](double cx, double cy, double r) {
+    std::vector<Rgba> img(std::size_t(w * h));
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (std::hypot(x + 0.5 - cx, y + 0.5 - cy) < r) img[std::size_t(y * w + x)] = {1, 0, 0, 1};
+    return img;
+  };
+  const auto a = disc(40, 30, 15);
+  const accuracy::ImageError same = accuracy::compare_images(a, a, w, h);
+  EXPECT_EQ(same.silhouette_mean, 0.0);
+  EXPECT_EQ(same.rmse, 0.0);
+  EXPECT_EQ(same.psnr, 999.0);
+  const accuracy::ImageError grown = accuracy::compare_images(disc(40, 30, 18), a, w, h);
+  EXPECT_NEAR(grown.silhouette_mean, 3.0, 0.6);
+  EXPECT_NEAR(grown.silhouette_p95, 3.0, 1.1);
+  const accuracy::ImageError empty = accuracy::compare_images(std::vector<Rgba>(a.size()), a, w, h);
+  EXPECT_GT(empty.silhouette_mean, 90.0);
+  EXPECT_EQ(accuracy::bleeding_pixels(a, 1), 0u);
+  EXPECT_GT(accuracy::bleeding_pixels(a, 0), 0u);
+}
+
+TEST(StabilityMetrics, PlaneErrorsOfASphereAreSubVoxelAtTheLeaves) {
+  const fs::path dir = temp_dir("stability-planes");
+  const fs::path db = build_split_db(sphere_scene(), dir, 2, 2, 8);
+  const DatabaseReader rd(db);
+  const auto levels = accuracy::plane_errors(rd, sphere_scene());
+  ASSERT_EQ(levels.size(), std::size_t(rd.header().depth_count));
+  const auto& leaf = levels.back();
+  EXPECT_EQ(leaf.level, 1);
+  EXPECT_GT(leaf.split_cells, 1000u);
+  EXPECT_EQ(leaf.spurious, 0u);
+  EXPECT_LT(leaf.position_mean, 0.5);
+  EXPECT_LT(leaf.normal_mean, 20.0);
+  for (const auto& l : levels) {
+    EXPECT_TRUE(std::isfinite(l.position_mean) && std::isfinite(l.normal_mean));
+    EXPECT_EQ(accuracy::depth_of_level(rd.header(), l.level), l.depth);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace svx::render

@@ -1,0 +1,37 @@
+# The interactive viewer (svx-view, docs/VIEWER.md): GLFW window, OpenGL 3.3 core presentation,
+# Dear ImGui controls over the renderer of render/. Two libraries so the tests of the pure
+# parts (camera, script, transfer-function edits) need no window or GL.
+find_package(glfw3 3.3 CONFIG QUIET)
+svx_require(glfw3_FOUND "GLFW 3.3" "libglfw3-dev")
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL QUIET)
+svx_require(OPENGL_FOUND "OpenGL" "libgl-dev")
+# Debian's libimgui-dev ships a static library with the GLFW and OpenGL 3 backends compiled in,
+# and no CMake package: find it by hand. It is built against the system stb (libstb-dev: font
+# rasteriser and rectangle packer), which must be linked after it.
+find_path(SVX_IMGUI_INCLUDE_DIR imgui.h PATH_SUFFIXES imgui)
+find_library(SVX_IMGUI_LIBRARY imgui)
+find_library(SVX_STB_LIBRARY stb)
+if(SVX_IMGUI_INCLUDE_DIR AND SVX_IMGUI_LIBRARY AND SVX_STB_LIBRARY
+   AND EXISTS ${SVX_IMGUI_INCLUDE_DIR}/backends/imgui_impl_glfw.h)
+  set(svx_imgui_found TRUE)
+else()
+  set(svx_imgui_found FALSE)
+endif()
+svx_require(svx_imgui_found "Dear ImGui (with the GLFW / OpenGL 3 backends) and stb" "libimgui-dev libstb-dev")
+
+add_library(svx_imgui INTERFACE)
+target_include_directories(svx_imgui SYSTEM INTERFACE ${SVX_IMGUI_INCLUDE_DIR} ${SVX_IMGUI_INCLUDE_DIR}/backends)
+target_link_libraries(svx_imgui INTERFACE ${SVX_IMGUI_LIBRARY} ${SVX_STB_LIBRARY} glfw OpenGL::GL ${CMAKE_DL_LIBS})
+
+add_library(svx_viewer_model STATIC
+  camera_controller.cpp interaction_script.cpp transfer_edit.cpp frame_pixels.cpp render_session.cpp)
+target_link_libraries(svx_viewer_model
+  PUBLIC svx_render nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt svx_warnings)
+
+add_library(svx_viewer STATIC
+  viewer_app.cpp gl_presenter.cpp tf_editor.cpp control_panel.cpp stats_overlay.cpp)
+target_link_libraries(svx_viewer
+  PUBLIC svx_viewer_model
+  PRIVATE svx_imgui glfw OpenGL::GL fmt::fmt svx_warnings)

@@ -1,0 +1,55 @@
+#pragma once
+// Puts rendered frames on the screen: each frame (8-bit RGBA from viewer/frame_pixels.h,
+// uploaded through host memory) becomes a texture drawn as one full-screen triangle of an
+// OpenGL 3.3 core context. Two textures: when the renderer refines the cut of an unchanged view
+// (bricks arrived, or full resolution after a move), the new frame fades in over the one shown
+// for `blend_seconds`, so refinement does not pop. A frame at the window's size is sampled with
+// GL_NEAREST, so the window shows exactly the uploaded pixels; a reduced-resolution frame
+// (camera moving) is magnified with GL_LINEAR.
+//
+// CUDA–OpenGL interop (the CUDA backend writing straight into a registered GL buffer) is not
+// used: RenderBackend::render returns the frame in host memory on both backends, and changing
+// that interface is outside the viewer. docs/VIEWER.md says what it costs.
+
+#include <cstdint>
+#include <vector>
+
+namespace svx::viewer {
+
+class GlPresenter {
+ public:
+  // Needs a current OpenGL 3.3 core context; throws Error when the shaders do not build.
+  GlPresenter();
+  ~GlPresenter();
+  GlPresenter(const GlPresenter&) = delete;
+  GlPresenter& operator=(const GlPresenter&) = delete;
+
+  // A new frame, width × height × 4 bytes, row 0 at the top. With `blend`, it fades in over the
+  // frame shown now, starting at `now` (seconds).
+  void upload(const std::vector<uint8_t>& rgba, int width, int height, bool blend, double now);
+  // Draws the frame over the whole framebuffer (viewport fb_width × fb_height).
+  void draw(int fb_width, int fb_height, double now);
+  bool blending(double now) const { return has_previous_ && now < blend_start_ + blend_seconds_; }
+  void set_blend_seconds(double s) { blend_seconds_ = s; }
+  int frame_width() const { return width_[current_]; }
+  int frame_height() const { return height_[current_]; }
+  bool has_frame() const { return width_[current_] > 0; }
+
+  // The framebuffer's pixels (the back buffer, before the UI is drawn over it) as RGB rows,
+  // row 0 at the top.
+  static std::vector<uint8_t> read_back(int fb_width, int fb_height);
+
+ private:
+  unsigned program_ = 0;
+  unsigned vao_ = 0;
+  unsigned textures_[2] = {0, 0};
+  int width_[2] = {0, 0};
+  int height_[2] = {0, 0};
+  int current_ = 0;
+  bool has_previous_ = false;
+  double blend_start_ = -1e30;
+  double blend_seconds_ = 0.15;
+  int u_current_ = -1, u_previous_ = -1, u_mix_ = -1;
+};
+
+}  // namespace svx::viewer

@@ -1,0 +1,24 @@
+#pragma once
+// What the user controls besides camera and transfer function: the renderer's knobs (pixel
+// tolerance, reconstruction mode, effect bitmask) and the viewer's own (camera mode, UI,
+// reduced resolution while moving). The control panel and the script change it; the app turns
+// it into render::FrameSettings each frame.
+
+#include <cstdint>
+
+#include "render/frame_view.h"
+#include "viewer/camera_controller.h"
+
+namespace svx::viewer {
+
+struct ViewState {
+  float pixel_tolerance = 1.0f;
+  render::Mode mode = render::Mode::kSplit;
+  uint32_t effects = 0;
+  CameraMode camera_mode = CameraMode::kOrbit;
+  bool ui_visible = true;
+  // Frame size factor while the camera moves (full resolution once it stops).
+  float motion_scale = 0.5f;
+};
+
+}  // namespace svx::viewer

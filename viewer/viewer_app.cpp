@@ -1,0 +1,795 @@
+#include "viewer/viewer_app.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <fmt/format.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
+
+#include "core/error.h"
+#include "render/scene_file.h"
+#include "viewer/control_panel.h"
+#include "viewer/frame_pixels.h"
+#include "viewer/gl_presenter.h"
+#include "viewer/interaction_script.h"
+#include "viewer/render_session.h"
+#include "viewer/stats_overlay.h"
+#include "viewer/tf_editor.h"
+#include "viewer/transfer_edit.h"
+
+namespace svx::viewer {
+namespace {
+
+namespace fs = std::filesystem;
+using render::Mode;
+
+// No display, no GL 3.3: the viewer cannot run here (exit 3, as svx-render without a device).
+class WindowError : public Error {
+ public:
+  using Error::Error;
+};
+
+nlohmann::json vec_json(render::Float3 v) {
+  return {v.x, v.y, v.z};
+}
+
+// The coarse prefetch when a frame would have holes (ViewerApp::prefetch_coarse): a frame this
+// many times smaller, at a pixel tolerance of at least kCoarseTolerance.
+constexpr int kCoarseDivisor = 8;
+constexpr float kCoarseTolerance = 4.0f;
+// How long the UI thread may wait for the coarse cut's bricks before drawing what it has.
+constexpr int kCoarseWaitMs = 250;
+
+class ViewerApp {
+ public:
+  explicit ViewerApp(const ViewerOptions& o);
+  ~ViewerApp();
+  void run();
+
+ private:
+  void open_window(int width, int height);
+  // Input
+  static void on_scroll(GLFWwindow* w, double dx, double dy);
+  static void on_key(GLFWwindow* w, int key, int scancode, int action, int mods);
+  void handle_input(double now, double dt);
+  void camera_changed(double now);
+  // Frames
+  bool moving(double now) const;
+  bool settled(double now) const;  // full resolution, nothing pending, no fade running
+  bool final_frame(double now) const;
+  void maybe_render(double now);
+  void prefetch_coarse(const render::FrameSettings& fine, int w, int h, double now, bool reduced);
+  void log_frame(double now, int w, int h, bool reduced, bool blend, bool presented,
+                 float tolerance);
+  void build_ui(double now);
+  // Script
+  void step_script(double now);
+  bool begin_command(const ScriptCommand& c, double now);  // true when done at once
+  bool command_done(const ScriptCommand& c, double now);
+  void apply_tf(const render::TransferFunction& tf);
+  void set_mode(Mode m);
+  void write_stats(const fs::path& path) const;
+  void capture(const fs::path& path, int fb_width, int fb_height);
+
+  ViewerOptions opt_;
+  render::SceneSpec scene_;
+  std::unique_ptr<RenderSession> session_;
+  CameraController camera_;
+  ViewState state_;
+  render::TransferFunction tf_;
+  std::unique_ptr<TfEditor> editor_;
+  std::vector<Mode> modes_;
+
+  GLFWwindow* window_ = nullptr;
+  bool imgui_ready_ = false;
+  std::unique_ptr<GlPresenter> presenter_;
+
+  // Frame state
+  std::vector<render::Rgba> image_;
+  std::vector<render::Rgba> coarse_image_;  // the coarse prefetch's frame (not shown)
+  render::FrameStats last_;
+  int last_width_ = 0, last_height_ = 0;
+  bool last_reduced_ = false;
+  bool presented_complete_ = true;  // the frame on screen drew its whole cut
+  bool dirty_ = true;               // camera, transfer function or settings changed
+  bool view_changed_ = true;        // camera or settings changed since the last render
+  double last_camera_change_ = -1e30;  // or of a dragged UI edit: frames are reduced meanwhile
+  uint64_t loader_done_at_render_ = 0;
+  uint64_t frames_rendered_ = 0;
+  uint64_t frames_presented_ = 0;
+  double last_present_ = 0.0, present_ms_ = 0.0;
+  nlohmann::json frame_log_ = nlohmann::json::array();
+
+  // Input state
+  double cursor_x_ = 0.0, cursor_y_ = 0.0;
+  bool dragging_ = false;
+  double scroll_ = 0.0;
+  bool key_screenshot_ = false;
+  int key_shots_ = 0;
+  bool quit_ = false;
+
+  // Script state
+  std::vector<ScriptCommand> script_;
+  std::size_t pc_ = 0;
+  bool waiting_ = false;
+  double wait_start_ = 0.0;
+  uint64_t wait_frames_ = 0;
+  std::optional<fs::path> script_shot_;
+  bool script_shot_window_ = false;  // with the UI (screenshot_window)
+  bool script_shot_done_ = false;
+};
+
+ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
+  if (!o.scene.empty()) scene_ = render::load_scene(o.scene);
+  if (!o.database.empty()) scene_.database = o.database;
+  if (scene_.keyframes.empty()) {  // no scene file: the scene files' default orbit
+    render::CameraKey orbit;
+    orbit.orbit = true;
+    scene_.keyframes.push_back(orbit);
+  }
+  if (scene_.database.empty())
+    throw InputError("no database: give one in the scene file or with --database");
+  if (o.width) scene_.width = *o.width;
+  if (o.height) scene_.height = *o.height;
+  if (o.tolerance) scene_.pixel_tolerance = *o.tolerance;
+  if (o.cache_mb) scene_.cache_bytes = uint64_t(*o.cache_mb) << 20;
+  if (!o.effects.empty()) scene_.effects = render::parse_effects(o.effects);
+  if (!o.reconstruction.empty() && o.reconstruction != "auto") {
+    scene_.mode = render::parse_mode(o.reconstruction);
+    if (!scene_.mode) throw InputError("--reconstruction must be auto, split, nearest or linear");
+  }
+  if (!o.script.empty()) script_ = load_script(o.script);  // a bad script fails before the window
+
+  SessionOptions so;
+  so.database = scene_.database;
+  if (!o.linear.empty()) so.linear = o.linear;
+  if (!o.nearest.empty()) so.nearest = o.nearest;
+  so.renderer.cache_bytes = scene_.cache_bytes;
+  so.renderer.loader_threads = o.loader_threads;
+  if (o.backend == "cuda") {
+    so.renderer.backend = render::BackendKind::kCuda;
+  } else if (o.backend != "cpu") {
+    throw InputError("--backend must be cpu or cuda");
+  }
+  session_ = std::make_unique<RenderSession>(so);
+  for (Mode m : {Mode::kSplit, Mode::kNearest, Mode::kTrilinear})
+    if (session_->has_mode(m)) modes_.push_back(m);
+
+  const DatabaseHeader& h = session_->header();
+  const render::Float3 extent{float(double(h.dims.x) * h.spacing[0]),
+                              float(double(h.dims.y) * h.spacing[1]),
+                              float(double(h.dims.z) * h.spacing[2])};
+  camera_ = CameraController(extent);
+  camera_.set_key(scene_.keyframes.front());
+
+  const nlohmann::json meta = session_->metadata();
+  if (!o.transfer_function.empty()) {
+    tf_ = load_transfer_function(o.transfer_function);
+  } else if (scene_.transfer) {
+    tf_ = *scene_.transfer;
+  } else if (meta.contains("transfer_function")) {
+    tf_ = render::TransferFunction::from_json(meta["transfer_function"],
+                                              (scene_.database.string() + ": metadata").c_str());
+  } else {
+    throw InputError(scene_.database.string() +
+                     ": no transfer function in the scene, the flags or the metadata");
+  }
+  if (tf_.kind != h.value_kind)
+    throw InputError("the transfer function is for " +
+                     std::string(tf_.kind == ValueKind::kLabel ? "label" : "intensity") +
+                     " data but the database holds the other kind");
+  session_->set_transfer_function(tf_);
+  editor_ = std::make_unique<TfEditor>(histogram_from_metadata(meta), int(h.value_bits),
+                                       "transfer_function.json");
+
+  state_.pixel_tolerance = scene_.pixel_tolerance;
+  state_.effects = scene_.effects;
+  state_.ui_visible = !o.hide_ui;
+  state_.motion_scale = o.motion_scale;
+  set_mode(scene_.mode.value_or(session_->mode()));
+
+  open_window(scene_.width, scene_.height);
+}
+
+ViewerApp::~ViewerApp() {
+  presenter_.reset();
+  if (imgui_ready_) {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  if (window_ != nullptr) glfwDestroyWindow(window_);
+  glfwTerminate();
+}
+
+void ViewerApp::open_window(int width, int height) {
+  glfwSetErrorCallback([](int code, const char* text) {
+    std::cerr << "svx-view: GLFW error " << code << ": " << text << "\n";
+  });
+  if (glfwInit() == GLFW_FALSE)
+    throw WindowError("cannot initialise GLFW (no display? set DISPLAY or run under xvfb-run)");
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
+  glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
+  const std::string title = "svx view: " + scene_.database.filename().string();
+  window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+  if (window_ == nullptr) throw WindowError("cannot open an OpenGL 3.3 core window");
+  glfwMakeContextCurrent(window_);
+  glfwSwapInterval(opt_.vsync ? 1 : 0);
+  glfwSetWindowUserPointer(window_, this);
+  // Our callbacks first: ImGui's backend chains to the callbacks installed before it.
+  glfwSetScrollCallback(window_, on_scroll);
+  glfwSetKeyCallback(window_, on_key);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the user's working directory
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  imgui_ready_ = true;
+  presenter_ = std::make_unique<GlPresenter>();
+  presenter_->set_blend_seconds(opt_.blend_ms * 1e-3);
+  glfwGetCursorPos(window_, &cursor_x_, &cursor_y_);
+}
+
+void ViewerApp::on_scroll(GLFWwindow* w, double, double dy) {
+  auto* app = static_cast<ViewerApp*>(glfwGetWindowUserPointer(w));
+  if (app != nullptr && !ImGui::GetIO().WantCaptureMouse) app->scroll_ += dy;
+}
+
+void ViewerApp::on_key(GLFWwindow* w, int key, int, int action, int) {
+  auto* app = static_cast<ViewerApp*>(glfwGetWindowUserPointer(w));
+  if (app == nullptr || action != GLFW_PRESS || ImGui::GetIO().WantCaptureKeyboard) return;
+  const double now = glfwGetTime();
+  switch (key) {
+    case GLFW_KEY_ESCAPE:
+      app->quit_ = true;
+      break;
+    case GLFW_KEY_TAB:
+    case GLFW_KEY_H:
+      app->state_.ui_visible = !app->state_.ui_visible;
+      break;
+    case GLFW_KEY_F12:
+    case GLFW_KEY_P:
+      app->key_screenshot_ = true;
+      break;
+    case GLFW_KEY_O:
+      app->state_.camera_mode = CameraMode::kOrbit;
+      break;
+    case GLFW_KEY_F:
+      app->state_.camera_mode = CameraMode::kFly;
+      break;
+    case GLFW_KEY_R:
+      app->camera_.set_key(app->scene_.keyframes.front());
+      app->camera_changed(now);
+      break;
+    default:
+      break;
+  }
+}
+
+void ViewerApp::camera_changed(double now) {
+  dirty_ = true;
+  view_changed_ = true;
+  last_camera_change_ = now;
+}
+
+void ViewerApp::handle_input(double now, double dt) {
+  double x = 0.0, y = 0.0;
+  glfwGetCursorPos(window_, &x, &y);
+  const double dx = x - cursor_x_, dy = y - cursor_y_;
+  cursor_x_ = x;
+  cursor_y_ = y;
+  const ImGuiIO& io = ImGui::GetIO();
+  int fb_w = 1, fb_h = 1;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  const bool left = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+  const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+  const bool middle = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
+  const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
+                     glfwGetKey(window_, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+  // A drag that starts over the UI belongs to the UI until the buttons are released.
+  if (!left && !right && !middle)
+    dragging_ = false;
+  else if (!dragging_ && !io.WantCaptureMouse)
+    dragging_ = true;
+  if (dragging_ && (dx != 0.0 || dy != 0.0)) {
+    const float fx = float(dx), fy = float(dy);
+    if (right || (left && shift)) {
+      camera_.pan(-fx / float(std::max(fb_h, 1)), fy / float(std::max(fb_h, 1)));
+    } else if (middle) {
+      camera_.zoom(std::pow(1.01f, -fy));
+    } else if (state_.camera_mode == CameraMode::kOrbit) {
+      camera_.orbit(-0.3f * fx, 0.3f * fy);
+    } else {
+      camera_.look(-0.2f * fx, 0.2f * fy);
+    }
+    camera_changed(now);
+  }
+  if (scroll_ != 0.0) {
+    if (state_.camera_mode == CameraMode::kOrbit) {
+      camera_.zoom(std::pow(1.1f, float(scroll_)));
+    } else {
+      camera_.fly(0.05f * camera_.diagonal() * float(scroll_), 0.0f, 0.0f);
+    }
+    scroll_ = 0.0;
+    camera_changed(now);
+  }
+  if (state_.camera_mode == CameraMode::kFly && !io.WantCaptureKeyboard) {
+    const float speed = camera_.diagonal() * 0.4f * float(dt) * (shift ? 4.0f : 1.0f);
+    auto down = [&](int k) { return glfwGetKey(window_, k) == GLFW_PRESS ? 1.0f : 0.0f; };
+    const float f = down(GLFW_KEY_W) - down(GLFW_KEY_S), r = down(GLFW_KEY_D) - down(GLFW_KEY_A),
+                u = down(GLFW_KEY_E) - down(GLFW_KEY_Q);
+    if (f != 0.0f || r != 0.0f || u != 0.0f) {
+      camera_.fly(f * speed, r * speed, u * speed);
+      camera_changed(now);
+    }
+  }
+}
+
+bool ViewerApp::moving(double now) const {
+  return dragging_ || now - last_camera_change_ < opt_.settle_ms * 1e-3;
+}
+
+bool ViewerApp::settled(double now) const {
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  return presenter_->has_frame() && !dirty_ && !moving(now) && last_width_ == fb_w &&
+         last_height_ == fb_h && !presenter_->blending(now);
+}
+
+bool ViewerApp::final_frame(double now) const {
+  return settled(now) && last_.complete && session_->loader_pending() == 0;
+}
+
+void ViewerApp::maybe_render(double now) {
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  if (fb_w <= 0 || fb_h <= 0) return;  // minimised
+  const bool reduced = moving(now) && state_.motion_scale < 1.0f;
+  const float scale = reduced ? state_.motion_scale : 1.0f;
+  const int w = std::max(1, int(std::lround(float(fb_w) * scale)));
+  const int h = std::max(1, int(std::lround(float(fb_h) * scale)));
+  const render::LoaderCounters lc = session_->current().loader_counters();
+  const uint64_t loader_done = lc.loaded + lc.missing;
+  const bool streaming =
+      !last_.complete && (loader_done != loader_done_at_render_ || session_->loader_pending() == 0);
+  const bool resized = w != last_width_ || h != last_height_;
+  if (!dirty_ && !resized && !streaming && presenter_->has_frame()) return;
+
+  render::FrameSettings settings;
+  settings.camera = camera_.view(w, h);
+  settings.params.opacity_cutoff = scene_.opacity_cutoff;
+  settings.params.step_cells = scene_.step_cells;
+  settings.params.lighting = scene_.lighting;
+  settings.effects = state_.effects;
+  settings.pixel_tolerance = state_.pixel_tolerance;
+  settings.wait_complete = false;  // progressive: a coarse cut at once, refined as bricks arrive
+  settings.count_steps = false;
+  last_ = session_->render(settings, image_);
+  if (last_.holes > 0) {
+    log_frame(now, w, h, reduced, false, false, settings.pixel_tolerance);
+    prefetch_coarse(settings, w, h, now, reduced);
+    last_ = session_->render(settings, image_);
+  }
+  const render::LoaderCounters after = session_->current().loader_counters();
+  loader_done_at_render_ = after.loaded + after.missing;
+  // Fade in refinements of an unchanged view (bricks arrived, or full resolution after a
+  // move); camera moves and edits show at once.
+  // (The frame on screen being incomplete means this one is a refinement of it, even when its
+  // bricks were uploaded by an earlier render.)
+  const bool refined = !presented_complete_ || last_.bricks_uploaded > 0 || resized;
+  const bool blend = presenter_->has_frame() && !view_changed_ && !dirty_ && refined;
+  presented_complete_ = last_.complete;
+  presenter_->upload(composite_rgba8(image_, scene_.background), w, h, blend, now);
+  log_frame(now, w, h, reduced, blend, true, settings.pixel_tolerance);
+  ++frames_rendered_;
+  last_width_ = w;
+  last_height_ = h;
+  last_reduced_ = reduced;
+  dirty_ = false;
+  view_changed_ = false;
+}
+
+void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h, double now,
+                                bool reduced) {
+  // Leaves with nothing resident to stand in for them (a cold cache, a region never seen, a new
+  // mode) would draw as empty space: the renderer requests only the cut's own bricks. So fetch
+  // a coarse cut first — the cut of a frame kCoarseDivisor times smaller, whose cells may
+  // project kCoarseDivisor × max(kCoarseTolerance, 2 × tolerance) pixels at full size: the root
+  // or a few bricks, and the kernel of so small a frame costs nothing. Its bricks are ancestors
+  // of the fine cut's, so the fine frame drawn next stands in from them where its own bricks
+  // are still loading. Progressive renders while they load, not a waiting one: a waiting render
+  // discards delivered bricks it does not need, and the fine bricks are arriving too.
+  render::FrameSettings quick = fine;
+  const int qw = std::max(1, w / kCoarseDivisor), qh = std::max(1, h / kCoarseDivisor);
+  quick.camera = camera_.view(qw, qh);
+  quick.pixel_tolerance = std::max(kCoarseTolerance, 2.0f * fine.pixel_tolerance);
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(kCoarseWaitMs);
+  for (;;) {
+    last_ = session_->render(quick, coarse_image_);
+    if (last_.complete || std::chrono::steady_clock::now() > give_up) break;
+    while (session_->loader_pending() > 0 && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  log_frame(now, qw, qh, reduced, false, false, quick.pixel_tolerance);
+}
+
+void ViewerApp::log_frame(double now, int w, int h, bool reduced, bool blend, bool presented,
+                          float tolerance) {
+  frame_log_.push_back({{"frame", frame_log_.size()},
+                        {"time_s", now},
+                        {"presented", presented},
+                        {"tolerance", tolerance},
+                        {"width", w},
+                        {"height", h},
+                        {"reduced", reduced},
+                        {"blend", blend},
+                        {"frame_ms", last_.seconds * 1e3},
+                        {"complete", last_.complete},
+                        {"uploaded", last_.bricks_uploaded},
+                        {"stand_ins", last_.stand_ins},
+                        {"holes", last_.holes},
+                        {"brick_leaves", last_.cut.brick_leaves},
+                        {"loaded", last_.loader.loaded}});
+}
+
+void ViewerApp::apply_tf(const render::TransferFunction& tf) {
+  tf_ = tf;
+  session_->set_transfer_function(tf_);
+  dirty_ = true;  // the next frame shows it; no blend (an edit is not a refinement)
+  view_changed_ = true;
+}
+
+void ViewerApp::set_mode(Mode m) {
+  session_->set_mode(m);
+  state_.mode = m;
+  dirty_ = true;
+  view_changed_ = true;
+}
+
+void ViewerApp::build_ui(double now) {
+  OverlayInfo info;
+  info.last = last_;
+  info.present_ms = present_ms_;
+  info.loader_pending = session_->loader_pending();
+  info.frame_width = last_width_;
+  info.frame_height = last_height_;
+  info.reduced = last_reduced_;
+  info.blending = presenter_->blending(now);
+  info.mode = render::mode_name(state_.mode);
+  draw_stats_overlay(info);
+  const PanelResult r = draw_control_panel(state_, modes_);
+  if (r.settings_changed) {
+    dirty_ = true;
+    view_changed_ = true;
+  }
+  if (r.mode_requested) set_mode(r.requested_mode);
+  if (r.reset_camera) {
+    camera_.set_key(scene_.keyframes.front());
+    camera_changed(now);
+  }
+  if (r.screenshot) key_screenshot_ = true;
+  render::TransferFunction edited = tf_;
+  const bool tf_edited = editor_->draw(edited);
+  if (tf_edited) apply_tf(edited);
+  // While a slider or a control point is being dragged, edits come every frame: render them at
+  // the moving resolution, as camera drags are (full size once the widget is let go).
+  if ((tf_edited || r.settings_changed) && ImGui::IsAnyItemActive()) last_camera_change_ = now;
+}
+
+// ---- script ----
+
+[[noreturn]] void script_fail(const ScriptCommand& c, const std::string& what) {
+  throw InputError(fmt::format("{}: {}", c.source, what));
+}
+
+bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
+  const auto& n = c.numbers;
+  auto f = [&](std::size_t i) { return float(n[i]); };
+  auto color = [&](std::size_t i) { return Color{f(i), f(i + 1), f(i + 2)}; };
+  auto need_kind = [&](ValueKind k) {
+    if (tf_.kind != k)
+      script_fail(c, k == ValueKind::kLabel ? "this database holds intensities: use 'tf point'"
+                                            : "this database holds labels: use 'tf label'");
+  };
+  switch (c.kind) {
+    case CommandKind::kSize:
+      glfwSetWindowSize(window_, int(n[0]), int(n[1]));
+      return false;
+    case CommandKind::kCameraOrbit:
+      camera_.set_orbit(f(0), f(1), f(2));
+      break;
+    case CommandKind::kCameraLook:
+      camera_.set_look_at({f(0), f(1), f(2)}, {f(3), f(4), f(5)},
+                          n.size() > 6 ? f(6) : camera_.fov());
+      break;
+    case CommandKind::kCameraReset:
+      camera_.set_key(scene_.keyframes.front());
+      break;
+    case CommandKind::kOrbit:
+      camera_.orbit(f(0), f(1));
+      break;
+    case CommandKind::kZoom:
+      camera_.zoom(f(0));
+      break;
+    case CommandKind::kPan:
+      camera_.pan(f(0), f(1));
+      break;
+    case CommandKind::kLook:
+      camera_.look(f(0), f(1));
+      break;
+    case CommandKind::kFly: {
+      const float d = camera_.diagonal();
+      camera_.fly(f(0) * d, n.size() > 1 ? f(1) * d : 0.0f, n.size() > 2 ? f(2) * d : 0.0f);
+      break;
+    }
+    case CommandKind::kCameraMode:
+      state_.camera_mode = c.text == "fly" ? CameraMode::kFly : CameraMode::kOrbit;
+      return true;
+    case CommandKind::kTfPoint: {
+      need_kind(ValueKind::kIntensity);
+      render::TransferFunction t = tf_;
+      set_point(t, n[0], color(1), f(4));
+      apply_tf(t);
+      return true;
+    }
+    case CommandKind::kTfRemove: {
+      need_kind(ValueKind::kIntensity);
+      render::TransferFunction t = tf_;
+      if (!remove_point(t, n[0]))
+        script_fail(c, fmt::format("no control point at {} (or it is the last one)", n[0]));
+      apply_tf(t);
+      return true;
+    }
+    case CommandKind::kTfLabel: {
+      need_kind(ValueKind::kLabel);
+      render::TransferFunction t = tf_;
+      set_label_color(t, uint32_t(n[0]), color(1));
+      if (n.size() > 4) set_label_opacity(t, uint32_t(n[0]), f(4));
+      apply_tf(t);
+      return true;
+    }
+    case CommandKind::kTfOpacity: {
+      need_kind(ValueKind::kLabel);
+      render::TransferFunction t = tf_;
+      set_label_opacity(t, uint32_t(n[0]), f(1));
+      apply_tf(t);
+      return true;
+    }
+    case CommandKind::kTfVisible: {
+      need_kind(ValueKind::kLabel);
+      render::TransferFunction t = tf_;
+      set_label_visible(t, uint32_t(n[0]), n[1] != 0.0);
+      apply_tf(t);
+      return true;
+    }
+    case CommandKind::kTfLoad: {
+      render::TransferFunction t = load_transfer_function(c.text);
+      need_kind(t.kind);
+      apply_tf(t);
+      return true;
+    }
+    case CommandKind::kTfSave:
+      save_transfer_function(c.text, tf_);
+      return true;
+    case CommandKind::kTolerance:
+      state_.pixel_tolerance = f(0);
+      dirty_ = view_changed_ = true;
+      return true;
+    case CommandKind::kReconstruction: {
+      const auto m = render::parse_mode(c.text);
+      if (!m || !session_->has_mode(*m))
+        script_fail(
+            c,
+            fmt::format("no database of this session draws '{}' (start with --linear / --nearest)",
+                        c.text));
+      set_mode(*m);
+      return true;
+    }
+    case CommandKind::kEffects:
+      state_.effects = render::parse_effects(c.text);
+      dirty_ = view_changed_ = true;
+      return true;
+    case CommandKind::kUi:
+      state_.ui_visible = n[0] != 0.0;
+      return true;
+    case CommandKind::kStats:
+      write_stats(c.text);
+      return true;
+    case CommandKind::kQuit:
+      quit_ = true;
+      return true;
+    case CommandKind::kScreenshot:
+    case CommandKind::kScreenshotWindow:
+      script_shot_ = fs::path(c.text);
+      script_shot_window_ = c.kind == CommandKind::kScreenshotWindow;
+      script_shot_done_ = false;
+      return false;
+    case CommandKind::kWaitForBricks:
+    case CommandKind::kFrames:
+    case CommandKind::kSleep:
+      return false;
+  }
+  camera_changed(now);  // the camera commands fall through to here
+  return true;
+}
+
+bool ViewerApp::command_done(const ScriptCommand& c, double now) {
+  const double waited = now - wait_start_;
+  switch (c.kind) {
+    case CommandKind::kSize: {
+      int w = 0, h = 0;
+      glfwGetWindowSize(window_, &w, &h);
+      if (w == int(c.numbers[0]) && h == int(c.numbers[1])) return true;
+      if (waited > 5.0)
+        script_fail(c, fmt::format("the window did not take the size {}x{} (it is {}x{})",
+                                   c.numbers[0], c.numbers[1], w, h));
+      return false;
+    }
+    case CommandKind::kWaitForBricks:
+      if (final_frame(now)) return true;
+      if (waited > c.numbers[0])
+        script_fail(c, fmt::format("bricks still streaming after {} s ({} pending)", c.numbers[0],
+                                   session_->loader_pending()));
+      return false;
+    case CommandKind::kScreenshot:
+    case CommandKind::kScreenshotWindow:
+      if (script_shot_done_) return true;
+      if (waited > 30.0) script_fail(c, "the frame did not settle within 30 s");
+      return false;
+    case CommandKind::kFrames:
+      return frames_presented_ - wait_frames_ >= uint64_t(c.numbers[0]);
+    case CommandKind::kSleep:
+      return waited * 1e3 >= c.numbers[0];
+    default:
+      return true;
+  }
+}
+
+void ViewerApp::step_script(double now) {
+  while (pc_ < script_.size() && !quit_) {
+    const ScriptCommand& c = script_[pc_];
+    if (!waiting_) {
+      if (begin_command(c, now)) {
+        ++pc_;
+        continue;
+      }
+      waiting_ = true;
+      wait_start_ = now;
+      wait_frames_ = frames_presented_;
+    }
+    if (!command_done(c, now)) return;
+    waiting_ = false;
+    ++pc_;
+  }
+}
+
+void ViewerApp::write_stats(const fs::path& path) const {
+  int ww = 0, wh = 0;
+  glfwGetWindowSize(window_, &ww, &wh);
+  const render::LoaderCounters lc = session_->current().loader_counters();
+  nlohmann::json j = {
+      {"last_frame", render::to_json(last_)},
+      {"loader",
+       {{"requested", lc.requested},
+        {"loaded", lc.loaded},
+        {"bytes_read", lc.bytes},
+        {"missing", lc.missing}}},
+      {"loader_pending", session_->loader_pending()},
+      {"frames_rendered", frames_rendered_},
+      {"frames_presented", frames_presented_},
+      {"window", {ww, wh}},
+      {"frame_size", {last_width_, last_height_}},
+      {"mode", render::mode_name(state_.mode)},
+      {"effects", render::effects_name(state_.effects)},
+      {"pixel_tolerance", state_.pixel_tolerance},
+      {"camera",
+       {{"eye", vec_json(camera_.eye())},
+        {"target", vec_json(camera_.target())},
+        {"azimuth", camera_.azimuth()},
+        {"elevation", camera_.elevation()},
+        {"distance", camera_.distance()},
+        {"fov", camera_.fov()}}},
+      {"transfer_function", tf_.to_json()},
+  };
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw IoError(path.string() + ": cannot write stats");
+}
+
+void ViewerApp::capture(const fs::path& path, int fb_width, int fb_height) {
+  write_rgb8_png(path, GlPresenter::read_back(fb_width, fb_height), fb_width, fb_height);
+  std::cerr << fmt::format("svx-view: screenshot {} ({}x{})\n", path.string(), fb_width, fb_height);
+}
+
+void ViewerApp::run() {
+  double previous = glfwGetTime();
+  last_present_ = previous;
+  while (!quit_ && glfwWindowShouldClose(window_) == GLFW_FALSE) {
+    double now = glfwGetTime();
+    step_script(now);
+    if (quit_) break;
+    // Sleep in the event wait while nothing changes; poll while frames are due.
+    const bool busy = dirty_ || moving(now) || presenter_->blending(now) || !last_.complete ||
+                      pc_ < script_.size();
+    if (busy) {
+      glfwPollEvents();
+      if (!dirty_ && !moving(now) && !presenter_->blending(now))
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    } else {
+      glfwWaitEventsTimeout(0.25);
+    }
+    now = glfwGetTime();
+    handle_input(now, now - previous);
+    previous = now;
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    if (state_.ui_visible) build_ui(now);
+    ImGui::Render();
+
+    maybe_render(now);
+    int fb_w = 0, fb_h = 0;
+    glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+    presenter_->draw(fb_w, fb_h, now);
+    // Screenshots are read back before the UI is drawn: the rendered frame itself.
+    const bool shoot = script_shot_ && !script_shot_done_ && settled(now);
+    if (shoot && !script_shot_window_) capture(*script_shot_, fb_w, fb_h);
+    if (key_screenshot_) {
+      key_screenshot_ = false;
+      capture(fs::path(opt_.screenshot_dir) / fmt::format("svx-view-{:04d}.png", key_shots_++),
+              fb_w, fb_h);
+    }
+    if (state_.ui_visible) ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (shoot && script_shot_window_) capture(*script_shot_, fb_w, fb_h);
+    if (shoot) {
+      script_shot_done_ = true;
+      script_shot_.reset();
+    }
+    glfwSwapBuffers(window_);
+    ++frames_presented_;
+    present_ms_ = (now - last_present_) * 1e3;
+    last_present_ = now;
+  }
+  if (!opt_.frame_log.empty()) {
+    std::ofstream out(opt_.frame_log);
+    out << frame_log_.dump(1) << "\n";
+    if (!out) throw IoError(opt_.frame_log + ": cannot write the frame log");
+  }
+}
+
+}  // namespace
+
+int run_viewer(const ViewerOptions& options) {
+  try {
+    ViewerApp app(options);
+    app.run();
+  } catch (const WindowError& e) {
+    std::cerr << "svx-view: " << e.what() << "\n";
+    return 3;
+  } catch (const render::DeviceError& e) {
+    std::cerr << "svx-view: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace svx::viewer
