@@ -36,7 +36,7 @@ struct Options {
   std::optional<float> tolerance;
   std::optional<int64_t> cache_mb;
   int repeat = 1;
-  int loader_threads = 1;
+  int loader_threads = 0;
   bool progressive = false;
 };
 
@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   app.add_option("--tolerance", o.tolerance, "LOD pixel tolerance (projected cell size, pixels)");
   app.add_option("--cache-mb", o.cache_mb, "brick cache budget in MiB (device memory for cuda)");
   app.add_option("--repeat", o.repeat, "render each frame this many times (steady-state timing)");
-  app.add_option("--loader-threads", o.loader_threads, "brick loader threads");
+  app.add_option("--loader-threads", o.loader_threads, "brick loader threads (0: automatic, half the cores up to 4)");
   app.add_flag("--progressive", o.progressive, "do not wait for bricks: draw resident ancestors meanwhile");
   CLI11_PARSE(app, argc, argv);
   try {

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--height", o.height, "window height (pixels)");
   app.add_option("--tolerance", o.tolerance, "LOD pixel tolerance at start");
   app.add_option("--cache-mb", o.cache_mb, "brick cache budget in MiB (per database)");
-  app.add_option("--loader-threads", o.loader_threads, "brick loader threads");
+  app.add_option("--loader-threads", o.loader_threads, "brick loader threads (0: automatic, half the cores up to 4)");
   app.add_option("--motion-scale", o.motion_scale,
                  "frame size factor while the camera moves (0.125..1)")
       ->check(CLI::Range(0.125f, 1.0f));

@@ -1,5 +1,8 @@
 #include "render/renderer.h"
 
+#include <algorithm>
+#include <thread>
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -37,12 +40,22 @@ NodeKey key_of(const CutNode& n) { return {n.brick_depth, n.bx, n.by, n.bz}; }
 
 }  // namespace
 
+namespace {
+
+int resolve_loader_threads(int requested) {
+  if (requested > 0) return requested;
+  const int cores = int(std::thread::hardware_concurrency());
+  return std::clamp(cores / 2, 1, 4);
+}
+
+}  // namespace
+
 Renderer::Renderer(const std::filesystem::path& database, const RendererOptions& options)
     : backend_(options.backend == BackendKind::kCuda ? make_cuda_backend() : make_cpu_backend()),
       reader_(open_reader(database)),
       summaries_(*reader_),
       cache_(slot_count(reader_->header(), options.cache_bytes, database)),
-      loader_(std::make_unique<BrickLoader>(*reader_, options.loader_threads)) {
+      loader_(std::make_unique<BrickLoader>(*reader_, resolve_loader_threads(options.loader_threads))) {
   const DatabaseHeader& h = reader_->header();
   backend_->allocate(cache_.slots(), brick_cells(h), h.reconstruction == Reconstruction::kSplit);
   // Until a transfer function is set, everything is transparent.

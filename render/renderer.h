@@ -30,7 +30,10 @@ namespace svx::render {
 struct RendererOptions {
   BackendKind backend = BackendKind::kCpu;
   uint64_t cache_bytes = uint64_t(1) << 30;  // brick pool budget (device memory for CUDA)
-  int loader_threads = 1;
+  // Brick loader threads (Berkeley DB reads + LZO decoding); 0 = automatic: half the cores,
+  // at most 4 (on an H100 host the first 1920×1080 frame of a 2048³ volume takes 1.89 s with one
+  // loader and 0.86 s with 4; more gain nothing: docs/RESULTS.md).
+  int loader_threads = 0;
 };
 
 struct FrameSettings {

@@ -27,7 +27,7 @@ struct ViewerOptions {
   std::optional<int> width, height;
   std::optional<float> tolerance;
   std::optional<int64_t> cache_mb;
-  int loader_threads = 1;
+  int loader_threads = 0;  // 0: automatic (render/renderer.h)
   bool hide_ui = false;
   float motion_scale = 0.5f;
   double blend_ms = 150.0;
