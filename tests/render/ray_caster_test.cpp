@@ -16,13 +16,6 @@ namespace {
 
 using namespace svx::render::testing;
 
-TransferFunction labels_tf(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> entries) {
-  TransferFunction tf;
-  tf.kind = ValueKind::kLabel;
-  for (const auto& [v, c, e] : entries) tf.labels.push_back({v, c, e, true});
-  return tf;
-}
-
 std::vector<Rgba> render_frame(Renderer& r, const CameraView& cam, float tol, Mode mode,
                                uint32_t effects = 0, FrameStats* stats = nullptr) {
   FrameSettings fs;

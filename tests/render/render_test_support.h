@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <array>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/node_summary.h"
@@ -27,6 +29,14 @@
 namespace svx::render::testing {
 
 namespace fs = std::filesystem;
+
+// A label transfer function from (value, colour, extinction) entries, all visible.
+inline TransferFunction labels_tf(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> entries) {
+  TransferFunction tf;
+  tf.kind = ValueKind::kLabel;
+  for (const auto& [v, c, e] : entries) tf.labels.push_back({v, c, e, true});
+  return tf;
+}
 
 inline fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("svx-render-" + name + "-" + std::to_string(::getpid()));

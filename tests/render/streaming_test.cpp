@@ -14,13 +14,6 @@ namespace {
 
 using namespace svx::render::testing;
 
-TransferFunction tf_for(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> e) {
-  TransferFunction tf;
-  tf.kind = ValueKind::kLabel;
-  for (const auto& [v, c, x] : e) tf.labels.push_back({v, c, x, true});
-  return tf;
-}
-
 FrameStats frame(Renderer& r, const CameraView& cam, float tol, std::vector<Rgba>& img, bool wait = true) {
   FrameSettings fs;
   fs.camera = cam;
@@ -60,13 +53,13 @@ const CameraView kCam = make_camera({-50, -40, 100}, {32, 32, 32}, {0, 0, 1}, 40
 
 TEST_F(Streaming, TransferFunctionChangeReadsNoBrick) {
   Renderer r(*db_, {});
-  r.set_transfer_function(tf_for({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}}));
+  r.set_transfer_function(labels_tf({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}}));
   std::vector<Rgba> a, b, c;
   frame(r, kCam, 0.5f, a);
   const LoaderCounters before = r.loader_counters();
   ASSERT_GT(before.loaded, 0u);
   // New colours and extinctions, and label 2 hidden: a subset of what is resident.
-  r.set_transfer_function(tf_for({{1, {0, 1, 0}, 0.05f}, {2, {1, 1, 0}, 0.0f}}));
+  r.set_transfer_function(labels_tf({{1, {0, 1, 0}, 0.05f}, {2, {1, 1, 0}, 0.0f}}));
   const FrameStats s = frame(r, kCam, 0.5f, b);
   EXPECT_EQ(r.loader_counters().loaded, before.loaded);
   EXPECT_EQ(r.loader_counters().requested, before.requested);
@@ -80,7 +73,7 @@ TEST_F(Streaming, TransferFunctionChangeReadsNoBrick) {
 // The database holds far more bricks than the cache: views of different parts evict each
 // other, and every frame equals (bit for bit) the frame of a renderer whose cache holds all.
 TEST_F(Streaming, CacheSmallerThanDatabase) {
-  const auto tf = tf_for({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  const auto tf = labels_tf({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
   RendererOptions big;
   Renderer all(*db_, big);
   all.set_transfer_function(tf);
@@ -124,7 +117,7 @@ TEST_F(Streaming, CacheSmallerThanDatabase) {
 }
 
 TEST_F(Streaming, ProgressiveConvergesToCompleteFrame) {
-  const auto tf = tf_for({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  const auto tf = labels_tf({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
   Renderer ref(*db_, {});
   ref.set_transfer_function(tf);
   std::vector<Rgba> want;
@@ -200,7 +193,7 @@ TEST(HugeSparse, Renders4096CubedExactly) {
   s.kind = ValueKind::kLabel;
   s.shapes.push_back({synth::Box{{2048, 2048, 2048}, {2176, 2176, 2176}}, 1});
   Renderer r(db, {});
-  r.set_transfer_function(tf_for({{1, {1, 0.5f, 0}, 0.01f}}));
+  r.set_transfer_function(labels_tf({{1, {1, 0.5f, 0}, 0.01f}}));
   const CameraView cams[] = {make_camera({-3000, -2500, 6000}, {2112, 2112, 2112}, {0, 0, 1}, 4, 64, 64),
                              make_camera({2100, 2090, 2000}, {2112, 2112, 2112}, {0, 0, 1}, 80, 48, 48)};
   for (const CameraView& cam : cams) {

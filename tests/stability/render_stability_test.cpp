@@ -24,13 +24,6 @@ namespace {
 
 using namespace svx::render::testing;
 
-TransferFunction labels_tf(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> entries) {
-  TransferFunction tf;
-  tf.kind = ValueKind::kLabel;
-  for (const auto& [v, c, e] : entries) tf.labels.push_back({v, c, e, true});
-  return tf;
-}
-
 std::vector<Rgba> frame(Renderer& r, const CameraView& cam, float tol, Mode mode, uint32_t effects = 0,
                         int threads = 0, FrameStats* stats = nullptr, uint32_t max_depth = 0xFFFFFFFFu) {
   std::optional<tbb::global_control> limit;
