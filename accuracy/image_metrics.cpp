@@ -82,6 +82,21 @@ std::vector<uint8_t> silhouette_boundary(const std::vector<render::Rgba>& img, i
   return b;
 }
 
+Distribution distribution(const std::vector<double>& values) {
+  Distribution d;
+  if (values.empty()) return d;
+  double s = 0.0, s2 = 0.0;
+  for (double x : values) {
+    s += x;
+    s2 += x * x;
+    d.max = std::max(d.max, x);
+  }
+  d.mean = s / double(values.size());
+  d.rms = std::sqrt(s2 / double(values.size()));
+  d.p95 = percentile(values, 0.95);
+  return d;
+}
+
 double percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -124,13 +139,10 @@ ImageError compare_images(const std::vector<render::Rgba>& got, const std::vecto
     if (bg[i]) d.push_back(std::sqrt(double(dw[i])));
     if (bw[i]) d.push_back(std::sqrt(double(dg[i])));
   }
-  double s = 0.0;
-  for (double x : d) {
-    s += x;
-    e.silhouette_max = std::max(e.silhouette_max, x);
-  }
-  e.silhouette_mean = s / double(d.size());
-  e.silhouette_p95 = percentile(d, 0.95);
+  const Distribution dist = distribution(d);
+  e.silhouette_mean = dist.mean;
+  e.silhouette_p95 = dist.p95;
+  e.silhouette_max = dist.max;
   return e;
 }
 

@@ -51,4 +51,10 @@ uint64_t bleeding_pixels(const std::vector<render::Rgba>& image, int channel, fl
 // Value at fraction q ∈ [0, 1] of the sorted values (nearest rank); 0 for none.
 double percentile(std::vector<double> values, double q);
 
+// Mean, root mean square, 95th percentile and maximum of a sample (all 0 when empty).
+struct Distribution {
+  double mean = 0.0, rms = 0.0, p95 = 0.0, max = 0.0;
+};
+Distribution distribution(const std::vector<double>& values);
+
 }  // namespace svx::accuracy

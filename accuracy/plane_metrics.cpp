@@ -139,22 +139,14 @@ std::vector<PlaneLevelError> plane_errors(const DatabaseReader& db, const synth:
     const auto& p = pos[d];
     const auto& n = nrm[d];
     if (!p.empty()) {
-      double s = 0, s2 = 0;
-      for (double x : p) {
-        s += x;
-        s2 += x * x;
-        e.position_max = std::max(e.position_max, x);
-      }
-      e.position_mean = s / double(p.size());
-      e.position_rms = std::sqrt(s2 / double(p.size()));
-      e.position_p95 = percentile(p, 0.95);
-      double t = 0;
-      for (double x : n) {
-        t += x;
-        e.normal_max = std::max(e.normal_max, x);
-      }
-      e.normal_mean = t / double(n.size());
-      e.normal_p95 = percentile(n, 0.95);
+      const Distribution position = distribution(p), normal = distribution(n);
+      e.position_mean = position.mean;
+      e.position_rms = position.rms;
+      e.position_p95 = position.p95;
+      e.position_max = position.max;
+      e.normal_mean = normal.mean;
+      e.normal_p95 = normal.p95;
+      e.normal_max = normal.max;
     }
   }
   return out;
