@@ -13,6 +13,7 @@
 #include "io/database_bdb.h"
 #include "io/database_format.h"
 #include "io/database_payload.h"
+#include "io/durable_file.h"
 #include "io/record_bytes.h"
 #include "io/record_codec.h"
 
@@ -26,19 +27,6 @@ std::filesystem::path partial_path(const std::filesystem::path& path) {
   std::filesystem::path partial = path;
   partial += ".partial";
   return partial;
-}
-
-// fsync on a read-only descriptor flushes the file's data and metadata on Linux; on a directory
-// it makes a rename inside it durable.
-void fsync_path(const std::filesystem::path& path, bool directory) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (directory ? O_DIRECTORY : 0));
-  if (fd < 0) throw IoError(describe_errno(path.string(), "cannot open for fsync", errno));
-  if (::fsync(fd) != 0) {
-    const int error = errno;
-    ::close(fd);
-    throw IoError(describe_errno(path.string(), "fsync failed", error));
-  }
-  ::close(fd);
 }
 
 bool name_taken(const std::filesystem::path& path) {
@@ -233,7 +221,7 @@ void DatabaseWriter::commit() {
   db->sync();
   db->close();  // flushes the cache; any write error (ENOSPC, EFBIG) surfaces by here
   db.reset();
-  fsync_path(impl_->partial, false);
+  sync_file(impl_->partial);
 
   if (!impl_->overwrite && name_taken(impl_->path)) {
     throw IoError(describe(impl_->path.string(),
@@ -245,7 +233,7 @@ void DatabaseWriter::commit() {
   }
   impl_->committed = true;  // from here on the destructor must not remove anything
   const auto parent = impl_->path.parent_path();
-  fsync_path(parent.empty() ? std::filesystem::path(".") : parent, true);
+  sync_directory(parent);
 }
 
 }  // namespace svx

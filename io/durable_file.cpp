@@ -20,6 +20,15 @@ void sync_directory(const std::filesystem::path& directory) {
   if (rc != 0) throw IoError(describe_errno(directory.string(), "cannot sync directory", err));
 }
 
+void sync_file(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(describe_errno(path.string(), "cannot open for fsync", errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw IoError(describe_errno(path.string(), "fsync failed", err));
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

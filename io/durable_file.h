@@ -16,5 +16,7 @@ void write_file_atomically(const std::filesystem::path& path, std::span<const ui
 std::vector<uint8_t> read_whole_file(const std::filesystem::path& path);
 // fsync of a directory, so a rename inside it is durable.
 void sync_directory(const std::filesystem::path& directory);
+// fsync of a file by name (its data and metadata).
+void sync_file(const std::filesystem::path& path);
 
 }  // namespace svx
