@@ -52,7 +52,7 @@ struct Options {
   int dims = 128;
   double noise = 6.0;
   std::vector<std::string> recon{"split"};
-  int n = 2, m = 2, brick = 8, iterations = 32;
+  int n = 2, m = 2, mi = BuildConfig{}.inner_overlap, brick = 8, iterations = 32;
   double threshold = 10.0;
   std::string solver = "lloyd";
   int width = 320, height = 240, repeat = 3;
@@ -255,6 +255,7 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
   c.reconstruction = recon;
   c.split.block_width = o.n;
   c.split.overlap = o.m;
+  c.inner_overlap = o.mi;
   c.split.separation_threshold = o.threshold;
   c.split.max_iterations = o.iterations;
   c.split.solver = o.solver == "exact" ? TwoMeansSolver::kExact : TwoMeansSolver::kLloyd;
@@ -263,7 +264,7 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
 }
 
 nlohmann::json knobs(const Options& o) {
-  return {{"n", o.n},         {"m", o.m},         {"brick", o.brick}, {"threshold", o.threshold},
+  return {{"n", o.n},         {"m", o.m},         {"mi", o.mi},        {"brick", o.brick}, {"threshold", o.threshold},
           {"iterations", o.iterations}, {"solver", o.solver}, {"width", o.width}, {"height", o.height},
           {"refine_constant", o.refine_constant}};
 }
@@ -386,7 +387,8 @@ int main(int argc, char** argv) {
   auto common = [&](CLI::App* c) {
     c->add_option("--recon", o.recon, "split, nearest, linear (several: one database each)")->delimiter(',');
     c->add_option("--block-width,-N", o.n, "N (2, 4)");
-    c->add_option("--overlap,-M", o.m, "M (0-2)");
+    c->add_option("--overlap,-M", o.m, "M of the leaves (0-2)");
+    c->add_option("--inner-overlap", o.mi, "M of the inner levels (0-2)");
     c->add_option("--brick-size", o.brick, "S: split voxels per brick edge");
     c->add_option("--threshold", o.threshold, "2-means separation threshold");
     c->add_option("--iterations", o.iterations, "Lloyd iteration cap");

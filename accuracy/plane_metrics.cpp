@@ -74,7 +74,8 @@ std::vector<PlaneLevelError> plane_errors(const DatabaseReader& db, const synth:
     PlaneLevelError& e = out[std::size_t(d)];
     const double w = double(layout.cell_width(d));
     // Half-diagonal of the padded block a cell was built from (M overlap samples of w/N), + 1.
-    const double reach = (0.5 + double(h.overlap) / double(h.block_width)) * w * 1.7320508075688772 + 1.0;
+    const int m = d == int(h.depth_count) - 1 ? h.overlap : h.inner_overlap;
+    const double reach = (0.5 + double(m) / double(h.block_width)) * w * 1.7320508075688772 + 1.0;
     const Box3 cells = layout.cells_in_volume(key);
     for (int64_t cz = cells.lo.z; cz < cells.hi.z; ++cz)
       for (int64_t cy = cells.lo.y; cy < cells.hi.y; ++cy)

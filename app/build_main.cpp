@@ -35,7 +35,7 @@ namespace {
 struct Overrides {
   std::string config, input, output, kind, solver, type, byte_order, dataset, summary_json;
   std::string reconstruction, memory_limit;
-  std::optional<int> block_width, overlap, brick_size, iterations, threads, f32_bits;
+  std::optional<int> block_width, overlap, inner_overlap, brick_size, iterations, threads, f32_bits;
   std::optional<double> threshold, min_barycentre_distance;
   std::optional<uint64_t> header_bytes;
   std::vector<int64_t> dims;
@@ -96,6 +96,7 @@ svx::BuildJob make_job(const Overrides& o) {
   }
   if (o.block_width) c.split.block_width = *o.block_width;
   if (o.overlap) c.split.overlap = *o.overlap;
+  if (o.inner_overlap) c.inner_overlap = *o.inner_overlap;
   if (o.brick_size) c.brick_size = *o.brick_size;
   if (o.iterations) c.split.max_iterations = *o.iterations;
   if (o.threshold) c.split.separation_threshold = *o.threshold;
@@ -331,7 +332,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "output database (.svxdb)");
   app.add_option("--kind", o.kind, "label | intensity");
   app.add_option("--block-width", o.block_width, "N: voxels per split-voxel edge (2 or 4)");
-  app.add_option("--overlap", o.overlap, "M: overlap layers (0..2)");
+  app.add_option("--overlap", o.overlap, "M: overlap layers of the leaves (0..2)");
+  app.add_option("--inner-overlap", o.inner_overlap, "M of the inner levels (0..2)");
   app.add_option("--brick-size", o.brick_size, "S: split voxels per brick edge");
   app.add_option("--threshold", o.threshold, "separation threshold of the 2-means (sample units)");
   app.add_option("--iterations", o.iterations, "Lloyd iteration cap");

@@ -61,6 +61,7 @@ int database_info(const InfoOptions& o) {
                         {"reconstruction", reconstruction_name(h.reconstruction)},
                         {"block_width", h.block_width},
                         {"overlap", h.overlap},
+                        {"inner_overlap", h.inner_overlap},
                         {"brick_size", h.brick_size},
                         {"depth_count", h.depth_count},
                         {"file_bytes", std::filesystem::file_size(o.path)},
@@ -90,8 +91,8 @@ int database_info(const InfoOptions& o) {
                 std::string(value_kind_name(h.value_kind)).c_str(), h.spacing[0], h.spacing[1],
                 h.spacing[2]);
     if (h.reconstruction == Reconstruction::kSplit) {
-      std::printf("  construction  split, N = %u, M = %u, S = %u, %u-bit values (%u bytes per split voxel)\n",
-                  h.block_width, h.overlap, h.brick_size, h.value_bits, h.value_bits == 8 ? 6u : 8u);
+      std::printf("  construction  split, N = %u, M = %u (inner levels %u), S = %u, %u-bit values (%u bytes per split voxel)\n",
+                  h.block_width, h.overlap, h.inner_overlap, h.brick_size, h.value_bits, h.value_bits == 8 ? 6u : 8u);
     } else {
       std::printf("  construction  %s pyramid, G = %u, %u-bit values\n",
                   std::string(reconstruction_name(h.reconstruction)).c_str(), h.brick_size, h.value_bits);

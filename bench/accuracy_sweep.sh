@@ -62,6 +62,9 @@ if [[ $scenes == 1 ]]; then
     run "${s[@]}" --tag N4-linear --recon linear -N 4 --no-planes
     run "${s[@]}" --tag M0 --recon split -M 0 --png-dir "$out/png"
     run "${s[@]}" --tag M1 --recon split -M 1
+    # The inner levels' M (default 0): the paper's M = 2 at every level, and 1.
+    run "${s[@]}" --tag inner2 --recon split --inner-overlap 2 --png-dir "$out/png"
+    run "${s[@]}" --tag inner1 --recon split --inner-overlap 1
     if [[ $scene == intensity ]]; then
       # Separation threshold (paper: 10 on 8-bit data) and the 2-means solver.
       for t in 2 5 20 40 80; do run "${s[@]}" --tag "threshold$t" --recon split --threshold "$t"; done
@@ -76,11 +79,14 @@ if [[ $real == 1 ]]; then
   run volume "$here/data/bonsai.nii.gz" "${v[@]}" --kind intensity
   run volume "$here/data/frogtissue.mhd" "${v[@]}" --kind label --extinction 0.05
   run volume "$here/data/torsoLabel.nii.gz" "${v[@]}" --kind label --extinction 0.05
-  # M = 0 on the real volumes (the analytic scenes favour it, see the knob tables).
-  m0=("${common[@]}" --repeat 1 --recon split -M 0 --tag real-M0)
-  run volume "$here/data/bonsai.nii.gz" "${m0[@]}" --kind intensity
-  run volume "$here/data/frogtissue.mhd" "${m0[@]}" --kind label --extinction 0.05
-  run volume "$here/data/torsoLabel.nii.gz" "${m0[@]}" --kind label --extinction 0.05
+  # M = 0 everywhere, and the paper's M = 2 at every level, on the real volumes.
+  for variant in "real-M0 -M 0" "real-inner2 --inner-overlap 2"; do
+    read -r tag flag value <<<"$variant"
+    m=("${common[@]}" --repeat 1 --recon split "$flag" "$value" --tag "$tag")
+    run volume "$here/data/bonsai.nii.gz" "${m[@]}" --kind intensity
+    run volume "$here/data/frogtissue.mhd" "${m[@]}" --kind label --extinction 0.05
+    run volume "$here/data/torsoLabel.nii.gz" "${m[@]}" --kind label --extinction 0.05
+  done
   # The renderer's default cut (constant nodes never refined), as svx-render draws them.
   d=("${common[@]}" --repeat 1 --recon split,nearest,linear --tag real-default --keep-constant-leaves
      --no-levels --tolerances 1)

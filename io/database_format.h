@@ -22,7 +22,8 @@ namespace svx::dbformat {
 // version may change anything and old readers refuse it.
 enum FormatVersion : uint32_t {
   kFormatV1_0 = (1u << 16) | 0u,
-  kFormatCurrent = kFormatV1_0,
+  kFormatV1_1 = (1u << 16) | 1u,  // header payload: inner_overlap appended (96 bytes)
+  kFormatCurrent = kFormatV1_1,
 };
 constexpr uint16_t format_major(FormatVersion v) {
   return uint16_t(uint32_t(v) >> 16);
@@ -175,11 +176,15 @@ inline constexpr std::size_t kHeaderDepthCountOffset = 64;      // u8
 inline constexpr std::size_t kHeaderReserved1Offset = 65;       // 7 bytes, 0
 inline constexpr std::size_t kHeaderValueOffsetOffset = 72;     // f64
 inline constexpr std::size_t kHeaderValueScaleOffset = 80;      // f64
-inline constexpr std::size_t kHeaderPayloadSize = 88;
+inline constexpr std::size_t kHeaderPayloadSizeV1_0 = 88;  // format 1.0 ends here
+inline constexpr std::size_t kHeaderInnerOverlapOffset = 88;   // u8 M of inner levels (1.1)
+inline constexpr std::size_t kHeaderReserved2Offset = 89;      // 7 bytes, 0
+inline constexpr std::size_t kHeaderPayloadSize = 96;          // format 1.1
 static_assert(kHeaderDimsOffset + 3 * 8 == kHeaderSpacingOffset);
 static_assert(kHeaderSpacingOffset + 3 * 8 == kHeaderSourceTypeOffset);
 static_assert(kHeaderReserved1Offset + 7 == kHeaderValueOffsetOffset);
-static_assert(kHeaderValueScaleOffset + 8 == kHeaderPayloadSize);
+static_assert(kHeaderValueScaleOffset + 8 == kHeaderPayloadSizeV1_0);
+static_assert(kHeaderReserved2Offset + 7 == kHeaderPayloadSize);
 
 inline constexpr uint32_t kMaxBrickSize = 512;  // 8·S³ must fit the record's u32 sizes
 

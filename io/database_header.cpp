@@ -47,7 +47,10 @@ int64_t get_i64(const uint8_t* p) {
 }  // namespace
 
 std::vector<uint8_t> encode_header_payload(const DatabaseHeader& h) {
-  std::vector<uint8_t> out(kHeaderPayloadSize, 0);  // reserved bytes stay 0
+  // The layout of the header's own minor version (1.0 payloads are still written by the tests
+  // that check old files read back); reserved bytes stay 0.
+  const bool v1_0 = h.format_minor == format_minor(kFormatV1_0);
+  std::vector<uint8_t> out(v1_0 ? kHeaderPayloadSizeV1_0 : kHeaderPayloadSize, 0);
   uint8_t* p = out.data();
   put_le16(p + kHeaderFormatMajorOffset, h.format_major);
   put_le16(p + kHeaderFormatMinorOffset, h.format_minor);
@@ -65,22 +68,28 @@ std::vector<uint8_t> encode_header_payload(const DatabaseHeader& h) {
   p[kHeaderDepthCountOffset] = h.depth_count;
   put_f64(p + kHeaderValueOffsetOffset, h.value_offset);
   put_f64(p + kHeaderValueScaleOffset, h.value_scale);
+  if (!v1_0) p[kHeaderInnerOverlapOffset] = h.inner_overlap;
   return out;
 }
 
 DatabaseHeader decode_header_payload(std::span<const uint8_t> payload) {
-  if (payload.size() < kHeaderPayloadSize) {
+  if (payload.size() < kHeaderPayloadSizeV1_0) {
     throw FormatError(fmt::format("header payload is {} bytes, format 1.x needs at least {}",
-                                  payload.size(), kHeaderPayloadSize));
+                                  payload.size(), kHeaderPayloadSizeV1_0));
   }
   const uint8_t* p = payload.data();
   DatabaseHeader h;
   h.format_major = get_le16(p + kHeaderFormatMajorOffset);
   h.format_minor = get_le16(p + kHeaderFormatMinorOffset);
-  // 1.0 fixes the size; later 1.x minors may append fields that a 1.0 reader skips.
-  if (h.format_minor == format_minor(kFormatV1_0) && payload.size() != kHeaderPayloadSize) {
+  // 1.0 fixes the size at 88 bytes, 1.1 appends 8; later minors may append more, which this
+  // reader skips.
+  if (h.format_minor == format_minor(kFormatV1_0) && payload.size() != kHeaderPayloadSizeV1_0) {
     throw FormatError(fmt::format("header payload is {} bytes, format 1.0 defines exactly {}",
-                                  payload.size(), kHeaderPayloadSize));
+                                  payload.size(), kHeaderPayloadSizeV1_0));
+  }
+  if (h.format_minor >= format_minor(kFormatV1_1) && payload.size() < kHeaderPayloadSize) {
+    throw FormatError(fmt::format("header payload is {} bytes, format 1.{} needs at least {}",
+                                  payload.size(), h.format_minor, kHeaderPayloadSize));
   }
   for (int axis = 0; axis < 3; ++axis) {
     h.dims[axis] = get_i64(p + kHeaderDimsOffset + 8 * std::size_t(axis));
@@ -96,6 +105,8 @@ DatabaseHeader decode_header_payload(std::span<const uint8_t> payload) {
   h.depth_count = p[kHeaderDepthCountOffset];
   h.value_offset = get_f64(p + kHeaderValueOffsetOffset);
   h.value_scale = get_f64(p + kHeaderValueScaleOffset);
+  // Format 1.0 builds used the leaf overlap at every level.
+  h.inner_overlap = h.format_minor >= format_minor(kFormatV1_1) ? p[kHeaderInnerOverlapOffset] : h.overlap;
   return h;
 }
 

@@ -30,7 +30,8 @@ struct DatabaseHeader {
   uint8_t value_bits = 8;  // 8 or 16: width of F and B (split) or of grid values
   Reconstruction reconstruction = Reconstruction::kSplit;
   uint8_t block_width = 2;  // N: samples per split voxel edge (1 for grid pyramids)
-  uint8_t overlap = 2;      // M: overlap layers used in construction
+  uint8_t overlap = 2;      // M: overlap layers used in construction at the leaves
+  uint8_t inner_overlap = 0;  // M of inner levels (format 1.1; a 1.0 file used `overlap`)
   uint16_t brick_size = 32;  // S (split) or G (grid): cells per brick edge
   uint8_t depth_count = 1;   // octree levels; depth 0 = root, depth_count−1 = leaves
   // sample value v stands for source value value_offset + value_scale · v (i16 and f32 inputs)

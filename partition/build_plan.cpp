@@ -15,7 +15,7 @@ std::string to_string(const WorkUnit& u) {
 BuildPlan::BuildPlan(const PlanInputs& inputs)
     : inputs_(inputs), layout_(inputs.dims, inputs.block_width, inputs.brick_size) {
   if (inputs.ranks < 1) throw InputError(fmt::format("{} ranks: expected at least 1", inputs.ranks));
-  halo_cells_ = inputs.overlap == 0 ? 0 : ceil_div(2 * inputs.overlap, inputs.block_width);
+  halo_cells_ = inputs.inner_overlap == 0 ? 0 : ceil_div(2 * inputs.inner_overlap, inputs.block_width);
 
   // Slab depth: the coarsest depth whose layers can be shared out with every rank's load
   // (leaf layers, clipped to the volume) within 5 % of the mean; failing that the most balanced
@@ -136,14 +136,16 @@ std::vector<WorkUnit> BuildPlan::merge_units(int depth) const {
 
 uint64_t BuildPlan::unit_memory(int depth, int64_t tile) const {
   const uint64_t s = uint64_t(inputs_.brick_size);
-  const uint64_t n = uint64_t(inputs_.block_width), m = uint64_t(inputs_.overlap);
+  const bool leaf = depth == layout_.leaf_depth();
+  const uint64_t n = uint64_t(inputs_.block_width);
+  const uint64_t m = uint64_t(leaf ? inputs_.overlap : inputs_.inner_overlap);
   const uint64_t span = s * n;                      // grid samples per node edge
   const uint64_t cell_bytes = inputs_.block_width == 1 ? 2 : 8;  // decoded value / split voxel
   const uint64_t brick_bytes = s * s * s * cell_bytes;
   const uint64_t built = uint64_t(tile) * brick_bytes * 2;  // decoded + encoded record
   const uint64_t samples_per_thread = (span + 2 * m) * (span + 2 * m) * (span + 2 * m) * 2;
   constexpr uint64_t kThreads = 4;  // bounded by TBB's arena; scratch per worker
-  if (depth == layout_.leaf_depth()) {
+  if (leaf) {
     const uint64_t box = (uint64_t(tile) * span + 2 * m) * (span + 2 * m) * (span + 2 * m);
     return box * (2 + uint64_t(inputs_.value_bytes)) + built + kThreads * samples_per_thread;
   }

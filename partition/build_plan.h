@@ -39,7 +39,8 @@ std::string to_string(const WorkUnit& unit);
 struct PlanInputs {
   Index3 dims;
   int block_width = 2;   // N (1 for the grid baselines)
-  int overlap = 2;       // M (0 for the grid baselines)
+  int overlap = 2;       // M of the leaves (0 for the grid baselines)
+  int inner_overlap = 0;  // M of inner levels (0 for the grid baselines)
   int brick_size = 32;   // S (G for the grid baselines)
   int value_bytes = 1;   // source voxel size, for the input buffer
   int ranks = 1;
@@ -57,7 +58,8 @@ class BuildPlan {
   int ranks() const { return inputs_.ranks; }
   int slab_depth() const { return slab_depth_; }
   int64_t tile_width() const { return tile_width_; }
-  // Child cell layers an inner node reads past its own children on each side: ⌈2M / N⌉.
+  // Child cell layers an inner node reads past its own children on each side: ⌈2M / N⌉ with
+  // the inner levels' M.
   int64_t halo_cells() const { return halo_cells_; }
 
   // Node z-layers [begin, end) of `depth` (≥ slab depth) that `rank` builds; empty for idle ranks.

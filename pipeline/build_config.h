@@ -15,11 +15,22 @@ namespace svx {
 struct BuildConfig {
   ValueKind value_kind = ValueKind::kIntensity;
   Reconstruction reconstruction = Reconstruction::kSplit;
-  SplitParams split;
+  SplitParams split;  // the leaves' construction (split.overlap: M of the leaves)
+  // M of the inner levels. Overlap is counted in samples of each level's grid, so a fixed M
+  // reaches 2^k source voxels at level k: M = 2 helps the leaves' planes but displaces those of
+  // coarse levels, where the block then spans curved surfaces (docs/ACCURACY.md measures it).
+  int inner_overlap = 0;
   int brick_size = 32;  // S: split voxels per brick edge
   // f32 inputs: the value range mapped onto the samples, and the sample width (8 or 16).
   std::optional<std::pair<float, float>> f32_range;
   int f32_bits = 16;
+
+  // The construction parameters of inner levels: `split` with the inner overlap.
+  SplitParams inner_split() const {
+    SplitParams p = split;
+    p.overlap = inner_overlap;
+    return p;
+  }
 
   // Throws InputError naming the offending parameter.
   void validate() const;

@@ -69,13 +69,15 @@ BuildJob load_build_job(const std::filesystem::path& path) {
       }
       c.value_kind = *parsed;
     }
-    int64_t n = p.block_width, m = p.overlap, s = c.brick_size, it = p.max_iterations;
+    int64_t n = p.block_width, m = p.overlap, mi = c.inner_overlap, s = c.brick_size, it = p.max_iterations;
     optional_value(path, *b, "block_width", "an integer", n);
     optional_value(path, *b, "overlap", "an integer", m);
+    optional_value(path, *b, "inner_overlap", "an integer", mi);
     optional_value(path, *b, "brick_size", "an integer", s);
     optional_value(path, *b, "max_iterations", "an integer", it);
     p.block_width = int(n);
     p.overlap = int(m);
+    c.inner_overlap = int(mi);
     c.brick_size = int(s);
     p.max_iterations = int(it);
     optional_value(path, *b, "separation_threshold", "a number", p.separation_threshold);

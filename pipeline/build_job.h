@@ -5,7 +5,7 @@
 //   input = "data/bonsai.nii.gz"       # any format io/volume_reader.h opens
 //   output = "out/bonsai.svxdb"
 //   [build]  kind, reconstruction = "split" | "nearest" | "linear", block_width, overlap,
-//            brick_size, separation_threshold, max_iterations, solver = "lloyd" | "exact",
+//            inner_overlap, brick_size, separation_threshold, max_iterations, solver = "lloyd" | "exact",
 //            min_barycentre_distance, memory_limit = "2G" (per rank)
 //
 // An input that needs more than its name (a raw file without a sidecar, an HDF5 dataset, an

@@ -22,6 +22,7 @@ DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& c
   h.reconstruction = config.reconstruction;
   h.block_width = uint8_t(p.block_width);
   h.overlap = uint8_t(p.overlap);
+  h.inner_overlap = uint8_t(p.inner_overlap);
   h.brick_size = uint16_t(p.brick_size);
   h.depth_count = uint8_t(layout.depth_count());
   h.value_offset = mapping.offset;
@@ -39,11 +40,13 @@ PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config, i
   if (config.reconstruction == Reconstruction::kSplit) {
     p.block_width = config.split.block_width;
     p.overlap = config.split.overlap;
+    p.inner_overlap = config.inner_overlap;
     p.brick_size = config.brick_size;
   } else {
     // Grid pyramids: one value per cell, nodes with the same footprint as the split octree's.
     p.block_width = 1;
     p.overlap = 0;
+    p.inner_overlap = 0;
     p.brick_size = config.brick_size * config.split.block_width;
   }
   return p;
@@ -76,6 +79,7 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
       {"reconstruction", reconstruction_name(config.reconstruction)},
       {"block_width", s.block_width},
       {"overlap", s.overlap},
+      {"inner_overlap", config.inner_overlap},
       {"brick_size", config.brick_size},
       {"separation_threshold", s.separation_threshold},
       {"max_iterations", s.max_iterations},

@@ -45,7 +45,7 @@ void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
 void ChildLevel::prepare_for(const WorkUnit& parent) {
   const Index3 n = plan_.layout().node_counts(depth_);
   // Children 2·(parent) and 2·(parent)+1, plus one node either side for the overlap.
-  const int64_t reach = header_.overlap > 0 ? 1 : 0;
+  const int64_t reach = header_.inner_overlap > 0 ? 1 : 0;
   const int64_t x_lo = std::max<int64_t>(0, 2 * parent.x_begin - reach);
   const int64_t x_hi = std::min(n.x - 1, 2 * parent.x_end - 1 + reach);
   const int64_t y_lo = std::max<int64_t>(0, 2 * parent.y - reach);

@@ -208,11 +208,11 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
       nodes[std::size_t(i)] = finish(c, key, brick, &children);
       return;
     }
+    const SplitParams params = c.config.inner_split();
     auto& local = scratch.local();
-    if (!local) local.emplace(s, c.config.split);
-    fill_inner_samples(children, layout, key, c.config.split, *local);
-    nodes[std::size_t(i)] =
-        finish(c, key, construct_brick(*local, s, c.config.split, c.config.value_kind), &children);
+    if (!local) local.emplace(s, params);
+    fill_inner_samples(children, layout, key, params, *local);
+    nodes[std::size_t(i)] = finish(c, key, construct_brick(*local, s, params, c.config.value_kind), &children);
   });
   return assemble(unit, nodes);
 }

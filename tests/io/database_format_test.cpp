@@ -17,10 +17,12 @@ namespace {
 
 using namespace dbformat;
 
-TEST(DatabaseFormat, VersionIsOnePointZero) {
+TEST(DatabaseFormat, VersionIsOnePointOne) {
   EXPECT_EQ(format_major(kFormatV1_0), 1);
   EXPECT_EQ(format_minor(kFormatV1_0), 0);
-  EXPECT_EQ(kFormatCurrent, kFormatV1_0);
+  EXPECT_EQ(format_major(kFormatV1_1), 1);
+  EXPECT_EQ(format_minor(kFormatV1_1), 1);
+  EXPECT_EQ(kFormatCurrent, kFormatV1_1);
   EXPECT_TRUE(is_known_major(1));
   EXPECT_FALSE(is_known_major(0));
   EXPECT_FALSE(is_known_major(2));
@@ -28,7 +30,8 @@ TEST(DatabaseFormat, VersionIsOnePointZero) {
 
 TEST(DatabaseFormat, SizesMatchSpec) {
   EXPECT_EQ(kRecordHeaderSize, 24u);
-  EXPECT_EQ(kHeaderPayloadSize, 88u);
+  EXPECT_EQ(kHeaderPayloadSizeV1_0, 88u);
+  EXPECT_EQ(kHeaderPayloadSize, 96u);
   EXPECT_EQ(kNodePayloadSize, 44u);
   EXPECT_EQ(kNodeKeySize, 14u);
   EXPECT_EQ(split_brick_payload_size(32, 8), 6u * 32 * 32 * 32);
@@ -37,7 +40,11 @@ TEST(DatabaseFormat, SizesMatchSpec) {
   EXPECT_EQ(grid_brick_payload_size(32, 16), 2u * 32 * 32 * 32);
   EXPECT_EQ(kPageSize, 65536u);
 
-  EXPECT_EQ(encode_header_payload(DatabaseHeader{}).size(), 88u);
+  DatabaseHeader v1_1;
+  v1_1.format_major = 1;
+  v1_1.format_minor = 1;
+  EXPECT_EQ(encode_header_payload(v1_1).size(), 96u);
+  EXPECT_EQ(encode_header_payload(DatabaseHeader{}).size(), 88u);  // format_minor 0: a 1.0 payload
   EXPECT_EQ(encode_node_payload(NodeSummary{}).size(), 44u);
   EXPECT_EQ(encode_split_brick_payload(SplitBrick(32), 8).size(), 196608u);
   EXPECT_EQ(encode_split_brick_payload(SplitBrick(32), 16).size(), 262144u);
@@ -92,7 +99,7 @@ TEST(DatabaseFormat, RecordHeaderLayout) {
   ASSERT_EQ(record.size(), 24u + 5u);
   EXPECT_EQ(std::string(record.begin(), record.begin() + 4), "SVXN");
   EXPECT_EQ(get_le16(&record[4]), 1);    // major
-  EXPECT_EQ(get_le16(&record[6]), 0);    // minor
+  EXPECT_EQ(get_le16(&record[6]), 1);    // minor
   EXPECT_EQ(get_le16(&record[8]), 0);    // codec none
   EXPECT_EQ(get_le16(&record[10]), 0);   // reserved
   EXPECT_EQ(get_le32(&record[12]), 5u);  // raw size
@@ -162,7 +169,34 @@ TEST(DatabaseFormat, HeaderFieldsAtDocumentedOffsets) {
   for (int i = 65; i < 72; ++i) EXPECT_EQ(p[std::size_t(i)], 0) << i;
   EXPECT_EQ(std::bit_cast<double>(get_le64(&p[72])), -1024.0);
   EXPECT_EQ(std::bit_cast<double>(get_le64(&p[80])), 0.25);
+  // A 1.0 payload has no inner overlap: those builds used the leaf overlap at every level.
+  DatabaseHeader expected = h;
+  expected.inner_overlap = h.overlap;
+  EXPECT_EQ(decode_header_payload(p), expected);
+}
+
+TEST(DatabaseFormat, HeaderV1_1AppendsInnerOverlap) {
+  DatabaseHeader h;
+  h.format_major = 1;
+  h.format_minor = 1;
+  h.dims = {5, 7, 9};
+  h.overlap = 2;
+  h.inner_overlap = 1;
+  const auto p = encode_header_payload(h);
+  ASSERT_EQ(p.size(), 96u);
+  EXPECT_EQ(get_le16(&p[2]), 1);
+  EXPECT_EQ(p[61], 2);
+  EXPECT_EQ(p[88], 1);
+  for (int i = 89; i < 96; ++i) EXPECT_EQ(p[std::size_t(i)], 0) << i;
   EXPECT_EQ(decode_header_payload(p), h);
+  // 1.1 needs its 96 bytes; a later 1.x may append more, which this reader skips.
+  EXPECT_THROW(decode_header_payload(std::span(p.data(), 88)), FormatError);
+  auto longer = p;
+  longer.resize(104, 0xEE);
+  put_le16(&longer[2], 2);
+  DatabaseHeader later = h;
+  later.format_minor = 2;
+  EXPECT_EQ(decode_header_payload(longer), later);
 }
 
 TEST(DatabaseFormat, NodeFieldsAtDocumentedOffsets) {

@@ -101,26 +101,31 @@ identical() {
   local flags=(--kind "$kind" --brick-size 8)
   local previous=""
   for nm in "$@"; do
-    local n=${nm%:*} m=${nm#*:}
-    local cfg=(${flags[@]} --block-width "$n" --overlap "$m")
-    run "one-$n-$m" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/one-$n-$m.svxdb"  # no mpirun at all
-    expect_ok "one-$n-$m"
-    run "two-$n-$m" "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two-$n-$m.svxdb"
-    expect_ok "two-$n-$m"
-    expect_log "two-$n-$m" "on 2 ranks, slab depth 1"
+    # N:M[:inner M]; the inner levels' M defaults to M here, so the ranks exchange halos.
+    local n m mi
+    IFS=: read -r n m mi <<<"$nm"
+    mi=${mi:-$m}
+    local cfg=(${flags[@]} --block-width "$n" --overlap "$m" --inner-overlap "$mi")
+    local id="$n-$m-$mi"
+    run "one-$id" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/one-$id.svxdb"  # no mpirun at all
+    expect_ok "one-$id"
+    run "two-$id" "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two-$id.svxdb"
+    expect_ok "two-$id"
+    expect_log "two-$id" "on 2 ranks, slab depth 1"
     local a b
-    a=$(crc "$T/one-$n-$m.svxdb") || exit 1
-    b=$(crc "$T/two-$n-$m.svxdb") || exit 1
-    note "$kind N=$n M=$m: 1 rank $a, 2 ranks $b"
-    [ "$a" = "$b" ] || fail "$kind N=$n M=$m: 2 ranks give content $b, 1 rank $a"
-    [ "$a" != "$previous" ] || fail "$kind: N=$n M=$m has the same content as the previous configuration"
+    a=$(crc "$T/one-$id.svxdb") || exit 1
+    b=$(crc "$T/two-$id.svxdb") || exit 1
+    note "$kind N=$n M=$m inner M=$mi: 1 rank $a, 2 ranks $b"
+    [ "$a" = "$b" ] || fail "$kind N=$n M=$m inner M=$mi: 2 ranks give content $b, 1 rank $a"
+    [ "$a" != "$previous" ] || fail "$kind: N=$n M=$m inner M=$mi has the same content as the previous configuration"
     previous=$a
   done
   # 3 ranks (oversubscribed) and one worker thread per rank, on the first configuration.
-  local n=${1%:*} m=${1#*:}
-  local cfg=(${flags[@]} --block-width "$n" --overlap "$m")
+  local n m mi
+  IFS=: read -r n m mi <<<"$1"
+  local cfg=(${flags[@]} --block-width "$n" --overlap "$m" --inner-overlap "${mi:-$m}")
   local ref
-  ref=$(crc "$T/one-$n-$m.svxdb") || exit 1
+  ref=$(crc "$T/one-$n-$m-${mi:-$m}.svxdb") || exit 1
   run three "${MPI3[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/three.svxdb"
   expect_ok three
   expect_log three "on 3 ranks, slab depth 3"
@@ -133,13 +138,14 @@ identical() {
   [ "$(crc "$T/one-t1.svxdb")" = "$ref" ] || fail "1 rank with --threads 1 differs from the default"
 }
 
-case_identical_label() { identical label 2:2 2:1 4:2 4:1; }
+case_identical_label() { identical label 2:2 2:1 2:2:0 4:2 4:1; }
 case_identical_intensity() { identical intensity 2:2 4:1; }
 
 # ---------------------------------------------------------------------------------------------
 case_kill_injected() {
   synth v label "$DIMS"
-  local cfg=(--kind label --brick-size 8)
+  # Inner M = 2: the killed and resumed ranks exchange halos at their inner levels.
+  local cfg=(--kind label --brick-size 8 --inner-overlap 2)
   run ref "$BUILD" "$T/v.nhdr" "${cfg[@]}" --keep-work -o "$T/ref.svxdb"
   expect_ok ref
   local ref total
@@ -219,8 +225,8 @@ kill_rank_after() {
 case_kill_external() {
   # Large enough for a few seconds of work with one thread per rank.
   synth big intensity 192
-  local cfg=(--kind intensity --brick-size 8 --threads 1)
-  run ref "$BUILD" "$T/big.nhdr" --kind intensity --brick-size 8 -o "$T/ref.svxdb"
+  local cfg=(--kind intensity --brick-size 8 --inner-overlap 2 --threads 1)
+  run ref "$BUILD" "$T/big.nhdr" --kind intensity --brick-size 8 --inner-overlap 2 -o "$T/ref.svxdb"
   expect_ok ref
   local ref
   ref=$(crc "$T/ref.svxdb") || exit 1

@@ -225,7 +225,8 @@ TEST(BuildPlan, ThreeRanksOnUnevenLayers) {
 }
 
 TEST(BuildPlan, HaloCellsForEveryBlockWidthAndOverlap) {
-  // An inner grid sample spans 2/N child cells; M samples of overlap reach ⌈2M/N⌉ cells.
+  // An inner grid sample spans 2/N child cells; M samples of overlap reach ⌈2M/N⌉ cells. Only
+  // the inner levels' M counts: the leaves read the volume, not a neighbour's cells.
   const int expected[3][3] = {
       // M = 0, 1, 2
       {0, 1, 2},  // N = 2
@@ -235,8 +236,11 @@ TEST(BuildPlan, HaloCellsForEveryBlockWidthAndOverlap) {
   const int widths[3] = {2, 4, 1};
   for (int i = 0; i < 3; ++i) {
     for (int m = 0; m <= 2; ++m) {
-      const BuildPlan plan(inputs({100, 100, 100}, 2, widths[i], m, 8));
-      EXPECT_EQ(plan.halo_cells(), expected[i][m]) << "N=" << widths[i] << " M=" << m;
+      for (int leaf_m = 0; leaf_m <= 2; ++leaf_m) {
+        PlanInputs p = inputs({100, 100, 100}, 2, widths[i], leaf_m, 8);
+        p.inner_overlap = m;
+        EXPECT_EQ(BuildPlan(p).halo_cells(), expected[i][m]) << "N=" << widths[i] << " inner M=" << m;
+      }
     }
   }
 }

@@ -12,10 +12,9 @@
 namespace svx {
 namespace {
 
-// build_job.h documents a top-level `input = "FILE"` and an `[input]` table of raw-file options
-// (dims, type, …) in the same file, but TOML cannot hold both (the table redefines the key), so
-// a job file cannot describe a raw input without a sidecar. Fails today. The test uses the
-// proposed fix: the table may name the file as `path`.
+// TOML cannot hold a top-level `input = "FILE"` and an `[input]` table of raw-file options
+// (dims, type, …) in the same file (the table redefines the key), so the table names the file
+// as `path`.
 TEST(BuildJob, ARawInputWithItsLayoutFitsInOneJobFile) {
   const auto dir = svx::testing::fresh_temp_dir("build-job");
   std::ofstream(dir / "job.toml") << "output = \"out/v.svxdb\"\n"
@@ -27,9 +26,34 @@ TEST(BuildJob, ARawInputWithItsLayoutFitsInOneJobFile) {
   } catch (const InputError& e) {
     ADD_FAILURE() << e.what();
   }
-  // What build_job.h documents today is not valid TOML.
+  // Both at once is not valid TOML.
   std::ofstream(dir / "documented.toml") << "input = \"v.raw\"\n[input]\ndims = [64, 32, 16]\ntype = \"u16\"\n";
   EXPECT_THROW(load_build_job(dir / "documented.toml"), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+// The leaves' and the inner levels' overlap are separate knobs; the inner one is validated like M.
+TEST(BuildJob, InnerOverlapIsItsOwnKnob) {
+  const auto dir = svx::testing::fresh_temp_dir("build-job-inner");
+  std::ofstream(dir / "job.toml") << "input = \"v.nrrd\"\n[build]\noverlap = 1\ninner_overlap = 2\n";
+  const BuildJob job = load_build_job(dir / "job.toml");
+  EXPECT_EQ(job.config.split.overlap, 1);
+  EXPECT_EQ(job.config.inner_overlap, 2);
+  EXPECT_EQ(job.config.inner_split().overlap, 2);
+  EXPECT_EQ(job.config.inner_split().block_width, job.config.split.block_width);
+  EXPECT_NO_THROW(job.config.validate());
+
+  std::ofstream(dir / "default.toml") << "input = \"v.nrrd\"\n[build]\noverlap = 2\n";
+  EXPECT_EQ(load_build_job(dir / "default.toml").config.inner_overlap, 0);
+
+  std::ofstream(dir / "bad.toml") << "input = \"v.nrrd\"\n[build]\ninner_overlap = 3\n";
+  const BuildJob bad = load_build_job(dir / "bad.toml");
+  try {
+    bad.config.validate();
+    ADD_FAILURE() << "inner_overlap = 3 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("inner_overlap = 3: expected 0, 1 or 2"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
 }
 

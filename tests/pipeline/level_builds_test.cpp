@@ -39,11 +39,14 @@ struct Fixture {
   BuildConfig config;
   std::unique_ptr<VolumeReader> reader;
 
-  Fixture(const std::string& name, Index3 d, ValueKind kind, int n, int m) : dir(fresh_temp_dir(name)), dims(d) {
+  // `mi`: the inner levels' overlap (< 0: the leaves' M, which makes the ranks exchange halos).
+  Fixture(const std::string& name, Index3 d, ValueKind kind, int n, int m, int mi = -1)
+      : dir(fresh_temp_dir(name)), dims(d) {
     write_u8_volume(dir / "v.raw", dims, [&](int64_t x, int64_t y, int64_t z) { return scene(x, y, z, kind); });
     config.value_kind = kind;
     config.split.block_width = n;
     config.split.overlap = m;
+    config.inner_overlap = mi < 0 ? m : mi;
     config.brick_size = 8;
     VolumeOpenOptions options;
     options.dims = dims;
@@ -93,6 +96,8 @@ TEST(LevelBuilds, MemoryLimitedTilesGiveTheSameContent) {
     // The digest sees a real change (otherwise equality would prove nothing).
     Fixture g("tiles-other", {150, 40, 36}, kind, 2, 1);
     EXPECT_NE(g.single("m1"), whole);
+    Fixture inner("tiles-inner", {150, 40, 36}, kind, 2, 2, 0);
+    EXPECT_NE(inner.single("inner0"), whole) << "the inner overlap changes the inner levels";
   }
 }
 
@@ -183,12 +188,15 @@ TEST(LevelBuilds, RanksExchangingHalosGiveTheSameContentAsOneRank) {
   // exchange halos while building inner levels (2 and 5 ranks balance best at the leaves).
   struct Case {
     ValueKind kind;
-    int n, m;
+    int n, m, mi;  // mi: inner levels' M (> 0: halos cross the slab boundaries)
   };
-  for (const Case c : {Case{ValueKind::kLabel, 2, 2}, Case{ValueKind::kLabel, 2, 1}, Case{ValueKind::kIntensity, 2, 2},
-                       Case{ValueKind::kIntensity, 4, 2}, Case{ValueKind::kLabel, 4, 1}}) {
-    SCOPED_TRACE(std::string(value_kind_name(c.kind)) + " N=" + std::to_string(c.n) + " M=" + std::to_string(c.m));
-    const Fixture f("ranks", {40, 36, 96}, c.kind, c.n, c.m);
+  for (const Case c : {Case{ValueKind::kLabel, 2, 2, 2}, Case{ValueKind::kLabel, 2, 1, 1},
+                       Case{ValueKind::kLabel, 2, 2, 0}, Case{ValueKind::kIntensity, 2, 2, 2},
+                       Case{ValueKind::kIntensity, 2, 0, 1}, Case{ValueKind::kIntensity, 4, 2, 2},
+                       Case{ValueKind::kLabel, 4, 1, 1}}) {
+    SCOPED_TRACE(std::string(value_kind_name(c.kind)) + " N=" + std::to_string(c.n) + " M=" + std::to_string(c.m) +
+                 " inner M=" + std::to_string(c.mi));
+    const Fixture f("ranks", {40, 36, 96}, c.kind, c.n, c.m, c.mi);
     if (c.n == 2) {  // N = 4: 3 leaf layers, one per rank — no inner level on the ranks
       const BuildPlan three(make_plan_inputs(f.reader->info(), f.config, 3, 0));
       ASSERT_LT(three.slab_depth(), three.layout().leaf_depth()) << "the slabs must split above the leaves";
