@@ -1,18 +1,27 @@
-// Hard cases of the CPU render backend (DESIGN §5): rays along the axes, through brick edges and
+// Hard cases of both render backends (DESIGN §5): rays along the axes, through brick edges and
 // corners, parallel to split planes through voxel centres and cell faces, grazing the volume;
 // cameras inside the volume, on its faces, edges and corners, and exactly on brick corners;
-// degenerate images and fields of view; opaque and zero extinction; 16-bit labels at 65535;
-// a sparse database past 2³² voxels with non-cubic dims; fixed-level cuts. Each frame is
-// finite, within a stated error of the exact analytic render (tests/render/render_test_support.h)
-// and bit-identical for one and two threads.
+// degenerate images and fields of view; image sizes off the tile and CUDA block grid; frames of
+// changing size and transfer function on one renderer; opaque and zero extinction; 16-bit labels
+// at 65535; a sparse database past 2³² voxels with non-cubic dims; fixed-level cuts.
+//
+// Every render case is instantiated once per backend (Backend/<suite>.<case>/Cpu and …/Cuda).
+// Each frame is finite, within a stated error of the exact analytic render
+// (tests/render/render_test_support.h) and deterministic: bit-identical on one and two TBB
+// threads on the CPU, bit-identical run to run on CUDA. A CUDA frame is also compared with the
+// CPU frame of the same settings (expect_matches_cpu). The CUDA instances skip, with the reason,
+// where CUDA cannot run (no device, or svx built without nvcc).
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <optional>
+#include <ostream>
+#include <string>
 
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
@@ -20,31 +29,54 @@
 #include "tests/render/render_test_support.h"
 
 namespace svx::render {
+
+// GoogleTest (and the CTest names gtest_discover_tests makes) print a parameter through
+// PrintTo, found by argument-dependent lookup in BackendKind's namespace; the default is its
+// bytes.
+static void PrintTo(BackendKind kind, std::ostream* os) {
+  *os << (kind == BackendKind::kCpu ? "cpu" : "cuda");
+}
+
 namespace {
 
 using namespace svx::render::testing;
 
-std::vector<Rgba> frame(Renderer& r, const CameraView& cam, float tol, Mode mode, uint32_t effects = 0,
-                        int threads = 0, FrameStats* stats = nullptr, uint32_t max_depth = 0xFFFFFFFFu) {
-  std::optional<tbb::global_control> limit;
-  if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+const char* backend_name(BackendKind kind) {
+  return kind == BackendKind::kCpu ? "Cpu" : "Cuda";
+}
+
+// Why the CUDA backend cannot run here, or "" when it can. Probed once, so every CUDA instance
+// skips with the same reason; any error other than DeviceError is a failure, not a skip.
+const std::string& cuda_unavailable() {
+  static const std::string reason = [] {
+    try {
+      make_cuda_backend();
+      return std::string();
+    } catch (const DeviceError& e) {
+      return std::string(e.what());
+    }
+  }();
+  return reason;
+}
+
+FrameSettings settings(const CameraView& cam, float tol, Mode mode, uint32_t effects = 0,
+                       uint32_t max_depth = 0xFFFFFFFFu) {
   FrameSettings fs;
   fs.camera = cam;
   fs.pixel_tolerance = tol;
   fs.params.mode = mode;
   fs.effects = effects;
   fs.max_depth = max_depth;
-  std::vector<Rgba> img;
-  const FrameStats s = r.render(fs, img);
-  if (stats != nullptr) *stats = s;
-  return img;
+  return fs;
 }
 
 // Finite, premultiplied colour within [0, α], α within [0, 1].
 void expect_sane(const std::vector<Rgba>& img, const char* what) {
   for (std::size_t i = 0; i < img.size(); ++i) {
     const Rgba& p = img[i];
-    ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.g) && std::isfinite(p.b) && std::isfinite(p.a)) << what << " pixel " << i;
+    ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.g) && std::isfinite(p.b) &&
+                std::isfinite(p.a))
+        << what << " pixel " << i;
     ASSERT_GE(p.a, 0.0f) << what;
     ASSERT_LE(p.a, 1.0001f) << what;
     ASSERT_GE(std::min({p.r, p.g, p.b}), 0.0f) << what;
@@ -53,6 +85,119 @@ void expect_sane(const std::vector<Rgba>& img, const char* what) {
 
 bool identical(const std::vector<Rgba>& a, const std::vector<Rgba>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Rgba)) == 0;
+}
+
+// CUDA against CPU. Both backends run the same per-ray code (render/ray_caster.h) on the same
+// cut, bricks and transfer table, so they differ only in how floating point is evaluated: nvcc
+// contracts a·b + c into FMAs (g++ for plain x86-64 has no FMA to contract into), and CUDA's
+// expf/powf are within 2/4 ulp where glibc's are within 1. Through the well-conditioned
+// arithmetic of one ray that is expected to stay of order 1e-6 to 1e-5 a channel, so
+// kRoundingBound = 1e-3 is a wide margin. A ray that passes within rounding of a decision (the
+// side of a split plane, the axis of a DDA step or the cell it starts in, the opacity cutoff, the
+// step count of a trilinear leaf) may branch the other way on one backend and change by up to
+// one segment's contribution. Such pixels are rare: docs/RESULTS.md's 1920×1080 frames of a
+// 2048³ volume differ by max |Δ| 1.05e-2 at RMSE 2.8e-5 (split) and 9.6e-2 at 1.4e-4
+// (trilinear); even if all of the split RMSE sat in pixels just over 1e-3, they would be under
+// 0.1 % of the frame. So at most max(2, 1 %) of a frame's pixels may exceed the bound; a
+// systematic defect (a wrong kernel, pixel index or buffer) moves far more. The CUDA frame is
+// also held to its case's analytic bound on its own, which bounds what those few pixels can do.
+constexpr double kRoundingBound = 1e-3;
+
+void expect_matches_cpu(const std::vector<Rgba>& cuda, const std::vector<Rgba>& cpu,
+                        const char* what) {
+  ASSERT_EQ(cuda.size(), cpu.size()) << what;
+  double sum = 0, max_abs = 0;
+  std::size_t outliers = 0;
+  for (std::size_t i = 0; i < cuda.size(); ++i) {
+    const float d[4] = {cuda[i].r - cpu[i].r, cuda[i].g - cpu[i].g, cuda[i].b - cpu[i].b,
+                        cuda[i].a - cpu[i].a};
+    double m = 0;
+    for (float x : d) {
+      sum += double(x) * double(x);
+      m = std::max(m, double(std::abs(x)));
+    }
+    max_abs = std::max(max_abs, m);
+    if (!(m <= kRoundingBound)) ++outliers;  // NaN counts
+  }
+  const double rmse = cuda.empty() ? 0.0 : std::sqrt(sum / double(4 * cuda.size()));
+  std::printf("[measured] %s: cuda vs cpu rmse %.3g max %.3g, %zu of %zu pixels over %.0e\n", what,
+              rmse, max_abs, outliers, cuda.size(), kRoundingBound);
+  EXPECT_LE(outliers, std::max<std::size_t>(2, cuda.size() / 100))
+      << what << ": CUDA and CPU differ by more than " << kRoundingBound << " in " << outliers
+      << " of " << cuda.size() << " pixels (max " << max_abs << ")";
+}
+
+// What a render case runs: the renderer of the backend under test and, for CUDA, a CPU renderer
+// of the same database and transfer function, so every CUDA frame is checked against the CPU's.
+class Subject {
+ public:
+  Subject(const fs::path& db, BackendKind kind) : kind_(kind), r_(db, options(kind)) {
+    if (kind == BackendKind::kCuda) cpu_.emplace(db, options(BackendKind::kCpu));
+  }
+  Renderer& renderer() { return r_; }
+  const DatabaseHeader& header() const { return r_.header(); }
+  const std::vector<Rgba>& table() const { return r_.transfer_table().entries(); }
+  void set_transfer_function(const TransferFunction& tf) {
+    r_.set_transfer_function(tf);
+    if (cpu_) cpu_->set_transfer_function(tf);
+  }
+  // One frame (on `threads` TBB threads when > 0, CPU only); a CUDA frame is also compared with
+  // the CPU's.
+  std::vector<Rgba> frame(const FrameSettings& fs, const char* what, int threads = 0,
+                          FrameStats* stats = nullptr) {
+    std::vector<Rgba> img = render(fs, threads, stats);
+    if (cpu_) {
+      std::vector<Rgba> ref;
+      cpu_->render(fs, ref);
+      expect_matches_cpu(img, ref, what);
+    }
+    return img;
+  }
+  // One frame rendered twice must be the same bytes. On the CPU on one and two TBB threads: the
+  // schedule must not leak into the image. On CUDA (one thread a pixel, no atomics, no thread
+  // count to vary) run to run, the second frame from the warm cache: a difference is a race or a
+  // read of memory no upload wrote.
+  std::vector<Rgba> deterministic(const FrameSettings& fs, const char* what) {
+    const bool cpu = kind_ == BackendKind::kCpu;
+    std::vector<Rgba> a = frame(fs, what, cpu ? 1 : 0);
+    EXPECT_TRUE(identical(a, render(fs, cpu ? 2 : 0, nullptr)))
+        << what << (cpu ? ": 1 vs 2 threads" : ": run to run");
+    return a;
+  }
+
+ private:
+  static RendererOptions options(BackendKind kind) {
+    RendererOptions o;
+    o.backend = kind;
+    return o;
+  }
+  std::vector<Rgba> render(const FrameSettings& fs, int threads, FrameStats* stats) {
+    std::optional<tbb::global_control> limit;
+    if (threads > 0)
+      limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    std::vector<Rgba> img;
+    const FrameStats s = r_.render(fs, img);
+    if (stats != nullptr) *stats = s;
+    return img;
+  }
+  BackendKind kind_;
+  Renderer r_;
+  std::optional<Renderer> cpu_;
+};
+
+// Every render case runs once per backend; the CUDA instance skips where CUDA cannot run.
+class BackendTest : public ::testing::TestWithParam<BackendKind> {
+ protected:
+  void SetUp() override {
+    if (GetParam() == BackendKind::kCuda && !cuda_unavailable().empty())
+      GTEST_SKIP() << "CUDA backend unavailable: " << cuda_unavailable();
+  }
+  BackendKind backend() const { return GetParam(); }
+  Subject subject(const fs::path& db) const { return Subject(db, backend()); }
+};
+
+std::string backend_param_name(const ::testing::TestParamInfo<BackendKind>& info) {
+  return backend_name(info.param);
 }
 
 synth::Scene sphere_scene() {
@@ -73,13 +218,15 @@ synth::Scene slab_scene(double lo, double hi) {
   return s;
 }
 
-class StabilityRender : public ::testing::Test {
+// The databases are built once for both backends (a value-parameterised suite is one suite).
+class StabilityRender : public BackendTest {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(temp_dir("stability"));
     sphere_split_ = new fs::path(build_split_db(sphere_scene(), *dir_ / "", 2, 2, 8));
     fs::create_directories(*dir_ / "grid");
-    sphere_nearest_ = new fs::path(build_grid_db(sphere_scene(), *dir_ / "grid", 16, Reconstruction::kNearest));
+    sphere_nearest_ =
+        new fs::path(build_grid_db(sphere_scene(), *dir_ / "grid", 16, Reconstruction::kNearest));
     synth::Scene li = sphere_scene();
     li.kind = ValueKind::kIntensity;
     li.shapes[0].value = 200;
@@ -92,24 +239,27 @@ class StabilityRender : public ::testing::Test {
     delete sphere_nearest_;
     delete sphere_linear_;
   }
-  static TransferFunction sphere_tf(float ext = 0.05f) { return labels_tf({{1, {1.0f, 0.5f, 0.2f}, ext}}); }
+  static TransferFunction sphere_tf(float ext = 0.05f) {
+    return labels_tf({{1, {1.0f, 0.5f, 0.2f}, ext}});
+  }
   static TransferFunction linear_tf() {
     TransferFunction tf;
     tf.kind = ValueKind::kIntensity;
-    tf.points = {{0, {1, 0.5f, 0.2f}, 0.0f}, {99, {1, 0.5f, 0.2f}, 0.0f}, {101, {1, 0.5f, 0.2f}, 0.05f}};
+    tf.points = {
+        {0, {1, 0.5f, 0.2f}, 0.0f}, {99, {1, 0.5f, 0.2f}, 0.0f}, {101, {1, 0.5f, 0.2f}, 0.05f}};
     return tf;
   }
-  // Renders the split sphere with `cam`: sane, deterministic over thread counts, within `rmse`
-  // of the analytic render.
-  static ImageError check_sphere(const CameraView& cam, double rmse, const char* what, float tol = 0.05f) {
-    Renderer r(*sphere_split_, {});
-    r.set_transfer_function(sphere_tf());
-    const auto one = frame(r, cam, tol, Mode::kSplit, 0, 1);
-    const auto two = frame(r, cam, tol, Mode::kSplit, 0, 2);
-    expect_sane(one, what);
-    EXPECT_TRUE(identical(one, two)) << what;
-    const ImageError e = compare(one, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
-    std::printf("[measured] %s: rmse %.5f max %.4f\n", what, e.rmse, e.max_abs);
+  // Renders the split sphere with `cam`: sane, deterministic, within `rmse` of the analytic
+  // render (and, on CUDA, of the CPU frame).
+  ImageError check_sphere(const CameraView& cam, double rmse, const std::string& what,
+                          float tol = 0.05f) {
+    Subject s = subject(*sphere_split_);
+    s.set_transfer_function(sphere_tf());
+    const auto img = s.deterministic(settings(cam, tol, Mode::kSplit), what.c_str());
+    expect_sane(img, what.c_str());
+    const ImageError e = compare(img, analytic_render(sphere_scene(), cam, s.table()));
+    std::printf("[measured] %s %s: rmse %.5f max %.4f\n", backend_name(backend()), what.c_str(),
+                e.rmse, e.max_abs);
     EXPECT_LT(e.rmse, rmse) << what;
     return e;
   }
@@ -124,42 +274,50 @@ fs::path* StabilityRender::sphere_nearest_ = nullptr;
 fs::path* StabilityRender::sphere_linear_ = nullptr;
 
 // Leaf nodes are 16 voxels wide (S = 8, N = 2): x, y, z = 16, 32, 48 are brick faces.
-TEST_F(StabilityRender, RaysAlongEveryAxisDirection) {
+TEST_P(StabilityRender, RaysAlongEveryAxisDirection) {
   const float c = 32.0f;
-  const Float3 eyes[6] = {{-40, c, c}, {104, c, c}, {c, -40, c}, {c, 104, c}, {c, c, -40}, {c, c, 104}};
+  const Float3 eyes[6] = {{-40, c, c}, {104, c, c}, {c, -40, c},
+                          {c, 104, c}, {c, c, -40}, {c, c, 104}};
   for (int i = 0; i < 6; ++i) {
     const Float3 up = i < 4 ? Float3{0, 0, 1} : Float3{0, 1, 0};
     check_sphere(make_camera(eyes[i], {c, c, c}, up, 50, 33, 33), 0.025, "axis");
   }
 }
 
-TEST_F(StabilityRender, RaysAlongBrickEdgeLines) {
+TEST_P(StabilityRender, RaysAlongBrickEdgeLines) {
   // Centre pixel rays exactly along x = y = 16, x = z = 48 and y = z = 32 (brick edge lines).
   check_sphere(make_camera({16, 16, -50}, {16, 16, 32}, {0, 1, 0}, 50, 33, 33), 0.025, "edge_z");
   check_sphere(make_camera({-50, 48, 48}, {32, 48, 48}, {0, 0, 1}, 50, 33, 33), 0.025, "edge_x");
   check_sphere(make_camera({32, -50, 32}, {32, 16, 32}, {0, 0, 1}, 50, 33, 33), 0.025, "edge_y");
 }
 
-TEST_F(StabilityRender, RaysThroughBrickCorners) {
+TEST_P(StabilityRender, RaysThroughBrickCorners) {
   // The main diagonal passes through the brick corners (16,16,16), (32,32,32), (48,48,48).
-  check_sphere(make_camera({-16, -16, -16}, {64, 64, 64}, {0, 0, 1}, 50, 33, 33), 0.025, "corner_diagonal");
-  check_sphere(make_camera({80, -16, -16}, {0, 64, 64}, {0, 0, 1}, 50, 33, 33), 0.025, "anti_diagonal");
+  check_sphere(make_camera({-16, -16, -16}, {64, 64, 64}, {0, 0, 1}, 50, 33, 33), 0.025,
+               "corner_diagonal");
+  check_sphere(make_camera({80, -16, -16}, {0, 64, 64}, {0, 0, 1}, 50, 33, 33), 0.025,
+               "anti_diagonal");
   // Face diagonal through the corner line x = y at z = 32 (a brick face).
-  check_sphere(make_camera({-16, -16, 32}, {64, 64, 32}, {0, 0, 1}, 50, 33, 33), 0.025, "face_diagonal");
+  check_sphere(make_camera({-16, -16, 32}, {64, 64, 32}, {0, 0, 1}, 50, 33, 33), 0.025,
+               "face_diagonal");
 }
 
-TEST_F(StabilityRender, CameraInsideTheVolume) {
-  check_sphere(make_camera({60, 60, 60}, {30, 30, 30}, {0, 0, 1}, 70, 41, 41), 0.025, "inside_volume");
+TEST_P(StabilityRender, CameraInsideTheVolume) {
+  check_sphere(make_camera({60, 60, 60}, {30, 30, 30}, {0, 0, 1}, 70, 41, 41), 0.025,
+               "inside_volume");
   check_sphere(make_camera({31, 32, 31}, {0, 0, 0}, {0, 0, 1}, 90, 41, 41), 0.025, "inside_sphere");
 }
 
-TEST_F(StabilityRender, CameraExactlyOnBrickAndCellCorners) {
-  check_sphere(make_camera({16, 16, 16}, {40, 40, 40}, {0, 0, 1}, 80, 41, 41), 0.025, "on_brick_corner");
-  check_sphere(make_camera({32, 32, 32}, {0, 10, 64}, {0, 0, 1}, 80, 41, 41), 0.025, "on_brick_corner_in_sphere");
-  check_sphere(make_camera({2, 4, 6}, {40, 40, 40}, {0, 0, 1}, 80, 41, 41), 0.025, "on_cell_corner");
+TEST_P(StabilityRender, CameraExactlyOnBrickAndCellCorners) {
+  check_sphere(make_camera({16, 16, 16}, {40, 40, 40}, {0, 0, 1}, 80, 41, 41), 0.025,
+               "on_brick_corner");
+  check_sphere(make_camera({32, 32, 32}, {0, 10, 64}, {0, 0, 1}, 80, 41, 41), 0.025,
+               "on_brick_corner_in_sphere");
+  check_sphere(make_camera({2, 4, 6}, {40, 40, 40}, {0, 0, 1}, 80, 41, 41), 0.025,
+               "on_cell_corner");
 }
 
-TEST_F(StabilityRender, CameraOnVolumeFacesEdgesAndCorners) {
+TEST_P(StabilityRender, CameraOnVolumeFacesEdgesAndCorners) {
   check_sphere(make_camera({0, 32, 32}, {64, 32, 32}, {0, 0, 1}, 70, 41, 41), 0.025, "on_face_x0");
   check_sphere(make_camera({64, 32, 32}, {0, 32, 32}, {0, 0, 1}, 70, 41, 41), 0.025, "on_face_x64");
   check_sphere(make_camera({0, 0, 32}, {64, 64, 32}, {0, 0, 1}, 70, 41, 41), 0.025, "on_edge");
@@ -167,84 +325,87 @@ TEST_F(StabilityRender, CameraOnVolumeFacesEdgesAndCorners) {
   check_sphere(make_camera({64, 64, 64}, {0, 0, 0}, {0, 0, 1}, 70, 41, 41), 0.025, "on_far_corner");
 }
 
-TEST_F(StabilityRender, CameraOnFaceLookingOutSeesNothing) {
-  Renderer r(*sphere_split_, {});
-  r.set_transfer_function(sphere_tf());
-  for (const CameraView& cam : {make_camera({0, 32, 32}, {-10, 32, 32}, {0, 0, 1}, 60, 21, 21),
-                                make_camera({64, 64, 64}, {100, 100, 100}, {0, 0, 1}, 40, 21, 21)}) {
-    const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+TEST_P(StabilityRender, CameraOnFaceLookingOutSeesNothing) {
+  Subject s = subject(*sphere_split_);
+  s.set_transfer_function(sphere_tf());
+  for (const CameraView& cam :
+       {make_camera({0, 32, 32}, {-10, 32, 32}, {0, 0, 1}, 60, 21, 21),
+        make_camera({64, 64, 64}, {100, 100, 100}, {0, 0, 1}, 40, 21, 21)}) {
+    const auto img = s.frame(settings(cam, 0.05f, Mode::kSplit), "looking_out");
     expect_sane(img, "looking_out");
     for (const Rgba& p : img) ASSERT_EQ(p.a, 0.0f);
   }
 }
 
-TEST_F(StabilityRender, GrazingRaysAlongAVolumeFace) {
+TEST_P(StabilityRender, GrazingRaysAlongAVolumeFace) {
   // Rays within 1e-3 … 1e-6 rad of the face z = 64 (and exactly in it).
   for (float tilt : {1e-3f, 1e-5f, 1e-6f, 0.0f}) {
-    const CameraView cam = make_camera({-200, 32, 64.0f + 200 * tilt}, {32, 32, 64}, {0, 0, 1}, 10, 33, 33);
+    const CameraView cam =
+        make_camera({-200, 32, 64.0f + 200 * tilt}, {32, 32, 64}, {0, 0, 1}, 10, 33, 33);
     check_sphere(cam, 0.03, "grazing");
   }
 }
 
-TEST_F(StabilityRender, RaysMissingTheVolumeGiveZero) {
-  Renderer r(*sphere_split_, {});
-  r.set_transfer_function(sphere_tf());
-  const auto img = frame(r, make_camera({-100, -100, 200}, {-200, -200, 300}, {0, 0, 1}, 30, 24, 24), 1.0f, Mode::kSplit);
+TEST_P(StabilityRender, RaysMissingTheVolumeGiveZero) {
+  Subject s = subject(*sphere_split_);
+  s.set_transfer_function(sphere_tf());
+  const CameraView cam = make_camera({-100, -100, 200}, {-200, -200, 300}, {0, 0, 1}, 30, 24, 24);
+  const auto img = s.frame(settings(cam, 1.0f, Mode::kSplit), "missing");
   for (const Rgba& p : img) ASSERT_TRUE(p.r == 0 && p.g == 0 && p.b == 0 && p.a == 0);
 }
 
-TEST_F(StabilityRender, OpaqueExtinctionStaysBounded) {
-  Renderer r(*sphere_split_, {});
-  r.set_transfer_function(labels_tf({{1, {1, 1, 1}, kOpaqueExtinction}}));
+TEST_P(StabilityRender, OpaqueExtinctionStaysBounded) {
+  Subject s = subject(*sphere_split_);
+  s.set_transfer_function(labels_tf({{1, {1, 1, 1}, kOpaqueExtinction}}));
   const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 48, 48);
-  for (uint32_t e = 0; e < kEffectCount; ++e) expect_sane(frame(r, cam, 1.0f, Mode::kSplit, e), "opaque");
-  const auto img = frame(r, cam, 0.05f, Mode::kSplit);
-  const ImageError err = compare(img, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
+  for (uint32_t e = 0; e < kEffectCount; ++e) {
+    expect_sane(s.frame(settings(cam, 1.0f, Mode::kSplit, e), "opaque"), "opaque");
+  }
+  const auto img = s.frame(settings(cam, 0.05f, Mode::kSplit), "opaque");
+  const ImageError err = compare(img, analytic_render(sphere_scene(), cam, s.table()));
   EXPECT_LT(err.rmse, 0.1);  // opaque: only silhouette pixels differ
 }
 
-TEST_F(StabilityRender, ZeroExtinctionEverywhereIsExactlyEmpty) {
-  Renderer r(*sphere_split_, {});
-  r.set_transfer_function(labels_tf({{1, {1, 1, 1}, 0.0f}}));
-  const auto img = frame(r, make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 32, 32), 0.05f, Mode::kSplit, kShading);
+TEST_P(StabilityRender, ZeroExtinctionEverywhereIsExactlyEmpty) {
+  Subject s = subject(*sphere_split_);
+  s.set_transfer_function(labels_tf({{1, {1, 1, 1}, 0.0f}}));
+  const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 32, 32);
+  const auto img = s.frame(settings(cam, 0.05f, Mode::kSplit, kShading), "zero_extinction");
   for (const Rgba& p : img) ASSERT_TRUE(p.r == 0 && p.a == 0);
 }
 
-TEST_F(StabilityRender, SplitFramesAreThreadIndependentWithEveryEffect) {
-  Renderer r(*sphere_split_, {});
-  r.set_transfer_function(sphere_tf(0.3f));
+// The name predates the CUDA instance: there the frames are compared run to run.
+TEST_P(StabilityRender, SplitFramesAreThreadIndependentWithEveryEffect) {
+  Subject s = subject(*sphere_split_);
+  s.set_transfer_function(sphere_tf(0.3f));
   const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 40, 40);
   for (uint32_t e = 0; e < kEffectCount; ++e) {
-    const auto a = frame(r, cam, 1.0f, Mode::kSplit, e, 1);
-    const auto b = frame(r, cam, 1.0f, Mode::kSplit, e, 2);
-    expect_sane(a, "effects");
-    ASSERT_TRUE(identical(a, b)) << "effects " << e;
+    const std::string what = "effects " + std::to_string(e);
+    expect_sane(s.deterministic(settings(cam, 1.0f, Mode::kSplit, e), what.c_str()), what.c_str());
   }
 }
 
-TEST_F(StabilityRender, NearestAndTrilinearAreThreadIndependentAtBrickEdges) {
+TEST_P(StabilityRender, NearestAndTrilinearAreThreadIndependentAtBrickEdges) {
   const CameraView cams[] = {make_camera({16, 16, -50}, {16, 16, 32}, {0, 1, 0}, 50, 33, 33),
                              make_camera({-16, -16, -16}, {64, 64, 64}, {0, 0, 1}, 50, 33, 33),
                              make_camera({60, 60, 60}, {30, 30, 30}, {0, 0, 1}, 70, 33, 33)};
-  Renderer n(*sphere_nearest_, {});
+  Subject n = subject(*sphere_nearest_);
   n.set_transfer_function(sphere_tf());
-  Renderer l(*sphere_linear_, {});
+  Subject l = subject(*sphere_linear_);
   l.set_transfer_function(linear_tf());
   for (const CameraView& cam : cams) {
     for (uint32_t e : {0u, uint32_t(kShading | kSpecular)}) {
-      const auto a = frame(n, cam, 0.05f, Mode::kNearest, e, 1);
-      ASSERT_TRUE(identical(a, frame(n, cam, 0.05f, Mode::kNearest, e, 2)));
-      expect_sane(a, "nearest");
-      const auto b = frame(l, cam, 0.05f, Mode::kTrilinear, e, 1);
-      ASSERT_TRUE(identical(b, frame(l, cam, 0.05f, Mode::kTrilinear, e, 2)));
-      expect_sane(b, "trilinear");
+      expect_sane(n.deterministic(settings(cam, 0.05f, Mode::kNearest, e), "nearest"), "nearest");
+      expect_sane(l.deterministic(settings(cam, 0.05f, Mode::kTrilinear, e), "trilinear"),
+                  "trilinear");
     }
-    const ImageError en = compare(frame(n, cam, 0.05f, Mode::kNearest), analytic_render(sphere_scene(), cam, n.transfer_table().entries()));
+    const ImageError en = compare(n.frame(settings(cam, 0.05f, Mode::kNearest), "nearest"),
+                                  analytic_render(sphere_scene(), cam, n.table()));
     EXPECT_LT(en.rmse, 0.03);
   }
 }
 
-TEST_F(StabilityRender, DegenerateImageSizesAndFieldsOfView) {
+TEST_P(StabilityRender, DegenerateImageSizesAndFieldsOfView) {
   check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 1, 1), 0.05, "1x1");
   check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 1, 64), 0.05, "1x64");
   check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 64, 1), 0.05, "64x1");
@@ -252,90 +413,141 @@ TEST_F(StabilityRender, DegenerateImageSizesAndFieldsOfView) {
   check_sphere(make_camera({32, 32, 32}, {0, 0, 0}, {0, 0, 1}, 175.0f, 31, 31), 0.05, "fov_175");
 }
 
+// Work items run tile by tile (8 × 8 pixels, render/frame_view.h) and the CUDA launch has blocks
+// of 128 items (2 tiles): sizes smaller than a tile, with partial tiles on the right and bottom,
+// exactly one block, single rows and columns over many blocks, and a row 70001 pixels wide (past
+// 2¹⁶, where a pixel or tile index kept in 16 bits, or a launch laid out over a grid's y or z
+// (at most 65535 blocks), would break). The analytic bound catches a pixel traced twice,
+// never, or stored at another pixel's index. The horizontal field of view is 40° whatever the
+// aspect (make_camera's angle is vertical), so the sphere spans the wide rows.
+TEST_P(StabilityRender, ImageSizesOffTheTileAndBlockGrid) {
+  const int sizes[][2] = {{7, 5},   {9, 17},  {8, 16},  {16, 8},
+                          {127, 1}, {1, 129}, {129, 3}, {70001, 1}};
+  for (const auto& wh : sizes) {
+    const double aspect = double(wh[0]) / double(wh[1]);
+    const double half = std::atan(std::tan(20.0 * M_PI / 180.0) / std::max(1.0, aspect));
+    const float fov = float(2.0 * half * 180.0 / M_PI);
+    const std::string what = std::to_string(wh[0]) + "x" + std::to_string(wh[1]);
+    check_sphere(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, fov, wh[0], wh[1]), 0.05,
+                 what);
+  }
+}
+
+// One renderer across frames of changing size, effects, counters and transfer function: the
+// backends reuse their image, counter and table buffers (CUDA's device arrays only grow and the
+// table is uploaded when it changes), so a frame must not depend on what the previous frames
+// left there. Each must be, byte for byte, the frame a fresh renderer gives.
+TEST_P(StabilityRender, FramesOfChangingSizeAndTransferFunction) {
+  const TransferFunction tfs[2] = {sphere_tf(), labels_tf({{1, {0.2f, 0.9f, 0.4f}, 0.3f}})};
+  struct Step {
+    int w, h, tf;
+    uint32_t effects;
+    bool count_steps;
+  } steps[] = {{64, 48, 0, 0, true},      {7, 5, 0, 0, false},
+               {1, 1, 0, kShading, true}, {33, 65, 1, kShading | kSpecular, true},
+               {64, 48, 1, 0, false},     {80, 50, 0, kFog, true},
+               {64, 48, 0, 0, true}};
+  Subject s = subject(*sphere_split_);
+  int current = -1;
+  for (const Step& st : steps) {
+    if (st.tf != current) s.set_transfer_function(tfs[st.tf]);
+    current = st.tf;
+    const std::string what = "changing " + std::to_string(st.w) + "x" + std::to_string(st.h);
+    FrameSettings fs =
+        settings(make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, st.w, st.h), 0.05f,
+                 Mode::kSplit, st.effects);
+    fs.count_steps = st.count_steps;
+    const auto img = s.frame(fs, what.c_str());
+    expect_sane(img, what.c_str());
+    Subject fresh = subject(*sphere_split_);
+    fresh.set_transfer_function(tfs[st.tf]);
+    EXPECT_TRUE(identical(img, fresh.frame(fs, what.c_str()))) << what;
+  }
+}
+
 // Rays exactly parallel to split planes that pass through voxel centres, and to planes on cell
 // faces, at heights exactly in the planes.
-TEST_F(StabilityRender, RaysParallelToSplitPlanes) {
+TEST_P(StabilityRender, RaysParallelToSplitPlanes) {
   struct Case {
     double lo, hi;
     const char* name;
   } cases[] = {{16.5, 23.5, "planes_through_voxel_centres"}, {16.0, 24.0, "planes_on_cell_faces"}};
   for (const Case& c : cases) {
-    const synth::Scene s = slab_scene(c.lo, c.hi);
-    const fs::path d = *dir_ / c.name;
+    const synth::Scene scene = slab_scene(c.lo, c.hi);
+    // Both backends' instances build into their own folder (the suite's folder is shared).
+    const fs::path d = *dir_ / (std::string(c.name) + "-" + backend_name(backend()));
     fs::create_directories(d);
-    const fs::path db = build_split_db(s, d, 2, 2, 8);
-    Renderer r(db, {});
-    r.set_transfer_function(labels_tf({{1, {0.3f, 0.8f, 1.0f}, 0.03f}}));
+    Subject s = subject(build_split_db(scene, d, 2, 2, 8));
+    s.set_transfer_function(labels_tf({{1, {0.3f, 0.8f, 1.0f}, 0.03f}}));
     for (float z : {float(c.lo), float(c.hi), 20.0f}) {
       const CameraView cam = make_camera({-40, 20, z}, {20, 20, z}, {0, 0, 1}, 30, 41, 41);
-      const auto one = frame(r, cam, 0.05f, Mode::kSplit, kShading | kBoundary, 1);
+      const auto one =
+          s.deterministic(settings(cam, 0.05f, Mode::kSplit, kShading | kBoundary), c.name);
       expect_sane(one, c.name);
-      ASSERT_TRUE(identical(one, frame(r, cam, 0.05f, Mode::kSplit, kShading | kBoundary, 2)));
       // A ray exactly in a face of the closed slab is a measure-zero tie: the analytic render
       // counts it inside, the renderer may resolve it to either side. The frame must match the
       // exact render of the camera moved by ±1e-3 voxel off the face, or at the face.
-      const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+      const auto img = s.frame(settings(cam, 0.05f, Mode::kSplit), c.name);
       double best = 1e9;
       for (float dz : {0.0f, -1e-3f, 1e-3f}) {
-        const CameraView moved = make_camera({-40, 20, z + dz}, {20, 20, z + dz}, {0, 0, 1}, 30, 41, 41);
-        best = std::min(best, compare(img, analytic_render(s, moved, r.transfer_table().entries())).rmse);
+        const CameraView moved =
+            make_camera({-40, 20, z + dz}, {20, 20, z + dz}, {0, 0, 1}, 30, 41, 41);
+        best = std::min(best, compare(img, analytic_render(scene, moved, s.table())).rmse);
       }
-      std::printf("[measured] %s z=%.1f: rmse %.5f\n", c.name, z, best);
+      std::printf("[measured] %s %s z=%.1f: rmse %.5f\n", backend_name(backend()), c.name, z, best);
       EXPECT_LT(best, 0.05) << c.name << " z " << z;
     }
   }
 }
 
-TEST_F(StabilityRender, FlatVolumeOneVoxelThick) {
-  synth::Scene s;
-  s.dims = {48, 40, 1};
-  s.kind = ValueKind::kLabel;
-  s.shapes.push_back({synth::Sphere{{20.3, 18.1, 0.5}, 11.2}, 1});
-  const fs::path d = *dir_ / "flat";
+TEST_P(StabilityRender, FlatVolumeOneVoxelThick) {
+  synth::Scene scene;
+  scene.dims = {48, 40, 1};
+  scene.kind = ValueKind::kLabel;
+  scene.shapes.push_back({synth::Sphere{{20.3, 18.1, 0.5}, 11.2}, 1});
+  const fs::path d = *dir_ / (std::string("flat-") + backend_name(backend()));
   fs::create_directories(d);
-  const fs::path db = build_split_db(s, d, 2, 2, 8);
-  Renderer r(db, {});
-  r.set_transfer_function(labels_tf({{1, {1, 1, 1}, 2.0f}}));
+  Subject s = subject(build_split_db(scene, d, 2, 2, 8));
+  s.set_transfer_function(labels_tf({{1, {1, 1, 1}, 2.0f}}));
   const CameraView cam = make_camera({24, 20, 60}, {24, 20, 0.5f}, {0, 1, 0}, 50, 48, 48);
-  const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+  const auto img = s.deterministic(settings(cam, 0.05f, Mode::kSplit), "flat");
   expect_sane(img, "flat");
-  const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
+  const ImageError e = compare(img, analytic_render(scene, cam, s.table()));
   EXPECT_LT(e.rmse, 0.08);
 }
 
-TEST_F(StabilityRender, SixteenBitLabelsAtTheTopOfTheRange) {
-  synth::Scene s;
-  s.dims = {32, 32, 32};
-  s.kind = ValueKind::kLabel;
-  s.type = VoxelType::kU16;
-  s.background = 0;
-  s.shapes.push_back({synth::Box{{4.5, 4.5, 4.5}, {20.5, 27.5, 20.5}}, 65535});
-  s.shapes.push_back({synth::Sphere{{22.2, 15.1, 19.6}, 7.7}, 65534});
-  const fs::path d = *dir_ / "u16";
+TEST_P(StabilityRender, SixteenBitLabelsAtTheTopOfTheRange) {
+  synth::Scene scene;
+  scene.dims = {32, 32, 32};
+  scene.kind = ValueKind::kLabel;
+  scene.type = VoxelType::kU16;
+  scene.background = 0;
+  scene.shapes.push_back({synth::Box{{4.5, 4.5, 4.5}, {20.5, 27.5, 20.5}}, 65535});
+  scene.shapes.push_back({synth::Sphere{{22.2, 15.1, 19.6}, 7.7}, 65534});
+  const fs::path d = *dir_ / (std::string("u16-") + backend_name(backend()));
   fs::create_directories(d);
-  const fs::path db = build_split_db(s, d, 2, 2, 8);
-  Renderer r(db, {});
-  ASSERT_EQ(r.header().value_bits, 16);
-  r.set_transfer_function(labels_tf({{65535, {1, 0, 0}, 0.2f}, {65534, {0, 0, 1}, 0.2f}}));
-  ASSERT_EQ(r.transfer_table().entries().size(), 65536u);
+  Subject s = subject(build_split_db(scene, d, 2, 2, 8));
+  ASSERT_EQ(s.header().value_bits, 16);
+  s.set_transfer_function(labels_tf({{65535, {1, 0, 0}, 0.2f}, {65534, {0, 0, 1}, 0.2f}}));
+  ASSERT_EQ(s.table().size(), 65536u);
   const CameraView cam = make_camera({-30, -20, 50}, {16, 16, 16}, {0, 0, 1}, 40, 48, 48);
-  const auto img = frame(r, cam, 0.05f, Mode::kSplit);
+  const auto img = s.deterministic(settings(cam, 0.05f, Mode::kSplit), "u16");
   expect_sane(img, "u16");
-  const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
-  std::printf("[measured] u16 labels: rmse %.5f\n", e.rmse);
+  const ImageError e = compare(img, analytic_render(scene, cam, s.table()));
+  std::printf("[measured] %s u16 labels: rmse %.5f\n", backend_name(backend()), e.rmse);
   EXPECT_LT(e.rmse, 0.08);
   for (const Rgba& p : img) ASSERT_EQ(p.g, 0.0f);  // no value between the two labels appears
 }
 
-TEST_F(StabilityRender, FixedLevelCutsStopAtTheRequestedDepth) {
-  Renderer r(*sphere_split_, {});
-  r.set_transfer_function(sphere_tf());
+TEST_P(StabilityRender, FixedLevelCutsStopAtTheRequestedDepth) {
+  Subject s = subject(*sphere_split_);
+  s.set_transfer_function(sphere_tf());
   const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 48, 48);
-  const auto ref = analytic_render(sphere_scene(), cam, r.transfer_table().entries());
+  const auto ref = analytic_render(sphere_scene(), cam, s.table());
   double previous = 1e9;
-  for (uint32_t d = 0; d < r.header().depth_count; ++d) {
+  for (uint32_t d = 0; d < s.header().depth_count; ++d) {
     FrameStats st;
-    const auto img = frame(r, cam, 0.0f, Mode::kSplit, 0, 0, &st, d);
+    const auto img = s.frame(settings(cam, 0.0f, Mode::kSplit, 0, d), "level", 0, &st);
     expect_sane(img, "level");
     EXPECT_EQ(st.cut.max_depth, int(d));
     const double e = compare(img, ref).rmse;
@@ -349,48 +561,54 @@ TEST_F(StabilityRender, FixedLevelCutsStopAtTheRequestedDepth) {
 // background) still has the structure below it: its summary covers its subtree
 // (docs/FORMAT.md §5), so it is not constant and the default cut descends to the slab — the
 // same as with refine_constant.
-TEST_F(StabilityRender, ConstantInnerNodesWithDetailBelow) {
-  synth::Scene s;
-  s.dims = {64, 64, 64};
-  s.kind = ValueKind::kLabel;
-  s.shapes.push_back({synth::Slab{synth::normalized({0.2, 0.3, 1.0}), 30.3, 1.3}, 1});
-  const fs::path d = *dir_ / "thin";
+TEST_P(StabilityRender, ConstantInnerNodesWithDetailBelow) {
+  synth::Scene scene;
+  scene.dims = {64, 64, 64};
+  scene.kind = ValueKind::kLabel;
+  scene.shapes.push_back({synth::Slab{synth::normalized({0.2, 0.3, 1.0}), 30.3, 1.3}, 1});
+  const fs::path d = *dir_ / (std::string("thin-") + backend_name(backend()));
   fs::create_directories(d);
-  const fs::path db = build_split_db(s, d, 2, 2, 8);
-  Renderer r(db, {});
-  r.set_transfer_function(labels_tf({{1, {1, 0.6f, 0.1f}, 0.5f}}));
-  const auto root = r.database().node({0, 0, 0, 0});
+  Subject s = subject(build_split_db(scene, d, 2, 2, 8));
+  s.set_transfer_function(labels_tf({{1, {1, 0.6f, 0.1f}, 0.5f}}));
+  const auto root = s.renderer().database().node({0, 0, 0, 0});
   ASSERT_TRUE(root.has_value());
   EXPECT_FALSE(root->is_constant()) << "the root's summary must cover the slab below it";
   EXPECT_EQ(root->max_value, 1);
   const CameraView cam = make_camera({-40, -70, 90}, {32, 32, 32}, {0, 0, 1}, 40, 48, 48);
-  const auto ref = analytic_render(s, cam, r.transfer_table().entries());
-  FrameSettings fs;
-  fs.camera = cam;
-  fs.pixel_tolerance = 0.05f;
-  std::vector<Rgba> keep, refined;
-  const FrameStats a = r.render(fs, keep);
+  const auto ref = analytic_render(scene, cam, s.table());
+  FrameSettings fs = settings(cam, 0.05f, Mode::kSplit);
+  FrameStats a;
+  const auto keep = s.frame(fs, "default", 0, &a);
   fs.refine_constant = true;
-  r.render(fs, refined);
+  const auto refined = s.frame(fs, "refined");
   expect_sane(keep, "default");
   expect_sane(refined, "refined");
   EXPECT_GT(a.cut.brick_leaves, 0u);
-  EXPECT_EQ(a.cut.max_depth, int(r.header().depth_count) - 1);
+  EXPECT_EQ(a.cut.max_depth, int(s.header().depth_count) - 1);
   const double ek = compare(keep, ref).rmse, er = compare(refined, ref).rmse;
-  std::printf("[measured] thin slab under a uniform root: rmse default cut %.4f, refine_constant %.4f\n", ek, er);
+  std::printf(
+      "[measured] %s thin slab under a uniform root: rmse default cut %.4f, refine_constant %.4f\n",
+      backend_name(backend()), ek, er);
   EXPECT_LT(ek, 0.08);  // a 1.3-voxel slab in 2-voxel leaf cells
   ASSERT_EQ(keep.size(), refined.size());
   for (std::size_t i = 0; i < keep.size(); ++i) {
-    ASSERT_EQ(std::memcmp(&keep[i], &refined[i], sizeof(keep[i])), 0) << "refine_constant has nothing left to refine";
+    ASSERT_EQ(std::memcmp(&keep[i], &refined[i], sizeof(keep[i])), 0)
+        << "refine_constant has nothing left to refine";
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Backend, StabilityRender,
+                         ::testing::Values(BackendKind::kCpu, BackendKind::kCuda),
+                         backend_param_name);
 
 // Dims 5000 × 3000 × 700 (1.05·10¹⁰ voxels, past 2³²), N = 2, S = 32: depth_count 8, node
 // widths 8192 … 64. A label-1 box [2560, 2816) × [1536, 1792) × [256, 512) is one constant
 // node of depth 5 and aligned with the cells of every coarser level, so every level is exact;
 // only the path to it is stored (5 bricks), everything else is constant 0 or absent.
-TEST(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
-  const fs::path dir = temp_dir("stability-huge");
+using StabilityHugeSparse = BackendTest;
+
+TEST_P(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
+  const fs::path dir = temp_dir(std::string("stability-huge-") + backend_name(backend()));
   DatabaseHeader h;
   h.dims = {5000, 3000, 700};
   h.value_kind = ValueKind::kLabel;
@@ -411,7 +629,8 @@ TEST(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
     one.flags = NodeSummary::kConstant;
     auto exists = [&](const NodeKey& k) {
       const int64_t nw = h.node_width(k.depth);
-      return int64_t(k.x) * nw < h.dims.x && int64_t(k.y) * nw < h.dims.y && int64_t(k.z) * nw < h.dims.z;
+      return int64_t(k.x) * nw < h.dims.x && int64_t(k.y) * nw < h.dims.y &&
+             int64_t(k.z) * nw < h.dims.z;
     };
     for (uint32_t d = 0; d <= 5; ++d) {
       const uint32_t nw = uint32_t(h.node_width(d));
@@ -425,12 +644,14 @@ TEST(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
         for (int z = 0; z < 32; ++z)
           for (int y = 0; y < 32; ++y)
             for (int x = 0; x < 32; ++x) {
-              const uint32_t p[3] = {key.x * nw + uint32_t(x) * cw, key.y * nw + uint32_t(y) * cw, key.z * nw + uint32_t(z) * cw};
+              const uint32_t p[3] = {key.x * nw + uint32_t(x) * cw, key.y * nw + uint32_t(y) * cw,
+                                     key.z * nw + uint32_t(z) * cw};
               bool in = true;
               for (int a = 0; a < 3; ++a) in = in && p[a] >= box_lo[a] && p[a] < box_lo[a] + box_w;
               const uint16_t v = in ? 1 : 0;
               b.set(b.index(x, y, z), 0, v, v);
-              if (int64_t(p[0]) < h.dims.x && int64_t(p[1]) < h.dims.y && int64_t(p[2]) < h.dims.z) s.add(v, 8);
+              if (int64_t(p[0]) < h.dims.x && int64_t(p[1]) < h.dims.y && int64_t(p[2]) < h.dims.z)
+                s.add(v, 8);
             }
         w.put_split_brick(key, b);
         w.put_node(key, s);
@@ -448,25 +669,31 @@ TEST(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
   s.dims = h.dims;
   s.kind = ValueKind::kLabel;
   s.shapes.push_back({synth::Box{{2560, 1536, 256}, {2816, 1792, 512}}, 1});
-  Renderer r(db, {});
-  r.set_transfer_function(labels_tf({{1, {1, 0.5f, 0}, 0.01f}}));
-  const CameraView cams[] = {make_camera({-3000, -2500, 4000}, {2688, 1664, 384}, {0, 0, 1}, 6, 48, 48),
-                             make_camera({2700, 1700, 300}, {2000, 1000, 600}, {0, 0, 1}, 90, 40, 40),
-                             make_camera({2560, 1536, 256}, {2816, 1792, 512}, {0, 0, 1}, 60, 40, 40)};
+  Subject sub = subject(db);
+  sub.set_transfer_function(labels_tf({{1, {1, 0.5f, 0}, 0.01f}}));
+  const CameraView cams[] = {
+      make_camera({-3000, -2500, 4000}, {2688, 1664, 384}, {0, 0, 1}, 6, 48, 48),
+      make_camera({2700, 1700, 300}, {2000, 1000, 600}, {0, 0, 1}, 90, 40, 40),
+      make_camera({2560, 1536, 256}, {2816, 1792, 512}, {0, 0, 1}, 60, 40, 40)};
   for (const CameraView& cam : cams) {
-    const auto ref = analytic_render(s, cam, r.transfer_table().entries());
+    const auto ref = analytic_render(s, cam, sub.table());
     for (float tol : {0.5f, 8.0f}) {
-      const auto a = frame(r, cam, tol, Mode::kSplit, 0, 1);
+      const auto a = sub.deterministic(settings(cam, tol, Mode::kSplit), "huge");
       expect_sane(a, "huge");
-      ASSERT_TRUE(identical(a, frame(r, cam, tol, Mode::kSplit, 0, 2)));
       const ImageError e = compare(a, ref);
-      EXPECT_GT(std::count_if(ref.begin(), ref.end(), [](const Pixel& p) { return p.a > 0.3; }), 10) << "box in view";
-      std::printf("[measured] huge non-cubic tol %.1f: rmse %.6f max %.5f\n", tol, e.rmse, e.max_abs);
+      EXPECT_GT(std::count_if(ref.begin(), ref.end(), [](const Pixel& p) { return p.a > 0.3; }), 10)
+          << "box in view";
+      std::printf("[measured] %s huge non-cubic tol %.1f: rmse %.6f max %.5f\n",
+                  backend_name(backend()), tol, e.rmse, e.max_abs);
       EXPECT_LT(e.max_abs, 2e-3);
     }
   }
   fs::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backend, StabilityHugeSparse,
+                         ::testing::Values(BackendKind::kCpu, BackendKind::kCuda),
+                         backend_param_name);
 
 // The accuracy metrics themselves (accuracy/): the distance transform against brute force, the
 // silhouette measure on known displacements, and the plane metric on an exact sphere.
