@@ -378,11 +378,16 @@ TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
     if (x < 6) return uint8_t(0);
     return uint8_t(x + 2 * y > 30 ? 255 : 0);
   });
+  // Inner M = 0 (the default: no halo exchange) and 2 (halos cross every slab boundary).
   for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
-    const BuildConfig c = config(kind);
-    const Db one = build(*r, c, dir_ / "one.svxdb");
-    fs::create_directories(dir_ / "three");
-    EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three"), crc(one.path)) << value_kind_name(kind);
+    for (int inner : {0, 2}) {
+      BuildConfig c = config(kind);
+      c.inner_overlap = inner;
+      const Db one = build(*r, c, dir_ / "one.svxdb");
+      fs::remove_all(dir_ / "three");
+      fs::create_directories(dir_ / "three");
+      EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three"), crc(one.path)) << value_kind_name(kind) << " inner M " << inner;
+    }
   }
 }
 
@@ -394,12 +399,16 @@ TEST_F(StabilityBuild, InnerLevelsStayFiniteOnAdversarialLabels) {
     if (x < 8 && y < 8 && z < 8) return uint8_t((x + y + z) % 2 ? 1 : 2);
     return uint8_t(x > y ? (y > z ? 1 : 2) : 3);
   });
-  const Db db = build(*r, config(ValueKind::kLabel, 2, 2, 8), dir_ / "a.svxdb");
-  const DatabaseReader rd(db.path);
-  EXPECT_TRUE(finite_planes(rd));
-  EXPECT_GE(db.report.levels.size(), 3u);
-  for (const LevelReport& l : db.report.levels) EXPECT_GT(l.split_cells, 0u) << "depth " << l.depth;
-  rd.for_each_node([&](const NodeKey&, const NodeSummary& s) { EXPECT_LE(s.max_value, 4); });
+  for (int inner : {0, 1, 2}) {
+    BuildConfig c = config(ValueKind::kLabel, 2, 2, 8);
+    c.inner_overlap = inner;
+    const Db db = build(*r, c, dir_ / "a.svxdb");
+    const DatabaseReader rd(db.path);
+    EXPECT_TRUE(finite_planes(rd)) << "inner M " << inner;
+    EXPECT_GE(db.report.levels.size(), 3u);
+    for (const LevelReport& l : db.report.levels) EXPECT_GT(l.split_cells, 0u) << "depth " << l.depth << " inner M " << inner;
+    rd.for_each_node([&](const NodeKey&, const NodeSummary& s) { EXPECT_LE(s.max_value, 4); });
+  }
 }
 
 }  // namespace
