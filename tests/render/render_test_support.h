@@ -148,6 +148,59 @@ inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, in
   return out;
 }
 
+// A huge, sparse split database written directly: one cube of label 1, `box_lo` + box_width³
+// voxels, that is exactly one node of the depth whose node width is box_width (stored as a
+// constant summary) and is aligned with the cells of every coarser level, so every level
+// renders it exactly. Only the path from the root to that node is stored (one brick and
+// summary per depth, constant-0 summaries for the path's siblings inside the volume);
+// everything else is absent. `h` gives dims, N = block_width, S = brick_size and depth_count.
+inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h, const std::array<uint32_t, 3>& box_lo,
+                                uint32_t box_width) {
+  DatabaseWriter w(out, h, true);
+  NodeSummary zero;
+  zero.add(0, 8);
+  zero.flags = NodeSummary::kConstant;
+  NodeSummary one;
+  one.add(1, 8);
+  one.flags = NodeSummary::kConstant;
+  auto inside = [&](int64_t x, int64_t y, int64_t z) { return x < h.dims.x && y < h.dims.y && z < h.dims.z; };
+  const int s = h.brick_size;
+  for (uint32_t d = 0; d < h.depth_count; ++d) {
+    const uint32_t nw = uint32_t(h.node_width(d));
+    const NodeKey key{d, box_lo[0] / nw, box_lo[1] / nw, box_lo[2] / nw};
+    const bool box_node = nw == box_width;
+    if (box_node) {
+      w.put_node(key, one);
+    } else {
+      SplitBrick b(s);
+      NodeSummary sum;
+      const uint32_t cw = nw / uint32_t(s);
+      for (int z = 0; z < s; ++z)
+        for (int y = 0; y < s; ++y)
+          for (int x = 0; x < s; ++x) {
+            const uint32_t p[3] = {key.x * nw + uint32_t(x) * cw, key.y * nw + uint32_t(y) * cw,
+                                   key.z * nw + uint32_t(z) * cw};
+            bool in = true;
+            for (int a = 0; a < 3; ++a) in = in && p[a] >= box_lo[std::size_t(a)] && p[a] < box_lo[std::size_t(a)] + box_width;
+            const uint16_t v = in ? 1 : 0;
+            b.set(b.index(x, y, z), 0, v, v);
+            if (inside(p[0], p[1], p[2])) sum.add(v, 8);
+          }
+      w.put_split_brick(key, b);
+      w.put_node(key, sum);
+    }
+    if (d > 0) {
+      const NodeKey parent = key.parent();
+      for (unsigned i = 0; i < 8; ++i) {
+        const NodeKey sib = parent.child(i);
+        if (!(sib == key) && inside(int64_t(sib.x) * nw, int64_t(sib.y) * nw, int64_t(sib.z) * nw)) w.put_node(sib, zero);
+      }
+    }
+    if (box_node) break;
+  }
+  w.commit();
+}
+
 // Entry/exit of the ray o + t·d with one shape; false when it misses.
 inline bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0, double& t1) {
   if (const auto* s = std::get_if<synth::Sphere>(&shape)) {

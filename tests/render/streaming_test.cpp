@@ -147,47 +147,7 @@ TEST(HugeSparse, Renders4096CubedExactly) {
   h.brick_size = 32;
   h.depth_count = 7;
   const fs::path db = dir / "huge.svxdb";
-  {
-    DatabaseWriter w(db, h, true);
-    NodeSummary zero;
-    zero.add(0, 8);
-    zero.flags = NodeSummary::kConstant;
-    NodeSummary one;
-    one.add(1, 8);
-    one.flags = NodeSummary::kConstant;
-    for (uint32_t d = 0; d <= 5; ++d) {
-      const uint32_t nw = uint32_t(h.node_width(d));
-      const uint32_t c = 2048 / nw;
-      const NodeKey key{d, c, c, c};
-      if (d == 5) {
-        w.put_node(key, one);
-      } else {
-        SplitBrick b(32);
-        NodeSummary s;
-        const uint32_t cw = nw / 32;
-        for (int z = 0; z < 32; ++z)
-          for (int y = 0; y < 32; ++y)
-            for (int x = 0; x < 32; ++x) {
-              auto in = [&](int i) {
-                const uint32_t v = c * nw + uint32_t(i) * cw;
-                return v >= 2048 && v < 2176;
-              };
-              const uint16_t v = (in(x) && in(y) && in(z)) ? 1 : 0;
-              b.set(b.index(x, y, z), 0, v, v);
-              s.add(v, 8);
-            }
-        w.put_split_brick(key, b);
-        w.put_node(key, s);
-      }
-      if (d == 0) continue;
-      const NodeKey parent = key.parent();
-      for (unsigned i = 0; i < 8; ++i) {
-        const NodeKey sib = parent.child(i);
-        if (!(sib == key)) w.put_node(sib, zero);
-      }
-    }
-    w.commit();
-  }
+  write_sparse_box_db(db, h, {2048, 2048, 2048}, 128);
   synth::Scene s;
   s.dims = h.dims;
   s.kind = ValueKind::kLabel;

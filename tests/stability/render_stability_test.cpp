@@ -619,52 +619,7 @@ TEST_P(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
   const uint32_t box_lo[3] = {2560, 1536, 256};
   const uint32_t box_w = 256;
   const fs::path db = dir / "huge.svxdb";
-  {
-    DatabaseWriter w(db, h, true);
-    NodeSummary zero;
-    zero.add(0, 8);
-    zero.flags = NodeSummary::kConstant;
-    NodeSummary one;
-    one.add(1, 8);
-    one.flags = NodeSummary::kConstant;
-    auto exists = [&](const NodeKey& k) {
-      const int64_t nw = h.node_width(k.depth);
-      return int64_t(k.x) * nw < h.dims.x && int64_t(k.y) * nw < h.dims.y &&
-             int64_t(k.z) * nw < h.dims.z;
-    };
-    for (uint32_t d = 0; d <= 5; ++d) {
-      const uint32_t nw = uint32_t(h.node_width(d));
-      const NodeKey key{d, box_lo[0] / nw, box_lo[1] / nw, box_lo[2] / nw};
-      if (d == 5) {
-        w.put_node(key, one);
-      } else {
-        SplitBrick b(32);
-        NodeSummary s;
-        const uint32_t cw = nw / 32;
-        for (int z = 0; z < 32; ++z)
-          for (int y = 0; y < 32; ++y)
-            for (int x = 0; x < 32; ++x) {
-              const uint32_t p[3] = {key.x * nw + uint32_t(x) * cw, key.y * nw + uint32_t(y) * cw,
-                                     key.z * nw + uint32_t(z) * cw};
-              bool in = true;
-              for (int a = 0; a < 3; ++a) in = in && p[a] >= box_lo[a] && p[a] < box_lo[a] + box_w;
-              const uint16_t v = in ? 1 : 0;
-              b.set(b.index(x, y, z), 0, v, v);
-              if (int64_t(p[0]) < h.dims.x && int64_t(p[1]) < h.dims.y && int64_t(p[2]) < h.dims.z)
-                s.add(v, 8);
-            }
-        w.put_split_brick(key, b);
-        w.put_node(key, s);
-      }
-      if (d == 0) continue;
-      const NodeKey parent = key.parent();
-      for (unsigned i = 0; i < 8; ++i) {
-        const NodeKey sib = parent.child(i);
-        if (!(sib == key) && exists(sib)) w.put_node(sib, zero);
-      }
-    }
-    w.commit();
-  }
+  write_sparse_box_db(db, h, {box_lo[0], box_lo[1], box_lo[2]}, box_w);
   synth::Scene s;
   s.dims = h.dims;
   s.kind = ValueKind::kLabel;
