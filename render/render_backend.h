@@ -5,6 +5,7 @@
 // code (virtual is fine here); what the rays read is the POD FrameView. C++17, so the CUDA
 // translation unit can implement it.
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -24,6 +25,17 @@ class DeviceError : public Error {
 
 enum class BackendKind { kCpu, kCuda };
 
+// A frame's destination other than host memory: 8-bit RGBA composited over `background` and
+// quantised by render/display_pixel.h (what viewer/frame_pixels.h makes on the host), `pitch`
+// bytes a row (a multiple of 4, ≥ 4 × width), row 0 at the top, in the backend's own memory —
+// for CUDA a device pointer, e.g. an OpenGL pixel buffer mapped by the viewer's interop path
+// (viewer/cuda_gl_buffer.h). The float frame then never leaves the device.
+struct Rgba8Target {
+  uint8_t* pixels = nullptr;
+  std::size_t pitch = 0;
+  Float3 background;
+};
+
 class RenderBackend {
  public:
   virtual ~RenderBackend() = default;
@@ -40,6 +52,16 @@ class RenderBackend {
   // null) are resized to width × height and filled.
   virtual void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
                       std::vector<Rgba>& image, std::vector<RayCounters>* counters) = 0;
+  // Whether render_rgba8 works: only where the backend's memory is not host memory (CUDA). The
+  // CPU backend's frames are already on the host, and its callers convert them there.
+  virtual bool renders_rgba8() const { return false; }
+  // Renders as render does but writes the frame into `target` (counters still come back to
+  // the host). Throws DeviceError where renders_rgba8() is false.
+  virtual void render_rgba8(FrameView /*view*/, const std::vector<CutNode>& /*nodes*/,
+                            uint32_t /*effects*/, const Rgba8Target& /*target*/,
+                            std::vector<RayCounters>* /*counters*/) {
+    throw DeviceError("the " + name() + " backend renders into host memory only");
+  }
   virtual KernelTimer& timer() = 0;
   virtual std::string device_description() const = 0;
 };

@@ -110,6 +110,17 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
 }
 
 FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& image) {
+  return render_frame(settings, &image, nullptr);
+}
+
+FrameStats Renderer::render_rgba8(const FrameSettings& settings, const Rgba8Target& target) {
+  if (!backend_->renders_rgba8())  // before the cut: no brick is requested for nothing
+    throw DeviceError("the " + backend_->name() + " backend renders into host memory only");
+  return render_frame(settings, nullptr, &target);
+}
+
+FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
+                                  const Rgba8Target* target) {
   const auto start = Clock::now();
   ++frame_;
   upload_seconds_ = 0.0;
@@ -217,7 +228,12 @@ FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& im
   view.params = settings.params;
   std::vector<RayCounters> counters;
   const auto kernel_start = Clock::now();
-  backend_->render(view, cut.nodes, settings.effects, image, settings.count_steps ? &counters : nullptr);
+  std::vector<RayCounters>* counted = settings.count_steps ? &counters : nullptr;
+  if (target != nullptr) {
+    backend_->render_rgba8(view, cut.nodes, settings.effects, *target, counted);
+  } else {
+    backend_->render(view, cut.nodes, settings.effects, *image, counted);
+  }
   stats.kernel_seconds = since(kernel_start);
 
   for (const RayCounters& c : counters) {

@@ -89,6 +89,10 @@ class Renderer {
   const TransferTable& transfer_table() const { return table_; }
 
   FrameStats render(const FrameSettings& settings, std::vector<Rgba>& image);
+  // The same frame written by the backend into `target` (8-bit, in the backend's memory)
+  // instead of a host image: the viewer's CUDA–OpenGL interop path. Needs
+  // backend().renders_rgba8() (DeviceError otherwise).
+  FrameStats render_rgba8(const FrameSettings& settings, const Rgba8Target& target);
 
   LoaderCounters loader_counters() const { return loader_->counters(); }
   // Keys queued or being read by the loader threads (the viewer's overlay, docs/VIEWER.md).
@@ -97,6 +101,9 @@ class Renderer {
 
  private:
   uint64_t integrate(std::vector<LoadedBrick>& bricks, const std::unordered_set<NodeKey, NodeKeyHash>* only);
+  // Both render calls: the frame goes to `image` when target is null, else to *target.
+  FrameStats render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
+                          const Rgba8Target* target);
 
   // The backend first: "no CUDA device" is reported before any file is touched.
   std::unique_ptr<RenderBackend> backend_;

@@ -1,7 +1,9 @@
 // The CUDA backend: the brick pool in device memory (one allocation per array, slot-major),
 // the cut index and the transfer table uploaded per frame (the table only when it changes),
 // one launch per frame of the kernel specialised for the scene's effect set, the image copied
-// back. The per-ray code is render/ray_caster.h, the same the CPU backend runs.
+// back — or, for render_rgba8, composited and quantised on the device into the caller's 8-bit
+// buffer (render/display_pixel.h, the host path's rule) by a second launch, so the float frame
+// stays on the device. The per-ray code is render/ray_caster.h, the same the CPU backend runs.
 
 #include <cuda_runtime.h>
 
@@ -9,6 +11,7 @@
 #include <utility>
 
 #include "render/cuda/cuda_parallel_for.cuh"
+#include "render/display_pixel.h"
 #include "render/ray_caster.h"
 #include "render/render_backend.h"
 
@@ -107,6 +110,42 @@ class CudaBackend final : public RenderBackend {
   }
   void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
               std::vector<Rgba>& image, std::vector<RayCounters>* counters) override {
+    const std::size_t pixels = trace(view, nodes, effects, counters);
+    image.resize(pixels);
+    check(cudaMemcpy(image.data(), image_.data(), pixels * sizeof(Rgba), cudaMemcpyDeviceToHost),
+          "image download");
+    download_counters(pixels, counters);
+  }
+  bool renders_rgba8() const override { return true; }
+  void render_rgba8(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
+                    const Rgba8Target& target, std::vector<RayCounters>* counters) override {
+    const int width = view.camera.width;
+    if (target.pixels == nullptr || target.pitch % 4 != 0 || target.pitch < 4 * std::size_t(width))
+      throw DeviceError(
+          "render_rgba8: the target needs a device pointer and a pitch of a "
+          "multiple of 4 bytes, at least 4 × width");
+    const std::size_t pixels = trace(view, nodes, effects, counters);
+    const Rgba* src = image_.data();
+    uint8_t* dst = target.pixels;
+    const std::size_t pitch = target.pitch;
+    const Float3 background = target.background;
+    check(cuda::parallel_for(
+              "display_rgba8", pixels,
+              [=] __device__(uint64_t i) {
+                const uint64_t y = i / uint64_t(width), x = i % uint64_t(width);
+                *reinterpret_cast<Rgba8*>(dst + y * pitch + 4 * x) =
+                    display_pixel(src[i], background);
+              },
+              &timer_),
+          "display_rgba8 kernel");
+    download_counters(pixels, counters);
+  }
+  KernelTimer& timer() override { return timer_; }
+
+ private:
+  // The ray-casting launch into image_ (and counters_); returns the pixel count.
+  std::size_t trace(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
+                    std::vector<RayCounters>* counters) {
     const std::size_t pixels = std::size_t(view.camera.width) * std::size_t(view.camera.height);
     nodes_.resize(nodes.size(), "cut index");
     nodes_.upload(nodes.data(), nodes.size(), 0, "cut index upload");
@@ -120,19 +159,16 @@ class CudaBackend final : public RenderBackend {
     view.counters = counters != nullptr ? counters_.data() : nullptr;
     check(launch_table(effects & (kEffectCount - 1), std::make_index_sequence<kEffectCount>{})(view, timer_),
           "trace_rays kernel");
-    image.resize(pixels);
-    check(cudaMemcpy(image.data(), image_.data(), pixels * sizeof(Rgba), cudaMemcpyDeviceToHost),
-          "image download");
-    if (counters != nullptr) {
-      counters->resize(pixels);
-      check(cudaMemcpy(counters->data(), counters_.data(), pixels * sizeof(RayCounters),
-                       cudaMemcpyDeviceToHost),
-            "counter download");
-    }
+    return pixels;
   }
-  KernelTimer& timer() override { return timer_; }
+  void download_counters(std::size_t pixels, std::vector<RayCounters>* counters) {
+    if (counters == nullptr) return;
+    counters->resize(pixels);
+    check(cudaMemcpy(counters->data(), counters_.data(), pixels * sizeof(RayCounters),
+                     cudaMemcpyDeviceToHost),
+          "counter download");
+  }
 
- private:
   std::string description_;
   uint64_t cells_ = 0;
   DeviceArray<uint32_t> codes_;

@@ -1,0 +1,46 @@
+#pragma once
+// A frame pixel as a display shows it: premultiplied RGBA composited over an opaque background
+// and quantised to 8 bits (clamp to [0, 1], ·255, +0.5, truncate), the rule of the PNG writer
+// (render/image_io.cpp). Host and device code (C++17): the viewer's host path
+// (viewer/frame_pixels.h) and the CUDA backend's 8-bit output (RenderBackend::render_rgba8, the
+// viewer's CUDA–OpenGL interop path) both run this one function, so the two paths put
+// byte-identical frames on the screen.
+
+#include <cstdint>
+
+#include "render/vec_math.h"
+
+namespace svx::render {
+
+// Four bytes aligned as one 32-bit word, so the device stores a pixel in one write.
+struct alignas(4) Rgba8 {
+  uint8_t r = 0, g = 0, b = 0, a = 0;
+};
+
+// x·y + z with two roundings, as the host computes it. nvcc fuses a·b + c into one fused
+// multiply-add by default (a single rounding), which would move some pixels by one level; the
+// explicitly rounded intrinsics are never fused. (Host code is built as ISO C++, where GCC
+// does not contract either; the named product keeps other compilers' -ffp-contract=on off it.)
+SVX_INLINE float mul_add_unfused(float x, float y, float z) {
+#if defined(__CUDA_ARCH__)
+  return __fadd_rn(__fmul_rn(x, y), z);
+#else
+  const float product = x * y;
+  return product + z;
+#endif
+}
+
+// [0, 1] → 0..255, rounding half up; outside [0, 1] clamped (std::clamp's comparisons).
+SVX_INLINE uint8_t quantize_unit(float v) {
+  const float c = v < 0.0f ? 0.0f : (1.0f < v ? 1.0f : v);
+  return uint8_t(mul_add_unfused(c, 255.0f, 0.5f));
+}
+
+SVX_INLINE Rgba8 display_pixel(Rgba p, Float3 background) {
+  const float shows_through = 1.0f - p.a;
+  return {quantize_unit(mul_add_unfused(shows_through, background.x, p.r)),
+          quantize_unit(mul_add_unfused(shows_through, background.y, p.g)),
+          quantize_unit(mul_add_unfused(shows_through, background.z, p.b)), 255};
+}
+
+}  // namespace svx::render
