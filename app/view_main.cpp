@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 5000.0));
   app.add_flag("--hide-ui", o.hide_ui, "start with the UI hidden (Tab toggles it)");
   app.add_flag("!--no-vsync", o.vsync, "present without waiting for vertical sync");
+  app.add_flag("!--no-interop", o.interop,
+               "CUDA backend: show frames through host memory, not CUDA-OpenGL interop");
   CLI11_PARSE(app, argc, argv);
   try {
     return svx::viewer::run_viewer(o);

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth  # its tests: software OpenGL in a virtual X server
+  libegl-dev                            # EGL headers: the headless CUDA-OpenGL interop test
 )
 
 sudo_cmd=()

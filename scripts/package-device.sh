@@ -10,8 +10,12 @@ rm -rf device && mkdir -p device/app device/bench device/tests device/lib device
 cp build/app/svx build/app/svx-render device/app/
 cp build/bench/svx_fixture_build device/bench/
 cp build/tests/cuda/svx_cuda_tests device/tests/
+cp build/tests/cuda/svx_interop_tests device/tests/  # bench/gpu_interop.sh
 cp build/tests/svx_stability_tests device/tests/  # bench/gpu_stability.sh (with svx_cuda_tests)
 for b in device/app/* device/bench/* device/tests/*; do ldd "$b" | awk '/=>/ {print $3}'; done | sort -u |
   grep -vE '/(libc|libm|libpthread|libdl|librt)\.so' | xargs -I{} cp -L {} device/lib/
+# svx_interop_tests loads libEGL.so.1 with dlopen (ldd does not list it): glvnd's dispatcher, so
+# the GPU machine needs only the driver's EGL vendor library (libEGL_nvidia.so.0).
+cp -L /lib/x86_64-linux-gnu/libEGL.so.1 /lib/x86_64-linux-gnu/libGLdispatch.so.0 device/lib/
 cp -L /lib/x86_64-linux-gnu/libc.so.6 /lib/x86_64-linux-gnu/libm.so.6 /lib64/ld-linux-x86-64.so.2 device/glibc/
 du -sh device

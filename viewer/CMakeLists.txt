@@ -31,7 +31,14 @@ target_link_libraries(svx_viewer_model
   PRIVATE fmt::fmt svx_warnings)
 
 add_library(svx_viewer STATIC
-  viewer_app.cpp gl_presenter.cpp tf_editor.cpp control_panel.cpp stats_overlay.cpp)
+  viewer_app.cpp gl_presenter.cpp cuda_gl_buffer.cpp tf_editor.cpp control_panel.cpp
+  stats_overlay.cpp)
 target_link_libraries(svx_viewer
   PUBLIC svx_viewer_model
   PRIVATE svx_imgui glfw OpenGL::GL fmt::fmt svx_warnings)
+# CUDA–OpenGL interop (cuda_gl_buffer.cpp): host API calls of the CUDA runtime, compiled by the
+# C++ compiler. Without nvcc the file builds a stub that always reports the path unavailable.
+if(SVX_HAVE_CUDA)
+  target_link_libraries(svx_viewer PRIVATE CUDA::cudart)
+  target_compile_definitions(svx_viewer PRIVATE SVX_VIEWER_HAVE_CUDA=1)
+endif()

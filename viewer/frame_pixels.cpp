@@ -1,28 +1,21 @@
 #include "viewer/frame_pixels.h"
 
-#include <algorithm>
-
+#include "render/display_pixel.h"
 #include "render/image_io.h"
 
 namespace svx::viewer {
-namespace {
-
-uint8_t to_byte(float v) {
-  return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
-}
-
-}  // namespace
 
 std::vector<uint8_t> composite_rgba8(const std::vector<render::Rgba>& image,
                                      std::array<float, 3> bg) {
+  // The per-pixel rule the CUDA backend runs on the device for the interop path.
+  const render::Float3 background{bg[0], bg[1], bg[2]};
   std::vector<uint8_t> out(image.size() * 4);
   for (std::size_t i = 0; i < image.size(); ++i) {
-    const render::Rgba& p = image[i];
-    const float t = 1.0f - p.a;
-    out[4 * i + 0] = to_byte(p.r + t * bg[0]);
-    out[4 * i + 1] = to_byte(p.g + t * bg[1]);
-    out[4 * i + 2] = to_byte(p.b + t * bg[2]);
-    out[4 * i + 3] = 255;
+    const render::Rgba8 q = render::display_pixel(image[i], background);
+    out[4 * i + 0] = q.r;
+    out[4 * i + 1] = q.g;
+    out[4 * i + 2] = q.b;
+    out[4 * i + 3] = q.a;
   }
   return out;
 }

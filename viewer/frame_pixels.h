@@ -1,9 +1,10 @@
 #pragma once
 // The rendered frame as the window shows it: premultiplied RGBA composited over the scene's
-// background and quantised exactly as render/image_io.cpp writes PNGs (clamp, ·255, round), so
-// a screenshot read back from the window equals `svx-render`'s PNG of the same frame. The
-// compositing happens on the host (not in the shader) because a GPU's float → 8-bit conversion
-// may round differently.
+// background and quantised exactly as render/image_io.cpp writes PNGs (clamp, ·255, round:
+// render/display_pixel.h), so a screenshot read back from the window equals `svx-render`'s PNG
+// of the same frame. The compositing is not left to the shader because a GPU's float → 8-bit
+// conversion may round differently; the interop path runs the same display_pixel on the device
+// (RenderBackend::render_rgba8), so its frames are byte-identical to these.
 
 #include <array>
 #include <cstdint>

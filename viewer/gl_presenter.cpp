@@ -88,6 +88,19 @@ GlPresenter::~GlPresenter() {
 
 void GlPresenter::upload(const std::vector<uint8_t>& rgba, int width, int height, bool blend,
                          double now) {
+  store(rgba.data(), width, height, blend, now);
+}
+
+void GlPresenter::upload_buffer(unsigned pixel_buffer, int width, int height, bool blend,
+                                double now) {
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, pixel_buffer);
+  store(nullptr, width, height, blend, now);
+  // Unbound at once: a texture upload made later with a host pointer (ImGui's) would read the
+  // pointer as an offset into this buffer.
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+}
+
+void GlPresenter::store(const void* pixels, int width, int height, bool blend, double now) {
   if (blend && has_frame()) {
     // The frame on screen becomes the one faded out; a blend already running is cut short
     // (its current frame stands for what is shown).
@@ -99,8 +112,12 @@ void GlPresenter::upload(const std::vector<uint8_t>& rgba, int width, int height
   }
   glBindTexture(GL_TEXTURE_2D, textures_[current_]);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-               rgba.data());
+  if (width == width_[current_] && height == height_[current_]) {
+    // Same size: overwrite the storage instead of reallocating it every frame.
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, pixels);
+  } else {
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, pixels);
+  }
   width_[current_] = width;
   height_[current_] = height;
 }

@@ -85,4 +85,10 @@ render::FrameStats RenderSession::render(render::FrameSettings settings,
   return current().render(settings, image);
 }
 
+render::FrameStats RenderSession::render_rgba8(render::FrameSettings settings,
+                                               const render::Rgba8Target& target) {
+  settings.params.mode = mode_;
+  return current().render_rgba8(settings, target);
+}
+
 }  // namespace svx::viewer

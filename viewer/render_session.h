@@ -43,6 +43,11 @@ class RenderSession {
 
   // settings.params.mode is set to the session's mode.
   render::FrameStats render(render::FrameSettings settings, std::vector<render::Rgba>& image);
+  // The same frame into an 8-bit target in the backend's memory (Renderer::render_rgba8: the
+  // interop path). Every renderer of a session has the main one's backend kind.
+  render::FrameStats render_rgba8(render::FrameSettings settings,
+                                  const render::Rgba8Target& target);
+  bool renders_rgba8() { return renderers_[0]->backend().renders_rgba8(); }
 
   render::Renderer& current() { return *renderers_[current_]; }
   const render::Renderer& current() const { return *renderers_[current_]; }

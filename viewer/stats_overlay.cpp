@@ -29,6 +29,7 @@ void draw_stats_overlay(const OverlayInfo& o) {
     ImGui::Text("%s: %llu stand-ins, %llu holes%s", s.complete ? "final" : "refining",
                 static_cast<unsigned long long>(s.stand_ins),
                 static_cast<unsigned long long>(s.holes), o.blending ? ", blending" : "");
+    ImGui::Text("present: %s", o.presentation);
   }
   ImGui::End();
 }

@@ -1,6 +1,7 @@
 #pragma once
-// The stats overlay (Dear ImGui, top left): frame time, the cut, cache fill, loader queue and
-// whether the frame on screen is final — the numbers that show streaming and LOD at work.
+// The stats overlay (Dear ImGui, top left): frame time, the cut, cache fill, loader queue,
+// whether the frame on screen is final — the numbers that show streaming and LOD at work — and
+// which path frames take to the screen.
 
 #include <cstddef>
 
@@ -16,6 +17,7 @@ struct OverlayInfo {
   bool reduced = false;                   // rendered at reduced resolution (camera moving)
   bool blending = false;                  // a refined frame is fading in
   const char* mode = "";
+  const char* presentation = "";  // host copy or CUDA-GL interop, and why (viewer_app.cpp)
 };
 
 void draw_stats_overlay(const OverlayInfo& info);

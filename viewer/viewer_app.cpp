@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "render/scene_file.h"
 #include "viewer/control_panel.h"
+#include "viewer/cuda_gl_buffer.h"
 #include "viewer/frame_pixels.h"
 #include "viewer/gl_presenter.h"
 #include "viewer/interaction_script.h"
@@ -70,6 +71,8 @@ class ViewerApp {
   bool settled(double now) const;  // full resolution, nothing pending, no fade running
   bool final_frame(double now) const;
   void maybe_render(double now);
+  void choose_presentation();
+  render::FrameStats render_shown(const render::FrameSettings& settings, int w, int h);
   void prefetch_coarse(const render::FrameSettings& fine, int w, int h, double now, bool reduced);
   void log_frame(double now, int w, int h, bool reduced, bool blend, bool presented,
                  float tolerance);
@@ -95,6 +98,8 @@ class ViewerApp {
   GLFWwindow* window_ = nullptr;
   bool imgui_ready_ = false;
   std::unique_ptr<GlPresenter> presenter_;
+  std::unique_ptr<CudaGlBuffer> interop_;  // null: frames go through host memory
+  std::string presentation_;               // which path, for the overlay and `stats`
 
   // Frame state
   std::vector<render::Rgba> image_;
@@ -204,6 +209,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
 }
 
 ViewerApp::~ViewerApp() {
+  interop_.reset();  // GL objects: while the context exists
   presenter_.reset();
   if (imgui_ready_) {
     ImGui_ImplOpenGL3_Shutdown();
@@ -245,6 +251,7 @@ void ViewerApp::open_window(int width, int height) {
   imgui_ready_ = true;
   presenter_ = std::make_unique<GlPresenter>();
   presenter_->set_blend_seconds(opt_.blend_ms * 1e-3);
+  choose_presentation();
   glfwGetCursorPos(window_, &cursor_x_, &cursor_y_);
 }
 
@@ -382,11 +389,11 @@ void ViewerApp::maybe_render(double now) {
   settings.pixel_tolerance = state_.pixel_tolerance;
   settings.wait_complete = false;  // progressive: a coarse cut at once, refined as bricks arrive
   settings.count_steps = false;
-  last_ = session_->render(settings, image_);
+  last_ = render_shown(settings, w, h);
   if (last_.holes > 0) {
     log_frame(now, w, h, reduced, false, false, settings.pixel_tolerance);
     prefetch_coarse(settings, w, h, now, reduced);
-    last_ = session_->render(settings, image_);
+    last_ = render_shown(settings, w, h);
   }
   const render::LoaderCounters after = session_->current().loader_counters();
   loader_done_at_render_ = after.loaded + after.missing;
@@ -397,7 +404,11 @@ void ViewerApp::maybe_render(double now) {
   const bool refined = !presented_complete_ || last_.bricks_uploaded > 0 || resized;
   const bool blend = presenter_->has_frame() && !view_changed_ && !dirty_ && refined;
   presented_complete_ = last_.complete;
-  presenter_->upload(composite_rgba8(image_, scene_.background), w, h, blend, now);
+  if (interop_) {
+    presenter_->upload_buffer(interop_->gl_buffer(), w, h, blend, now);
+  } else {
+    presenter_->upload(composite_rgba8(image_, scene_.background), w, h, blend, now);
+  }
   log_frame(now, w, h, reduced, blend, true, settings.pixel_tolerance);
   ++frames_rendered_;
   last_width_ = w;
@@ -405,6 +416,47 @@ void ViewerApp::maybe_render(double now) {
   last_reduced_ = reduced;
   dirty_ = false;
   view_changed_ = false;
+}
+
+void ViewerApp::choose_presentation() {
+  // The interop path where it can work (CUDA backend, GL context on the CUDA device); the host
+  // path otherwise, with the reason in the overlay. Both show the same bytes.
+  if (!session_->renders_rgba8()) {
+    presentation_ = "host copy (" + session_->current().backend().name() + " backend)";
+    return;
+  }
+  if (!opt_.interop) {
+    presentation_ = "host copy (--no-interop)";
+    return;
+  }
+  try {
+    interop_ = std::make_unique<CudaGlBuffer>();
+    presentation_ = "CUDA-GL interop (pixel buffer)";
+  } catch (const InteropError& e) {
+    presentation_ = std::string("host copy: ") + e.what();
+    std::cerr << "svx-view: CUDA-OpenGL interop unavailable, frames go through host memory: "
+              << e.what() << "\n";
+  }
+}
+
+render::FrameStats ViewerApp::render_shown(const render::FrameSettings& settings, int w, int h) {
+  if (interop_) {
+    try {
+      render::FrameStats stats;
+      const render::Float3 bg{scene_.background[0], scene_.background[1], scene_.background[2]};
+      interop_->fill(w, h, bg, [&](const render::Rgba8Target& target) {
+        stats = session_->render_rgba8(settings, target);
+      });
+      return stats;
+    } catch (const InteropError& e) {
+      // The buffer could not be mapped or grown: this frame and the rest take the host path.
+      interop_.reset();
+      presentation_ = std::string("host copy: ") + e.what();
+      std::cerr << "svx-view: CUDA-OpenGL interop failed, falling back to host memory: " << e.what()
+                << "\n";
+    }
+  }
+  return session_->render(settings, image_);
 }
 
 void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h, double now,
@@ -474,6 +526,7 @@ void ViewerApp::build_ui(double now) {
   info.reduced = last_reduced_;
   info.blending = presenter_->blending(now);
   info.mode = render::mode_name(state_.mode);
+  info.presentation = presentation_.c_str();
   draw_stats_overlay(info);
   const PanelResult r = draw_control_panel(state_, modes_);
   if (r.settings_changed) {
@@ -698,6 +751,7 @@ void ViewerApp::write_stats(const fs::path& path) const {
       {"window", {ww, wh}},
       {"frame_size", {last_width_, last_height_}},
       {"mode", render::mode_name(state_.mode)},
+      {"presentation", presentation_},
       {"effects", render::effects_name(state_.effects)},
       {"pixel_tolerance", state_.pixel_tolerance},
       {"camera",

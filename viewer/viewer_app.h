@@ -1,6 +1,7 @@
 #pragma once
 // `svx-view`: the interactive window (DESIGN §4). GLFW + OpenGL 3.3 core; each rendered frame
-// is uploaded as a texture and drawn full screen (viewer/gl_presenter.h); Dear ImGui draws the
+// becomes a texture drawn full screen (viewer/gl_presenter.h) — from host memory, or on the
+// CUDA backend straight from the device (viewer/cuda_gl_buffer.h); Dear ImGui draws the
 // controls, the transfer-function editor and the stats overlay over it. The renderer runs in
 // progressive mode (render/renderer.h: never blocks on bricks), at reduced resolution while the
 // camera moves, and a refined frame of an unchanged view fades in over the previous one.
@@ -33,6 +34,7 @@ struct ViewerOptions {
   double blend_ms = 150.0;
   double settle_ms = 150.0;  // the camera counts as moving this long after its last change
   bool vsync = true;
+  bool interop = true;  // CUDA–OpenGL interop where possible (viewer/cuda_gl_buffer.h)
 };
 
 // Runs the window until it is closed or the script quits. Returns the exit code: 0, or 3 when

@@ -328,6 +328,12 @@ TEST_F(ViewerWindow, TransferFunctionEditsReloadNoBrick) {
             << " / " << s1["loader"]["loaded"] << " / " << s2["loader"]["loaded"] << " bricks\n";
 }
 
+// The CPU backend's frames are in host memory: the viewer shows them through the host path
+// and says so (the overlay's "present" line, `stats`).
+TEST_F(ViewerWindow, CpuBackendPresentsThroughHostMemory) {
+  EXPECT_EQ(json("s0.json")["presentation"], "host copy (cpu backend)");
+}
+
 // On a GPU workstation: the viewer on the CUDA backend equals svx-render on CUDA (same backend,
 // same frame), and is close to the CPU reference (docs/RENDERING.md's GPU bound, max 0.1 per
 // channel, in 8-bit levels). Skipped where svx-render reports no CUDA device (exit 3).
