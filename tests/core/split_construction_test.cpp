@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -151,7 +152,9 @@ TEST(SplitConstruction, RandomHalfSpacesAreRecoveredWithinBounds) {
       const SplitParams p = params(n, m);
       const RecoveryStats labels = recover_random_half_spaces(p, false, 0.0);
       const RecoveryStats noisy = recover_random_half_spaces(p, true, 8.0);
-      const std::string tag = "N" + std::to_string(n) + "M" + std::to_string(m);
+      char tag_text[16];
+      std::snprintf(tag_text, sizeof tag_text, "N%dM%d", n, m);  // not "N" + to_string: GCC 12 -Wrestrict false positive
+      const std::string tag = tag_text;
       std::printf("%s: labels mean %.2f° worst %.2f°, noisy intensities mean %.2f° worst %.2f°, "
                   "far samples misclassified %d / %d\n", tag.c_str(), labels.mean_angle,
                   labels.worst_angle, noisy.mean_angle, noisy.worst_angle,
