@@ -14,7 +14,7 @@ packages=(
   libfmt-dev libspdlog-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
-  libgl1-mesa-dri libglx-mesa0 xvfb xauth  # its tests: software OpenGL in a virtual X server
+  libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
   libegl-dev                            # EGL headers: the headless CUDA-OpenGL interop test
 )
 

@@ -394,4 +394,69 @@ TEST_F(ViewerWindow, ProgressiveRefinement) {
             << frames[2]["stand_ins"] << " stand-ins, " << frames[2]["holes"] << " holes\n";
 }
 
+// Real input: xdotool (X test extension) drags the mouse, turns the wheel and presses the
+// screenshot and quit keys in the window, as a user would, instead of a --script. A drag orbits
+// the camera and the opposite drag brings it back; the wheel zooms; Escape ends the viewer.
+TEST_F(ViewerWindow, MouseDragWheelAndKeysFromTheXServer) {
+  if (run("command -v xdotool").code != 0) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  const fs::path shots = dir / "input";
+  fs::create_directories(shots);
+  // Each step waits for the frames to settle (no blend, 64³ scene: a full frame takes
+  // milliseconds) before the next screenshot key.
+  const std::string driver = R"(
+    set -u
+    bin=$1 scene=$2 out=$3
+    "$bin/svx-view" "$scene" --hide-ui --blend-ms 0 --screenshot-dir "$out" >"$out/view.log" 2>&1 &
+    viewer=$!
+    w=$(timeout 30 xdotool search --sync --onlyvisible --name "svx view" | head -1)
+    [ -n "$w" ] || { echo "no svx view window"; kill $viewer; exit 1; }
+    shot() {  # F12, then wait for screenshot number $1
+      xdotool key --window "$w" F12
+      for _ in $(seq 100); do [ -s "$out/svx-view-000$1.png" ] && return 0; sleep 0.1; done
+      echo "screenshot $1 never appeared"; kill $viewer; exit 1
+    }
+    drag() {  # from (128, 96) by $1 pixels along x, in small steps
+      # The viewer polls the cursor once a frame: let a frame see the pointer at the start
+      # before the button goes down, or the jump there would count as part of the drag.
+      xdotool mousemove --window "$w" 128 96
+      sleep 0.3
+      xdotool mousedown 1
+      sleep 0.3
+      for i in 1 2 3 4 5 6; do xdotool mousemove --window "$w" $((128 + $1 * i / 6)) 96; sleep 0.05; done
+      sleep 0.3
+      xdotool mouseup 1
+      sleep 1.5
+    }
+    sleep 1.5
+    shot 0
+    drag 72
+    shot 1
+    drag -72
+    shot 2
+    xdotool mousemove --window "$w" 128 96 click 4 click 4 click 4
+    sleep 1.5
+    shot 3
+    xdotool key --window "$w" Escape 2>/dev/null
+    for _ in $(seq 100); do kill -0 $viewer 2>/dev/null || break; sleep 0.1; done
+    wait $viewer
+    echo "svx-view exit $?"
+  )";
+  std::ofstream(dir / "input.sh") << driver;
+  const Result r = run("timeout 90 bash " + (dir / "input.sh").string() + " " + kBin + " " +
+                       (dir / "a.toml").string() + " " + shots.string());
+  ASSERT_NE(r.output.find("svx-view exit 0"), std::string::npos) << r.output;
+  const Image start = read_png(shots / "svx-view-0000.png"), orbited = read_png(shots / "svx-view-0001.png"),
+              back = read_png(shots / "svx-view-0002.png"), zoomed = read_png(shots / "svx-view-0003.png");
+  ASSERT_EQ(start.width, kWidth);
+  ASSERT_EQ(zoomed.width, kWidth);
+  const std::size_t pixels = std::size_t(kWidth) * kHeight;
+  const Diff turned = diff(start, orbited), returned = diff(start, back), zoom = diff(back, zoomed);
+  std::cout << "drag changed " << turned.pixels << " px, drag back left " << returned.pixels
+            << " px different, wheel changed " << zoom.pixels << " px\n";
+  EXPECT_GT(turned.pixels, pixels / 20) << "the drag did not orbit the camera";
+  // The opposite drag undoes the orbit up to float rounding of the angles.
+  EXPECT_LT(returned.pixels, pixels / 1000) << "the opposite drag did not bring the view back";
+  EXPECT_GT(zoom.pixels, pixels / 20) << "the wheel did not zoom";
+}
+
 }  // namespace
