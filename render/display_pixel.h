@@ -1,10 +1,10 @@
 #pragma once
 // A frame pixel as a display shows it: premultiplied RGBA composited over an opaque background
-// and quantised to 8 bits (clamp to [0, 1], ·255, +0.5, truncate), the rule of the PNG writer
-// (render/image_io.cpp). Host and device code (C++17): the viewer's host path
-// (viewer/frame_pixels.h) and the CUDA backend's 8-bit output (RenderBackend::render_rgba8, the
-// viewer's CUDA–OpenGL interop path) both run this one function, so the two paths put
-// byte-identical frames on the screen.
+// and quantised to 8 bits (clamp to [0, 1], ·255, +0.5, truncate). Host and device code (C++17):
+// the PNG writer (render/image_io.cpp), the viewer's host path (viewer/frame_pixels.h) and the
+// CUDA backend's 8-bit output (RenderBackend::render_rgba8, the viewer's CUDA–OpenGL interop
+// path) all run this one function, so svx-render's files and both viewer paths are
+// byte-identical.
 
 #include <cstdint>
 

@@ -11,11 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "render/display_pixel.h"
 
 namespace svx::render {
 namespace {
-
-uint8_t to_byte(float v) { return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); }
 
 void put_le_float(std::vector<char>& out, float v) {
   uint32_t bits;
@@ -47,11 +46,12 @@ void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
-      const Rgba& p = image[std::size_t(y) * std::size_t(width) + std::size_t(x)];
-      const float t = 1.0f - p.a;
-      row[3 * std::size_t(x) + 0] = to_byte(p.r + t * bg[0]);
-      row[3 * std::size_t(x) + 1] = to_byte(p.g + t * bg[1]);
-      row[3 * std::size_t(x) + 2] = to_byte(p.b + t * bg[2]);
+      // The viewer's rule (render/display_pixel.h), so its screenshots equal these files.
+      const Rgba8 p = display_pixel(image[std::size_t(y) * std::size_t(width) + std::size_t(x)],
+                                    Float3{bg[0], bg[1], bg[2]});
+      row[3 * std::size_t(x) + 0] = p.r;
+      row[3 * std::size_t(x) + 1] = p.g;
+      row[3 * std::size_t(x) + 2] = p.b;
     }
     png_write_row(png, row.data());
   }
