@@ -56,123 +56,124 @@ bool on_off(const Parser& p, const std::string& w) {
   p.fail(fmt::format("expected on or off, got '{}'", w));
 }
 
-ScriptCommand parse_line(const Parser& p) {
-  ScriptCommand c{CommandKind::kQuit, {}, {}, 0, p.where};
-  const std::string& cmd = p.words[0];
-  auto simple = [&](CommandKind k, std::size_t lo, std::size_t hi) {
-    p.arity(1, lo, hi);
-    c.kind = k;
-    c.numbers = p.numbers(1);
-  };
-  if (cmd == "size") {
-    simple(CommandKind::kSize, 2, 2);
-    if (c.numbers[0] < 1 || c.numbers[1] < 1 || c.numbers[0] > 16384 || c.numbers[1] > 16384)
-      p.fail("size must be 1..16384 pixels");
-  } else if (cmd == "camera") {
-    const std::string sub = p.word(1);
-    if (sub == "orbit") {
-      p.arity(2, 3, 3);
-      c.kind = CommandKind::kCameraOrbit;
-      c.numbers = p.numbers(2);
-      if (!(c.numbers[2] > 0)) p.fail("camera orbit distance must be positive");
-    } else if (sub == "look") {
-      p.arity(2, 6, 7);
-      c.kind = CommandKind::kCameraLook;
-      c.numbers = p.numbers(2);
-    } else if (sub == "reset") {
-      p.arity(2, 0, 0);
-      c.kind = CommandKind::kCameraReset;
-    } else {
-      p.fail(fmt::format("unknown 'camera {}' (orbit, look, reset)", sub));
+// What follows a command's name: numbers, one word, or an on/off switch (with a label value
+// before it for `tf visible`).
+enum class Args { kNumbers, kWord, kSwitch, kLabelSwitch };
+
+struct CommandSpec {
+  const char* group;  // first word of two-word commands ("camera orbit"), else nullptr
+  const char* name;
+  CommandKind kind;
+  Args args;
+  std::size_t lo, hi;  // argument count
+};
+
+constexpr CommandSpec kCommands[] = {
+    {nullptr, "size", CommandKind::kSize, Args::kNumbers, 2, 2},
+    {"camera", "orbit", CommandKind::kCameraOrbit, Args::kNumbers, 3, 3},
+    {"camera", "look", CommandKind::kCameraLook, Args::kNumbers, 6, 7},
+    {"camera", "reset", CommandKind::kCameraReset, Args::kNumbers, 0, 0},
+    {nullptr, "orbit", CommandKind::kOrbit, Args::kNumbers, 2, 2},
+    {nullptr, "zoom", CommandKind::kZoom, Args::kNumbers, 1, 1},
+    {nullptr, "pan", CommandKind::kPan, Args::kNumbers, 2, 2},
+    {nullptr, "look", CommandKind::kLook, Args::kNumbers, 2, 2},
+    {nullptr, "fly", CommandKind::kFly, Args::kNumbers, 1, 3},
+    {nullptr, "camera_mode", CommandKind::kCameraMode, Args::kWord, 1, 1},
+    {"tf", "point", CommandKind::kTfPoint, Args::kNumbers, 5, 5},
+    {"tf", "remove", CommandKind::kTfRemove, Args::kNumbers, 1, 1},
+    {"tf", "label", CommandKind::kTfLabel, Args::kNumbers, 4, 5},
+    {"tf", "opacity", CommandKind::kTfOpacity, Args::kNumbers, 2, 2},
+    {"tf", "visible", CommandKind::kTfVisible, Args::kLabelSwitch, 2, 2},
+    {"tf", "load", CommandKind::kTfLoad, Args::kWord, 1, 1},
+    {"tf", "save", CommandKind::kTfSave, Args::kWord, 1, 1},
+    {nullptr, "tolerance", CommandKind::kTolerance, Args::kNumbers, 1, 1},
+    {nullptr, "reconstruction", CommandKind::kReconstruction, Args::kWord, 1, 1},
+    {nullptr, "effects", CommandKind::kEffects, Args::kWord, 1, 1},
+    {nullptr, "ui", CommandKind::kUi, Args::kSwitch, 1, 1},
+    {nullptr, "wait_for_bricks", CommandKind::kWaitForBricks, Args::kNumbers, 0, 1},
+    {nullptr, "frames", CommandKind::kFrames, Args::kNumbers, 1, 1},
+    {nullptr, "sleep", CommandKind::kSleep, Args::kNumbers, 1, 1},
+    {nullptr, "screenshot", CommandKind::kScreenshot, Args::kWord, 1, 1},
+    {nullptr, "screenshot_window", CommandKind::kScreenshotWindow, Args::kWord, 1, 1},
+    {nullptr, "stats", CommandKind::kStats, Args::kWord, 1, 1},
+    {nullptr, "quit", CommandKind::kQuit, Args::kNumbers, 0, 0},
+};
+
+const CommandSpec& find_command(const Parser& p) {
+  const std::string& first = p.words[0];
+  bool group = false;
+  std::string members;
+  for (const CommandSpec& c : kCommands) {
+    if (c.group == nullptr) {
+      if (first == c.name) return c;
+    } else if (first == c.group) {
+      group = true;
+      if (p.word(1) == c.name) return c;
+      members += (members.empty() ? "" : ", ") + std::string(c.name);
     }
-  } else if (cmd == "orbit") {
-    simple(CommandKind::kOrbit, 2, 2);
-  } else if (cmd == "zoom") {
-    simple(CommandKind::kZoom, 1, 1);
-    if (!(c.numbers[0] > 0)) p.fail("zoom factor must be positive");
-  } else if (cmd == "pan") {
-    simple(CommandKind::kPan, 2, 2);
-  } else if (cmd == "look") {
-    simple(CommandKind::kLook, 2, 2);
-  } else if (cmd == "fly") {
-    simple(CommandKind::kFly, 1, 3);
-  } else if (cmd == "camera_mode") {
-    p.arity(1, 1, 1);
-    c.kind = CommandKind::kCameraMode;
-    c.text = p.word(1);
-    if (c.text != "orbit" && c.text != "fly") p.fail("camera_mode must be orbit or fly");
-  } else if (cmd == "tf") {
-    const std::string sub = p.word(1);
-    if (sub == "point") {
-      p.arity(2, 5, 5);
-      c.kind = CommandKind::kTfPoint;
-      c.numbers = p.numbers(2);
-    } else if (sub == "remove") {
-      p.arity(2, 1, 1);
-      c.kind = CommandKind::kTfRemove;
-      c.numbers = p.numbers(2);
-    } else if (sub == "label") {
-      p.arity(2, 4, 5);
-      c.kind = CommandKind::kTfLabel;
-      c.numbers = p.numbers(2);
-    } else if (sub == "opacity") {
-      p.arity(2, 2, 2);
-      c.kind = CommandKind::kTfOpacity;
-      c.numbers = p.numbers(2);
-    } else if (sub == "visible") {
-      p.arity(2, 2, 2);
-      c.kind = CommandKind::kTfVisible;
-      c.numbers = {p.number(2), on_off(p, p.word(3)) ? 1.0 : 0.0};
-    } else if (sub == "load" || sub == "save") {
-      p.arity(2, 1, 1);
-      c.kind = sub == "load" ? CommandKind::kTfLoad : CommandKind::kTfSave;
-      c.text = p.word(2);
-    } else {
-      p.fail(
-          fmt::format("unknown 'tf {}' (point, remove, label, opacity, visible, load, save)", sub));
-    }
-    if (c.kind == CommandKind::kTfLabel || c.kind == CommandKind::kTfOpacity ||
-        c.kind == CommandKind::kTfVisible) {
-      const double v = c.numbers[0];
-      if (v < 0 || v > 65535 || v != double(int64_t(v)))
-        p.fail("a label value must be an integer 0..65535");
-    }
-  } else if (cmd == "tolerance") {
-    simple(CommandKind::kTolerance, 1, 1);
-    if (!(c.numbers[0] > 0)) p.fail("tolerance must be positive");
-  } else if (cmd == "reconstruction") {
-    p.arity(1, 1, 1);
-    c.kind = CommandKind::kReconstruction;
-    c.text = p.word(1);
-    if (c.text != "split" && c.text != "nearest" && c.text != "trilinear" && c.text != "linear")
-      p.fail("reconstruction must be split, nearest or trilinear");
-  } else if (cmd == "effects") {
-    p.arity(1, 1, 1);
-    c.kind = CommandKind::kEffects;
-    c.text = p.word(1);
-  } else if (cmd == "ui") {
-    p.arity(1, 1, 1);
-    c.kind = CommandKind::kUi;
-    c.numbers = {on_off(p, p.word(1)) ? 1.0 : 0.0};
-  } else if (cmd == "wait_for_bricks") {
-    simple(CommandKind::kWaitForBricks, 0, 1);
-    if (c.numbers.empty()) c.numbers = {30.0};
-  } else if (cmd == "frames") {
-    simple(CommandKind::kFrames, 1, 1);
-  } else if (cmd == "sleep") {
-    simple(CommandKind::kSleep, 1, 1);
-  } else if (cmd == "screenshot" || cmd == "screenshot_window" || cmd == "stats") {
-    p.arity(1, 1, 1);
-    c.kind = cmd == "screenshot"          ? CommandKind::kScreenshot
-             : cmd == "screenshot_window" ? CommandKind::kScreenshotWindow
-                                          : CommandKind::kStats;
-    c.text = p.word(1);
-  } else if (cmd == "quit") {
-    p.arity(1, 0, 0);
-    c.kind = CommandKind::kQuit;
-  } else {
-    p.fail(fmt::format("unknown command '{}' (docs/VIEWER.md lists them)", cmd));
   }
+  if (group) p.fail(fmt::format("unknown '{} {}' ({})", first, p.words[1], members));
+  p.fail(fmt::format("unknown command '{}' (docs/VIEWER.md lists them)", first));
+}
+
+// The checks beyond the argument count.
+void validate(const Parser& p, ScriptCommand& c) {
+  const std::vector<double>& n = c.numbers;
+  switch (c.kind) {
+    case CommandKind::kSize:
+      if (n[0] < 1 || n[1] < 1 || n[0] > 16384 || n[1] > 16384)
+        p.fail("size must be 1..16384 pixels");
+      break;
+    case CommandKind::kCameraOrbit:
+      if (!(n[2] > 0)) p.fail("camera orbit distance must be positive");
+      break;
+    case CommandKind::kZoom:
+      if (!(n[0] > 0)) p.fail("zoom factor must be positive");
+      break;
+    case CommandKind::kTolerance:
+      if (!(n[0] > 0)) p.fail("tolerance must be positive");
+      break;
+    case CommandKind::kCameraMode:
+      if (c.text != "orbit" && c.text != "fly") p.fail("camera_mode must be orbit or fly");
+      break;
+    case CommandKind::kReconstruction:
+      if (c.text != "split" && c.text != "nearest" && c.text != "trilinear" && c.text != "linear")
+        p.fail("reconstruction must be split, nearest or trilinear");
+      break;
+    case CommandKind::kTfLabel:
+    case CommandKind::kTfOpacity:
+    case CommandKind::kTfVisible:
+      if (n[0] < 0 || n[0] > 65535 || n[0] != double(int64_t(n[0])))
+        p.fail("a label value must be an integer 0..65535");
+      break;
+    case CommandKind::kWaitForBricks:
+      if (n.empty()) c.numbers = {30.0};  // seconds
+      break;
+    default:
+      break;
+  }
+}
+
+ScriptCommand parse_line(const Parser& p) {
+  const CommandSpec& spec = find_command(p);
+  const std::size_t first = spec.group == nullptr ? 1 : 2;  // index of the first argument
+  p.arity(first, spec.lo, spec.hi);
+  ScriptCommand c{spec.kind, {}, {}, 0, p.where};
+  switch (spec.args) {
+    case Args::kNumbers:
+      c.numbers = p.numbers(first);
+      break;
+    case Args::kWord:
+      c.text = p.word(first);
+      break;
+    case Args::kSwitch:
+      c.numbers = {on_off(p, p.word(first)) ? 1.0 : 0.0};
+      break;
+    case Args::kLabelSwitch:
+      c.numbers = {p.number(first), on_off(p, p.word(first + 1)) ? 1.0 : 0.0};
+      break;
+  }
+  validate(p, c);
   return c;
 }
 
