@@ -63,17 +63,9 @@ std::string gl_renderer() {
   return s != nullptr ? s : "?";
 }
 
-// Two labels, a box and a sphere (tests/render/streaming_test.cpp's scene), 3 levels of 8³
-// bricks; built once.
+// two_label_scene (tests/render/render_test_support.h), 3 levels of 8³ bricks; built once.
 const fs::path& database() {
-  static const fs::path db = [] {
-    synth::Scene s;
-    s.dims = {64, 64, 64};
-    s.kind = ValueKind::kLabel;
-    s.shapes.push_back({synth::Box{{4.5, 6.2, 5.1}, {40.4, 30.3, 58.6}}, 1});
-    s.shapes.push_back({synth::Sphere{{40.1, 40.7, 30.2}, 18.3}, 2});
-    return build_split_db(s, temp_dir("interop"), 2, 2, 8);
-  }();
+  static const fs::path db = build_split_db(two_label_scene(), temp_dir("interop"), 2, 2, 8);
   return db;
 }
 

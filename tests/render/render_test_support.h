@@ -64,6 +64,17 @@ inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, i
   return out;
 }
 
+// 64³ voxels, two labels: a box (1) and a sphere (2) that overlap it, both off the voxel grid.
+// The streaming and interop tests' scene.
+inline synth::Scene two_label_scene() {
+  synth::Scene s;
+  s.dims = {64, 64, 64};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Box{{4.5, 6.2, 5.1}, {40.4, 30.3, 58.6}}, 1});
+  s.shapes.push_back({synth::Sphere{{40.1, 40.7, 30.2}, 18.3}, 2});
+  return s;
+}
+
 // Scene → nearest (mode / median-free: labels use the mode, intensities the average) grid
 // pyramid with G-cell bricks, written directly with put_grid_brick.
 inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, int g, Reconstruction r) {

@@ -23,15 +23,6 @@ FrameStats frame(Renderer& r, const CameraView& cam, float tol, std::vector<Rgba
   return r.render(fs, img);
 }
 
-synth::Scene two_label_scene() {
-  synth::Scene s;
-  s.dims = {64, 64, 64};
-  s.kind = ValueKind::kLabel;
-  s.shapes.push_back({synth::Box{{4.5, 6.2, 5.1}, {40.4, 30.3, 58.6}}, 1});
-  s.shapes.push_back({synth::Sphere{{40.1, 40.7, 30.2}, 18.3}, 2});
-  return s;
-}
-
 class Streaming : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
