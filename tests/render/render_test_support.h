@@ -165,8 +165,8 @@ inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, in
 // renders it exactly. Only the path from the root to that node is stored (one brick and
 // summary per depth, constant-0 summaries for the path's siblings inside the volume);
 // everything else is absent. `h` gives dims, N = block_width, S = brick_size and depth_count.
-inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h, const std::array<uint32_t, 3>& box_lo,
-                                uint32_t box_width) {
+inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h,
+                                const std::array<uint32_t, 3>& box_lo, uint32_t box_width) {
   DatabaseWriter w(out, h, true);
   NodeSummary zero;
   zero.add(0, 8);
@@ -174,7 +174,9 @@ inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h, co
   NodeSummary one;
   one.add(1, 8);
   one.flags = NodeSummary::kConstant;
-  auto inside = [&](int64_t x, int64_t y, int64_t z) { return x < h.dims.x && y < h.dims.y && z < h.dims.z; };
+  auto inside = [&](int64_t x, int64_t y, int64_t z) {
+    return x < h.dims.x && y < h.dims.y && z < h.dims.z;
+  };
   const int s = h.brick_size;
   for (uint32_t d = 0; d < h.depth_count; ++d) {
     const uint32_t nw = uint32_t(h.node_width(d));
@@ -192,7 +194,9 @@ inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h, co
             const uint32_t p[3] = {key.x * nw + uint32_t(x) * cw, key.y * nw + uint32_t(y) * cw,
                                    key.z * nw + uint32_t(z) * cw};
             bool in = true;
-            for (int a = 0; a < 3; ++a) in = in && p[a] >= box_lo[std::size_t(a)] && p[a] < box_lo[std::size_t(a)] + box_width;
+            for (int a = 0; a < 3; ++a)
+              in =
+                  in && p[a] >= box_lo[std::size_t(a)] && p[a] < box_lo[std::size_t(a)] + box_width;
             const uint16_t v = in ? 1 : 0;
             b.set(b.index(x, y, z), 0, v, v);
             if (inside(p[0], p[1], p[2])) sum.add(v, 8);
@@ -204,7 +208,8 @@ inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h, co
       const NodeKey parent = key.parent();
       for (unsigned i = 0; i < 8; ++i) {
         const NodeKey sib = parent.child(i);
-        if (!(sib == key) && inside(int64_t(sib.x) * nw, int64_t(sib.y) * nw, int64_t(sib.z) * nw)) w.put_node(sib, zero);
+        if (!(sib == key) && inside(int64_t(sib.x) * nw, int64_t(sib.y) * nw, int64_t(sib.z) * nw))
+          w.put_node(sib, zero);
       }
     }
     if (box_node) break;
@@ -213,7 +218,8 @@ inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h, co
 }
 
 // Entry/exit of the ray o + t·d with one shape; false when it misses.
-inline bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0, double& t1) {
+inline bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0,
+                           double& t1) {
   if (const auto* s = std::get_if<synth::Sphere>(&shape)) {
     const synth::Vec3 oc = o - s->center;
     const double b = synth::dot(oc, d), c = synth::dot(oc, oc) - s->radius * s->radius;
