@@ -21,13 +21,19 @@ export LD_LIBRARY_PATH=$PKG/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
   echo "== card"
   nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader || echo "nvidia-smi failed"
   echo "== EGL vendor libraries (glvnd reads the JSON files; the NVIDIA one names libEGL_nvidia.so.0)"
-  ls /usr/share/glvnd/egl_vendor.d /etc/glvnd/egl_vendor.d 2>/dev/null || echo "no glvnd EGL vendor folder"
+  ls /usr/share/glvnd/egl_vendor.d /etc/glvnd/egl_vendor.d /usr/local/nvidia/share/glvnd/egl_vendor.d 2>/dev/null ||
+    echo "no glvnd EGL vendor folder"
   { ldconfig -p 2>/dev/null || true; } | grep -E 'libEGL(_nvidia)?\.so' || echo "ldconfig lists no libEGL"
   echo "== missing libraries"; ldd "$TEST" | grep "not found" || echo none
 } 2>&1 | tee "$OUT/machine.txt"
 
-# A driver may ship libEGL_nvidia.so.0 without the vendor file glvnd looks for: name it.
-if ! ls /usr/share/glvnd/egl_vendor.d/*nvidia*.json /etc/glvnd/egl_vendor.d/*nvidia*.json >/dev/null 2>&1 &&
+# A driver may ship libEGL_nvidia.so.0 without the vendor file glvnd looks for: name it. The lent
+# machines keep the driver's files under /usr/local/nvidia (device/README.md), outside glvnd's paths.
+lent_vendor=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+if [ -z "${__EGL_VENDOR_LIBRARY_FILENAMES:-}" ] && [ -f "$lent_vendor" ]; then
+  export __EGL_VENDOR_LIBRARY_FILENAMES=$lent_vendor
+  echo "gpu_interop: using the driver's EGL vendor file $lent_vendor" | tee -a "$OUT/machine.txt"
+elif ! ls /usr/share/glvnd/egl_vendor.d/*nvidia*.json /etc/glvnd/egl_vendor.d/*nvidia*.json >/dev/null 2>&1 &&
    { ldconfig -p 2>/dev/null || true; } | grep -q 'libEGL_nvidia\.so\.0'; then
   echo '{"file_format_version": "1.0.0", "ICD": {"library_path": "libEGL_nvidia.so.0"}}' > "$OUT/10_nvidia.json"
   export __EGL_VENDOR_LIBRARY_FILENAMES=$OUT/10_nvidia.json
