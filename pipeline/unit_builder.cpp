@@ -2,6 +2,7 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <optional>
@@ -76,6 +77,23 @@ NodeKey unit_key(const WorkUnit& unit, int64_t x) {
   return {uint32_t(unit.depth), uint32_t(x), uint32_t(unit.y), uint32_t(unit.z)};
 }
 
+// One padded sample grid per thread, reused from node to node of a unit.
+using Scratch = tbb::enumerable_thread_specific<std::optional<BrickSamples>>;
+
+// Runs f on this thread's sample grid, in an isolated region. Filling and constructing a brick
+// run nested parallel loops; a thread that waits for one of them may meanwhile run other tasks,
+// and without isolation those include other nodes of the enclosing loop, which would take the
+// same grid while this node still reads it. That made 16-thread builds differ from 1-thread
+// builds on a 16-core host (tests/stability: StabilityRenderDatabase).
+template <typename F>
+void with_scratch(Scratch& scratch, int brick_size, const SplitParams& params, F&& f) {
+  tbb::this_task_arena::isolate([&] {
+    auto& local = scratch.local();
+    if (!local) local.emplace(brick_size, params);
+    f(*local);
+  });
+}
+
 }  // namespace
 
 UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, const WorkUnit& unit) {
@@ -126,7 +144,7 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
 
   std::vector<BuiltNode> nodes(std::size_t(unit.width()));
   const int s = layout.brick_size();
-  tbb::enumerable_thread_specific<std::optional<BrickSamples>> scratch;
+  Scratch scratch;
   tbb::parallel_for(int64_t(0), unit.width(), [&](int64_t i) {
     const NodeKey key = unit_key(unit, unit.x_begin + i);
     const Index3 origin{int64_t(key.x) * w, int64_t(key.y) * w, int64_t(key.z) * w};
@@ -136,11 +154,10 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
       nodes[std::size_t(i)] = finish(c, key, brick);
       return;
     }
-    auto& local = scratch.local();
-    if (!local) local.emplace(s, c.config.split);
-    BrickSamples& bs = *local;
-    copy_cube(Index3{origin.x - m, origin.y - m, origin.z - m}, bs.edge, bs.values.data());
-    nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
+    with_scratch(scratch, s, c.config.split, [&](BrickSamples& bs) {
+      copy_cube(Index3{origin.x - m, origin.y - m, origin.z - m}, bs.edge, bs.values.data());
+      nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
+    });
   });
   UnitFile out = assemble(unit, nodes);
 
@@ -165,7 +182,7 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
   const int s = layout.brick_size();
   const Index3 child_cells = layout.cell_counts(unit.depth + 1);
   std::vector<BuiltNode> nodes(std::size_t(unit.width()));
-  tbb::enumerable_thread_specific<std::optional<BrickSamples>> scratch;
+  Scratch scratch;
   tbb::parallel_for(int64_t(0), unit.width(), [&](int64_t i) {
     const NodeKey key = unit_key(unit, unit.x_begin + i);
     if (!is_split(c)) {
@@ -209,10 +226,10 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
       return;
     }
     const SplitParams params = c.config.inner_split();
-    auto& local = scratch.local();
-    if (!local) local.emplace(s, params);
-    fill_inner_samples(children, layout, key, params, *local);
-    nodes[std::size_t(i)] = finish(c, key, construct_brick(*local, s, params, c.config.value_kind), &children);
+    with_scratch(scratch, s, params, [&](BrickSamples& bs) {
+      fill_inner_samples(children, layout, key, params, bs);
+      nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, params, c.config.value_kind), &children);
+    });
   });
   return assemble(unit, nodes);
 }

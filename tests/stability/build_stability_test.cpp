@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <cfloat>
 #include <cmath>
@@ -70,12 +71,20 @@ struct Db {
   BuildReport report;
 };
 
+// Builds on `threads` TBB threads (0: TBB's default), more than this machine has cores if asked:
+// a 16-thread arena on two cores still interleaves nested loops the way a 16-core host does.
 Db build(const VolumeReader& reader, const BuildConfig& c, const fs::path& out, int threads = 0) {
   std::optional<tbb::global_control> limit;
-  if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  std::optional<tbb::task_arena> arena;
+  if (threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    arena.emplace(threads);
+  }
   Db db{out, {}};
   DatabaseWriter w(out, make_database_header(reader.info(), c), true);
-  db.report = build_octree(reader, c, w);
+  auto run = [&] { db.report = build_octree(reader, c, w); };
+  if (arena) arena->execute(run);
+  else run();
   w.commit();
   return db;
 }
@@ -281,9 +290,11 @@ TEST_F(StabilityBuild, LabelTiesEverywhereAreFiniteAndThreadIndependent) {
     return uint8_t((h ^ (h >> 15)) % 4);
   });
   const Db one = build(*r, config(ValueKind::kLabel), dir_ / "one.svxdb", 1);
-  const Db two = build(*r, config(ValueKind::kLabel), dir_ / "two.svxdb", 2);
   EXPECT_TRUE(finite_planes(DatabaseReader(one.path)));
-  EXPECT_EQ(crc(one.path), crc(two.path));
+  for (int threads : {2, 16}) {
+    const Db many = build(*r, config(ValueKind::kLabel), dir_ / "many.svxdb", threads);
+    EXPECT_EQ(crc(one.path), crc(many.path)) << threads << " threads";
+  }
 }
 
 // A tilted two-material volume with noise: splits at every level.
@@ -293,14 +304,16 @@ uint8_t tilted(int64_t x, int64_t y, int64_t z) {
 }
 
 TEST_F(StabilityBuild, IntensityBuildIsThreadIndependent) {
-  const auto r = raw_volume<uint8_t>(dir_ / "v.raw", {45, 38, 41}, VoxelType::kU8, tilted);
+  const auto r = raw_volume<uint8_t>(dir_ / "v.raw", {96, 96, 96}, VoxelType::kU8, tilted);
   for (TwoMeansSolver solver : {TwoMeansSolver::kLloyd, TwoMeansSolver::kExact}) {
     BuildConfig c = config(ValueKind::kIntensity, 4, 1);
     c.split.solver = solver;
     const Db one = build(*r, c, dir_ / "one.svxdb", 1);
-    const Db two = build(*r, c, dir_ / "two.svxdb", 2);
     EXPECT_GT(split_cells(one.report), 0u);
-    EXPECT_EQ(crc(one.path), crc(two.path));
+    for (int threads : {2, 16}) {
+      const Db many = build(*r, c, dir_ / "many.svxdb", threads);
+      EXPECT_EQ(crc(one.path), crc(many.path)) << threads << " threads";
+    }
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,7 @@
 
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
+#include "io/database_reader.h"
 #include "render/renderer.h"
 #include "tests/render/render_test_support.h"
 
@@ -224,6 +226,9 @@ class StabilityRender : public BackendTest {
   static void SetUpTestSuite() {
     dir_ = new fs::path(temp_dir("stability"));
     sphere_split_ = new fs::path(build_split_db(sphere_scene(), *dir_ / "", 2, 2, 8));
+    // Every case's bound rests on this database: its content CRC names it across machines.
+    std::printf("[measured] sphere database: content crc %08x\n",
+                DatabaseReader(*sphere_split_).scan().content_crc);
     fs::create_directories(*dir_ / "grid");
     sphere_nearest_ =
         new fs::path(build_grid_db(sphere_scene(), *dir_ / "grid", 16, Reconstruction::kNearest));
@@ -272,6 +277,27 @@ fs::path* StabilityRender::dir_ = nullptr;
 fs::path* StabilityRender::sphere_split_ = nullptr;
 fs::path* StabilityRender::sphere_nearest_ = nullptr;
 fs::path* StabilityRender::sphere_linear_ = nullptr;
+
+// The render cases' database, built on 1 and on 16 TBB threads (an arena of 16 on any machine):
+// the same bytes, so a bound measured on one machine holds on another.
+TEST(StabilityRenderDatabase, SameOnOneAndSixteenThreads) {
+  const fs::path dir = temp_dir("stability-threads");
+  uint32_t crc[2] = {};
+  for (int i = 0; i < 2; ++i) {
+    const int threads = i == 0 ? 1 : 16;
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    fs::create_directories(dir / std::to_string(threads));
+    arena.execute([&] {
+      crc[i] = DatabaseReader(build_split_db(sphere_scene(), dir / std::to_string(threads), 2, 2, 8))
+                   .scan()
+                   .content_crc;
+    });
+  }
+  std::printf("[measured] sphere database: content crc %08x (1 thread), %08x (16)\n", crc[0], crc[1]);
+  EXPECT_EQ(crc[0], crc[1]);
+  fs::remove_all(dir);
+}
 
 // Leaf nodes are 16 voxels wide (S = 8, N = 2): x, y, z = 16, 32, 48 are brick faces.
 TEST_P(StabilityRender, RaysAlongEveryAxisDirection) {
