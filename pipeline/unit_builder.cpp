@@ -156,7 +156,8 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
     }
     with_scratch(scratch, s, c.config.split, [&](BrickSamples& bs) {
       copy_cube(Index3{origin.x - m, origin.y - m, origin.z - m}, bs.edge, bs.values.data());
-      nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
+      nodes[std::size_t(i)] =
+          finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
     });
   });
   UnitFile out = assemble(unit, nodes);
@@ -228,7 +229,8 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
     const SplitParams params = c.config.inner_split();
     with_scratch(scratch, s, params, [&](BrickSamples& bs) {
       fill_inner_samples(children, layout, key, params, bs);
-      nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, params, c.config.value_kind), &children);
+      nodes[std::size_t(i)] =
+          finish(c, key, construct_brick(bs, s, params, c.config.value_kind), &children);
     });
   });
   return assemble(unit, nodes);

@@ -5,9 +5,9 @@
 // must, with the same content (content CRC) for any thread count and rank count.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <cfloat>
 #include <cmath>
@@ -83,8 +83,10 @@ Db build(const VolumeReader& reader, const BuildConfig& c, const fs::path& out, 
   Db db{out, {}};
   DatabaseWriter w(out, make_database_header(reader.info(), c), true);
   auto run = [&] { db.report = build_octree(reader, c, w); };
-  if (arena) arena->execute(run);
-  else run();
+  if (arena)
+    arena->execute(run);
+  else
+    run();
   w.commit();
   return db;
 }

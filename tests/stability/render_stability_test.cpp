@@ -289,12 +289,14 @@ TEST(StabilityRenderDatabase, SameOnOneAndSixteenThreads) {
     tbb::task_arena arena(threads);
     fs::create_directories(dir / std::to_string(threads));
     arena.execute([&] {
-      crc[i] = DatabaseReader(build_split_db(sphere_scene(), dir / std::to_string(threads), 2, 2, 8))
-                   .scan()
-                   .content_crc;
+      crc[i] =
+          DatabaseReader(build_split_db(sphere_scene(), dir / std::to_string(threads), 2, 2, 8))
+              .scan()
+              .content_crc;
     });
   }
-  std::printf("[measured] sphere database: content crc %08x (1 thread), %08x (16)\n", crc[0], crc[1]);
+  std::printf("[measured] sphere database: content crc %08x (1 thread), %08x (16)\n", crc[0],
+              crc[1]);
   EXPECT_EQ(crc[0], crc[1]);
   fs::remove_all(dir);
 }
