@@ -243,13 +243,19 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
     }
   }
   const double rank_seconds = since(rank_start);  // this rank's own work, before waiting
-  mpi.barrier([&] {
-    if (root) {
-      absorb();
-      bar.update(done, resumed);
-    }
-  });
+  const auto barrier = [&] {
+    mpi.barrier([&] {
+      if (root) {
+        absorb();
+        bar.update(done, resumed);
+      }
+    });
+  };
+  barrier();
   const double rank_phase_seconds = since(rank_start);
+  // The levels above the slabs, shared out over the ranks (merge/merge_levels.h).
+  const auto merge_start = Clock::now();
+  if (!o.merge_only) svx::build_merge_levels(context, work, on_unit, mpi.rank(), barrier);
   const std::vector<double> rank_busy = mpi.gather(rank_seconds);
   const std::vector<double> rank_rss = mpi.gather(peak_rss_mib());
   // The job's unit counts: every rank's, not only rank 0's.
@@ -264,9 +270,8 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   if (o.merge_only) {
     // Rebuilds nothing that is committed; builds the inner units a partial run left out.
     svx::build_rank_levels(*reader, context, work, 0, nullptr, on_unit);
+    svx::build_merge_levels(context, work, on_unit);
   }
-  const auto merge_start = Clock::now();
-  svx::build_merge_levels(context, work, on_unit);
   bar.finish();
   const double merge_seconds = since(merge_start);
   const auto assembly_start = Clock::now();

@@ -130,6 +130,16 @@ std::vector<WorkUnit> BuildPlan::rank_units(int rank, int depth) const {
   return units(depth, begin, end);
 }
 
+std::pair<int64_t, int64_t> BuildPlan::merge_layers(int rank, int depth) const {
+  // Layer z's first depth-k layer is z·2^(k−depth): rank r's are those with
+  // slab_begin[r] ≤ z·2^(k−depth) < slab_begin[r + 1].
+  const int64_t scale = int64_t(1) << (slab_depth_ - depth);
+  const int64_t layers = layout_.node_counts(depth).z;
+  const int64_t begin = std::min(layers, ceil_div(slab_begin_[std::size_t(rank)], scale));
+  const int64_t end = std::min(layers, ceil_div(slab_begin_[std::size_t(rank) + 1], scale));
+  return {begin, end};
+}
+
 std::vector<WorkUnit> BuildPlan::merge_units(int depth) const {
   return units(depth, 0, layout_.node_counts(depth).z);
 }

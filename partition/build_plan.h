@@ -6,6 +6,9 @@
 //     nodes can be shared out among the ranks with every rank's load within 5 % of the mean
 //     (0 for one rank). Rank r owns a contiguous run of depth-k layers and therefore every node
 //     below them; depths k..D−1 are built on the ranks, depths k−1..0 by the merge.
+//   * The merge is a tree reduction over the ranks: a layer above depth k is built by the rank
+//     that owns the first depth-k layer below it, reading its children from the shared work
+//     directory; each level up has about half as many busy ranks.
 //   * A work unit is a row of nodes at one depth: (depth, z, y, x_begin..x_end), at most
 //     `tile_width` nodes wide, chosen so that one unit fits the memory limit. Units are the grain
 //     of checkpointing: each is committed as one file.
@@ -71,7 +74,10 @@ class BuildPlan {
   // Units of `depth` in z-layers [z_begin, z_end), in key order (z, y, x).
   std::vector<WorkUnit> units(int depth, int64_t z_begin, int64_t z_end) const;
   std::vector<WorkUnit> rank_units(int rank, int depth) const;
-  std::vector<WorkUnit> merge_units(int depth) const;  // depth < slab depth
+  std::vector<WorkUnit> merge_units(int depth) const;  // every unit of `depth`
+  // Node z-layers [begin, end) of `depth` (< slab depth) that `rank` builds in the merge: those
+  // whose first depth-k layer below is the rank's. They tile the depth in rank order.
+  std::pair<int64_t, int64_t> merge_layers(int rank, int depth) const;
 
   // Bytes one unit of `depth` needs for its buffers (input box or child window, samples,
   // built bricks), with `tile` nodes per unit.

@@ -4,6 +4,13 @@
 # test from ./build (configure with CUDA for sm_90), plus every shared library ldd lists except
 # the C library's, which the machine provides (copies of those go to device/glibc for a machine
 # whose C library is older).
+#
+#   scripts/package-device.sh           the GPU runs' binaries (bench/gpu_*.sh)
+#   scripts/package-device.sh --mpi     also Open MPI's runtime, for bench/rank_scaling.sh on a
+#                                       machine without it: device/mpi/root.tar.xz holds mpirun,
+#                                       orted, their plugins, help texts and configuration;
+#                                       device/mpi/env.sh unpacks it beside itself and points
+#                                       Open MPI and PMIx there
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rm -rf device && mkdir -p device/app device/bench device/tests device/lib device/glibc
@@ -12,10 +19,41 @@ cp build/bench/svx_fixture_build device/bench/
 cp build/tests/cuda/svx_cuda_tests device/tests/
 cp build/tests/cuda/svx_interop_tests device/tests/  # bench/gpu_interop.sh
 cp build/tests/svx_stability_tests device/tests/  # bench/gpu_stability.sh (with svx_cuda_tests)
-for b in device/app/* device/bench/* device/tests/*; do ldd "$b" | awk '/=>/ {print $3}'; done | sort -u |
-  grep -vE '/(libc|libm|libpthread|libdl|librt)\.so' | xargs -I{} cp -L {} device/lib/
+# Copies into device/lib every library the given binaries load, but the C library's.
+copy_libs() {
+  for f in "$@"; do ldd "$f"; done | awk '/=>/ && $3 ~ /^\// {print $3}' | sort -u |
+    grep -vE '/(libc|libm|libpthread|libdl|librt)\.so' | xargs -r cp -L -t device/lib/
+}
 # svx_interop_tests loads libEGL.so.1 with dlopen (ldd does not list it): glvnd's dispatcher, so
 # the GPU machine needs only the driver's EGL vendor library (libEGL_nvidia.so.0).
 cp -L /lib/x86_64-linux-gnu/libEGL.so.1 /lib/x86_64-linux-gnu/libGLdispatch.so.0 device/lib/
 cp -L /lib/x86_64-linux-gnu/libc.so.6 /lib/x86_64-linux-gnu/libm.so.6 /lib64/ld-linux-x86-64.so.2 device/glibc/
+mpi=0
+[[ ${1:-} == --mpi ]] && mpi=1 && cp build/app/svx-build device/app/
+copy_libs device/app/* device/bench/* device/tests/*
+if [[ $mpi == 1 ]]; then
+  mkdir -p device/mpi
+  ompi=usr/lib/x86_64-linux-gnu/openmpi/lib pmix=usr/lib/x86_64-linux-gnu/pmix2
+  tar -cJf device/mpi/root.tar.xz --exclude='*.la' --exclude='*.a' -C / usr/bin/orted \
+    usr/bin/orterun usr/bin/mpirun.openmpi usr/share/openmpi etc/openmpi "$ompi/openmpi3" \
+    "$pmix/lib/pmix" "$pmix/share"
+  # The libraries the launcher and every plugin load (the plugins are dlopened: ldd each).
+  copy_libs /usr/bin/orted /usr/bin/orterun /"$ompi"/openmpi3/*.so /"$pmix"/lib/pmix/*.so
+  cat >device/mpi/env.sh <<'ENV'
+# source device/mpi/env.sh (from the repository root on the lent machine). Unpacks into
+# device/mpi/root, never into /: that machine may have its own, different PMIx or Open MPI
+# plugins at Debian's paths. Points Open MPI and PMIx at these plugins instead.
+root=$PWD/device/mpi/root
+mkdir -p "$root" && tar -xJf device/mpi/root.tar.xz -C "$root"
+ln -sf mpirun.openmpi "$root/usr/bin/mpirun"
+export PATH=$root/usr/bin:$PATH
+export LD_LIBRARY_PATH=$PWD/device/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+export OMPI_MCA_mca_base_component_path=$root/usr/lib/x86_64-linux-gnu/openmpi/lib/openmpi3
+export PMIX_MCA_mca_base_component_path=$root/usr/lib/x86_64-linux-gnu/pmix2/lib/pmix
+export OPAL_PKGDATADIR=$root/usr/share/openmpi
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# One host, shared memory only; no ssh there (the agent is named only to pass its check).
+export OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1 OMPI_MCA_mtl=^ofi OMPI_MCA_plm_rsh_agent=/bin/false
+ENV
+fi
 du -sh device

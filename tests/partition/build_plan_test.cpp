@@ -91,6 +91,22 @@ void check_plan(const PlanInputs& in) {
         claim(u, -1);
         work += plan.unit_work(u);
       }
+      // The merge's layers tile the depth in rank order; each goes to the rank owning its first
+      // depth-k layer (the tree reduction), so idle ranks get none.
+      int64_t next_merge = 0;
+      for (int r = 0; r < in.ranks; ++r) {
+        const auto [begin, end] = plan.merge_layers(r, d);
+        EXPECT_EQ(begin, next_merge) << "rank " << r << " depth " << d;
+        EXPECT_LE(begin, end);
+        next_merge = end;
+        if (plan.rank_is_idle(r)) {
+          EXPECT_EQ(begin, end) << "idle rank " << r << " depth " << d;
+        }
+        for (int64_t z = begin; z < end; ++z) {
+          EXPECT_EQ(plan.layer_owner(k, z << (k - d)), r) << "depth " << d << " z " << z;
+        }
+      }
+      EXPECT_EQ(next_merge, nodes.z) << "depth " << d;
       continue;
     }
     // Ranks' layers tile [0, layers) in rank order; idle ranks own none; layer_owner agrees.
