@@ -19,7 +19,8 @@ BuildPlan::BuildPlan(const PlanInputs& inputs)
 
   // Slab depth: the coarsest depth whose layers can be shared out with every rank's load
   // (leaf layers, clipped to the volume) within 5 % of the mean; failing that the most balanced
-  // depth. Coarse slabs leave few levels to the serial merge; balanced ones keep ranks busy.
+  // depth. Coarse slabs leave few levels to the merge (which has fewer ranks busy at each level
+  // up); balanced ones keep ranks busy.
   const int leaf = layout_.leaf_depth();
   const int64_t leaf_layers = layout_.node_counts(leaf).z;
   double best_imbalance = 1e300;
@@ -47,7 +48,7 @@ BuildPlan::BuildPlan(const PlanInputs& inputs)
       heaviest = std::max(heaviest, load_before(begin[std::size_t(r) + 1]) - load_before(begin[std::size_t(r)]));
     }
     // Heaviest slab against a perfect share; ties go to fewer idle ranks, then to the coarser
-    // depth (fewer levels left to the serial merge).
+    // depth (fewer levels left to the merge).
     const double imbalance = double(heaviest) * double(inputs.ranks) / double(leaf_layers);
     const int64_t idle = std::max<int64_t>(0, inputs.ranks - layers);
     if (imbalance < best_imbalance - 1e-9 || (imbalance < best_imbalance + 1e-9 && idle < best_idle)) {
