@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <barrier>
 #include <cfloat>
 #include <cmath>
 #include <condition_variable>
@@ -361,20 +362,25 @@ uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks
   const WorkDirectory work(dir / "work");
   work.prepare(build_fingerprint("v", reader.info(), c, plan), true);
   Hub hub;
+  std::barrier sync(ranks);
   std::vector<std::string> errors(static_cast<std::size_t>(ranks));
   std::vector<std::thread> threads;
+  // Every thread runs both phases as svx-build's ranks do: its slab, then its share of the merge
+  // levels, with a barrier after the slabs and after each merge level.
   for (int r = 0; r < ranks; ++r)
     threads.emplace_back([&, r] {
       Hub::Endpoint e(hub, r);
       try {
         build_rank_levels(reader, context, work, r, &e, {});
+        sync.arrive_and_wait();
+        build_merge_levels(context, work, {}, r, [&] { sync.arrive_and_wait(); });
       } catch (const std::exception& x) {
         errors[std::size_t(r)] = x.what();
+        sync.arrive_and_drop();  // the others must not wait for this thread
       }
     });
   for (auto& t : threads) t.join();
   for (const auto& e : errors) EXPECT_EQ(e, "");
-  build_merge_levels(context, work, {});
   const fs::path out = dir / "ranks.svxdb";
   {
     DatabaseWriter w(out, header, true);
@@ -402,6 +408,16 @@ TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
       fs::remove_all(dir_ / "three");
       fs::create_directories(dir_ / "three");
       EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three"), crc(one.path)) << value_kind_name(kind) << " inner M " << inner;
+      // The merge has a layer for a rank other than 0 (its children partly another rank's).
+      const BuildPlan plan(make_plan_inputs(r->info(), c, 3, 0));
+      bool shared = false;
+      for (int d = 0; d < plan.slab_depth(); ++d) {
+        for (int rank = 1; rank < 3; ++rank) {
+          const auto [b, e] = plan.merge_layers(rank, d);
+          shared |= b < e;
+        }
+      }
+      EXPECT_TRUE(shared) << "slab depth " << plan.slab_depth();
     }
   }
 }
