@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Rank scaling of the distributed build on one many-core host (docs/RESULTS.md): one generated
 # label and one 8-bit intensity volume, each built with svx-build under mpirun on R ranks of
-# THREADS TBB threads for every R in RANKS. Per run: wall seconds (synth excluded), Mvoxel/s,
+# THREADS TBB threads for every R in RANKS. Per run: the build's seconds (as svx-build reports
+# them) and the whole mpirun's, Mvoxel/s,
 # speed-up and parallel efficiency against the first R, the largest rank's peak RSS and the
 # database's content CRC — which must be one per kind, whatever R.
 #
@@ -16,7 +17,7 @@ RANKS=${RANKS:-1 2 4 8 16}
 THREADS=${THREADS:-1}
 LABEL_DIMS=${LABEL_DIMS:-1024}
 INTENSITY_DIMS=${INTENSITY_DIMS:-640}
-BIN=$(cd "${BIN:-$ROOT/build/app}" && pwd)  # absolute: mpirun resolves it from its own directory
+BIN=$(cd "${BIN:-$ROOT/build/app}" && pwd)
 OUT=${OUT:-$ROOT/out/rank-scaling}
 WORK=${WORK:-/tmp/svx-rank-scaling}
 mkdir -p "$OUT" "$WORK"
