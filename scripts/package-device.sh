@@ -6,6 +6,11 @@
 # whose C library is older).
 #
 #   scripts/package-device.sh           the GPU runs' binaries (bench/gpu_*.sh)
+#   scripts/package-device.sh --x       also svx-view, its window test and a virtual X server
+#                                       (Xvfb, XKB data, Mesa's swrast for its GLX), for
+#                                       bench/gpu_viewer.sh; implies --mpi (the test builds with
+#                                       svx-build). Too large to carry as it is: packed into
+#                                       device-pack/ (bench/gpu_viewer.sh says how to send it)
 #   scripts/package-device.sh --mpi     also Open MPI's runtime, for bench/rank_scaling.sh on a
 #                                       machine without it: device/mpi/root.tar.xz holds mpirun,
 #                                       orted, their plugins, help texts and configuration;
@@ -28,8 +33,13 @@ copy_libs() {
 # the GPU machine needs only the driver's EGL vendor library (libEGL_nvidia.so.0).
 cp -L /lib/x86_64-linux-gnu/libEGL.so.1 /lib/x86_64-linux-gnu/libGLdispatch.so.0 device/lib/
 cp -L /lib/x86_64-linux-gnu/libc.so.6 /lib/x86_64-linux-gnu/libm.so.6 /lib64/ld-linux-x86-64.so.2 device/glibc/
-mpi=0
-[[ ${1:-} == --mpi ]] && mpi=1 && cp build/app/svx-build device/app/
+mpi=0 x=0
+case ${1:-} in
+  --mpi) mpi=1 ;;
+  --x) mpi=1 x=1 ;;
+esac
+[[ $mpi == 1 ]] && cp build/app/svx-build device/app/
+[[ $x == 1 ]] && cp build/app/svx-view device/app/ && cp build/tests/viewer/svx_viewer_window_tests device/tests/
 copy_libs device/app/* device/bench/* device/tests/*
 if [[ $mpi == 1 ]]; then
   mkdir -p device/mpi
@@ -55,5 +65,25 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # One host, shared memory only; no ssh there (the agent is named only to pass its check).
 export OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1 OMPI_MCA_mtl=^ofi OMPI_MCA_plm_rsh_agent=/bin/false
 ENV
+fi
+if [[ $x == 1 ]]; then
+  # Added on the lent machine only where absent (tar --skip-old-files): Xvfb looks for xkbcomp,
+  # the XKB data and the DRI drivers at these compiled-in paths. Their libraries go to device/lib.
+  mkdir -p device/x
+  tar -cJf device/x/root.tar.xz -C / usr/bin/Xvfb usr/bin/xkbcomp usr/share/X11/xkb \
+    usr/lib/x86_64-linux-gnu/dri/swrast_dri.so usr/lib/xorg/protocol.txt
+  copy_libs /usr/bin/Xvfb /usr/bin/xkbcomp /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so
+  # The window's client side is glvnd's (libGL, libGLX, in device/lib from svx-view's ldd); the
+  # vendor library, libGLX_nvidia.so.0, is the driver's.
+  rm -rf device-pack && mkdir -p device-pack
+  # Two packs, each under the 64 MiB a call carries, sent in two calls to one warm machine:
+  # Mesa's software renderer with LLVM (mesa.tar.xz), then the rest, without what
+  # bench/gpu_viewer.sh does not run (device.tar.xz).
+  mesa=(device/lib/libLLVM-15.so.1 device/lib/libicudata.so.72 device/lib/libz3.so.4)
+  tar -cf - "${mesa[@]}" | xz -T0 -8 >device-pack/mesa.tar.xz
+  tar -cf - --exclude=device/glibc --exclude=device/bench --exclude=device/tests/svx_stability_tests \
+    --exclude=device/tests/svx_cuda_tests --exclude=device/tests/svx_interop_tests \
+    "${mesa[@]/#/--exclude=}" device | xz -T0 -8 >device-pack/device.tar.xz
+  du -sh device-pack
 fi
 du -sh device

@@ -29,7 +29,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kBin = std::string(SVX_BINARY_DIR) + "/app/";
+// The programs under test: the build tree's, or SVX_TEST_BINARY_DIR's (a packaged copy on a
+// machine without the build tree, bench/gpu_viewer.sh).
+const std::string kBin = std::string(std::getenv("SVX_TEST_BINARY_DIR") != nullptr
+                                         ? std::getenv("SVX_TEST_BINARY_DIR")
+                                         : SVX_BINARY_DIR) +
+                         "/app/";
 constexpr int kWidth = 256, kHeight = 192;
 
 struct Result {
@@ -342,8 +347,8 @@ TEST_F(ViewerWindow, CudaBackendMatchesSvxRender) {
                          (dir / "ref_cuda.png").string());
   if (ref.code == 3) GTEST_SKIP() << "no CUDA device: " << ref.output;
   ASSERT_EQ(ref.code, 0) << ref.output;
-  std::ofstream(dir / "script_g.txt")
-      << "wait_for_bricks 20\nscreenshot " << (dir / "G.png").string() << "\nquit\n";
+  std::ofstream(dir / "script_g.txt") << "wait_for_bricks 20\nscreenshot " << (dir / "G.png").string()
+                                      << "\nstats " << (dir / "sg.json").string() << "\nquit\n";
   const Result v = run("timeout 60 " + kBin + "svx-view " + (dir / "a.toml").string() +
                        " --backend cuda --script " + (dir / "script_g.txt").string());
   ASSERT_EQ(v.code, 0) << v.output;
@@ -351,6 +356,13 @@ TEST_F(ViewerWindow, CudaBackendMatchesSvxRender) {
   const Diff cpu = diff(shot("G.png"), shot("ref_a.png"));
   std::cout << "CUDA viewer vs CUDA svx-render: max " << same.max << ", " << same.pixels
             << " pixels; vs CPU: max " << cpu.max << ", " << cpu.pixels << " pixels\n";
+  // Interop where the window's OpenGL context is on the CUDA device, else the host path with the
+  // reason (Mesa under Xvfb).
+  const std::string presentation = json("sg.json")["presentation"];
+  std::cout << "CUDA viewer presentation: " << presentation << "\n";
+  EXPECT_TRUE(presentation == "CUDA-GL interop (pixel buffer)" ||
+              presentation.starts_with("host copy: "))
+      << presentation;
   EXPECT_LE(same.max, 1);
   EXPECT_LE(double(same.pixels), 0.005 * kWidth * kHeight);
   EXPECT_LE(cpu.max, 26);
