@@ -31,10 +31,10 @@ namespace fs = std::filesystem;
 
 // The programs under test: the build tree's, or SVX_TEST_BINARY_DIR's (a packaged copy on a
 // machine without the build tree, bench/gpu_viewer.sh).
-const std::string kBin = std::string(std::getenv("SVX_TEST_BINARY_DIR") != nullptr
-                                         ? std::getenv("SVX_TEST_BINARY_DIR")
-                                         : SVX_BINARY_DIR) +
-                         "/app/";
+const std::string kBin = [] {
+  const char* packaged = std::getenv("SVX_TEST_BINARY_DIR");
+  return std::string(packaged != nullptr ? packaged : SVX_BINARY_DIR) + "/app/";
+}();
 constexpr int kWidth = 256, kHeight = 192;
 
 struct Result {
