@@ -347,8 +347,9 @@ TEST_F(ViewerWindow, CudaBackendMatchesSvxRender) {
                          (dir / "ref_cuda.png").string());
   if (ref.code == 3) GTEST_SKIP() << "no CUDA device: " << ref.output;
   ASSERT_EQ(ref.code, 0) << ref.output;
-  std::ofstream(dir / "script_g.txt") << "wait_for_bricks 20\nscreenshot " << (dir / "G.png").string()
-                                      << "\nstats " << (dir / "sg.json").string() << "\nquit\n";
+  std::ofstream(dir / "script_g.txt")
+      << "wait_for_bricks 20\nscreenshot " << (dir / "G.png").string() << "\nstats "
+      << (dir / "sg.json").string() << "\nquit\n";
   const Result v = run("timeout 60 " + kBin + "svx-view " + (dir / "a.toml").string() +
                        " --backend cuda --script " + (dir / "script_g.txt").string());
   ASSERT_EQ(v.code, 0) << v.output;
