@@ -1,4 +1,4 @@
-// svx-accuracy: what accuracy costs in time (DESIGN §5, docs/ACCURACY.md). One invocation builds
+// svx-accuracy: what accuracy costs in time (ARCHITECTURE §5, docs/ACCURACY.md). One invocation builds
 // one or more databases of one input with one set of build knobs, renders them headless on the
 // CPU backend at every octree level (and at pixel tolerances, and with effect sets), and
 // appends one JSON line per database to --out: build time, database bytes, split fractions,

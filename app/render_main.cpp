@@ -1,4 +1,4 @@
-// svx-render: headless rendering of an octree database (DESIGN §4). A scene file
+// svx-render: headless rendering of an octree database (ARCHITECTURE §4). A scene file
 // (configs/scenes/*.toml, docs/RENDERING.md) gives the camera or camera path, transfer
 // function, lighting, tolerance, mode and effects; flags override it. Writes PNG frames, an
 // optional float image and a stats JSON with one entry per frame.

@@ -1,4 +1,4 @@
-// svx-view: the interactive viewer of an octree database (DESIGN §4, docs/VIEWER.md). Opens a
+// svx-view: the interactive viewer of an octree database (ARCHITECTURE §4, docs/VIEWER.md). Opens a
 // window on the scene file's view (or the database's default), with live transfer-function
 // editing, camera modes, tolerance / reconstruction / effect controls and a stats overlay;
 // `--script FILE` replays interactions for tests and demos.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The accuracy sweep (docs/ACCURACY.md, DESIGN §5): every accuracy knob — N, M, separation
+# The accuracy sweep (docs/ACCURACY.md, ARCHITECTURE §5): every accuracy knob — N, M, separation
 # threshold, Lloyd cap vs exact 2-means, octree level / pixel tolerance, reconstruction
 # (split / nearest / trilinear), effects — each with build time, database bytes, frame time and
 # error against the exact analytic render; then the paper's claims on the real volumes of data/.

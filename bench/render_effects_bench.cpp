@@ -1,4 +1,4 @@
-// The cost of each effect (DESIGN §4: "an unused effect costs nothing, and the cost of each
+// The cost of each effect (ARCHITECTURE §4: "an unused effect costs nothing, and the cost of each
 // effect is measured"), CPU backend. One synthetic split database (intersecting labels: box,
 // spheres, torus, slab, shell; 128³, N = 2, S = 16) is written once; each benchmark renders the
 // same 320×240 view at pixel tolerance 1 with one effect set, bricks already resident, so the

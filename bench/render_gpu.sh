@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CPU vs CUDA rendering on one GPU machine, in one go (DESIGN §4, docs/RENDERING.md §Bench):
+# CPU vs CUDA rendering on one GPU machine, in one go (ARCHITECTURE §4, docs/RENDERING.md §Bench):
 #  (a) a label volume (svx synth --preset intersecting, ≥ 2048³ by default) built as split voxels
 #      and as a linear grid pyramid — or prebuilt databases given as arguments. The build uses
 #      bench/svx_fixture_build (the same library path as a one-rank svx-build, without MPI: GPU

@@ -1,5 +1,5 @@
 #pragma once
-// The dominant-value resampling that inner octree levels use (DESIGN §2, paper §4.2): a grid
+// The dominant-value resampling that inner octree levels use (ARCHITECTURE §2, paper §4.2): a grid
 // sample that covers a region of a finer split voxel takes whichever of F and B occupies more
 // of that region, estimated by sampling the sharp value on a 3×3×3 lattice of sub-cell centres
 // (odd, so there is never a tie).

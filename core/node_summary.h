@@ -1,5 +1,5 @@
 #pragma once
-// What the renderer needs to know about a node without loading its brick (DESIGN §2): the value
+// What the renderer needs to know about a node without loading its brick (ARCHITECTURE §2): the value
 // range and a 256-bin occupancy mask of the node's whole subtree, so it can skip a node — and
 // everything below it — that the *current* transfer function makes transparent, and whether the
 // subtree is constant (then no brick record is stored and nothing below needs visiting). A

@@ -1,5 +1,5 @@
 #pragma once
-// The 4-byte plane code of the split-voxel encodings (DESIGN §1, docs/FORMAT.md §4):
+// The 4-byte plane code of the split-voxel encodings (ARCHITECTURE §1, docs/FORMAT.md §4):
 //
 //   bits  0..9   u  octahedral normal coordinate, code 0..1022 (1023 unused)
 //   bits 10..19  v  octahedral normal coordinate, code 0..1022

@@ -54,7 +54,7 @@ class SplitBrick {
   std::vector<uint16_t> back_;
 };
 
-// A brick of G³ plain grid values: the nearest / linear baseline pyramids (DESIGN §2).
+// A brick of G³ plain grid values: the nearest / linear baseline pyramids (ARCHITECTURE §2).
 class GridBrick {
  public:
   GridBrick() = default;

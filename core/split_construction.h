@@ -1,5 +1,5 @@
 #pragma once
-// Construction of one split voxel from a grid block (DESIGN §1, paper §4.1).
+// Construction of one split voxel from a grid block (ARCHITECTURE §1, paper §4.1).
 //
 // The block holds (N + 2M)³ samples, x fastest: the N³ samples the split voxel stands for plus
 // M overlap layers on every side. Sample (i, j, k), i ∈ [0, N + 2M), has its centre at

@@ -1,5 +1,5 @@
 #pragma once
-// The split-voxel primitive (DESIGN §1): two values, front F and back B, and an oriented
+// The split-voxel primitive (ARCHITECTURE §1): two values, front F and back B, and an oriented
 // feature plane n·q + d = 0 in block-local centred coordinates. A split voxel represents an
 // N³ block; its local coordinate q spans [-0.5, 0.5]³, the block centre is q = 0, and a voxel
 // (sample) i ∈ [0, N) of the block has its centre at q = (i + 0.5) / N − 0.5 on each axis.

@@ -1,5 +1,5 @@
 #pragma once
-// 1-D 2-means clustering of a block's sample values (DESIGN §1, intensities).
+// 1-D 2-means clustering of a block's sample values (ARCHITECTURE §1, intensities).
 //
 // In one dimension every 2-means partition is a threshold: a value belongs to the high cluster
 // iff v ≥ high_from. Two solvers:

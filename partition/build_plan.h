@@ -1,5 +1,5 @@
 #pragma once
-// The deterministic plan of a build (DESIGN §3) as pure functions: which ranks build which
+// The deterministic plan of a build (ARCHITECTURE §3) as pure functions: which ranks build which
 // z-slabs, the work units, the overlap halo, and the memory a unit needs.
 //
 //   * Slabs are aligned to subtrees: the slab depth k is the coarsest depth whose z-layers of

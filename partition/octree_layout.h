@@ -1,6 +1,6 @@
 #pragma once
 // The brick grid of every octree level, as pure functions of the volume size, the split-voxel
-// width N and the brick size S (DESIGN §2). Depth 0 is the root; depth D−1 holds the leaves.
+// width N and the brick size S (ARCHITECTURE §2). Depth 0 is the root; depth D−1 holds the leaves.
 //
 //   cell   — one split voxel (or one grid value of a baseline pyramid); at the leaves it covers
 //            N³ source voxels, and each level up doubles its width;

@@ -64,7 +64,7 @@ class ChildLevel {
 };
 
 // Fills the padded sample grid of split node `key` (one depth above `children`) with the
-// dominant values of its children's split voxels (DESIGN §2). One grid sample spans 2/N child
+// dominant values of its children's split voxels (ARCHITECTURE §2). One grid sample spans 2/N child
 // cells per axis; samples past the volume's faces clamp to the nearest face sample.
 void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, const NodeKey& key,
                         const SplitParams& params, struct BrickSamples& samples);

@@ -1,5 +1,5 @@
 #pragma once
-// The baseline pyramids' parent rule (DESIGN §2): a parent value from up to 8 child values
+// The baseline pyramids' parent rule (ARCHITECTURE §2): a parent value from up to 8 child values
 // (children outside the volume are left out). nearest: the mode for labels (ties → smaller
 // label), the lower median for intensities; linear: the average, rounded half up.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The overlap that crosses a slab boundary (DESIGN §3): `halo_cells` cell layers of one depth,
+// The overlap that crosses a slab boundary (ARCHITECTURE §3): `halo_cells` cell layers of one depth,
 // over the whole x-y extent, taken from a neighbour rank's committed units and sent over MPI.
 // Cells are packed as the split-voxel encoding (plane code, F, B), 8 bytes per cell.
 

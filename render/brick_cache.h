@@ -1,5 +1,5 @@
 #pragma once
-// The LRU brick cache (DESIGN §4): which node's brick sits in which slot of the backend's brick
+// The LRU brick cache (ARCHITECTURE §4): which node's brick sits in which slot of the backend's brick
 // pool (device memory for CUDA, host memory for the CPU backend). The pool itself belongs to the
 // backend; this class only decides slots, so one policy serves both.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The compact per-frame index of the octree cut that the traversal walks (DESIGN §4): a
+// The compact per-frame index of the octree cut that the traversal walks (ARCHITECTURE §4): a
 // flattened octree, POD, rebuilt on the CPU each frame and uploaded as one array.
 //
 // Node 0 is the root. An inner node's eight children are contiguous at first_child + i, child

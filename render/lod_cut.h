@@ -1,5 +1,5 @@
 #pragma once
-// The view-dependent octree cut (DESIGN §4, paper §5), chosen on the CPU each frame.
+// The view-dependent octree cut (ARCHITECTURE §4, paper §5), chosen on the CPU each frame.
 //
 // A node of depth d is refined while the projected size of its cells exceeds the pixel
 // tolerance: cell_world_width(d) · focal_px / distance(eye, nearest point of the node's box)

@@ -1,5 +1,5 @@
 #pragma once
-// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (DESIGN §4, paper
+// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (ARCHITECTURE §4, paper
 // §5). One call traces one pixel:
 //
 //  1. clip the ray to the volume box [0, extent] (t ≥ 0, so a camera inside the volume starts

@@ -1,5 +1,5 @@
 #pragma once
-// One frame, end to end (DESIGN §4): choose the cut on the CPU (render/lod_cut.h), bring its
+// One frame, end to end (ARCHITECTURE §4): choose the cut on the CPU (render/lod_cut.h), bring its
 // bricks into the cache (render/brick_cache.h) from the loader threads
 // (render/brick_loader.h), fix each brick leaf to a cache slot — or, while its brick is still
 // loading, to the nearest resident ancestor's — and hand the flattened cut to the backend,

@@ -1,5 +1,5 @@
 #pragma once
-// The 1-D transfer function (DESIGN §4): what a sample value looks like. Two forms, as in the
+// The 1-D transfer function (ARCHITECTURE §4): what a sample value looks like. Two forms, as in the
 // database metadata's `transfer_function` (docs/FORMAT.md §7) and the scene files
 // (docs/RENDERING.md):
 //

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Distributed build of one svx job (DESIGN §3): one MPI rank per node, each building its z-slab
+# Distributed build of one svx job (ARCHITECTURE §3): one MPI rank per node, each building its z-slab
 # with all the cores of its task, rank 0 then merging into one database.
 #
 #   SVX_JOB=configs/build-cluster.toml sbatch --nodes=8 slurm/build.sbatch

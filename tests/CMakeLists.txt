@@ -30,7 +30,7 @@ endif()
 if(TARGET svx-view)
   add_subdirectory(viewer)  # the viewer under Xvfb (tests/viewer/CMakeLists.txt)
 endif()
-# Hard cases across primitive, build and both render backends (DESIGN §5), label `stability`;
+# Hard cases across primitive, build and both render backends (ARCHITECTURE §5), label `stability`;
 # the render cases' CUDA instances skip where there is no device (bench/gpu_stability.sh runs
 # them on a GPU machine).
 if(TARGET svx_accuracy)

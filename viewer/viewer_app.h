@@ -1,5 +1,5 @@
 #pragma once
-// `svx-view`: the interactive window (DESIGN §4). GLFW + OpenGL 3.3 core; each rendered frame
+// `svx-view`: the interactive window (ARCHITECTURE §4). GLFW + OpenGL 3.3 core; each rendered frame
 // becomes a texture drawn full screen (viewer/gl_presenter.h) — from host memory, or on the
 // CUDA backend straight from the device (viewer/cuda_gl_buffer.h); Dear ImGui draws the
 // controls, the transfer-function editor and the stats overlay over it. The renderer runs in

@@ -1,5 +1,5 @@
 // The split-voxel primitive: planes recovered on analytic half-spaces and spheres within the
-// bounds stated here, and the hard cases of DESIGN §5 — constant blocks, label-frequency ties,
+// bounds stated here, and the hard cases of ARCHITECTURE §5 — constant blocks, label-frequency ties,
 // coincident barycentres, one-voxel slivers, a single outlier, extreme values, every N and M —
 // finite, correct and deterministic.
 

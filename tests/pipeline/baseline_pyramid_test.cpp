@@ -1,4 +1,4 @@
-// The nearest and linear baseline pyramids (DESIGN §2) against a brute-force pyramid computed
+// The nearest and linear baseline pyramids (ARCHITECTURE §2) against a brute-force pyramid computed
 // here, independently of pipeline/grid_reduce.h: every cell inside the volume of every depth,
 // on a small odd-sized volume whose edges leave parents with 1, 2 or 4 children.
 //

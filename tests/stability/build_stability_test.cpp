@@ -1,4 +1,4 @@
-// Hard cases of the build (DESIGN §5): constant and near-constant volumes, one-voxel and
+// Hard cases of the build (ARCHITECTURE §5): constant and near-constant volumes, one-voxel and
 // degenerate volumes, slivers, planes through voxel centres, extreme values through every
 // voxel type (u16 0/65535, i16 −32768/32767, f32 NaN/Inf/denormals/extremes), ties everywhere —
 // each builds a finite database whose leaves reproduce the input where the method says they

@@ -1,4 +1,4 @@
-// Hard cases of the primitive (DESIGN §5): degenerate and adversarial blocks through split
+// Hard cases of the primitive (ARCHITECTURE §5): degenerate and adversarial blocks through split
 // construction, the plane codec, 2-means and dominant-value resampling, and the value mapping
 // of extreme and non-finite inputs (io/value_mapping.h). Every case asserts finite, correct and
 // deterministic output. tests/core covers the nominal behaviour; these are the edges.

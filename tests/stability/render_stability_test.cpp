@@ -1,4 +1,4 @@
-// Hard cases of both render backends (DESIGN §5): rays along the axes, through brick edges and
+// Hard cases of both render backends (ARCHITECTURE §5): rays along the axes, through brick edges and
 // corners, parallel to split planes through voxel centres and cell faces, grazing the volume;
 // cameras inside the volume, on its faces, edges and corners, and exactly on brick corners;
 // degenerate images and fields of view; image sizes off the tile and CUDA block grid; frames of
