@@ -6,7 +6,7 @@
 // against the reference frame.
 //
 //   svx-accuracy scene  --scene labels|intensity --dims 128 --recon split,nearest,linear ...
-//       reference = the exact analytic render of the scene (tests/render/render_test_support.h)
+//       reference = the exact analytic render of the scene (accuracy/analytic_render.h)
 //   svx-accuracy volume data/bonsai.nii.gz --kind intensity --recon split,nearest,linear ...
 //       reference = the full-resolution nearest render (leaf level of the nearest pyramid)
 
@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "accuracy/accuracy_scenes.h"
+#include "accuracy/analytic_render.h"
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
 #include "core/error.h"
@@ -36,7 +37,6 @@
 #include "render/renderer.h"
 #include "render/scene_file.h"
 #include "synth/volume_generator.h"
-#include "tests/render/render_test_support.h"
 
 namespace {
 
@@ -68,12 +68,6 @@ struct Options {
   std::string png_dir;
   std::string png_prefix;  // set per input: scene name or volume file stem
 };
-
-std::vector<Rgba> to_rgba(const std::vector<render::testing::Pixel>& p) {
-  std::vector<Rgba> out(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) out[i] = {float(p[i].r), float(p[i].g), float(p[i].b), float(p[i].a)};
-  return out;
-}
 
 Reconstruction parse_recon(const std::string& s) {
   if (s == "split") return Reconstruction::kSplit;
@@ -303,7 +297,7 @@ void run_scene(const Options& o) {
       tf = accuracy::intensity_scene_tf();
     }
     const render::TransferTable table(tf, 8);
-    const std::vector<Rgba> reference = to_rgba(render::testing::analytic_render(scene, cam, table.entries()));
+    const std::vector<Rgba> reference = accuracy::to_rgba(accuracy::analytic_render(scene, cam, table.entries()));
     Options named = o;
     named.png_prefix = o.scene;
     nlohmann::json j = measure(named, b, recon, tf, cam, reference, kind == ValueKind::kLabel, &scene);

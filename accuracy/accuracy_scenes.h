@@ -3,7 +3,7 @@
 // Geometry is a fixed fraction of the volume size D, offset from the voxel grid, and the shapes
 // are disjoint, so the union of their surfaces is exactly the set of material interfaces (the
 // plane metrics rely on it) and every surface has a closed-form ray interval
-// (tests/render/render_test_support.h renders them exactly):
+// (accuracy/analytic_render.h renders them exactly):
 //
 //   sphere  centre (0.32, 0.35, 0.40)·D + 0.13, radius 0.20·D
 //   box     [0.58, 0.15, 0.20]·D + 0.37 .. [0.85, 0.45, 0.60]·D + 0.37

@@ -155,4 +155,24 @@ uint64_t bleeding_pixels(const std::vector<render::Rgba>& image, int channel, fl
   return n;
 }
 
+ReferenceError compare_to_reference(const std::vector<render::Rgba>& got,
+                                    const std::vector<ReferencePixel>& want) {
+  ReferenceError e;
+  double sum = 0;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const double d[4] = {got[i].r - want[i].r, got[i].g - want[i].g, got[i].b - want[i].b, got[i].a - want[i].a};
+    double m = 0;
+    for (double x : d) {
+      sum += x * x;
+      m = std::max(m, std::abs(x));
+    }
+    e.max_abs = std::max(e.max_abs, m);
+    if (m > 0.1) ++bad;
+  }
+  e.rmse = std::sqrt(sum / double(4 * got.size()));
+  e.bad_fraction = double(bad) / double(got.size());
+  return e;
+}
+
 }  // namespace svx::accuracy

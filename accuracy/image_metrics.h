@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "accuracy/analytic_render.h"
 #include "render/vec_math.h"
 
 namespace svx::accuracy {
@@ -28,6 +29,15 @@ struct ImageError {
   double silhouette_max = 0.0;
   uint64_t silhouette_xor = 0;  // pixels inside exactly one of the two masks
 };
+
+// A frame against the exact reference (accuracy/analytic_render.h), in double precision.
+struct ReferenceError {
+  double rmse = 0;          // over all RGBA channels of all pixels
+  double max_abs = 0;       // largest channel difference
+  double bad_fraction = 0;  // pixels with some channel off by more than 0.1
+};
+ReferenceError compare_to_reference(const std::vector<render::Rgba>& got,
+                                    const std::vector<ReferencePixel>& want);
 
 struct ImageErrorOptions {
   float alpha_threshold = 0.5f;

@@ -12,6 +12,7 @@ function(svx_add_test_suite name folder)
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main svx_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SVX_TEST_DATA_DIR="${SVX_TEST_DATA_DIR}"
     SVX_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -25,7 +26,7 @@ svx_add_test_suite(svx_pipeline_tests pipeline svx_merge svx_pipeline svx_io)
 svx_add_test_suite(svx_merge_tests merge svx_merge svx_io)
 svx_add_test_suite(svx_synth_tests synth svx_synth)
 if(TARGET svx_render)
-  svx_add_test_suite(svx_render_tests render svx_render svx_merge svx_synth)
+  svx_add_test_suite(svx_render_tests render svx_accuracy svx_render svx_merge svx_synth)
 endif()
 if(TARGET svx-view)
   add_subdirectory(viewer)  # the viewer under Xvfb (tests/viewer/CMakeLists.txt)
@@ -62,4 +63,12 @@ if(SVX_MPIRUN)
                    ${PROJECT_BINARY_DIR}/app)
   set_tests_properties(slurm.check_scripts PROPERTIES LABELS slurm RESOURCE_LOCK mpi TIMEOUT 300
                        ENVIRONMENT "${svx_mpi_env}")
+endif()
+
+# The include rule of docs/ARCHITECTURE.md §6 (who may include whom), over every source file.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME style.include_rule
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
+  set_tests_properties(style.include_rule PROPERTIES LABELS style)
 endif()

@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/support/temp_dir.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -36,12 +38,7 @@ CommandResult run(const std::string& command) {
 const std::string kBin = std::string(SVX_BINARY_DIR) + "/app/";
 const std::string kData = SVX_TEST_DATA_DIR;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("svx-cli-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path temp_dir(const std::string& name) { return svx::testing::fresh_temp_dir("cli-" + name); }
 
 TEST(Cli, BuildsARealSegmentationAndVerifiesIt) {
   const fs::path dir = temp_dir("torso");

@@ -19,7 +19,7 @@ if(TARGET svx_viewer)
   add_executable(svx_interop_tests cuda_gl_interop_test.cpp)
   target_include_directories(svx_interop_tests SYSTEM PRIVATE ${SVX_EGL_INCLUDE_DIR})
   target_link_libraries(svx_interop_tests PRIVATE
-    svx_viewer svx_render svx_merge svx_synth OpenGL::GL CUDA::cudart ${CMAKE_DL_LIBS}
+    svx_viewer svx_accuracy svx_render svx_merge svx_synth OpenGL::GL CUDA::cudart ${CMAKE_DL_LIBS}
     GTest::gtest_main svx_warnings)
   gtest_discover_tests(svx_interop_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cuda)
 endif()

@@ -26,7 +26,7 @@
 
 #include "render/renderer.h"
 #include "tests/cuda/egl_context.h"
-#include "tests/render/render_test_support.h"
+#include "tests/support/render_databases.h"
 #include "viewer/cuda_gl_buffer.h"
 #include "viewer/frame_pixels.h"
 #include "viewer/gl_presenter.h"
@@ -63,7 +63,7 @@ std::string gl_renderer() {
   return s != nullptr ? s : "?";
 }
 
-// two_label_scene (tests/render/render_test_support.h), 3 levels of 8³ bricks; built once.
+// two_label_scene (tests/support/render_databases.h), 3 levels of 8³ bricks; built once.
 const fs::path& database() {
   static const fs::path db = build_split_db(two_label_scene(), temp_dir("interop"), 2, 2, 8);
   return db;

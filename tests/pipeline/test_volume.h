@@ -11,16 +11,10 @@
 #include <vector>
 
 #include "core/index3.h"
+#include "tests/support/temp_dir.h"
 
 namespace svx::testing {
 
-inline std::filesystem::path fresh_temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("svx-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 // Writes a u8 raw volume, value f(x, y, z) at voxel (x, y, z), x fastest.
 inline void write_u8_volume(const std::filesystem::path& path, Index3 dims,

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/renderer.h"
-#include "render_test_support.h"
+#include "tests/support/render_databases.h"
 
 namespace svx::render {
 namespace {
@@ -29,17 +29,9 @@ std::vector<Rgba> render_frame(Renderer& r, const CameraView& cam, float tol, Mo
   return img;
 }
 
-void report(const char* name, const ImageError& e) {
+void report(const char* name, const ReferenceError& e) {
   std::printf("[measured] %s: rmse %.5f max %.4f bad(>0.1) %.4f\n", name, e.rmse, e.max_abs, e.bad_fraction);
   ::testing::Test::RecordProperty(std::string(name) + "_rmse", std::to_string(e.rmse));
-}
-
-synth::Scene sphere_scene() {
-  synth::Scene s;
-  s.dims = {64, 64, 64};
-  s.kind = ValueKind::kLabel;
-  s.shapes.push_back({synth::Sphere{{31.3, 32.6, 30.9}, 20.2}, 1});
-  return s;
 }
 
 class RenderFixture : public ::testing::Test {
@@ -68,7 +60,7 @@ TEST_F(RenderFixture, SemiTransparentSphereMatchesExactIntegral) {
   const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 96, 96);
   const auto img = render_frame(r, cam, 0.05f, Mode::kSplit);
   const auto ref = analytic_render(sphere_scene(), cam, r.transfer_table().entries());
-  const ImageError e = compare(img, ref);
+  const ReferenceError e = compare_to_reference(img, ref);
   report("sphere_split_leaf", e);
   EXPECT_LT(e.rmse, 0.02);
   EXPECT_LT(e.bad_fraction, 0.02);
@@ -82,7 +74,7 @@ TEST_F(RenderFixture, CoarserLevelsStayClose) {
   const auto a = render_frame(r, cam, 0.05f, Mode::kSplit, 0, &fine);
   const auto b = render_frame(r, cam, 8.0f, Mode::kSplit, 0, &coarse);
   EXPECT_LT(coarse.cut.brick_leaves, fine.cut.brick_leaves);
-  const ImageError e = compare(b, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(b, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
   report("sphere_split_tolerance8", e);
   EXPECT_LT(e.rmse, 0.05);
 }
@@ -118,14 +110,14 @@ TEST_F(RenderFixture, NoForeignLabelColours) {
   }
   Renderer rs(split, {});
   rs.set_transfer_function(tf);
-  const ImageError e = compare(render_frame(rs, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, rs.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(render_frame(rs, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, rs.transfer_table().entries()));
   report("box_sphere_labels_split", e);
   // N = 2: a split voxel is 2³ voxels, and cells where the box, the sphere and the background
   // meet hold three labels, which one split voxel cannot (the nearest grid is at voxel size).
   EXPECT_LT(e.rmse, 0.07);
   Renderer rn(nearest, {});
   rn.set_transfer_function(tf);
-  const ImageError en = compare(render_frame(rn, cam, 0.05f, Mode::kNearest), analytic_render(s, cam, rn.transfer_table().entries()));
+  const ReferenceError en = compare_to_reference(render_frame(rn, cam, 0.05f, Mode::kNearest), analytic_render(s, cam, rn.transfer_table().entries()));
   report("box_sphere_labels_nearest", en);
   EXPECT_LT(en.rmse, 0.03);
 }
@@ -147,7 +139,7 @@ TEST_F(RenderFixture, IntensitySlabAndSphere) {
   Renderer r(db, {});
   r.set_transfer_function(tf);
   const CameraView cam = make_camera({90, -50, 60}, {28, 20, 24}, {0, 0, 1}, 40, 90, 70);
-  const ImageError e = compare(render_frame(r, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(render_frame(r, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, r.transfer_table().entries()));
   report("intensity_slab_sphere_split", e);
   EXPECT_LT(e.rmse, 0.02);
 }
@@ -166,7 +158,7 @@ TEST_F(RenderFixture, TrilinearBaselineIsClose) {
   Renderer r(db, {});
   r.set_transfer_function(tf);
   const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 96, 96);
-  const ImageError e = compare(render_frame(r, cam, 0.05f, Mode::kTrilinear), analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(render_frame(r, cam, 0.05f, Mode::kTrilinear), analytic_render(s, cam, r.transfer_table().entries()));
   report("sphere_trilinear_leaf", e);
   EXPECT_LT(e.rmse, 0.04);
 }
@@ -194,7 +186,7 @@ TEST_F(RenderFixture, HardRays) {
   for (const Case& c : cases) {
     const auto img = render_frame(r, c.cam, 0.05f, Mode::kSplit);
     for (const Rgba& p : img) ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.a) && p.a <= 1.0001f) << c.name;
-    const ImageError e = compare(img, analytic_render(sphere_scene(), c.cam, tt));
+    const ReferenceError e = compare_to_reference(img, analytic_render(sphere_scene(), c.cam, tt));
     report(c.name, e);
     EXPECT_LT(e.rmse, c.rmse) << c.name;
   }
@@ -215,7 +207,7 @@ TEST_F(RenderFixture, RaysParallelToSplitPlanes) {
   const CameraView cam = make_camera({-40, 20, 20.25f}, {20, 20, 20.25f}, {0, 0, 1}, 30, 41, 41);
   const auto img = render_frame(r, cam, 0.05f, Mode::kSplit);
   for (const Rgba& p : img) ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.a));
-  const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(img, analytic_render(s, cam, r.transfer_table().entries()));
   report("slab_edge_on", e);
   // The rows whose rays run in the slab's faces are ambiguous (closed surface vs quantised
   // plane offset); the rest is exact.
@@ -233,7 +225,7 @@ TEST_F(RenderFixture, OneVoxelVolume) {
   Renderer r(db, {});
   r.set_transfer_function(labels_tf({{1, {1, 1, 1}, 1.5f}}));
   const CameraView cam = make_camera({2.5f, -1.7f, 2.1f}, {0.5f, 0.5f, 0.5f}, {0, 0, 1}, 40, 32, 32);
-  const ImageError e = compare(render_frame(r, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(render_frame(r, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, r.transfer_table().entries()));
   report("one_voxel", e);
   EXPECT_LT(e.max_abs, 1e-4);
 }

@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "render/renderer.h"
-#include "render_test_support.h"
+#include "tests/support/render_databases.h"
 
 namespace svx::render {
 namespace {
@@ -56,7 +56,7 @@ TEST_F(Streaming, TransferFunctionChangeReadsNoBrick) {
   EXPECT_EQ(r.loader_counters().requested, before.requested);
   EXPECT_EQ(s.bricks_uploaded, 0u);
   EXPECT_GT(s.cut.transparent, 0u);  // nodes holding only labels 0 and 2 are skipped now
-  const ImageError e = compare(b, analytic_render(two_label_scene(), kCam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(b, analytic_render(two_label_scene(), kCam, r.transfer_table().entries()));
   std::printf("[measured] tf_change: rmse %.5f\n", e.rmse);
   EXPECT_LT(e.rmse, 0.03);
 }
@@ -101,7 +101,7 @@ TEST_F(Streaming, CacheSmallerThanDatabase) {
   const FrameStats s = frame(few, kCam, 0.05f, img);
   EXPECT_TRUE(s.cut.budget_limited);
   EXPECT_LE(s.cut.brick_leaves, few.cache().slots());
-  const ImageError e = compare(img, analytic_render(two_label_scene(), kCam, few.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(img, analytic_render(two_label_scene(), kCam, few.transfer_table().entries()));
   std::printf("[measured] budget_limited (12 slots): rmse %.5f, %llu brick leaves\n", e.rmse,
               static_cast<unsigned long long>(s.cut.brick_leaves));
   EXPECT_LT(e.rmse, 0.12);
@@ -151,7 +151,7 @@ TEST(HugeSparse, Renders4096CubedExactly) {
     for (float tol : {0.5f, 8.0f}) {
       std::vector<Rgba> img;
       const FrameStats st = frame(r, cam, tol, img);
-      const ImageError e = compare(img, analytic_render(s, cam, r.transfer_table().entries()));
+      const ReferenceError e = compare_to_reference(img, analytic_render(s, cam, r.transfer_table().entries()));
       std::printf("[measured] huge_sparse tol %.1f: rmse %.6f max %.5f, %llu brick leaves, depth %d\n", tol, e.rmse,
                   e.max_abs, static_cast<unsigned long long>(st.cut.brick_leaves), st.cut.max_depth);
       EXPECT_LT(e.max_abs, 2e-3);

@@ -7,7 +7,7 @@
 //
 // Every render case is instantiated once per backend (Backend/<suite>.<case>/Cpu and …/Cuda).
 // Each frame is finite, within a stated error of the exact analytic render
-// (tests/render/render_test_support.h) and deterministic: bit-identical on one and two TBB
+// (tests/support/render_databases.h) and deterministic: bit-identical on one and two TBB
 // threads on the CPU, bit-identical run to run on CUDA. A CUDA frame is also compared with the
 // CPU frame of the same settings (expect_matches_cpu). The CUDA instances skip, with the reason,
 // where CUDA cannot run (no device, or svx built without nvcc).
@@ -28,7 +28,7 @@
 #include "accuracy/plane_metrics.h"
 #include "io/database_reader.h"
 #include "render/renderer.h"
-#include "tests/render/render_test_support.h"
+#include "tests/support/render_databases.h"
 
 namespace svx::render {
 
@@ -202,14 +202,6 @@ std::string backend_param_name(const ::testing::TestParamInfo<BackendKind>& info
   return backend_name(info.param);
 }
 
-synth::Scene sphere_scene() {
-  synth::Scene s;
-  s.dims = {64, 64, 64};
-  s.kind = ValueKind::kLabel;
-  s.shapes.push_back({synth::Sphere{{31.3, 32.6, 30.9}, 20.2}, 1});
-  return s;
-}
-
 // A slab whose faces run exactly through voxel centres (z = 16.5, 23.5) and one whose faces
 // are cell faces (z = 16, 24), in separate volumes.
 synth::Scene slab_scene(double lo, double hi) {
@@ -256,13 +248,13 @@ class StabilityRender : public BackendTest {
   }
   // Renders the split sphere with `cam`: sane, deterministic, within `rmse` of the analytic
   // render (and, on CUDA, of the CPU frame).
-  ImageError check_sphere(const CameraView& cam, double rmse, const std::string& what,
+  ReferenceError check_sphere(const CameraView& cam, double rmse, const std::string& what,
                           float tol = 0.05f) {
     Subject s = subject(*sphere_split_);
     s.set_transfer_function(sphere_tf());
     const auto img = s.deterministic(settings(cam, tol, Mode::kSplit), what.c_str());
     expect_sane(img, what.c_str());
-    const ImageError e = compare(img, analytic_render(sphere_scene(), cam, s.table()));
+    const ReferenceError e = compare_to_reference(img, analytic_render(sphere_scene(), cam, s.table()));
     std::printf("[measured] %s %s: rmse %.5f max %.4f\n", backend_name(backend()), what.c_str(),
                 e.rmse, e.max_abs);
     EXPECT_LT(e.rmse, rmse) << what;
@@ -390,7 +382,7 @@ TEST_P(StabilityRender, OpaqueExtinctionStaysBounded) {
     expect_sane(s.frame(settings(cam, 1.0f, Mode::kSplit, e), "opaque"), "opaque");
   }
   const auto img = s.frame(settings(cam, 0.05f, Mode::kSplit), "opaque");
-  const ImageError err = compare(img, analytic_render(sphere_scene(), cam, s.table()));
+  const ReferenceError err = compare_to_reference(img, analytic_render(sphere_scene(), cam, s.table()));
   EXPECT_LT(err.rmse, 0.1);  // opaque: only silhouette pixels differ
 }
 
@@ -427,7 +419,7 @@ TEST_P(StabilityRender, NearestAndTrilinearAreThreadIndependentAtBrickEdges) {
       expect_sane(l.deterministic(settings(cam, 0.05f, Mode::kTrilinear, e), "trilinear"),
                   "trilinear");
     }
-    const ImageError en = compare(n.frame(settings(cam, 0.05f, Mode::kNearest), "nearest"),
+    const ReferenceError en = compare_to_reference(n.frame(settings(cam, 0.05f, Mode::kNearest), "nearest"),
                                   analytic_render(sphere_scene(), cam, n.table()));
     EXPECT_LT(en.rmse, 0.03);
   }
@@ -520,7 +512,7 @@ TEST_P(StabilityRender, RaysParallelToSplitPlanes) {
       for (float dz : {0.0f, -1e-3f, 1e-3f}) {
         const CameraView moved =
             make_camera({-40, 20, z + dz}, {20, 20, z + dz}, {0, 0, 1}, 30, 41, 41);
-        best = std::min(best, compare(img, analytic_render(scene, moved, s.table())).rmse);
+        best = std::min(best, compare_to_reference(img, analytic_render(scene, moved, s.table())).rmse);
       }
       std::printf("[measured] %s %s z=%.1f: rmse %.5f\n", backend_name(backend()), c.name, z, best);
       EXPECT_LT(best, 0.05) << c.name << " z " << z;
@@ -540,7 +532,7 @@ TEST_P(StabilityRender, FlatVolumeOneVoxelThick) {
   const CameraView cam = make_camera({24, 20, 60}, {24, 20, 0.5f}, {0, 1, 0}, 50, 48, 48);
   const auto img = s.deterministic(settings(cam, 0.05f, Mode::kSplit), "flat");
   expect_sane(img, "flat");
-  const ImageError e = compare(img, analytic_render(scene, cam, s.table()));
+  const ReferenceError e = compare_to_reference(img, analytic_render(scene, cam, s.table()));
   EXPECT_LT(e.rmse, 0.08);
 }
 
@@ -561,7 +553,7 @@ TEST_P(StabilityRender, SixteenBitLabelsAtTheTopOfTheRange) {
   const CameraView cam = make_camera({-30, -20, 50}, {16, 16, 16}, {0, 0, 1}, 40, 48, 48);
   const auto img = s.deterministic(settings(cam, 0.05f, Mode::kSplit), "u16");
   expect_sane(img, "u16");
-  const ImageError e = compare(img, analytic_render(scene, cam, s.table()));
+  const ReferenceError e = compare_to_reference(img, analytic_render(scene, cam, s.table()));
   std::printf("[measured] %s u16 labels: rmse %.5f\n", backend_name(backend()), e.rmse);
   EXPECT_LT(e.rmse, 0.08);
   for (const Rgba& p : img) ASSERT_EQ(p.g, 0.0f);  // no value between the two labels appears
@@ -578,7 +570,7 @@ TEST_P(StabilityRender, FixedLevelCutsStopAtTheRequestedDepth) {
     const auto img = s.frame(settings(cam, 0.0f, Mode::kSplit, 0, d), "level", 0, &st);
     expect_sane(img, "level");
     EXPECT_EQ(st.cut.max_depth, int(d));
-    const double e = compare(img, ref).rmse;
+    const double e = compare_to_reference(img, ref).rmse;
     EXPECT_LT(e, 0.2);
     previous = std::min(previous, e);
   }
@@ -613,7 +605,7 @@ TEST_P(StabilityRender, ConstantInnerNodesWithDetailBelow) {
   expect_sane(refined, "refined");
   EXPECT_GT(a.cut.brick_leaves, 0u);
   EXPECT_EQ(a.cut.max_depth, int(s.header().depth_count) - 1);
-  const double ek = compare(keep, ref).rmse, er = compare(refined, ref).rmse;
+  const double ek = compare_to_reference(keep, ref).rmse, er = compare_to_reference(refined, ref).rmse;
   std::printf(
       "[measured] %s thin slab under a uniform root: rmse default cut %.4f, refine_constant %.4f\n",
       backend_name(backend()), ek, er);
@@ -663,8 +655,8 @@ TEST_P(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
     for (float tol : {0.5f, 8.0f}) {
       const auto a = sub.deterministic(settings(cam, tol, Mode::kSplit), "huge");
       expect_sane(a, "huge");
-      const ImageError e = compare(a, ref);
-      EXPECT_GT(std::count_if(ref.begin(), ref.end(), [](const Pixel& p) { return p.a > 0.3; }), 10)
+      const ReferenceError e = compare_to_reference(a, ref);
+      EXPECT_GT(std::count_if(ref.begin(), ref.end(), [](const ReferencePixel& p) { return p.a > 0.3; }), 10)
           << "box in view";
       std::printf("[measured] %s huge non-cubic tol %.1f: rmse %.6f max %.5f\n",
                   backend_name(backend()), tol, e.rmse, e.max_abs);

@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "render/scene_file.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
@@ -21,11 +22,7 @@ namespace fs = std::filesystem;
 using svx::render::TransferFunction;
 using namespace svx::viewer;
 
-fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("svx-viewer-tf-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir() { return svx::testing::fresh_temp_dir("viewer-tf"); }
 
 TransferFunction intensity() {
   TransferFunction tf;

@@ -1,10 +1,7 @@
 #pragma once
-// Shared by the renderer tests: small databases built from synth scenes (through the real
-// single-process build, or written directly for grid pyramids and huge sparse volumes), and the
-// exact analytic render of a scene — ray/shape intervals in double precision, the piecewise-
-// constant value along the ray from the scene's own painter's rule, and the exact integral
-// Σ c_i α_i Π_{j<i} (1 − α_j) with α_i = 1 − exp(−τ_i l_i). It shares no code with render/
-// except the camera's ray directions and the transfer table's values.
+// Small databases for the renderer tests, built from synth scenes through the real
+// single-process build, or written directly for grid pyramids and huge sparse volumes; the
+// scenes they share. The exact reference render is accuracy/analytic_render.h.
 
 #include <unistd.h>
 
@@ -16,6 +13,8 @@
 #include <tuple>
 #include <vector>
 
+#include "accuracy/analytic_render.h"
+#include "accuracy/image_metrics.h"
 #include "core/node_summary.h"
 #include "io/database_writer.h"
 #include "io/volume_reader.h"
@@ -25,8 +24,11 @@
 #include "render/vec_math.h"
 #include "synth/scene.h"
 #include "synth/volume_generator.h"
+#include "tests/support/temp_dir.h"
 
 namespace svx::render::testing {
+
+using svx::testing::fresh_temp_dir;
 
 namespace fs = std::filesystem;
 
@@ -38,11 +40,20 @@ inline TransferFunction labels_tf(std::vector<std::tuple<uint32_t, std::array<fl
   return tf;
 }
 
-inline fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("svx-render-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+using accuracy::analytic_render;
+using accuracy::compare_to_reference;
+using accuracy::ReferenceError;
+using accuracy::ReferencePixel;
+
+inline fs::path temp_dir(const std::string& name) { return fresh_temp_dir("render-" + name); }
+
+// 64³ voxels, one label sphere off the voxel grid: the ray-caster and stability tests' scene.
+inline synth::Scene sphere_scene() {
+  synth::Scene s;
+  s.dims = {64, 64, 64};
+  s.kind = ValueKind::kLabel;
+  s.shapes.push_back({synth::Sphere{{31.3, 32.6, 30.9}, 20.2}, 1});
+  return s;
 }
 
 // Scene → NRRD → svx::build_octree (split voxels).
@@ -215,121 +226,6 @@ inline void write_sparse_box_db(const fs::path& out, const DatabaseHeader& h,
     if (box_node) break;
   }
   w.commit();
-}
-
-// Entry/exit of the ray o + t·d with one shape; false when it misses.
-inline bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0,
-                           double& t1) {
-  if (const auto* s = std::get_if<synth::Sphere>(&shape)) {
-    const synth::Vec3 oc = o - s->center;
-    const double b = synth::dot(oc, d), c = synth::dot(oc, oc) - s->radius * s->radius;
-    const double disc = b * b - c;
-    if (disc < 0) return false;
-    const double r = std::sqrt(disc);
-    t0 = -b - r;
-    t1 = -b + r;
-    return true;
-  }
-  if (const auto* bx = std::get_if<synth::Box>(&shape)) {
-    t0 = -1e300;
-    t1 = 1e300;
-    for (int a = 0; a < 3; ++a) {
-      if (d[a] == 0.0) {
-        if (o[a] < bx->min[a] || o[a] > bx->max[a]) return false;
-        continue;
-      }
-      double ta = (bx->min[a] - o[a]) / d[a], tb = (bx->max[a] - o[a]) / d[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
-    }
-    return t1 > t0;
-  }
-  if (const auto* sl = std::get_if<synth::Slab>(&shape)) {
-    const double nd = synth::dot(sl->normal, d), no = synth::dot(sl->normal, o) - sl->offset;
-    const double h = 0.5 * sl->thickness;
-    if (nd == 0.0) {
-      if (std::abs(no) > h) return false;
-      t0 = -1e300;
-      t1 = 1e300;
-      return true;
-    }
-    t0 = (-h - no) / nd;
-    t1 = (h - no) / nd;
-    if (t0 > t1) std::swap(t0, t1);
-    return true;
-  }
-  throw std::logic_error("analytic render: only spheres, boxes and slabs");
-}
-
-struct Pixel {
-  double r = 0, g = 0, b = 0, a = 0;
-};
-
-// The exact unshaded render of `scene` (volume box [0, dims]) with transfer table `table`.
-inline std::vector<Pixel> analytic_render(const synth::Scene& scene, const CameraView& cam,
-                                          const std::vector<Rgba>& table) {
-  std::vector<Pixel> img(std::size_t(cam.width) * std::size_t(cam.height));
-  const synth::Box volume{{0, 0, 0}, {double(scene.dims.x), double(scene.dims.y), double(scene.dims.z)}};
-  for (int py = 0; py < cam.height; ++py)
-    for (int px = 0; px < cam.width; ++px) {
-      const Ray ray = cam.ray(px, py);
-      const synth::Vec3 o{ray.origin.x, ray.origin.y, ray.origin.z};
-      const synth::Vec3 d = synth::normalized(synth::Vec3{ray.dir.x, ray.dir.y, ray.dir.z});
-      double v0, v1;
-      Pixel p;
-      if (shape_interval(volume, o, d, v0, v1)) {
-        v0 = std::max(v0, 0.0);
-        std::vector<double> ts{v0, v1};
-        for (const auto& s : scene.shapes) {
-          double a, b;
-          if (!shape_interval(s.shape, o, d, a, b)) continue;
-          if (a > v0 && a < v1) ts.push_back(a);
-          if (b > v0 && b < v1) ts.push_back(b);
-        }
-        std::sort(ts.begin(), ts.end());
-        for (std::size_t i = 0; i + 1 < ts.size() && v1 > v0; ++i) {
-          const double l = ts[i + 1] - ts[i];
-          if (l <= 0) continue;
-          const synth::Vec3 m = o + d * (0.5 * (ts[i] + ts[i + 1]));
-          const uint16_t value = synth::quantize(scene.value_at(m), scene.max_value());
-          const Rgba e = table[value];
-          const double alpha = 1.0 - std::exp(-double(e.a) * l);
-          const double w = (1.0 - p.a) * alpha;
-          p.r += w * e.r;
-          p.g += w * e.g;
-          p.b += w * e.b;
-          p.a += w;
-        }
-      }
-      img[std::size_t(py) * std::size_t(cam.width) + std::size_t(px)] = p;
-    }
-  return img;
-}
-
-struct ImageError {
-  double rmse = 0;       // over all RGBA channels of all pixels
-  double max_abs = 0;    // largest channel difference
-  double bad_fraction = 0;  // pixels with some channel off by more than 0.1
-};
-
-inline ImageError compare(const std::vector<Rgba>& got, const std::vector<Pixel>& want) {
-  ImageError e;
-  double sum = 0;
-  std::size_t bad = 0;
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    const double d[4] = {got[i].r - want[i].r, got[i].g - want[i].g, got[i].b - want[i].b, got[i].a - want[i].a};
-    double m = 0;
-    for (double x : d) {
-      sum += x * x;
-      m = std::max(m, std::abs(x));
-    }
-    e.max_abs = std::max(e.max_abs, m);
-    if (m > 0.1) ++bad;
-  }
-  e.rmse = std::sqrt(sum / double(4 * got.size()));
-  e.bad_fraction = double(bad) / double(got.size());
-  return e;
 }
 
 }  // namespace svx::render::testing
