@@ -15,6 +15,7 @@
 //                region it replaces.
 
 #include <cstdint>
+#include <type_traits>
 
 #include "core/host_device.h"
 
@@ -27,12 +28,18 @@ enum CutNodeKind : uint32_t {
   kBrick = 3,
 };
 
+// 32 bytes, no padding, copied byte for byte to the device:
 struct CutNode {
-  uint32_t kind = kEmpty;
-  uint32_t first_child = 0;  // kInner
-  uint32_t value = 0;        // kConstant: the value; kBrick: the cache slot
-  uint32_t brick_depth = 0;  // kBrick: the node whose cells the slot holds
-  uint32_t bx = 0, by = 0, bz = 0;
+  uint32_t kind = kEmpty;    // 4B (0)  CutNodeKind
+  uint32_t first_child = 0;  // 4B (4)  kInner: index of the first of 8 contiguous children
+  uint32_t value = 0;        // 4B (8)  kConstant: the node's value
+  uint32_t slot = 0;         // 4B (12) kBrick: the brick pool slot
+  uint32_t brick_depth = 0;  // 4B (16) kBrick: the node whose cells the slot holds (an
+  uint32_t bx = 0;           // 4B (20)   ancestor's when a resident stand-in is drawn)
+  uint32_t by = 0;           // 4B (24)
+  uint32_t bz = 0;           // 4B (28)
 };
+static_assert(sizeof(CutNode) == 32 && alignof(CutNode) == 4);
+static_assert(std::is_trivially_copyable_v<CutNode> && std::is_standard_layout_v<CutNode>);
 
 }  // namespace svx::render

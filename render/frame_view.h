@@ -4,6 +4,7 @@
 // the same struct is passed by value to the CUDA kernel and to the TBB loop.
 
 #include <cstdint>
+#include <type_traits>
 
 #include "render/camera.h"
 #include "render/cut_index.h"
@@ -94,5 +95,15 @@ SVX_INLINE bool pixel_of(uint64_t item, int width, int height, int& px, int& py)
   py = int(tile / tiles_x) * kTile + within / kTile;
   return px < width && py < height;
 }
+
+// The device reads every struct above by value or through raw pointers: plain bytes, no
+// vtables, no owning members, the same layout in host and device code (device_layout_test).
+static_assert(std::is_trivially_copyable_v<VolumeGeometry> && std::is_standard_layout_v<VolumeGeometry>);
+static_assert(std::is_trivially_copyable_v<BrickPoolView> && std::is_standard_layout_v<BrickPoolView>);
+static_assert(std::is_trivially_copyable_v<TransferView> && std::is_standard_layout_v<TransferView>);
+static_assert(std::is_trivially_copyable_v<RenderParams> && std::is_standard_layout_v<RenderParams>);
+static_assert(std::is_trivially_copyable_v<RayCounters> && sizeof(RayCounters) == 8);
+static_assert(std::is_trivially_copyable_v<FrameView> && std::is_standard_layout_v<FrameView>);
+static_assert(sizeof(Rgba) == 16 && sizeof(Float3) == 12);
 
 }  // namespace svx::render

@@ -192,7 +192,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     cell[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
     step[a] = ray.dir[a] > 0.0f ? 1 : (ray.dir[a] < 0.0f ? -1 : 0);
   }
-  const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const uint64_t base = uint64_t(leaf.slot) * v.pool.cells_per_slot;
   const float cutoff = v.params.opacity_cutoff;
   float t_in = t0;
   for (;;) {
@@ -258,7 +258,7 @@ template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {
   const BrickFrame bf = brick_frame(v.geometry, leaf.brick_depth, leaf.bx, leaf.by, leaf.bz);
-  const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const uint64_t base = uint64_t(leaf.slot) * v.pool.cells_per_slot;
   const float h0 = fmaxf(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
   const float l = t1 - t0;
   const int n = int(fmaxf(1.0f, ceilf(l / h0)));

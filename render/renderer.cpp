@@ -155,7 +155,7 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
       }
       if (const auto slot = cache_.find(k)) {
         cache_.touch(*slot, frame_);
-        n.value = *slot;
+        n.slot = *slot;
       } else {
         still.push_back(i);
       }
@@ -202,7 +202,7 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
         k = k.parent();
         if (const auto slot = cache_.find(k)) {
           cache_.touch(*slot, frame_);
-          n.value = *slot;
+          n.slot = *slot;
           n.brick_depth = k.depth;
           n.bx = k.x;
           n.by = k.y;

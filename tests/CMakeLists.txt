@@ -35,6 +35,7 @@ endif()
 # the render cases' CUDA instances skip where there is no device (bench/gpu_stability.sh runs
 # them on a GPU machine).
 if(TARGET svx_accuracy)
+  svx_add_test_suite(svx_accuracy_tests accuracy svx_accuracy)
   svx_add_test_suite(svx_stability_tests stability svx_accuracy svx_render svx_merge svx_pipeline svx_synth svx_io)
 endif()
 svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
