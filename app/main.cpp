@@ -3,8 +3,6 @@
 // (MPI), svx-render and svx-view installed beside it — separate programs, so that the renderer
 // and the viewer never link MPI.
 
-#include <spdlog/spdlog.h>
-
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>

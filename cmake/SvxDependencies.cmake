@@ -40,8 +40,6 @@ svx_require(PNG_FOUND "libpng" "libpng-dev")
 find_package(fmt CONFIG QUIET)
 svx_require(fmt_FOUND "fmt" "libfmt-dev")
 
-find_package(spdlog CONFIG QUIET)
-svx_require(spdlog_FOUND "spdlog" "libspdlog-dev")
 
 find_package(CLI11 CONFIG QUIET)
 svx_require(CLI11_FOUND "CLI11" "libcli11-dev")

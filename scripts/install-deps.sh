@@ -11,7 +11,7 @@ packages=(
   libdb++-dev                           # Berkeley DB C++ API (the octree database)
   libtbb-dev                            # oneTBB (threads in the build and the CPU renderer)
   zlib1g-dev libpng-dev                 # gzip/zlib inputs, PNG output
-  libfmt-dev libspdlog-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libfmt-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
