@@ -25,6 +25,20 @@ class DeviceError : public Error {
 
 enum class BackendKind { kCpu, kCuda };
 
+// Points a frame's view at the memory it reads and writes (all in the backend's memory): the
+// cut index, the brick pool, the transfer table, the image and, when not null, the counters.
+inline FrameView bind_frame(FrameView view, const CutNode* nodes, std::size_t node_count,
+                            BrickPoolView pool, const Rgba* tf, std::size_t tf_size, Rgba* image,
+                            RayCounters* counters) {
+  view.nodes = nodes;
+  view.node_count = uint32_t(node_count);
+  view.pool = pool;
+  view.tf = {tf, uint32_t(tf_size)};
+  view.image = image;
+  view.counters = counters;
+  return view;
+}
+
 // A frame's destination other than host memory: 8-bit RGBA composited over `background` and
 // quantised by render/display_pixel.h (what viewer/frame_pixels.h makes on the host), `pitch`
 // bytes a row (a multiple of 4, ≥ 4 × width), row 0 at the top, in the backend's own memory —

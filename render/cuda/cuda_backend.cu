@@ -10,7 +10,10 @@
 #include <string>
 #include <utility>
 
+#include "render/brick_pool.h"
 #include "render/cuda/cuda_parallel_for.cuh"
+#include "render/cuda/device_buffer.cuh"
+#include "render/effect_dispatch.h"
 #include "render/display_pixel.h"
 #include "render/ray_caster.h"
 #include "render/render_backend.h"
@@ -18,56 +21,17 @@
 namespace svx::render {
 namespace {
 
-void check(cudaError_t err, const char* what) {
-  if (err != cudaSuccess)
-    throw DeviceError(std::string("CUDA: ") + what + ": " + cudaGetErrorString(err));
-}
-
-template <typename T>
-class DeviceArray {
- public:
-  DeviceArray() = default;
-  ~DeviceArray() { release(); }
-  DeviceArray(const DeviceArray&) = delete;
-  DeviceArray& operator=(const DeviceArray&) = delete;
-  void resize(std::size_t n, const char* what) {
-    if (n <= capacity_) {
-      size_ = n;
-      return;
-    }
-    release();
-    if (n > 0) check(cudaMalloc(&ptr_, n * sizeof(T)), what);
-    capacity_ = size_ = n;
-  }
-  void upload(const T* src, std::size_t n, std::size_t offset, const char* what) {
-    if (n > 0) check(cudaMemcpy(ptr_ + offset, src, n * sizeof(T), cudaMemcpyHostToDevice), what);
-  }
-  T* data() const { return ptr_; }
-  std::size_t size() const { return size_; }
-
- private:
-  void release() {
-    if (ptr_ != nullptr) cudaFree(ptr_);
-    ptr_ = nullptr;
-    capacity_ = size_ = 0;
-  }
-  T* ptr_ = nullptr;
-  std::size_t size_ = 0, capacity_ = 0;
-};
+using cuda::check;
+using cuda::DeviceBuffer;
 
 template <uint32_t E>
-cudaError_t launch_frame(const FrameView& view, KernelTimer& timer) {
-  return cuda::parallel_for(
-      "trace_rays", work_items(view.camera.width, view.camera.height),
-      [view] __device__(uint64_t i) { render_item<E>(view, i); }, &timer);
-}
-
-using LaunchFn = cudaError_t (*)(const FrameView&, KernelTimer&);
-template <std::size_t... I>
-constexpr LaunchFn launch_table(std::size_t e, std::index_sequence<I...>) {
-  constexpr LaunchFn table[] = {&launch_frame<uint32_t(I)>...};
-  return table[e];
-}
+struct CudaFrame {
+  static void run(const FrameView& view, KernelTimer& timer) {
+    cuda::parallel_for(
+        "trace_rays", work_items(view.camera.width, view.camera.height),
+        [view] __device__(uint64_t i) { render_item<E>(view, i); }, &timer);
+  }
+};
 
 class CudaBackend final : public RenderBackend {
  public:
@@ -87,22 +51,14 @@ class CudaBackend final : public RenderBackend {
   std::string name() const override { return "cuda"; }
   std::string device_description() const override { return description_; }
   void allocate(uint32_t slots, uint64_t cells, bool split) override {
-    cells_ = cells;
-    const std::size_t n = std::size_t(slots) * cells;
-    codes_.resize(split ? n : 0, "brick pool (plane codes)");
-    front_.resize(split ? n : 0, "brick pool (front values)");
-    back_.resize(split ? n : 0, "brick pool (back values)");
-    grid_.resize(split ? 0 : n, "brick pool (grid values)");
+    pool_.allocate(slots, cells, split);
   }
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                     const uint16_t* back) override {
-    const std::size_t o = std::size_t(slot) * cells_;
-    codes_.upload(codes, cells_, o, "brick upload");
-    front_.upload(front, cells_, o, "brick upload");
-    back_.upload(back, cells_, o, "brick upload");
+    pool_.upload_split(slot, codes, front, back);
   }
   void upload_grid(uint32_t slot, const uint16_t* values) override {
-    grid_.upload(values, cells_, std::size_t(slot) * cells_, "brick upload");
+    pool_.upload_grid(slot, values);
   }
   void set_transfer(const std::vector<Rgba>& table) override {
     tf_.resize(table.size(), "transfer table");
@@ -129,15 +85,13 @@ class CudaBackend final : public RenderBackend {
     uint8_t* dst = target.pixels;
     const std::size_t pitch = target.pitch;
     const Float3 background = target.background;
-    check(cuda::parallel_for(
-              "display_rgba8", pixels,
-              [=] __device__(uint64_t i) {
-                const uint64_t y = i / uint64_t(width), x = i % uint64_t(width);
-                *reinterpret_cast<Rgba8*>(dst + y * pitch + 4 * x) =
-                    display_pixel(src[i], background);
-              },
-              &timer_),
-          "display_rgba8 kernel");
+    cuda::parallel_for(
+        "display_rgba8", pixels,
+        [=] __device__(uint64_t i) {
+          const uint64_t y = i / uint64_t(width), x = i % uint64_t(width);
+          *reinterpret_cast<Rgba8*>(dst + y * pitch + 4 * x) = display_pixel(src[i], background);
+        },
+        &timer_);
     download_counters(pixels, counters);
   }
   KernelTimer& timer() override { return timer_; }
@@ -151,14 +105,9 @@ class CudaBackend final : public RenderBackend {
     nodes_.upload(nodes.data(), nodes.size(), 0, "cut index upload");
     image_.resize(pixels, "image");
     if (counters != nullptr) counters_.resize(pixels, "ray counters");
-    view.nodes = nodes_.data();
-    view.node_count = uint32_t(nodes.size());
-    view.pool = {codes_.data(), front_.data(), back_.data(), grid_.data(), cells_};
-    view.tf = {tf_.data(), uint32_t(tf_.size())};
-    view.image = image_.data();
-    view.counters = counters != nullptr ? counters_.data() : nullptr;
-    check(launch_table(effects & (kEffectCount - 1), std::make_index_sequence<kEffectCount>{})(view, timer_),
-          "trace_rays kernel");
+    view = bind_frame(view, nodes_.data(), nodes.size(), pool_.view(), tf_.data(), tf_.size(),
+                      image_.data(), counters != nullptr ? counters_.data() : nullptr);
+    effect_launcher<CudaFrame>(effects)(view, timer_);
     return pixels;
   }
   void download_counters(std::size_t pixels, std::vector<RayCounters>* counters) {
@@ -170,13 +119,11 @@ class CudaBackend final : public RenderBackend {
   }
 
   std::string description_;
-  uint64_t cells_ = 0;
-  DeviceArray<uint32_t> codes_;
-  DeviceArray<uint16_t> front_, back_, grid_;
-  DeviceArray<Rgba> tf_;
-  DeviceArray<CutNode> nodes_;
-  DeviceArray<Rgba> image_;
-  DeviceArray<RayCounters> counters_;
+  BrickPool<DeviceBuffer> pool_;
+  DeviceBuffer<Rgba> tf_;
+  DeviceBuffer<CutNode> nodes_;
+  DeviceBuffer<Rgba> image_;
+  DeviceBuffer<RayCounters> counters_;
   KernelTimer timer_;
 };
 

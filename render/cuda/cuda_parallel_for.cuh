@@ -1,12 +1,18 @@
 #pragma once
-// The GPU side of the launch wrapper (render/parallel_for.h): parallel_for("name", n, f) is one
-// kernel launch of ⌈n / 128⌉ blocks running f(i) for i ∈ [0, n), timed with CUDA events and
-// recorded under its name. f is a __device__ lambda (nvcc --extended-lambda).
+// The GPU side of the launch wrapper, with the CPU one's signature (render/parallel_for.h):
+// parallel_for("name", n, f, timer) is one kernel launch of ⌈n / 128⌉ blocks running f(i) for
+// i ∈ [0, n), timed with CUDA events and recorded under its name; a failed launch throws
+// DeviceError naming the kernel. f is a __device__ lambda (nvcc --extended-lambda).
+//
+// It waits for the kernel to finish: every launch's time is reported per frame, and what
+// follows a launch (the image download, the display buffer's unmap) waits for it anyway.
 
 #include <cuda_runtime.h>
 
 #include <cstdint>
+#include <string>
 
+#include "render/cuda/device_buffer.cuh"
 #include "render/kernel_timer.h"
 
 namespace svx::render::cuda {
@@ -17,9 +23,8 @@ __global__ void for_each_item(uint64_t n, F f) {
   if (i < n) f(i);
 }
 
-// Returns the launch's error (cudaSuccess when the kernel ran).
 template <typename F>
-cudaError_t parallel_for(const char* name, uint64_t n, F f, KernelTimer* timer) {
+void parallel_for(const char* name, uint64_t n, F f, KernelTimer* timer = nullptr) {
   constexpr unsigned kBlock = 128;  // 2 tiles of 8×8 pixels per block: coherent warps
   cudaEvent_t start, stop;
   cudaEventCreate(&start);
@@ -31,11 +36,11 @@ cudaError_t parallel_for(const char* name, uint64_t n, F f, KernelTimer* timer) 
   cudaError_t err = cudaGetLastError();
   if (err == cudaSuccess) err = cudaEventSynchronize(stop);
   float ms = 0.0f;
-  cudaEventElapsedTime(&ms, start, stop);
+  if (err == cudaSuccess) cudaEventElapsedTime(&ms, start, stop);
   cudaEventDestroy(start);
   cudaEventDestroy(stop);
-  if (timer != nullptr && err == cudaSuccess) timer->record(name, double(ms) * 1e-3);
-  return err;
+  check(err, (std::string(name) + " kernel").c_str());
+  if (timer != nullptr) timer->record(name, double(ms) * 1e-3);
 }
 
 }  // namespace svx::render::cuda

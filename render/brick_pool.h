@@ -1,0 +1,51 @@
+#pragma once
+// The brick pool of a render backend: `slots` bricks of `cells` cells, slot-major, in whatever
+// memory the buffer policy owns (NanoVDB's buffer-policy pattern). Split pools keep the on-disk
+// structure of arrays — plane codes, F, B — grid pools one value per cell. One class for both
+// backends; only the buffer differs:
+//
+//   render/host_buffer.h         HostBuffer<T>:   host memory (the CPU backend)
+//   render/cuda/device_buffer.cuh DeviceBuffer<T>: device memory (the CUDA backend)
+//
+// A buffer policy B<T> provides resize(n, what) (contents undefined afterwards), upload(src, n,
+// offset, what) (host → buffer) and data(). C++17, so the CUDA translation unit uses it too.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "render/frame_view.h"
+
+namespace svx::render {
+
+template <template <typename> class Buffer>
+class BrickPool {
+ public:
+  void allocate(uint32_t slots, uint64_t cells, bool split) {
+    cells_ = cells;
+    const std::size_t n = std::size_t(slots) * cells;
+    codes_.resize(split ? n : 0, "brick pool (plane codes)");
+    front_.resize(split ? n : 0, "brick pool (front values)");
+    back_.resize(split ? n : 0, "brick pool (back values)");
+    grid_.resize(split ? 0 : n, "brick pool (grid values)");
+  }
+  void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
+                    const uint16_t* back) {
+    const std::size_t o = std::size_t(slot) * cells_;
+    codes_.upload(codes, cells_, o, "brick upload (plane codes)");
+    front_.upload(front, cells_, o, "brick upload (front values)");
+    back_.upload(back, cells_, o, "brick upload (back values)");
+  }
+  void upload_grid(uint32_t slot, const uint16_t* values) {
+    grid_.upload(values, cells_, std::size_t(slot) * cells_, "brick upload (grid values)");
+  }
+  BrickPoolView view() const {
+    return {codes_.data(), front_.data(), back_.data(), grid_.data(), cells_};
+  }
+
+ private:
+  uint64_t cells_ = 0;
+  Buffer<uint32_t> codes_;
+  Buffer<uint16_t> front_, back_, grid_;
+};
+
+}  // namespace svx::render
