@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-vsync", o.vsync, "present without waiting for vertical sync");
   app.add_flag("!--no-interop", o.interop,
                "CUDA backend: show frames through host memory, not CUDA-OpenGL interop");
+  app.add_flag("--headless", o.headless,
+               "no window: an EGL context (the CUDA device's where there is one) drawing into a "
+               "framebuffer object of the window size; needs --script and ends with it");
   CLI11_PARSE(app, argc, argv);
   try {
     return svx::viewer::run_viewer(o);

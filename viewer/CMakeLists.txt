@@ -1,4 +1,4 @@
-# The interactive viewer (svx-view, docs/VIEWER.md): GLFW window, OpenGL 3.3 core presentation,
+# The interactive viewer (svx-view, docs/VIEWER.md): GLFW window or headless EGL, OpenGL 3.3 core presentation,
 # Dear ImGui controls over the renderer of render/. Two libraries so the tests of the pure
 # parts (camera, script, transfer-function edits) need no window or GL.
 find_package(glfw3 3.3 CONFIG QUIET)
@@ -30,12 +30,19 @@ target_link_libraries(svx_viewer_model
   PUBLIC svx_render nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt svx_warnings)
 
+# The headless mode's EGL context (egl_context.cpp) loads libEGL.so.1 with dlopen: only the
+# headers are needed here (libegl-dev).
+find_path(SVX_EGL_INCLUDE_DIR EGL/egl.h)
+svx_require(SVX_EGL_INCLUDE_DIR "EGL headers" "libegl-dev")
+
 add_library(svx_viewer STATIC
   viewer_app.cpp gl_presenter.cpp cuda_gl_buffer.cpp tf_editor.cpp control_panel.cpp
-  stats_overlay.cpp)
+  stats_overlay.cpp glfw_window_surface.cpp headless_surface.cpp egl_context.cpp
+  gl_framebuffer.cpp)
+target_include_directories(svx_viewer SYSTEM PRIVATE ${SVX_EGL_INCLUDE_DIR})
 target_link_libraries(svx_viewer
   PUBLIC svx_viewer_model
-  PRIVATE svx_imgui glfw OpenGL::GL fmt::fmt svx_warnings)
+  PRIVATE svx_imgui glfw OpenGL::GL fmt::fmt svx_warnings ${CMAKE_DL_LIBS})
 # CUDA–OpenGL interop (cuda_gl_buffer.cpp): host API calls of the CUDA runtime, compiled by the
 # C++ compiler. Without nvcc the file builds a stub that always reports the path unavailable.
 if(SVX_HAVE_CUDA)

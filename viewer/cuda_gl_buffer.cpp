@@ -34,6 +34,14 @@ cudaGraphicsResource_t as_resource(void* r) {
 
 }  // namespace
 
+int current_cuda_device() {
+  int count = 0, device = -1;
+  if (cudaGetDeviceCount(&count) != cudaSuccess || count == 0 || cudaGetDevice(&device) != cudaSuccess)
+    device = -1;
+  cudaGetLastError();
+  return device;
+}
+
 CudaGlBuffer::CudaGlBuffer() {
   // The device the CUDA backend made current on this thread (it renders on the UI thread).
   int device = -1;
@@ -126,6 +134,8 @@ void CudaGlBuffer::fill(int width, int height, render::Float3 background,
 #else  // built without CUDA: the interop path does not exist, the viewer keeps the host path
 
 namespace svx::viewer {
+
+int current_cuda_device() { return -1; }
 
 CudaGlBuffer::CudaGlBuffer() {
   throw InteropError("svx was built without CUDA");

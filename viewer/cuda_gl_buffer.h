@@ -25,6 +25,10 @@ class InteropError : public Error {
   using Error::Error;
 };
 
+// The CUDA device the CUDA backend renders on from this thread (cudaGetDevice), for choosing
+// the headless GL context's device; -1 without CUDA or without a device. Leaves no CUDA error.
+int current_cuda_device();
+
 class CudaGlBuffer {
  public:
   // Needs a current OpenGL context, on the thread that renders with CUDA.

@@ -154,10 +154,11 @@ void GlPresenter::draw(int fb_width, int fb_height, double now) {
   glUseProgram(0);
 }
 
-std::vector<uint8_t> GlPresenter::read_back(int fb_width, int fb_height) {
+std::vector<uint8_t> GlPresenter::read_back(int fb_width, int fb_height,
+                                            unsigned gl_read_buffer) {
   std::vector<uint8_t> bottom_up(std::size_t(fb_width) * std::size_t(fb_height) * 3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadBuffer(GL_BACK);
+  glReadBuffer(GLenum(gl_read_buffer));
   glReadPixels(0, 0, fb_width, fb_height, GL_RGB, GL_UNSIGNED_BYTE, bottom_up.data());
   // GL rows start at the bottom; images here start at the top.
   std::vector<uint8_t> out(bottom_up.size());

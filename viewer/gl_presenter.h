@@ -37,9 +37,10 @@ class GlPresenter {
   int frame_height() const { return height_[current_]; }
   bool has_frame() const { return width_[current_] > 0; }
 
-  // The framebuffer's pixels (the back buffer, before the UI is drawn over it) as RGB rows,
-  // row 0 at the top.
-  static std::vector<uint8_t> read_back(int fb_width, int fb_height);
+  // The framebuffer's pixels as RGB rows, row 0 at the top, from `gl_read_buffer` of the bound
+  // read framebuffer: GL_BACK of a window (before the UI is drawn over it), GL_COLOR_ATTACHMENT0
+  // of a framebuffer object (viewer/gl_framebuffer.h). DisplaySurface::read_buffer says which.
+  static std::vector<uint8_t> read_back(int fb_width, int fb_height, unsigned gl_read_buffer);
 
  private:
   // Stores the frame into the texture it goes to (swapping for a blend); `pixels` is a host

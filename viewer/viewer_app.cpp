@@ -1,10 +1,7 @@
 #include "viewer/viewer_app.h"
 
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>
 #include <fmt/format.h>
 #include <imgui.h>
-#include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl3.h>
 
 #include <algorithm>
@@ -22,8 +19,11 @@
 #include "render/scene_file.h"
 #include "viewer/control_panel.h"
 #include "viewer/cuda_gl_buffer.h"
+#include "viewer/display_surface.h"
 #include "viewer/frame_pixels.h"
 #include "viewer/gl_presenter.h"
+#include "viewer/glfw_window_surface.h"
+#include "viewer/headless_surface.h"
 #include "viewer/interaction_script.h"
 #include "viewer/render_session.h"
 #include "viewer/stats_overlay.h"
@@ -35,12 +35,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using render::Mode;
-
-// No display, no GL 3.3: the viewer cannot run here (exit 3, as svx-render without a device).
-class WindowError : public Error {
- public:
-  using Error::Error;
-};
 
 nlohmann::json vec_json(render::Float3 v) {
   return {v.x, v.y, v.z};
@@ -60,10 +54,9 @@ class ViewerApp {
   void run();
 
  private:
-  void open_window(int width, int height);
+  void open_surface(int width, int height);
   // Input
-  static void on_scroll(GLFWwindow* w, double dx, double dy);
-  static void on_key(GLFWwindow* w, int key, int scancode, int action, int mods);
+  void on_key(Key key);
   void handle_input(double now, double dt);
   void camera_changed(double now);
   // Frames
@@ -95,7 +88,7 @@ class ViewerApp {
   std::unique_ptr<TfEditor> editor_;
   std::vector<Mode> modes_;
 
-  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<DisplaySurface> surface_;  // the window, or headless (viewer/display_surface.h)
   bool imgui_ready_ = false;
   std::unique_ptr<GlPresenter> presenter_;
   std::unique_ptr<CudaGlBuffer> interop_;  // null: frames go through host memory
@@ -107,15 +100,19 @@ class ViewerApp {
   render::FrameStats last_;
   int last_width_ = 0, last_height_ = 0;
   bool last_reduced_ = false;
-  bool presented_complete_ = true;  // the frame on screen drew its whole cut
-  bool dirty_ = true;               // camera, transfer function or settings changed
-  bool view_changed_ = true;        // camera or settings changed since the last render
+  bool presented_complete_ = true;     // the frame on screen drew its whole cut
+  bool dirty_ = true;                  // camera, transfer function or settings changed
+  bool view_changed_ = true;           // camera or settings changed since the last render
   double last_camera_change_ = -1e30;  // or of a dragged UI edit: frames are reduced meanwhile
   uint64_t loader_done_at_render_ = 0;
   uint64_t frames_rendered_ = 0;
   uint64_t frames_presented_ = 0;
   double last_present_ = 0.0, present_ms_ = 0.0;
   nlohmann::json frame_log_ = nlohmann::json::array();
+  // From the start (the constructor, before the database opens) to the first frame presented
+  // and to the first final frame (settled, complete, loader idle): seconds, < 0 until then.
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double first_presented_s_ = -1.0, first_final_s_ = -1.0;
 
   // Input state
   double cursor_x_ = 0.0, cursor_y_ = 0.0;
@@ -137,6 +134,8 @@ class ViewerApp {
 };
 
 ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
+  if (o.headless && o.script.empty())
+    throw InputError("--headless needs a --script (there is no input without a display)");
   if (!o.scene.empty()) scene_ = render::load_scene(o.scene);
   if (!o.database.empty()) scene_.database = o.database;
   if (scene_.keyframes.empty()) {  // no scene file: the scene files' default orbit
@@ -205,7 +204,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
   state_.motion_scale = o.motion_scale;
   set_mode(scene_.mode.value_or(session_->mode()));
 
-  open_window(scene_.width, scene_.height);
+  open_surface(scene_.width, scene_.height);
 }
 
 ViewerApp::~ViewerApp() {
@@ -213,80 +212,65 @@ ViewerApp::~ViewerApp() {
   presenter_.reset();
   if (imgui_ready_) {
     ImGui_ImplOpenGL3_Shutdown();
-    ImGui_ImplGlfw_Shutdown();
+    surface_->imgui_shutdown();
     ImGui::DestroyContext();
   }
-  if (window_ != nullptr) glfwDestroyWindow(window_);
-  glfwTerminate();
+  surface_.reset();  // last: the GL context
 }
 
-void ViewerApp::open_window(int width, int height) {
-  glfwSetErrorCallback([](int code, const char* text) {
-    std::cerr << "svx-view: GLFW error " << code << ": " << text << "\n";
-  });
-  if (glfwInit() == GLFW_FALSE)
-    throw WindowError("cannot initialise GLFW (no display? set DISPLAY or run under xvfb-run)");
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
-  glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
-  const std::string title = "svx view: " + scene_.database.filename().string();
-  window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
-  if (window_ == nullptr) throw WindowError("cannot open an OpenGL 3.3 core window");
-  glfwMakeContextCurrent(window_);
-  glfwSwapInterval(opt_.vsync ? 1 : 0);
-  glfwSetWindowUserPointer(window_, this);
-  // Our callbacks first: ImGui's backend chains to the callbacks installed before it.
-  glfwSetScrollCallback(window_, on_scroll);
-  glfwSetKeyCallback(window_, on_key);
-
+void ViewerApp::open_surface(int width, int height) {
+  if (opt_.headless) {
+    // The EGL device that is the CUDA device the backend renders on, so interop can work.
+    const int cuda = session_->renders_rgba8() ? current_cuda_device() : -1;
+    surface_ = open_headless_surface(width, height, cuda);
+    std::cerr << "svx-view: headless, " << surface_->description() << "\n";
+  } else {
+    SurfaceEvents events;
+    events.scroll = [this](double dy) {
+      if (!ImGui::GetIO().WantCaptureMouse) scroll_ += dy;
+    };
+    events.key = [this](Key k) {
+      if (!ImGui::GetIO().WantCaptureKeyboard) on_key(k);
+    };
+    surface_ = open_glfw_window(width, height, "svx view: " + scene_.database.filename().string(),
+                                opt_.vsync, std::move(events));
+  }
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the user's working directory
   ImGui::StyleColorsDark();
-  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  surface_->imgui_init();
   ImGui_ImplOpenGL3_Init("#version 330 core");
   imgui_ready_ = true;
   presenter_ = std::make_unique<GlPresenter>();
   presenter_->set_blend_seconds(opt_.blend_ms * 1e-3);
   choose_presentation();
-  glfwGetCursorPos(window_, &cursor_x_, &cursor_y_);
+  const PointerState p = surface_->pointer();
+  cursor_x_ = p.x;
+  cursor_y_ = p.y;
 }
 
-void ViewerApp::on_scroll(GLFWwindow* w, double, double dy) {
-  auto* app = static_cast<ViewerApp*>(glfwGetWindowUserPointer(w));
-  if (app != nullptr && !ImGui::GetIO().WantCaptureMouse) app->scroll_ += dy;
-}
-
-void ViewerApp::on_key(GLFWwindow* w, int key, int, int action, int) {
-  auto* app = static_cast<ViewerApp*>(glfwGetWindowUserPointer(w));
-  if (app == nullptr || action != GLFW_PRESS || ImGui::GetIO().WantCaptureKeyboard) return;
-  const double now = glfwGetTime();
+void ViewerApp::on_key(Key key) {
+  const double now = surface_->time();
   switch (key) {
-    case GLFW_KEY_ESCAPE:
-      app->quit_ = true;
+    case Key::kQuit:
+      quit_ = true;
       break;
-    case GLFW_KEY_TAB:
-    case GLFW_KEY_H:
-      app->state_.ui_visible = !app->state_.ui_visible;
+    case Key::kToggleUi:
+      state_.ui_visible = !state_.ui_visible;
       break;
-    case GLFW_KEY_F12:
-    case GLFW_KEY_P:
-      app->key_screenshot_ = true;
+    case Key::kScreenshot:
+      key_screenshot_ = true;
       break;
-    case GLFW_KEY_O:
-      app->state_.camera_mode = CameraMode::kOrbit;
+    case Key::kOrbitMode:
+      state_.camera_mode = CameraMode::kOrbit;
       break;
-    case GLFW_KEY_F:
-      app->state_.camera_mode = CameraMode::kFly;
+    case Key::kFlyMode:
+      state_.camera_mode = CameraMode::kFly;
       break;
-    case GLFW_KEY_R:
-      app->camera_.set_key(app->scene_.keyframes.front());
-      app->camera_changed(now);
-      break;
-    default:
+    case Key::kResetCamera:
+      camera_.set_key(scene_.keyframes.front());
+      camera_changed(now);
       break;
   }
 }
@@ -298,19 +282,14 @@ void ViewerApp::camera_changed(double now) {
 }
 
 void ViewerApp::handle_input(double now, double dt) {
-  double x = 0.0, y = 0.0;
-  glfwGetCursorPos(window_, &x, &y);
-  const double dx = x - cursor_x_, dy = y - cursor_y_;
-  cursor_x_ = x;
-  cursor_y_ = y;
+  const PointerState p = surface_->pointer();
+  const double dx = p.x - cursor_x_, dy = p.y - cursor_y_;
+  cursor_x_ = p.x;
+  cursor_y_ = p.y;
   const ImGuiIO& io = ImGui::GetIO();
   int fb_w = 1, fb_h = 1;
-  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
-  const bool left = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
-  const bool right = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
-  const bool middle = glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
-  const bool shift = glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
-                     glfwGetKey(window_, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+  surface_->framebuffer_size(fb_w, fb_h);
+  const bool left = p.left, right = p.right, middle = p.middle, shift = p.shift;
   // A drag that starts over the UI belongs to the UI until the buttons are released.
   if (!left && !right && !middle)
     dragging_ = false;
@@ -340,9 +319,8 @@ void ViewerApp::handle_input(double now, double dt) {
   }
   if (state_.camera_mode == CameraMode::kFly && !io.WantCaptureKeyboard) {
     const float speed = camera_.diagonal() * 0.4f * float(dt) * (shift ? 4.0f : 1.0f);
-    auto down = [&](int k) { return glfwGetKey(window_, k) == GLFW_PRESS ? 1.0f : 0.0f; };
-    const float f = down(GLFW_KEY_W) - down(GLFW_KEY_S), r = down(GLFW_KEY_D) - down(GLFW_KEY_A),
-                u = down(GLFW_KEY_E) - down(GLFW_KEY_Q);
+    const FlyKeys keys = surface_->fly_keys();
+    const float f = keys.forward, r = keys.right, u = keys.up;
     if (f != 0.0f || r != 0.0f || u != 0.0f) {
       camera_.fly(f * speed, r * speed, u * speed);
       camera_changed(now);
@@ -356,7 +334,7 @@ bool ViewerApp::moving(double now) const {
 
 bool ViewerApp::settled(double now) const {
   int fb_w = 0, fb_h = 0;
-  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  surface_->framebuffer_size(fb_w, fb_h);
   return presenter_->has_frame() && !dirty_ && !moving(now) && last_width_ == fb_w &&
          last_height_ == fb_h && !presenter_->blending(now);
 }
@@ -367,7 +345,7 @@ bool ViewerApp::final_frame(double now) const {
 
 void ViewerApp::maybe_render(double now) {
   int fb_w = 0, fb_h = 0;
-  glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+  surface_->framebuffer_size(fb_w, fb_h);
   if (fb_w <= 0 || fb_h <= 0) return;  // minimised
   const bool reduced = moving(now) && state_.motion_scale < 1.0f;
   const float scale = reduced ? state_.motion_scale : 1.0f;
@@ -499,7 +477,8 @@ void ViewerApp::log_frame(double now, int w, int h, bool reduced, bool blend, bo
                         {"stand_ins", last_.stand_ins},
                         {"holes", last_.holes},
                         {"brick_leaves", last_.cut.brick_leaves},
-                        {"loaded", last_.loader.loaded}});
+                        {"loaded", last_.loader.loaded},
+                        {"bytes_read", last_.loader.bytes}});
 }
 
 void ViewerApp::apply_tf(const render::TransferFunction& tf) {
@@ -564,7 +543,7 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
   };
   switch (c.kind) {
     case CommandKind::kSize:
-      glfwSetWindowSize(window_, int(n[0]), int(n[1]));
+      surface_->request_size(int(n[0]), int(n[1]));
       return false;
     case CommandKind::kCameraOrbit:
       camera_.set_orbit(f(0), f(1), f(2));
@@ -689,7 +668,7 @@ bool ViewerApp::command_done(const ScriptCommand& c, double now) {
   switch (c.kind) {
     case CommandKind::kSize: {
       int w = 0, h = 0;
-      glfwGetWindowSize(window_, &w, &h);
+      surface_->window_size(w, h);
       if (w == int(c.numbers[0]) && h == int(c.numbers[1])) return true;
       if (waited > 5.0)
         script_fail(c, fmt::format("the window did not take the size {}x{} (it is {}x{})",
@@ -736,7 +715,7 @@ void ViewerApp::step_script(double now) {
 
 void ViewerApp::write_stats(const fs::path& path) const {
   int ww = 0, wh = 0;
-  glfwGetWindowSize(window_, &ww, &wh);
+  surface_->window_size(ww, wh);
   const render::LoaderCounters lc = session_->current().loader_counters();
   nlohmann::json j = {
       {"last_frame", render::to_json(last_)},
@@ -752,6 +731,10 @@ void ViewerApp::write_stats(const fs::path& path) const {
       {"frame_size", {last_width_, last_height_}},
       {"mode", render::mode_name(state_.mode)},
       {"presentation", presentation_},
+      {"surface", surface_->description()},
+      {"first_presented_s", first_presented_s_},
+      {"first_final_s", first_final_s_},
+      {"time_s", surface_->time()},  // the frame log's clock
       {"effects", render::effects_name(state_.effects)},
       {"pixel_tolerance", state_.pixel_tolerance},
       {"camera",
@@ -769,40 +752,56 @@ void ViewerApp::write_stats(const fs::path& path) const {
 }
 
 void ViewerApp::capture(const fs::path& path, int fb_width, int fb_height) {
-  write_rgb8_png(path, GlPresenter::read_back(fb_width, fb_height), fb_width, fb_height);
+  write_rgb8_png(path, GlPresenter::read_back(fb_width, fb_height, surface_->read_buffer()),
+                 fb_width, fb_height);
   std::cerr << fmt::format("svx-view: screenshot {} ({}x{})\n", path.string(), fb_width, fb_height);
 }
 
 void ViewerApp::run() {
-  double previous = glfwGetTime();
+  // The frame log is written however the loop ends (a failed script command included).
+  struct LogWriter {
+    const ViewerApp& app;
+    ~LogWriter() noexcept(false) {
+      if (app.opt_.frame_log.empty()) return;
+      std::ofstream out(app.opt_.frame_log);
+      out << app.frame_log_.dump(1) << "\n";
+      if (!out && std::uncaught_exceptions() == 0)
+        throw IoError(app.opt_.frame_log + ": cannot write the frame log");
+    }
+  } log_writer{*this};
+  double previous = surface_->time();
   last_present_ = previous;
-  while (!quit_ && glfwWindowShouldClose(window_) == GLFW_FALSE) {
-    double now = glfwGetTime();
+  while (!quit_ && !surface_->close_requested()) {
+    double now = surface_->time();
+    const double iteration_start = now;
     step_script(now);
+    // Headless there is nothing more to drive the viewer: the end of the script ends it.
+    if (opt_.headless && pc_ >= script_.size()) quit_ = true;
     if (quit_) break;
     // Sleep in the event wait while nothing changes; poll while frames are due.
     const bool busy = dirty_ || moving(now) || presenter_->blending(now) || !last_.complete ||
                       pc_ < script_.size();
     if (busy) {
-      glfwPollEvents();
+      surface_->poll_events();
       if (!dirty_ && !moving(now) && !presenter_->blending(now))
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
     } else {
-      glfwWaitEventsTimeout(0.25);
+      surface_->wait_events(0.25);
     }
-    now = glfwGetTime();
+    now = surface_->time();
     handle_input(now, now - previous);
     previous = now;
 
     ImGui_ImplOpenGL3_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
+    surface_->imgui_new_frame();
     ImGui::NewFrame();
     if (state_.ui_visible) build_ui(now);
     ImGui::Render();
 
+    const uint64_t rendered_before = frames_rendered_;
     maybe_render(now);
     int fb_w = 0, fb_h = 0;
-    glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+    surface_->framebuffer_size(fb_w, fb_h);
     presenter_->draw(fb_w, fb_h, now);
     // Screenshots are read back before the UI is drawn: the rendered frame itself.
     const bool shoot = script_shot_ && !script_shot_done_ && settled(now);
@@ -818,15 +817,19 @@ void ViewerApp::run() {
       script_shot_done_ = true;
       script_shot_.reset();
     }
-    glfwSwapBuffers(window_);
+    surface_->present();
     ++frames_presented_;
     present_ms_ = (now - last_present_) * 1e3;
     last_present_ = now;
-  }
-  if (!opt_.frame_log.empty()) {
-    std::ofstream out(opt_.frame_log);
-    out << frame_log_.dump(1) << "\n";
-    if (!out) throw IoError(opt_.frame_log + ": cannot write the frame log");
+    // The whole iteration that showed a new frame (script, input, UI, render, upload, draw,
+    // present): the frame time a user sees, beside the renderer's own `frame_ms`.
+    const double done = surface_->time();
+    if (frames_rendered_ > rendered_before && !frame_log_.empty())
+      frame_log_.back()["loop_ms"] = (done - iteration_start) * 1e3;
+    const double since_start =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (first_presented_s_ < 0.0 && presenter_->has_frame()) first_presented_s_ = since_start;
+    if (first_final_s_ < 0.0 && final_frame(done)) first_final_s_ = since_start;
   }
 }
 
@@ -836,7 +839,7 @@ int run_viewer(const ViewerOptions& options) {
   try {
     ViewerApp app(options);
     app.run();
-  } catch (const WindowError& e) {
+  } catch (const DisplayError& e) {
     std::cerr << "svx-view: " << e.what() << "\n";
     return 3;
   } catch (const render::DeviceError& e) {

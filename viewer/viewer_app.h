@@ -35,10 +35,14 @@ struct ViewerOptions {
   double settle_ms = 150.0;  // the camera counts as moving this long after its last change
   bool vsync = true;
   bool interop = true;  // CUDA–OpenGL interop where possible (viewer/cuda_gl_buffer.h)
+  // No window: an EGL context and a framebuffer object (viewer/headless_surface.h), the same
+  // loop; needs `script`, and ends with it.
+  bool headless = false;
 };
 
-// Runs the window until it is closed or the script quits. Returns the exit code: 0, or 3 when
-// no window can be opened (no display) or the backend cannot run. Throws svx::Error on bad
+// Runs the window until it is closed or the script quits (headless: until the script ends).
+// Returns the exit code: 0, or 3 when no window or headless context can be made (no display,
+// no EGL) or the backend cannot run. Throws svx::Error on bad
 // input (files, script) and render errors.
 int run_viewer(const ViewerOptions& options);
 

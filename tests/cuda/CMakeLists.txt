@@ -8,16 +8,12 @@ target_compile_options(svx_cuda_tests PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--expt-
 gtest_discover_tests(svx_cuda_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cuda)
 
 # The viewer's CUDA–OpenGL interop path against its host path, in a headless OpenGL context made
-# through EGL (no X server); libEGL is loaded at run time, so only its headers are needed here
-# (libegl-dev). Without a CUDA device or an EGL context on it the GPU cases report themselves
+# through EGL (no X server; viewer/egl_context.h, which loads libEGL at run time). Without a CUDA device or an EGL context on it the GPU cases report themselves
 # skipped; the host path through EGL runs wherever a context can be made (Mesa's too).
 if(TARGET svx_viewer)
   set(OpenGL_GL_PREFERENCE GLVND)  # as viewer/ does: the imported target is per directory
   find_package(OpenGL REQUIRED)
-  find_path(SVX_EGL_INCLUDE_DIR EGL/egl.h)
-  svx_require(SVX_EGL_INCLUDE_DIR "EGL headers" "libegl-dev")
   add_executable(svx_interop_tests cuda_gl_interop_test.cpp)
-  target_include_directories(svx_interop_tests SYSTEM PRIVATE ${SVX_EGL_INCLUDE_DIR})
   target_link_libraries(svx_interop_tests PRIVATE
     svx_viewer svx_render svx_merge svx_synth OpenGL::GL CUDA::cudart ${CMAKE_DL_LIBS}
     GTest::gtest_main svx_warnings)

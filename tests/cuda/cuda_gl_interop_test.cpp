@@ -1,5 +1,6 @@
 // The viewer's CUDA–OpenGL interop path against its host path, headless (no X server): an
-// OpenGL 3.3 core context made through EGL on the CUDA device (tests/cuda/egl_context.h), a
+// OpenGL 3.3 core context made through EGL on the CUDA device (viewer/egl_context.h, the one
+// svx-view --headless uses) drawing into a framebuffer object (viewer/gl_framebuffer.h), a
 // frame of a small split-voxel database shown once through host memory (CUDA render → float
 // frame to the host → viewer/frame_pixels.h → texture) and once through the interop buffer
 // (CUDA render → 8-bit on the device → GL pixel buffer → texture, viewer/cuda_gl_buffer.h),
@@ -25,10 +26,11 @@
 #include <vector>
 
 #include "render/renderer.h"
-#include "tests/cuda/egl_context.h"
 #include "tests/render/render_test_support.h"
 #include "viewer/cuda_gl_buffer.h"
+#include "viewer/egl_context.h"
 #include "viewer/frame_pixels.h"
+#include "viewer/gl_framebuffer.h"
 #include "viewer/gl_presenter.h"
 
 namespace svx::viewer {
@@ -38,7 +40,7 @@ using namespace svx::render::testing;
 using render::Rgba;
 
 constexpr int kWidth = 320, kHeight = 240;  // larger than CudaGlBuffer's first store: it grows
-constexpr int kMaxWidth = 1920, kMaxHeight = 1080;  // the pbuffer (the bench's frame size)
+constexpr int kMaxWidth = 1920, kMaxHeight = 1080;  // the framebuffer (the bench's frame size)
 constexpr std::array<float, 3> kBackground{0.2f, 0.3f, 0.45f};
 constexpr render::Float3 kBackground3{kBackground[0], kBackground[1], kBackground[2]};
 constexpr uint32_t kAllEffects =
@@ -51,11 +53,29 @@ bool have_cuda_device() {
   return ok;
 }
 
-// One context for the whole binary (EGL displays are per device and per process anyway), on
-// CUDA device 0 — the one the CUDA backend renders on — when there is one.
-svx::testing::EglContext& egl() {
-  static svx::testing::EglContext context(kMaxWidth, kMaxHeight, have_cuda_device() ? 0 : -1);
-  return context;
+// One context and framebuffer for the whole binary (EGL displays are per device and per process
+// anyway), on CUDA device 0 — the one the CUDA backend renders on — when there is one.
+struct Headless {
+  std::unique_ptr<EglContext> context;
+  std::unique_ptr<GlFramebuffer> framebuffer;
+  std::string why;  // no context: why not
+  bool ok() const { return framebuffer != nullptr; }
+  const std::string& failure() const { return why; }
+  std::string device() const { return context != nullptr ? context->description() : why; }
+};
+Headless& egl() {
+  static Headless h = [] {
+    Headless made;
+    try {
+      made.context = std::make_unique<EglContext>(have_cuda_device() ? 0 : -1);
+      made.framebuffer = std::make_unique<GlFramebuffer>(kMaxWidth, kMaxHeight);
+    } catch (const Error& e) {
+      made.why = e.what();
+      made.framebuffer.reset();
+    }
+    return made;
+  }();
+  return h;
 }
 
 std::string gl_renderer() {
@@ -132,7 +152,7 @@ void show_interop(render::Renderer& r, CudaGlBuffer& buffer, GlPresenter& p,
 std::vector<uint8_t> draw_and_read(GlPresenter& p, int w, int h, double now) {
   p.draw(w, h, now);
   glFinish();
-  return GlPresenter::read_back(w, h);
+  return GlPresenter::read_back(w, h, GlFramebuffer::kReadBuffer);
 }
 
 // Cases that need a GL context (any EGL device): skipped without one.

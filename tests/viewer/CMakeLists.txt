@@ -26,3 +26,15 @@ else()
            COMMAND ${CMAKE_COMMAND} -E echo "viewer.window skipped: xvfb-run was not found at configure time (apt-get install xvfb xauth)")
   set_tests_properties(viewer.window PROPERTIES LABELS viewer SKIP_REGULAR_EXPRESSION "skipped")
 endif()
+
+# svx-view --headless (tests/viewer/headless_test.cpp): an EGL context with no display — Mesa's
+# software EGL device here (libegl-mesa0), the CUDA device on a GPU host — and the same loop
+# driven by a script; screenshots against svx-render, the frame log, the UI in the frame.
+add_executable(svx_viewer_headless_tests headless_test.cpp)
+target_link_libraries(svx_viewer_headless_tests PRIVATE
+  PNG::PNG nlohmann_json::nlohmann_json GTest::gtest_main svx_warnings)
+target_include_directories(svx_viewer_headless_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(svx_viewer_headless_tests PRIVATE SVX_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(svx_viewer_headless_tests svx svx-build svx-render svx-view)
+add_test(NAME viewer.headless COMMAND svx_viewer_headless_tests)
+set_tests_properties(viewer.headless PROPERTIES LABELS viewer TIMEOUT 120)
