@@ -9,10 +9,10 @@
 #            intersecting preset) and a DIMS³ 16-bit intensity volume (configs/synth/
 #            ct-phantom.toml scaled to that size), each as split voxels and as a linear grid
 #            pyramid; every step timed (build.json)
-#   render   svx-render --backend cuda, split vs trilinear (full-resolution linear pyramid),
+#   render   svx-render --backend "$BACKEND", split vs trilinear (full-resolution linear pyramid),
 #            1920×1080 and 3840×2160, tolerance 1 and 2, both volumes: first frame from
 #            opening, steady median, kernel, bricks and bytes uploaded (render.json)
-#   viewer   svx-view --headless --backend cuda on the labels: a scripted 120-frame orbit at
+#   viewer   svx-view --headless --backend "$BACKEND" on the labels: a scripted 120-frame orbit at
 #            1080p and 4K (default moving scale and --motion-scale 1), interop and --no-interop:
 #            median / worst frame, time to the first final frame, screenshot vs svx-render of
 #            the same view (viewer.json)
@@ -29,7 +29,9 @@
 #   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: volumes and databases, reused when
 #           present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render viewer large
 #           ncu tests"), REPEAT (10), THREADS (nproc), KEEP_INPUT (0: the raw volumes are
-#           deleted once built)
+#           deleted once built), BACKEND (cuda; cpu with a small DIMS checks the script here),
+#           SIZES ("1920x1080 3840x2160"), FRAMES (120: camera path and orbit length),
+#           CT_NOISE (0: the phantom's Gaussian noise sigma; see below)
 # Databases already in WORK are reused, so on a warm machine a second call (e.g.
 # SECTIONS="render viewer large ncu tests") skips the builds.
 set -uo pipefail
@@ -42,6 +44,13 @@ BUDGET_S=${BUDGET_S:-540}
 SECTIONS=${SECTIONS:-machine build render viewer large ncu tests}
 REPEAT=${REPEAT:-10}
 THREADS=${THREADS:-$(nproc)}
+BACKEND=${BACKEND:-cuda}  # cpu: a smoke test of the script on a machine without a GPU
+SIZES=${SIZES:-1920x1080 3840x2160}  # the first is "1080p" below, the second "4K"
+FRAMES=${FRAMES:-120}
+# The phantom's noise (the config's is 40): with noise no block is constant and the split build
+# costs ~5× more (256³ on 2 cores: 27.8 s with, 6.1 s without), far over the time box at 2048³.
+CT_NOISE=${CT_NOISE:-0}
+read -r HD UHD <<<"$SIZES"
 KEEP_INPUT=${KEEP_INPUT:-0}
 BIN=$PKG/app
 mkdir -p "$OUT" "$WORK"
@@ -100,9 +109,9 @@ fi
 
 # ---- build ----
 ct_scene() {  # configs/synth/ct-phantom.toml (256×256×192) scaled to a D³ cube, centred
-  python3 - "$1" >"$WORK/ct-$1.toml" <<'PY'
+  python3 - "$1" "$CT_NOISE" >"$WORK/ct-$1.toml" <<'PY'
 import sys
-D = int(sys.argv[1]); s = D / 256.0; c = D / 2.0
+D = int(sys.argv[1]); noise = float(sys.argv[2]); s = D / 256.0; c = D / 2.0
 def p(x, y, z):  # a point of the original, scaled and moved so its centre (128,128,96) is c
     return [round((x - 128) * s + c, 3), round((y - 128) * s + c, 3), round((z - 96) * s + c, 3)]
 n = (1.0, 1.0, 0.5); nn = sum(v * v for v in n) ** 0.5
@@ -114,7 +123,7 @@ kind = "intensity"
 type = "u16"
 background = 1000
 smooth_width = 1.0
-noise_sigma = 40.0
+noise_sigma = {noise}
 seed = 7
 [[shape]]
 type = "sphere"
@@ -196,14 +205,14 @@ if want render; then
   for vol in labels ct; do
     split=$LABELS linear=$LABELS_LIN
     [[ $vol == ct ]] && split=$CT linear=$CT_LIN
-    for size in 1920x1080 3840x2160; do
+    for size in $SIZES; do
       for tol in 1 2; do
         for mode in split linear; do
           db=$split
           [[ $mode == linear ]] && db=$linear
-          [[ -d $db ]] || { log "render: $db missing"; continue; }
+          [[ -e $db ]] || { log "render: $db missing"; continue; }
           name=$vol-$mode-$size-tol$tol
-          timed "render $name" 60 "$BIN/svx-render" "$OUT/$vol.toml" --database "$db" --backend cuda \
+          timed "render $name" 60 "$BIN/svx-render" "$OUT/$vol.toml" --database "$db" --backend "$BACKEND" \
             --reconstruction "$mode" --width "${size%x*}" --height "${size#*x}" --tolerance "$tol" \
             --repeat "$REPEAT" --cache-mb 16384 -o "$WORK/$name.png" --stats "$OUT/render/$name.json"
         done
@@ -213,52 +222,53 @@ if want render; then
 fi
 
 # ---- viewer ----
-orbit_script() {  # file, final-screenshot, stats prefix: settle, 120 × 3°, settle, back to the scene's view, shot
+orbit_script() {  # file, final-screenshot, stats prefix [, wait s]: settle, FRAMES orbit steps, settle, the scene's view, shot
+  local wait=${4:-30}
   {
-    echo "wait_for_bricks 30"
+    echo "wait_for_bricks $wait"
     echo "stats $3-start.json"
-    for _ in $(seq 120); do echo "orbit 3 0"; echo "frames 1"; done
+    for _ in $(seq "$FRAMES"); do echo "orbit $((360 / FRAMES)) 0"; echo "frames 1"; done
     echo "stats $3-stop.json"
-    echo "wait_for_bricks 30"
+    echo "wait_for_bricks $wait"
     echo "stats $3-final.json"
     echo "camera reset"
-    echo "wait_for_bricks 30"
+    echo "wait_for_bricks $wait"
     echo "screenshot $2"
     echo "stats $3-end.json"
   } >"$1"
 }
-if want viewer && [[ -d $LABELS ]]; then
+if want viewer && [[ -e $LABELS ]]; then
   mkdir -p "$OUT/viewer"
-  for size in 1920x1080 3840x2160; do
+  for size in $SIZES; do
     for variant in default motion1 host; do
-      [[ $size == 3840x2160 && $variant == host ]] && continue
+      [[ $size == "$UHD" && $variant == host ]] && continue
       name=orbit-$size-$variant
       flags=()
       [[ $variant == motion1 ]] && flags+=(--motion-scale 1)
       [[ $variant == host ]] && flags+=(--no-interop)
       orbit_script "$WORK/$name.txt" "$OUT/viewer/$name.png" "$OUT/viewer/$name"
-      timed "viewer $name" 60 "$BIN/svx-view" "$OUT/labels.toml" --headless --backend cuda --hide-ui \
+      timed "viewer $name" 60 "$BIN/svx-view" "$OUT/labels.toml" --headless --backend "$BACKEND" --hide-ui \
         --width "${size%x*}" --height "${size#*x}" --cache-mb 16384 "${flags[@]}" \
         --script "$WORK/$name.txt" --frame-log "$OUT/viewer/$name-frames.json"
     done
     # The same view by svx-render, for the screenshot comparison.
-    timed "viewer reference $size" 60 "$BIN/svx-render" "$OUT/labels.toml" --backend cuda \
+    timed "viewer reference $size" 60 "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
       --width "${size%x*}" --height "${size#*x}" --cache-mb 16384 -o "$OUT/viewer/ref-$size.png"
   done
   # The same orbit with the UI drawn (its cost), 1080p.
-  orbit_script "$WORK/orbit-ui.txt" "$OUT/viewer/orbit-1920x1080-ui.png" "$OUT/viewer/orbit-1920x1080-ui"
-  timed "viewer orbit-1920x1080-ui" 60 "$BIN/svx-view" "$OUT/labels.toml" --headless --backend cuda \
-    --width 1920 --height 1080 --cache-mb 16384 --script "$WORK/orbit-ui.txt" \
-    --frame-log "$OUT/viewer/orbit-1920x1080-ui-frames.json"
+  orbit_script "$WORK/orbit-ui.txt" "$OUT/viewer/orbit-$HD-ui.png" "$OUT/viewer/orbit-$HD-ui"
+  timed "viewer orbit-$HD-ui" 60 "$BIN/svx-view" "$OUT/labels.toml" --headless --backend "$BACKEND" \
+    --width "${HD%x*}" --height "${HD#*x}" --cache-mb 16384 --script "$WORK/orbit-ui.txt" \
+    --frame-log "$OUT/viewer/orbit-$HD-ui-frames.json"
 fi
 
 # ---- larger than the card's cache ----
-if want large && [[ -d $LABELS ]]; then
+if want large && [[ -e $LABELS ]]; then
   mkdir -p "$OUT/large"
   # What the 1080p tolerance-1 split cut needs: its bricks × the bytes of a cache slot.
-  need=$OUT/render/labels-split-1920x1080-tol1.json
-  [[ -f $need ]] || timed "large: cut size" 60 "$BIN/svx-render" "$OUT/labels.toml" --backend cuda \
-    --width 1920 --height 1080 --cache-mb 16384 -o "$WORK/cut.png" --stats "$need"
+  need=$OUT/render/labels-split-$HD-tol1.json
+  [[ -f $need ]] || timed "large: cut size" 60 "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
+    --width "${HD%x*}" --height "${HD#*x}" --cache-mb 16384 -o "$WORK/cut.png" --stats "$need"
   cache_mb=$(python3 -c "
 import json, sys
 f = json.load(open('$need'))['frames'][0]
@@ -269,31 +279,31 @@ print(max(1, int(f['cut']['brick_leaves'] * slot / 4 / 2**20)))" 2>>"$OUT/log.tx
     echo "{\"cache_mb\": $cache_mb}" >"$OUT/large/cache.json"
     # svx-render --progressive over a 120-frame path: half an orbit and a zoom in.
     sed -e '/^\[camera\]/,/^$/d' -e '/^orbit = /d' -e '/^fov = /d' -e '/^up = /d' "$OUT/labels.toml" >"$WORK/path.toml"
-    cat >>"$WORK/path.toml" <<'EOF'
+    cat >>"$WORK/path.toml" <<EOF
 [camera_path]
-frames = 120
+frames = $FRAMES
 keyframes = [
   { orbit = { azimuth = 35.0, elevation = 25.0, distance = 1.3 }, fov = 35.0 },
   { orbit = { azimuth = 125.0, elevation = 35.0, distance = 1.0 }, fov = 35.0 },
   { orbit = { azimuth = 215.0, elevation = 20.0, distance = 0.8 }, fov = 35.0 },
 ]
 EOF
-    timed "large render path" 120 "$BIN/svx-render" "$WORK/path.toml" --backend cuda --progressive \
-      --width 1920 --height 1080 --cache-mb "$cache_mb" -o "$WORK/path.png" --stats "$OUT/large/path.json"
+    timed "large render path" 120 "$BIN/svx-render" "$WORK/path.toml" --backend "$BACKEND" --progressive \
+      --width "${HD%x*}" --height "${HD#*x}" --cache-mb "$cache_mb" -o "$WORK/path.png" --stats "$OUT/large/path.json"
     rm -f "$WORK"/path_*.png
-    orbit_script "$WORK/large.txt" "$OUT/large/orbit.png" "$OUT/large/orbit"
-    timed "large viewer orbit" 90 "$BIN/svx-view" "$OUT/labels.toml" --headless --backend cuda --hide-ui \
-      --width 1920 --height 1080 --cache-mb "$cache_mb" --script "$WORK/large.txt" \
+    orbit_script "$WORK/large.txt" "$OUT/large/orbit.png" "$OUT/large/orbit" 10
+    timed "large viewer orbit" 90 "$BIN/svx-view" "$OUT/labels.toml" --headless --backend "$BACKEND" --hide-ui \
+      --width "${HD%x*}" --height "${HD#*x}" --cache-mb "$cache_mb" --script "$WORK/large.txt" \
       --frame-log "$OUT/large/orbit-frames.json"
   fi
 fi
 
 # ---- Nsight Compute ----
-if want ncu && command -v ncu >/dev/null && [[ -d $LABELS ]]; then
+if want ncu && [[ $BACKEND == cuda ]] && command -v ncu >/dev/null && [[ -e $LABELS ]]; then
   # Launches: the first frames' cut, loads and uploads; skip to a steady frame's trace kernel.
   timed "ncu split 1080p tol 1" 150 ncu --kernel-name regex:for_each_item --launch-skip 12 --launch-count 2 \
-    --set full -f -o "$OUT/ncu-split" "$BIN/svx-render" "$OUT/labels.toml" --backend cuda \
-    --width 1920 --height 1080 --tolerance 1 --repeat 8 --cache-mb 16384 -o "$WORK/ncu.png"
+    --set full -f -o "$OUT/ncu-split" "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
+    --width "${HD%x*}" --height "${HD#*x}" --tolerance 1 --repeat 8 --cache-mb 16384 -o "$WORK/ncu.png"
   [[ -f $OUT/ncu-split.ncu-rep ]] && timeout "$(cap 60)" ncu --import "$OUT/ncu-split.ncu-rep" --page details \
     >"$OUT/ncu-split-details.txt" 2>&1
 fi
@@ -306,9 +316,9 @@ if want tests && [[ -x $PKG/tests/svx_viewer_headless_tests ]]; then
 fi
 
 # ---- summary ----
-python3 - "$OUT" <<'PY' || log "summary failed"
+python3 - "$OUT" "$BACKEND" "$FRAMES" $SIZES <<'PY' || log "summary failed"
 import json, os, statistics, struct, sys, zlib
-out = sys.argv[1]
+out, backend, frames = sys.argv[1], sys.argv[2], sys.argv[3]
 def load(p):
     try:
         return json.load(open(os.path.join(out, p)))
@@ -368,7 +378,7 @@ for name in sorted(os.listdir(rdir)) if os.path.isdir(rdir) else []:
                      bricks=fr[0]["cut"]["brick_leaves"], uploaded=fr[0]["cache"]["uploaded"],
                      bytes_read=fr[0]["loader"]["bytes_read"], budget_limited=fr[0]["cut"]["budget_limited"]))
 summary["render"] = rows
-md += ["", "## svx-render --backend cuda (steady: median of frames 2..)", "",
+md += ["", f"## svx-render --backend {backend} (steady: median of frames 2..)", "",
        "| run | first frame from opening ms | steady ms | fps | kernel ms | bricks | uploaded | bytes read |", "|---|---|---|---|---|---|---|---|"]
 md += [f"| {r['run']} | {r['first_frame_ms']:.0f} | {r['steady_ms']:.2f} | {1e3 / r['steady_ms']:.1f} | {r['kernel_ms']:.2f} | {r['bricks']}{' (budget)' if r['budget_limited'] else ''} | {r['uploaded']} | {r['bytes_read']} |" for r in rows]
 # viewer
@@ -399,12 +409,12 @@ def orbit(prefix, ref=None):
     if ref and os.path.exists(prefix + ".png"): r["screenshot_vs_svx_render"] = compare(prefix + ".png", ref)
     return r
 vrows = {}
-for size in ("1920x1080", "3840x2160"):
+for size in sys.argv[4:]:
     for variant in ("default", "motion1", "host", "ui"):
         r = orbit(os.path.join(out, "viewer", f"orbit-{size}-{variant}"), os.path.join(out, "viewer", f"ref-{size}.png"))
         if r: vrows[f"{size}-{variant}"] = r
 summary["viewer"] = vrows
-md += ["", "## svx-view --headless --backend cuda, 120-frame orbit (loop time per frame while moving)", "",
+md += ["", f"## svx-view --headless --backend {backend}, {frames}-frame orbit (loop time per frame while moving)", "",
        "| run | moving frame size | median ms | worst ms | > 16.7 ms | > 33.3 ms | first frame s | first final s | stop → final s | path | screenshot vs svx-render |", "|---|---|---|---|---|---|---|---|---|---|---|"]
 f2 = lambda v, d=1: "–" if v is None else f"{v:.{d}f}"
 for k, r in vrows.items():

@@ -1,17 +1,24 @@
 #!/usr/bin/env bash
 # Packs what bench/gpu_session.sh needs on a GPU machine without Debian packages into ./device
-# (git-ignored, carried by the device tool): svx, svx-render, svx_fixture_build and the CUDA
-# test from ./build (configure with CUDA for sm_90), plus every shared library ldd lists except
+# (git-ignored, carried by the device tool): svx, svx-render, svx-view, svx_fixture_build and the
+# CUDA, interop and headless-viewer tests from ./build (configure with CUDA for sm_90), plus every
+# shared library ldd lists except
 # the C library's, which the machine provides (copies of those go to device/glibc for a machine
 # whose C library is older).
 #
 #   scripts/package-device.sh           the GPU runs' binaries (bench/gpu_*.sh)
-#   scripts/package-device.sh --x       also svx-view, its window test and a virtual X server
-#                                       (Xvfb, XKB data, Mesa's swrast for its GLX), for
+#   scripts/package-device.sh --x       also the window test and a virtual X server (Xvfb, XKB
+#                                       data, Mesa's swrast for its GLX) and Mesa's GLX vendor
+#                                       library for the window's client side, for
 #                                       bench/gpu_viewer.sh; implies --mpi (the test builds with
 #                                       svx-build). Too large to carry as it is: packed into
 #                                       device-pack/ (bench/gpu_viewer.sh says how to send it)
-#   scripts/package-device.sh --mpi     also Open MPI's runtime, for bench/rank_scaling.sh on a
+#   scripts/package-device.sh --workstation   --mpi, then all of device/ (but device/glibc)
+#                                       compressed into device-pack/workstation.tar.xz (device/
+#                                       itself is over the 64 MiB a call carries), for
+#                                       bench/gpu_workstation.sh (its header says how to run it)
+#   scripts/package-device.sh --mpi     also svx-build and Open MPI's runtime, for
+#                                       bench/gpu_workstation.sh and bench/rank_scaling.sh on a
 #                                       machine without it: device/mpi/root.tar.xz holds mpirun,
 #                                       orted, their plugins, help texts and configuration;
 #                                       device/mpi/env.sh unpacks it beside itself and points
@@ -19,11 +26,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rm -rf device && mkdir -p device/app device/bench device/tests device/lib device/glibc
-cp build/app/svx build/app/svx-render device/app/
+cp build/app/svx build/app/svx-render build/app/svx-view device/app/
 cp build/bench/svx_fixture_build device/bench/
 cp build/tests/cuda/svx_cuda_tests device/tests/
 cp build/tests/cuda/svx_interop_tests device/tests/  # bench/gpu_interop.sh
 cp build/tests/svx_stability_tests device/tests/  # bench/gpu_stability.sh (with svx_cuda_tests)
+cp build/tests/viewer/svx_viewer_headless_tests device/tests/  # bench/gpu_workstation.sh
 # Copies into device/lib every library the given binaries load, but the C library's.
 copy_libs() {
   for f in "$@"; do ldd "$f"; done | awk '/=>/ && $3 ~ /^\// {print $3}' | sort -u |
@@ -33,13 +41,14 @@ copy_libs() {
 # the GPU machine needs only the driver's EGL vendor library (libEGL_nvidia.so.0).
 cp -L /lib/x86_64-linux-gnu/libEGL.so.1 /lib/x86_64-linux-gnu/libGLdispatch.so.0 device/lib/
 cp -L /lib/x86_64-linux-gnu/libc.so.6 /lib/x86_64-linux-gnu/libm.so.6 /lib64/ld-linux-x86-64.so.2 device/glibc/
-mpi=0 x=0
+mpi=0 x=0 ws=0
 case ${1:-} in
   --mpi) mpi=1 ;;
   --x) mpi=1 x=1 ;;
+  --workstation) mpi=1 ws=1 ;;
 esac
 [[ $mpi == 1 ]] && cp build/app/svx-build device/app/
-[[ $x == 1 ]] && cp build/app/svx-view device/app/ && cp build/tests/viewer/svx_viewer_window_tests device/tests/
+[[ $x == 1 ]] && cp build/tests/viewer/svx_viewer_window_tests device/tests/
 copy_libs device/app/* device/bench/* device/tests/*
 if [[ $mpi == 1 ]]; then
   mkdir -p device/mpi
@@ -73,8 +82,12 @@ if [[ $x == 1 ]]; then
   tar -cJf device/x/root.tar.xz -C / usr/bin/Xvfb usr/bin/xkbcomp usr/share/X11/xkb \
     usr/lib/x86_64-linux-gnu/dri/swrast_dri.so usr/lib/xorg/protocol.txt
   copy_libs /usr/bin/Xvfb /usr/bin/xkbcomp /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so
-  # The window's client side is glvnd's (libGL, libGLX, in device/lib from svx-view's ldd); the
-  # vendor library, libGLX_nvidia.so.0, is the driver's.
+  # The window's client side is glvnd's (libGL, libGLX, in device/lib from svx-view's ldd). An
+  # Xvfb has no NVIDIA GLX server side, so the vendor library must be Mesa's: libGLX_mesa.so.0
+  # (glvnd dlopens it by name from LD_LIBRARY_PATH when __GLX_VENDOR_LIBRARY_NAME=mesa) and what
+  # it loads; it renders with swrast_dri.so at the compiled-in path x/root.tar.xz restores.
+  cp -L /lib/x86_64-linux-gnu/libGLX_mesa.so.0 device/lib/
+  copy_libs /lib/x86_64-linux-gnu/libGLX_mesa.so.0
   rm -rf device-pack && mkdir -p device-pack
   # Two packs, each under the 64 MiB a call carries, sent in two calls to one warm machine:
   # Mesa's software renderer with LLVM (mesa.tar.xz), then the rest, without what
@@ -85,5 +98,10 @@ if [[ $x == 1 ]]; then
     --exclude=device/tests/svx_cuda_tests --exclude=device/tests/svx_interop_tests \
     "${mesa[@]/#/--exclude=}" device | xz -T0 -8 >device-pack/device.tar.xz
   du -sh device-pack
+fi
+if [[ $ws == 1 ]]; then
+  mkdir -p device-pack
+  tar -cf - --exclude=device/glibc device | xz -T0 -6 >device-pack/workstation.tar.xz
+  du -sh device-pack/workstation.tar.xz
 fi
 du -sh device
