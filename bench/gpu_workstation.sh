@@ -300,12 +300,14 @@ fi
 
 # ---- Nsight Compute ----
 if want ncu && [[ $BACKEND == cuda ]] && command -v ncu >/dev/null && [[ -e $LABELS ]]; then
-  # Launches: the first frames' cut, loads and uploads; skip to a steady frame's trace kernel.
-  timed "ncu split 1080p tol 1" 150 ncu --kernel-name regex:for_each_item --launch-skip 12 --launch-count 2 \
-    --set full -f -o "$OUT/ncu-split" "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
-    --width "${HD%x*}" --height "${HD#*x}" --tolerance 1 --repeat 8 --cache-mb 16384 -o "$WORK/ncu.png"
-  [[ -f $OUT/ncu-split.ncu-rep ]] && timeout "$(cap 60)" ncu --import "$OUT/ncu-split.ncu-rep" --page details \
+  # One trace launch per frame (render/cuda/cuda_backend.cu): skip the first five frames (cut, loads, uploads).
+  timed "ncu split 1080p tol 1" 150 ncu --kernel-name regex:for_each_item --launch-skip 5 --launch-count 2 \
+    --set full -f -o "$WORK/ncu-split" "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
+    --width "${HD%x*}" --height "${HD#*x}" --tolerance 1 --repeat 10 --cache-mb 16384 -o "$WORK/ncu.png"
+  [[ -f $WORK/ncu-split.ncu-rep ]] && timeout "$(cap 60)" ncu --import "$WORK/ncu-split.ncu-rep" --page details \
     >"$OUT/ncu-split-details.txt" 2>&1
+  [[ -f $WORK/ncu-split.ncu-rep ]] && timeout "$(cap 30)" ncu --import "$WORK/ncu-split.ncu-rep" --page raw --csv \
+    >"$OUT/ncu-split-raw.csv" 2>&1
 fi
 
 # ---- the packaged headless test ----
@@ -376,11 +378,12 @@ for name in sorted(os.listdir(rdir)) if os.path.isdir(rdir) else []:
                      steady_ms=statistics.median(f["frame_ms"] for f in steady),
                      kernel_ms=statistics.median(f["kernel_ms"] for f in steady),
                      bricks=fr[0]["cut"]["brick_leaves"], uploaded=fr[0]["cache"]["uploaded"],
+                     uploaded_mb=fr[0]["cache"]["uploaded"] * s["cache_bytes"] / fr[0]["cache"]["slots"] / 2**20,
                      bytes_read=fr[0]["loader"]["bytes_read"], budget_limited=fr[0]["cut"]["budget_limited"]))
 summary["render"] = rows
 md += ["", f"## svx-render --backend {backend} (steady: median of frames 2..)", "",
-       "| run | first frame from opening ms | steady ms | fps | kernel ms | bricks | uploaded | bytes read |", "|---|---|---|---|---|---|---|---|"]
-md += [f"| {r['run']} | {r['first_frame_ms']:.0f} | {r['steady_ms']:.2f} | {1e3 / r['steady_ms']:.1f} | {r['kernel_ms']:.2f} | {r['bricks']}{' (budget)' if r['budget_limited'] else ''} | {r['uploaded']} | {r['bytes_read']} |" for r in rows]
+       "| run | first frame from opening ms | steady ms | fps | kernel ms | bricks | uploaded (MiB) | bytes read |", "|---|---|---|---|---|---|---|---|"]
+md += [f"| {r['run']} | {r['first_frame_ms']:.0f} | {r['steady_ms']:.2f} | {1e3 / r['steady_ms']:.1f} | {r['kernel_ms']:.2f} | {r['bricks']}{' (budget)' if r['budget_limited'] else ''} | {r['uploaded']} ({r['uploaded_mb']:.0f}) | {r['bytes_read']} |" for r in rows]
 # viewer
 def orbit(prefix, ref=None):
     frames = load(prefix + "-frames.json")
