@@ -15,7 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
-  libegl-dev                            # EGL headers: the headless CUDA-OpenGL interop test
+  libegl-dev libegl-mesa0               # EGL headers, Mesa's EGL: svx-view --headless and its test, the interop test
 )
 
 sudo_cmd=()
