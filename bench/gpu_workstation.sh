@@ -24,8 +24,12 @@
 #   tests    the packaged headless viewer test (its CUDA case: interop, frames vs svx-render)
 # then summary.md / summary.json from all of them. Everything goes to $OUT.
 #
-#   here:   scripts/build.sh (with nvcc: CUDA for sm_90), then scripts/package-device.sh --mpi
-#   there:  run(command="bash bench/gpu_workstation.sh", carry=["device"])
+#   here:   scripts/build.sh (with nvcc: CUDA for sm_90), then scripts/package-device.sh
+#           --workstation (device/ is over the 64 MiB a call carries: device-pack/workstation.tar.xz)
+#   there:  run(command="tar -xJf device-pack/workstation.tar.xz && bash bench/gpu_workstation.sh",
+#               carry=["device-pack/workstation.tar.xz"])   ($OUT is the folder that comes back)
+#           If the builds leave too little of the budget, two calls to the warm machine:
+#           SECTIONS="machine build" first, then SECTIONS="render viewer large ncu tests".
 #   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: volumes and databases, reused when
 #           present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render viewer large
 #           ncu tests"), REPEAT (10), THREADS (nproc), KEEP_INPUT (0: the raw volumes are
