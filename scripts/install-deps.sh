@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every package svx builds, tests and benchmarks with, from Debian 12's archive.
 # Run as root (or with sudo). CUDA is optional: nvcc in /usr/local/cuda enables device code.
+# `install-deps.sh --bench` adds the peers the benchmarks compare against (VTK).
 set -euo pipefail
 
 packages=(
@@ -17,6 +18,12 @@ packages=(
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
   libegl-dev libegl-mesa0               # EGL headers, Mesa's EGL: svx-view --headless and its test, the interop test
 )
+
+# --bench: also what bench/ scripts compare against (not needed to build or test):
+# VTK 9's CPU ray caster and NIfTI reading for bench/vtk_peer.sh.
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(python3-vtk9 python3-nibabel)
+fi
 
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
