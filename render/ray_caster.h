@@ -224,41 +224,56 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
   }
 }
 
-// Trilinear value at world point p from one grid brick, clamped at the brick's borders (the
-// neighbouring bricks are not fetched: the stated approximation of the linear baseline, a
-// half-cell band at brick faces reconstructs with the nearest value along that axis).
-SVX_INLINE float trilinear(const FrameView& v, uint64_t base, const BrickFrame& bf, Float3 p) {
-  const int s = v.geometry.brick_size;
-  int i0[3], i1[3];
-  float f[3];
-  for (int a = 0; a < 3; ++a) {
-    const float gc = (p[a] - bf.origin[a]) / bf.cell[a] - 0.5f;
-    const float fl = floorf(gc);
-    f[a] = gc - fl;
-    const int c = int(fl);
-    i0[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
-    i1[a] = c + 1 < 0 ? 0 : (c + 1 >= s ? s - 1 : c + 1);
-  }
-  auto at = [&](int x, int y, int z) {
-    return float(v.pool.grid[base + uint64_t(x) + uint64_t(s) * (uint64_t(y) + uint64_t(s) * uint64_t(z))]);
+// One axis of a trilinear lookup in a grid brick: the two neighbouring cells (clamped at the
+// brick's borders), as offsets already multiplied by the axis' stride, and the weight of the
+// second.
+struct TrilinearAxis {
+  uint64_t o0, o1;
+  float f;
+};
+
+SVX_INLINE TrilinearAxis trilinear_axis(float p, float origin, float cell, int s, uint64_t stride) {
+  const float gc = (p - origin) / cell - 0.5f;
+  const float fl = floorf(gc);
+  const int c = int(fl);
+  const int i0 = c < 0 ? 0 : (c >= s ? s - 1 : c);
+  const int i1 = c + 1 < 0 ? 0 : (c + 1 >= s ? s - 1 : c + 1);
+  return {uint64_t(i0) * stride, uint64_t(i1) * stride, gc - fl};
+}
+
+SVX_INLINE float trilinear_at(const FrameView& v, uint64_t base, const TrilinearAxis& x,
+                              const TrilinearAxis& y, const TrilinearAxis& z) {
+  auto at = [&](uint64_t ox, uint64_t oy, uint64_t oz) {
+    return float(v.pool.grid[base + ox + oy + oz]);
   };
-  const float c00 = at(i0[0], i0[1], i0[2]) + (at(i1[0], i0[1], i0[2]) - at(i0[0], i0[1], i0[2])) * f[0];
-  const float c10 = at(i0[0], i1[1], i0[2]) + (at(i1[0], i1[1], i0[2]) - at(i0[0], i1[1], i0[2])) * f[0];
-  const float c01 = at(i0[0], i0[1], i1[2]) + (at(i1[0], i0[1], i1[2]) - at(i0[0], i0[1], i1[2])) * f[0];
-  const float c11 = at(i0[0], i1[1], i1[2]) + (at(i1[0], i1[1], i1[2]) - at(i0[0], i1[1], i1[2])) * f[0];
-  const float c0 = c00 + (c10 - c00) * f[1];
-  const float c1 = c01 + (c11 - c01) * f[1];
-  return c0 + (c1 - c0) * f[2];
+  const float c000 = at(x.o0, y.o0, z.o0), c100 = at(x.o1, y.o0, z.o0);
+  const float c010 = at(x.o0, y.o1, z.o0), c110 = at(x.o1, y.o1, z.o0);
+  const float c001 = at(x.o0, y.o0, z.o1), c101 = at(x.o1, y.o0, z.o1);
+  const float c011 = at(x.o0, y.o1, z.o1), c111 = at(x.o1, y.o1, z.o1);
+  const float c00 = c000 + (c100 - c000) * x.f;
+  const float c10 = c010 + (c110 - c010) * x.f;
+  const float c01 = c001 + (c101 - c001) * x.f;
+  const float c11 = c011 + (c111 - c011) * x.f;
+  const float c0 = c00 + (c10 - c00) * y.f;
+  const float c1 = c01 + (c11 - c01) * y.f;
+  return c0 + (c1 - c0) * z.f;
 }
 
 // Fixed-step trilinear sampling over [t0, t1]: n = ⌈l / h⌉ equal steps of the leaf interval,
 // each sample at its step's middle standing for the whole step (opacity from the step length),
-// so consecutive leaves tile the ray without gaps or overlaps.
+// so consecutive leaves tile the ray without gaps or overlaps. Values are trilinear in one grid
+// brick, clamped at its borders (the neighbouring bricks are not fetched: the stated
+// approximation of the linear baseline, a half-cell band at brick faces reconstructs with the
+// nearest value along that axis). The gradient is the central difference over ± half a cell
+// along each axis; those six lookups share the other two axes' cells and weights with the
+// sample's own, so each axis is located once per offset.
 template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {
   const BrickFrame bf = brick_frame(v.geometry, leaf.brick_depth, leaf.bx, leaf.by, leaf.bz);
   const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const int s = v.geometry.brick_size;
+  const uint64_t stride[3] = {1, uint64_t(s), uint64_t(s) * uint64_t(s)};
   const float h0 = fmaxf(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
   const float l = t1 - t0;
   const int n = int(fmaxf(1.0f, ceilf(l / h0)));
@@ -266,16 +281,22 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
   for (int k = 0; k < n; ++k) {
     const float t = t0 + (float(k) + 0.5f) * h;
     const Float3 p = ray.origin + ray.dir * t;
-    const float value = trilinear(v, base, bf, p);
+    TrilinearAxis ax[3];
+    for (int a = 0; a < 3; ++a) ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
+    const float value = trilinear_at(v, base, ax[0], ax[1], ax[2]);
     ++counters.dda_steps;
     const Rgba m = transfer_linear(v.tf, value);
     if constexpr ((E & (kShading | kSpecular | kBoundary)) != 0) {
       if (m.a > 0.0f) {
         Float3 grad;
         for (int a = 0; a < 3; ++a) {
-          Float3 e{0.0f, 0.0f, 0.0f};
-          e[a] = 0.5f * bf.cell[a];
-          grad[a] = (trilinear(v, base, bf, p + e) - trilinear(v, base, bf, p - e)) / bf.cell[a];
+          const float d = 0.5f * bf.cell[a];
+          TrilinearAxis q[3] = {ax[0], ax[1], ax[2]};
+          q[a] = trilinear_axis(p[a] + d, bf.origin[a], bf.cell[a], s, stride[a]);
+          const float above = trilinear_at(v, base, q[0], q[1], q[2]);
+          q[a] = trilinear_axis(p[a] - d, bf.origin[a], bf.cell[a], s, stride[a]);
+          const float below = trilinear_at(v, base, q[0], q[1], q[2]);
+          grad[a] = (above - below) / bf.cell[a];
         }
         const float gl = length(grad);
         if (gl > 0.0f) {
