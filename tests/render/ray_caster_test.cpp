@@ -1,4 +1,4 @@
-// Renders of analytic scenes against the exact analytic render (render_test_support.h), on the
+// Renders of analytic scenes against the exact analytic render (accuracy/analytic_render.h), on the
 // CPU backend. Thresholds are stated per test; the measured values are printed
 // (RecordProperty + stdout) so docs/RENDERING.md can quote them.
 
