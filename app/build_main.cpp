@@ -41,6 +41,7 @@ struct Overrides {
   std::vector<int64_t> dims;
   std::vector<float> f32_range;
   bool overwrite = false, quiet = false, restart = false, merge_only = false, keep_work = false;
+  bool no_merge = false;
 };
 
 // "512M", "2G", "1.5GiB", "100000" (bytes).
@@ -161,19 +162,69 @@ uint64_t kill_after_units() {
   return v ? std::strtoull(v, nullptr, 10) : 0;
 }
 
+// An error every rank knows of: each exits normally (rank 0 prints it), without MPI_Abort.
+struct AgreedError : svx::InputError {
+  using svx::InputError::InputError;
+};
+
+// What every rank sets up before any work: the job, its input, the plan.
+struct Setup {
+  Setup(const Overrides& o, int ranks)
+      : job(make_job(o)),
+        memory_limit(bytes_or_zero(o.memory_limit.empty() ? job.memory_limit : o.memory_limit)),
+        reader(svx::open_volume(job.input, job.open_options)),
+        header(svx::make_database_header(reader->info(), job.config)),
+        plan(svx::make_plan_inputs(reader->info(), job.config, ranks, memory_limit)) {}
+  static uint64_t bytes_or_zero(const std::string& text) {
+    return text.empty() ? 0 : parse_bytes(text);
+  }
+  svx::BuildJob job;
+  uint64_t memory_limit;
+  std::unique_ptr<svx::VolumeReader> reader;
+  svx::DatabaseHeader header;
+  svx::BuildPlan plan;
+};
+
+// A set-up error (missing input, bad option) is the same on every rank: they agree on it (rank
+// 0's, else the first failing rank's) and all throw AgreedError, so that the job ends with one
+// line, not with MPI_Abort's screen of text. A rank with a different error prints its own.
+void agree_on_setup_error(const svx::MpiSession& mpi, const std::string& mine) {
+  const std::vector<double> failed = mpi.gather(mine.empty() ? -1.0 : double(mpi.rank()));
+  std::string verdict;
+  if (mpi.rank() == 0) {
+    verdict = mine;
+    for (std::size_t r = 0; r < failed.size() && verdict.empty(); ++r) {
+      if (failed[r] >= 0) verdict = fmt::format("rank {} could not start (its error is above)", r);
+    }
+  }
+  verdict = mpi.broadcast(verdict);
+  if (verdict.empty()) return;
+  if (mpi.rank() != 0 && !mine.empty() && mine != verdict) {
+    std::fprintf(stderr, "svx-build: rank %d: error: %s\n", mpi.rank(), mine.c_str());
+    std::fflush(stderr);
+  }
+  throw AgreedError(verdict);
+}
+
 int run(const Overrides& o, const svx::MpiSession& mpi) {
   const auto start = std::chrono::steady_clock::now();
   const bool root = mpi.rank() == 0;
-  const svx::BuildJob job = make_job(o);
+  std::unique_ptr<Setup> setup;
+  std::string setup_error;
+  try {
+    setup = std::make_unique<Setup>(o, mpi.size());
+  } catch (const svx::Error& e) {
+    setup_error = e.what();
+  }
+  agree_on_setup_error(mpi, setup_error);
+  const svx::BuildJob& job = setup->job;
   std::optional<tbb::global_control> threads;
   if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
-  const std::string& limit_text = o.memory_limit.empty() ? job.memory_limit : o.memory_limit;
-  const uint64_t memory_limit = limit_text.empty() ? 0 : parse_bytes(limit_text);
-
-  const auto reader = svx::open_volume(job.input, job.open_options);
+  const uint64_t memory_limit = setup->memory_limit;
+  svx::VolumeReader* reader = setup->reader.get();
   const svx::VolumeInfo& info = reader->info();
-  const svx::DatabaseHeader header = svx::make_database_header(info, job.config);
-  const svx::BuildPlan plan(svx::make_plan_inputs(info, job.config, mpi.size(), memory_limit));
+  const svx::DatabaseHeader& header = setup->header;
+  const svx::BuildPlan& plan = setup->plan;
   const svx::WorkDirectory work(job.output.string() + ".work");
   const svx::BuildContext context{plan, job.config, header,
                                   svx::ValueMapping::for_type(info.type, job.config.f32_range, job.config.f32_bits)};
@@ -193,10 +244,7 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
     }
   }
   problem = mpi.broadcast(problem);
-  if (!problem.empty()) {
-    if (root) throw svx::InputError(problem);
-    return 1;
-  }
+  if (!problem.empty()) throw AgreedError(problem);
   if (root && !o.quiet) {
     std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, slab depth %d, %lld-node units%s\n",
                  job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
@@ -253,6 +301,17 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   };
   barrier();
   const double rank_phase_seconds = since(rank_start);
+  if (o.no_merge) {  // the slab units stay committed for a later --merge-only (or a resume)
+    const std::vector<double> rank_built = mpi.gather(double(built_units));
+    if (root && !o.quiet) {
+      uint64_t built = 0;
+      for (double b : rank_built) built += uint64_t(b);
+      std::fprintf(stderr,
+                   "svx-build: stopped before the merge (--no-merge): %llu units built, in %s\n",
+                   (unsigned long long)built, work.root().c_str());
+    }
+    return 0;
+  }
   // The levels above the slabs, shared out over the ranks (merge/merge_levels.h).
   const auto merge_start = Clock::now();
   if (!o.merge_only) svx::build_merge_levels(context, work, on_unit, mpi.rank(), barrier);
@@ -358,6 +417,9 @@ int main(int argc, char** argv) {
   app.add_option("--memory-limit", o.memory_limit, "per-rank budget for work-unit buffers, e.g. 512M, 2G");
   app.add_flag("--restart", o.restart, "discard the checkpoints of a different earlier build");
   app.add_flag("--merge-only", o.merge_only, "only the merge: top levels and the database from committed units");
+  app.add_flag("--no-merge", o.no_merge,
+               "stop after the ranks' slab units: no merge, no database (then --merge-only)")
+      ->excludes("--merge-only");
   app.add_flag("--keep-work", o.keep_work, "keep <output>.work/ after the database is committed");
   app.add_flag("--overwrite", o.overwrite, "replace an existing output database");
   app.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
@@ -376,6 +438,9 @@ int main(int argc, char** argv) {
     return run(o, *mpi);
   } catch (const CLI::ParseError& e) {
     return mpi->rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
+  } catch (const AgreedError& e) {  // every rank has it: no MPI_Abort
+    if (mpi->rank() == 0) std::fprintf(stderr, "svx-build: error: %s\n", e.what());
+    return 1;
   } catch (const svx::Error& e) {
     return fail(e.what());
   } catch (const std::filesystem::filesystem_error& e) {

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git python3
   libopenmpi-dev openmpi-bin            # MPI (distributed build)
+  slurmctld slurmd slurm-client munge   # the tests' one-node Slurm cluster (slurm/*.sbatch)
   libhdf5-dev                           # HDF5 input
   liblzo2-dev                           # brick compression
   libdb++-dev                           # Berkeley DB C++ API (the octree database)

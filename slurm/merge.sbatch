@@ -27,5 +27,41 @@ if [ -n "${SVX_MEMORY_LIMIT:-}" ]; then args+=(--memory-limit "$SVX_MEMORY_LIMIT
 read -r -a extra <<<"${SVX_BUILD_ARGS:-}"
 read -r -a srun_extra <<<"${SVX_SRUN_ARGS:-}"
 
+# srun's MPI plugin: the one SVX_SRUN_ARGS names; else the site's MpiDefault when the Open MPI
+# of svx-build can use it; else pmix when srun offers it and Open MPI was built with PMIx (as
+# Debian's is); else stop here rather than let every rank fail in MPI_Init.
+mpi_args=()
+if [[ " ${SVX_SRUN_ARGS:-} " != *" --mpi"* ]]; then
+  offered=$(srun --mpi=list 2>&1 | sed -n 's/^[[:space:]]\{1,\}\([a-z0-9_]\{1,\}\)$/\1/p' | tr '\n' ' ')
+  offered=${offered% }
+  default=$(scontrol show config 2>/dev/null | sed -n 's/^MpiDefault *= *//p')
+  usable=""  # what Open MPI can take from srun: PMIx (its pmix ext* components), PMI-2 (s2)
+  ompi="no ompi_info here to tell what the MPI takes"
+  if command -v ompi_info >/dev/null; then
+    components=$(ompi_info --parsable 2>/dev/null | cut -d: -f1-3 | sort -u)
+    grep -q '^mca:pmix:ext' <<<"$components" && usable+="pmix "
+    grep -q '^mca:pmix:s2$' <<<"$components" && usable+="pmi2 "
+    usable=${usable% }
+    ompi="Open MPI takes ${usable:-neither pmix nor pmi2}"
+  fi
+  if [ "${default:-none}" != none ] && { [ -z "$usable" ] || [[ " $usable " == *" ${default%%_v*} "* ]]; }; then
+    echo "svx: srun's MPI plugin: $default (the site's MpiDefault)"
+  else
+    for plugin in pmix pmi2; do
+      if [[ " $usable " == *" $plugin "* && " $offered " == *" $plugin "* ]]; then
+        mpi_args=("--mpi=$plugin")
+        break
+      fi
+    done
+    if [ ${#mpi_args[@]} -eq 0 ]; then
+      echo "svx: error: no srun MPI plugin that svx-build's MPI can use: srun offers ${offered:-none}," \
+        "MpiDefault is ${default:-unknown}, $ompi." \
+        "Set SVX_SRUN_ARGS to your site's srun flag, e.g. SVX_SRUN_ARGS=--mpi=pmix" >&2
+      exit 2
+    fi
+    echo "svx: srun's MPI plugin: ${mpi_args[0]#--mpi=} ($ompi; MpiDefault is ${default:-none})"
+  fi
+fi
+
 echo "svx-merge job ${SLURM_JOB_ID:-?}: one task, $threads threads, job $SVX_JOB"
-srun --ntasks=1 "${srun_extra[@]}" "$SVX_BIN/svx-build" "${args[@]}" "${extra[@]}"
+srun --ntasks=1 "${mpi_args[@]}" "${srun_extra[@]}" "$SVX_BIN/svx-build" "${args[@]}" "${extra[@]}"

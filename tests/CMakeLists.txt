@@ -45,7 +45,7 @@ if(SVX_HAVE_CUDA)
 endif()
 
 # The distributed build through the real programs under mpirun (tests/mpi/run_mpi_case.sh), and
-# the sbatch scripts of slurm/ with srun replaced by mpirun. Two MPI jobs at once would fight
+# the sbatch scripts of slurm/ on a real Slurm cluster. Two MPI jobs at once would fight
 # over the cores (and 3-rank cases oversubscribe already): RESOURCE_LOCK serialises them.
 find_program(SVX_MPIRUN mpirun)
 if(SVX_MPIRUN)
@@ -60,6 +60,12 @@ if(SVX_MPIRUN)
   add_test(NAME slurm.check_scripts
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/check_scripts.sh ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR}/app)
-  set_tests_properties(slurm.check_scripts PROPERTIES LABELS slurm RESOURCE_LOCK mpi TIMEOUT 300
+  set_tests_properties(slurm.check_scripts PROPERTIES LABELS slurm TIMEOUT 60)
+  # A one-node Slurm cluster (munged, slurmctld, slurmd) started by the test; its jobs use both
+  # cores, like the mpi cases.
+  add_test(NAME slurm.cluster
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/app)
+  set_tests_properties(slurm.cluster PROPERTIES LABELS slurm RESOURCE_LOCK mpi TIMEOUT 300
                        ENVIRONMENT "${svx_mpi_env}")
 endif()

@@ -12,8 +12,10 @@
 #   changed_config  a changed build after a crash is refused naming the key; --restart accepts
 #                   it; the same build resumes on another rank count
 #   summary_totals  the summary of a resumed 2-rank build counts every rank's units
-#   merge_only      --merge-only after the rank phase; a missing leaf unit is named
+#   merge_only      --merge-only after the rank phase (or after --no-merge); a missing leaf
+#                   unit is named
 #   bad_input       truncated raw file, wrong dims, unwritable output directory, missing input
+#                   (reported once, without MPI_Abort)
 #   full_disk       RLIMIT_FSIZE makes the database, then unit writes, fail: named file, no
 #                   output, checkpoints kept; the rerun without the limit resumes
 #
@@ -362,6 +364,17 @@ case_merge_only() {
   expect_log missing "$leaf"
   expect_log missing "leaf unit missing"
   expect_no_output "$T/m.svxdb"
+
+  # --no-merge: the ranks' units only, no merge level, no database; --merge-only finishes it.
+  run nomerge "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --no-merge -o "$T/n.svxdb"
+  expect_ok nomerge
+  expect_log nomerge "stopped before the merge (--no-merge)"
+  [ ! -e "$T/n.svxdb" ] || fail "--no-merge wrote the database"
+  [ -d "$T/n.svxdb.work/units/d3" ] || fail "--no-merge left no leaf units"
+  [ ! -d "$T/n.svxdb.work/units/d0" ] || fail "--no-merge built the merge levels"
+  run nomerge-merge "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only -o "$T/n.svxdb"
+  expect_ok nomerge-merge
+  [ "$(crc "$T/n.svxdb")" = "$ref" ] || fail "--no-merge then --merge-only differs from the full build"
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -393,6 +406,9 @@ case_bad_input() {
   expect_failure missing-input
   expect_log missing-input "$T/nothing.raw"
   expect_no_output "$T/n.svxdb"
+  # Every rank meets that error: they agree on it and exit, rank 0 printing it once; no MPI_Abort.
+  [ "$(grep -c "nothing.raw" "$T/missing-input.log")" -eq 1 ] || fail "missing input reported not once: $(log_of missing-input)"
+  ! grep -q MPI_ABORT "$T/missing-input.log" || fail "missing input ended in MPI_Abort: $(log_of missing-input)"
 
   # An existing database is not replaced without --overwrite.
   run first "$BUILD" "$T/v.raw" "${raw[@]}" -o "$T/e.svxdb"

@@ -5,8 +5,8 @@
 #     come before the first command (sbatch stops reading directives there);
 #   * every svx-build flag they pass exists in `svx-build --help`; every program they call
 #     through $SVX_BIN exists in the build tree;
-#   * runs build.sbatch, resume.sbatch and merge.sbatch for real, `srun` being a shim that
-#     runs `mpirun -np 2`, on a tiny generated volume, and checks the databases.
+#   * the choice of srun's MPI plugin is the same block in all three, and srun gets it.
+# tests/slurm/cluster_test.sh runs them for real, on a Slurm cluster it starts.
 #
 #   check_scripts.sh SOURCE_DIR BIN_DIR
 set -uo pipefail
@@ -14,7 +14,6 @@ set -uo pipefail
 SRC=${1:?usage: check_scripts.sh SOURCE_DIR BIN_DIR}
 BIN=${2:?usage: check_scripts.sh SOURCE_DIR BIN_DIR}
 SCRIPTS=(build resume merge)
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 T=$(mktemp -d "${TMPDIR:-/tmp}/svx-slurm-XXXXXX")
 trap 'rm -rf "$T"' EXIT
@@ -77,66 +76,14 @@ done
 grep -q -- '--merge-only' "$SRC/slurm/merge.sbatch" || fail "merge.sbatch does not pass --merge-only"
 grep -q '^#SBATCH --ntasks=1$' "$SRC/slurm/merge.sbatch" || fail "merge.sbatch is not one task"
 
-# ---- run them, with srun → mpirun -np 2 ------------------------------------------------------
-mkdir -p "$T/shim"
-cat >"$T/shim/srun" <<'SHIM'
-#!/bin/bash
-# srun stand-in: drops srun's own options, runs the program on 2 ranks (1 for --ntasks=1).
-np=2
-while [ $# -gt 0 ] && [[ $1 == -* ]]; do
-  [[ $1 == --ntasks=1 || $1 == -n1 ]] && np=1
-  shift
+# The MPI plugin choice: the same block in every script, before its srun, which passes it on.
+block() { sed -n '/^# srun.s MPI plugin:/,/^fi$/p' "$1"; }
+first=$(block "$SRC/slurm/build.sbatch")
+[ -n "$first" ] || fail "build.sbatch has no MPI plugin block"
+for s in "${SCRIPTS[@]}"; do
+  f=$SRC/slurm/$s.sbatch
+  [ "$(block "$f")" = "$first" ] || fail "$f: its MPI plugin block differs from build.sbatch's"
+  grep -qE '^srun .*"\$\{mpi_args\[@\]\}" "\$\{srun_extra\[@\]\}"' "$f" || fail "$f: srun does not get \${mpi_args[@]}"
+  grep -q 'SVX_SRUN_ARGS=--mpi=pmix' <<<"$first" || fail "the MPI plugin refusal does not name SVX_SRUN_ARGS"
 done
-echo "srun shim: mpirun -np $np $*" >&2
-exec mpirun -np "$np" "$@"
-SHIM
-chmod +x "$T/shim/srun"
-export PATH="$T/shim:$PATH"
-
-cd "$T" || fail "cannot enter $T"
-"$BIN/svx" synth --preset nested-spheres --dims 40,36,96 --kind label -o "$T/v.nhdr" >"$T/synth.log" 2>&1 ||
-  fail "svx synth: $(cat "$T/synth.log")"
-cat >"$T/job.toml" <<'TOML'
-input = "v.nhdr"
-output = "out/v.svxdb"
-[build]
-kind = "label"
-brick_size = 8
-memory_limit = "64M"
-TOML
-crc() {
-  "$BIN/svx" info "$1" --verify --json >"$T/info.json" 2>&1 || fail "svx info --verify $1: $(cat "$T/info.json")"
-  grep -q '"problems": \[\]' "$T/info.json" || fail "$1 has bad records"
-  sed -n 's/.*"content_crc": *"\([0-9a-f]*\)".*/\1/p' "$T/info.json"
-}
-"$BIN/svx-build" v.nhdr --kind label --brick-size 8 -q -o "$T/ref.svxdb" || fail "reference build failed"
-ref=$(crc "$T/ref.svxdb")
-
-# Slurm's environment as a 1-CPU task would see it.
-export SVX_JOB=job.toml SVX_BIN=$BIN SLURM_SUBMIT_DIR=$T SLURM_CPUS_PER_TASK=1 SLURM_JOB_ID=1 SLURM_NNODES=2 SLURM_NTASKS=2
-sbatch_run() {  # NAME SCRIPT
-  timeout -k 5 120 bash "$SRC/slurm/$2.sbatch" >"$T/$1.log" 2>&1
-}
-sbatch_run build build || fail "build.sbatch failed: $(cat "$T/build.log")"
-grep -q 'srun shim: mpirun -np 2' "$T/build.log" || fail "build.sbatch did not go through srun"
-grep -q 'on 2 ranks' "$T/build.log" || fail "build.sbatch did not run 2 ranks: $(cat "$T/build.log")"
-[ "$(crc out/v.svxdb)" = "$ref" ] || fail "build.sbatch database differs from a direct build"
-sbatch_run done resume || fail "resume.sbatch after a finished build failed: $(cat "$T/done.log")"
-grep -q 'nothing to resume' "$T/done.log" || fail "resume.sbatch rebuilt a finished database: $(cat "$T/done.log")"
-
-# Interrupted build (every rank killed after 2 units), then resume.sbatch.
-rm -rf out
-SVX_TEST_KILL_AFTER_UNITS=2 sbatch_run killed build && fail "the killed build succeeded"
-[ ! -e out/v.svxdb ] || fail "a killed build left out/v.svxdb"
-sbatch_run resumed resume || fail "resume.sbatch failed: $(cat "$T/resumed.log")"
-grep -q 'resuming: ' "$T/resumed.log" || fail "resume.sbatch did not resume: $(cat "$T/resumed.log")"
-[ "$(crc out/v.svxdb)" = "$ref" ] || fail "resumed database differs"
-
-# Rank phase kept, merge levels and database gone; merge.sbatch (one task) finishes it.
-rm -rf out
-SVX_BUILD_ARGS=--keep-work sbatch_run kept build || fail "build.sbatch --keep-work failed: $(cat "$T/kept.log")"
-rm -rf out/v.svxdb out/v.svxdb.work/units/d0
-sbatch_run merge merge || fail "merge.sbatch failed: $(cat "$T/merge.log")"
-grep -q 'srun shim: mpirun -np 1' "$T/merge.log" || fail "merge.sbatch did not run one task"
-[ "$(crc out/v.svxdb)" = "$ref" ] || fail "merge.sbatch database differs"
-echo "PASS: slurm scripts"
+echo "PASS: slurm scripts (static checks; tests/slurm/cluster_test.sh runs them on Slurm)"
