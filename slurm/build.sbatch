@@ -9,7 +9,8 @@
 #   SVX_BIN           folder holding svx-build (default: build/app under the submit directory)
 #   SVX_MEMORY_LIMIT  per-rank budget for work-unit buffers, e.g. 48G (overrides the TOML's)
 #   SVX_BUILD_ARGS    further svx-build flags, e.g. "--keep-work --summary-json out/s.json"
-#   SVX_SRUN_ARGS     further srun flags for this site, e.g. "--mpi=pmix"
+#   SVX_SRUN_ARGS     further srun flags for this site; a --mpi=... there replaces the plugin
+#                     this script picks (MpiDefault or pmix, below; slurm/README.md)
 #   SVX_WORKDIR       where relative paths of the job resolve (default: the submit directory)
 # Worker threads per rank = the task's CPUs ($SLURM_CPUS_PER_TASK).
 #
@@ -54,7 +55,8 @@ if [[ " ${SVX_SRUN_ARGS:-} " != *" --mpi"* ]]; then
     usable=${usable% }
     ompi="Open MPI takes ${usable:-neither pmix nor pmi2}"
   fi
-  if [ "${default:-none}" != none ] && { [ -z "$usable" ] || [[ " $usable " == *" ${default%%_v*} "* ]]; }; then
+  if [ "${default:-none}" != none ] && [[ " $offered " == *" ${default%%_v*} "* ]] &&
+    { [ -z "$usable" ] || [[ " $usable " == *" ${default%%_v*} "* ]]; }; then
     echo "svx: srun's MPI plugin: $default (the site's MpiDefault)"
   else
     for plugin in pmix pmi2; do

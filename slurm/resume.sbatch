@@ -58,7 +58,8 @@ if [[ " ${SVX_SRUN_ARGS:-} " != *" --mpi"* ]]; then
     usable=${usable% }
     ompi="Open MPI takes ${usable:-neither pmix nor pmi2}"
   fi
-  if [ "${default:-none}" != none ] && { [ -z "$usable" ] || [[ " $usable " == *" ${default%%_v*} "* ]]; }; then
+  if [ "${default:-none}" != none ] && [[ " $offered " == *" ${default%%_v*} "* ]] &&
+    { [ -z "$usable" ] || [[ " $usable " == *" ${default%%_v*} "* ]]; }; then
     echo "svx: srun's MPI plugin: $default (the site's MpiDefault)"
   else
     for plugin in pmix pmi2; do

@@ -11,7 +11,8 @@
 #      says how many committed units it skipped;
 #   3. build.sbatch with --no-merge (stopped before the merge), then merge.sbatch: the same content;
 #   4. a missing input: the job fails at once with svx-build's one-line error;
-#   5. srun offering no MPI plugin Open MPI can use: the job stops before srun, naming SVX_SRUN_ARGS.
+#   5. MpiDefault=pmix (scontrol reconfigure): the scripts keep the site's default;
+#   6. srun offering no MPI plugin Open MPI can use: the job stops before srun, naming SVX_SRUN_ARGS.
 #
 #   cluster_test.sh SOURCE_DIR BIN_DIR      (SVX_KEEP_SLURM_TEST=1 keeps the directory)
 set -uo pipefail
@@ -156,6 +157,18 @@ unset SVX_SRUN_ARGS SVX_BUILD_ARGS SVX_MEMORY_LIMIT SVX_WORKDIR SVX_OUTPUT
 two_tasks=(--nodes=1 --ntasks-per-node=2 --cpus-per-task=1 --time=5)
 one_task=(--nodes=1 --cpus-per-task=1 --time=5)
 
+# Submits like a user would, echoing the command: submit [VAR=VALUE...] -- SBATCH_ARGS...
+submit() {
+  local vars=()
+  while [ "$1" != -- ]; do
+    vars+=("$1")
+    shift
+  done
+  shift
+  local shown="${vars[*]} sbatch --parsable $*"
+  echo "\$ ${shown//"$SRC"/\$SRC}" >&2  # SRC: the source tree
+  env "${vars[@]}" sbatch --parsable "$@"
+}
 state_of() { scontrol show job "$1" -o | grep -o 'JobState=[A-Z_]*' | cut -d= -f2; }
 # Waits for job $1 to end (bounded), fails unless it ended in state $2.
 wait_job() {  # JOB STATE SECONDS
@@ -167,6 +180,11 @@ wait_job() {  # JOB STATE SECONDS
     sleep 0.2
   done
   [ "$s" = "$2" ] || fail "job $1 ended $s, expected $2: $(cat "$T/run/"*"-$1.out" 2>/dev/null)"
+  local f
+  for f in "$T/run/"*"-$1.out"; do
+    echo "job $1 $s, ${f##*/}:"
+    sed 's/^/  | /' "$f"
+  done
 }
 out_of() { cat "$T/run/"*"-$1.out"; }
 expect_out() {  # JOB TEXT
@@ -200,23 +218,24 @@ total_many=$(sed -n 's/.*"units_built": *\([0-9]*\).*/\1/p' "$T/ref-many.json")
 [ "${total_many:-0}" -gt 100 ] || fail "the many-unit volume has ${total_many:-?} units"
 
 # 1. build.sbatch on 2 tasks, then resume.sbatch with nothing to resume.
-jid=$(SVX_JOB=small.toml sbatch --parsable "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
+jid=$(submit SVX_JOB=small.toml -- "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
 wait_job "$jid" COMPLETED 60
 expect_out "$jid" "svx: srun's MPI plugin: pmix (Open MPI takes pmix; MpiDefault is none)"
 expect_out "$jid" "on 2 ranks"
 expect_out "$jid" "svx-build: wrote out/small.svxdb"
 [ "$(crc out/small.svxdb)" = "$ref_small" ] || fail "build.sbatch's database differs from a single-process build"
-rid=$(SVX_JOB=small.toml sbatch --parsable "${two_tasks[@]}" "$SRC/slurm/resume.sbatch") || fail "sbatch resume"
+rid=$(submit SVX_JOB=small.toml -- "${two_tasks[@]}" "$SRC/slurm/resume.sbatch") || fail "sbatch resume"
 wait_job "$rid" COMPLETED 60
 expect_out "$rid" "nothing to resume"
 echo "cluster_test: [$SECONDS s] 1. build.sbatch on 2 tasks = single-process build ($ref_small); resume.sbatch: nothing to do"
 
 # 2. The README's chain: build, and resume afterany; the build cancelled amid its units.
-jid=$(SVX_JOB=many.toml sbatch --parsable "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
-rid=$(SVX_JOB=many.toml sbatch --parsable "${two_tasks[@]}" --dependency=afterany:"$jid" \
+jid=$(submit SVX_JOB=many.toml -- "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
+rid=$(submit SVX_JOB=many.toml -- "${two_tasks[@]}" --dependency=afterany:"$jid" \
   "$SRC/slurm/resume.sbatch") || fail "sbatch resume"
 wait_for 60 "24 committed units of job $jid" bash -c "[ \$(find out/many.svxdb.work -name '*.unit' 2>/dev/null | wc -l) -ge 24 ]"
 seen=$(units_in out/many.svxdb.work)
+echo "\$ scancel $jid    # $seen units committed" >&2
 scancel "$jid" || fail "scancel $jid"
 wait_job "$jid" CANCELLED 30
 left=$(units_in out/many.svxdb.work)
@@ -234,12 +253,12 @@ echo "cluster_test: [$SECONDS s] 2. build cancelled after $seen+ of $total_many 
 
 # 3. A build stopped before its merge, then merge.sbatch on one task.
 rm -rf out
-jid=$(SVX_JOB=small.toml SVX_BUILD_ARGS=--no-merge sbatch --parsable "${two_tasks[@]}" \
+jid=$(submit SVX_JOB=small.toml SVX_BUILD_ARGS=--no-merge -- "${two_tasks[@]}" \
   "$SRC/slurm/build.sbatch") || fail "sbatch build --no-merge"
 wait_job "$jid" COMPLETED 60
 expect_out "$jid" "stopped before the merge"
 [ ! -e out/small.svxdb ] || fail "a --no-merge build wrote the database"
-mid=$(SVX_JOB=small.toml sbatch --parsable "${one_task[@]}" "$SRC/slurm/merge.sbatch") || fail "sbatch merge"
+mid=$(submit SVX_JOB=small.toml -- "${one_task[@]}" "$SRC/slurm/merge.sbatch") || fail "sbatch merge"
 wait_job "$mid" COMPLETED 60
 expect_out "$mid" "on 1 rank"
 [ "$(crc out/small.svxdb)" = "$ref_small" ] || fail "merge.sbatch's database differs"
@@ -247,7 +266,7 @@ echo "cluster_test: [$SECONDS s] 3. build --no-merge, then merge.sbatch on 1 tas
 
 # 4. A missing input, SVX_SRUN_ARGS naming the plugin: svx-build's error, in a few lines.
 start=$SECONDS
-jid=$(SVX_JOB=missing.toml SVX_SRUN_ARGS=--mpi=pmix sbatch --parsable "${two_tasks[@]}" \
+jid=$(submit SVX_JOB=missing.toml SVX_SRUN_ARGS=--mpi=pmix -- "${two_tasks[@]}" \
   "$SRC/slurm/build.sbatch") || fail "sbatch missing"
 wait_job "$jid" FAILED 60
 expect_out "$jid" "svx-build: error: $T/data/nothing.nhdr: cannot open for reading: No such file or directory"
@@ -255,10 +274,22 @@ expect_out "$jid" "svx-build: error: $T/data/nothing.nhdr: cannot open for readi
 ! grep -qiE 'MPI_ABORT|PMI|-----' "$T/run/svx-build-$jid.out" || fail "MPI's text in the output: $(out_of "$jid")"
 lines=$(wc -l <"$T/run/svx-build-$jid.out")
 [ "$lines" -le 5 ] || fail "$lines lines of output for a missing input: $(out_of "$jid")"
-echo "cluster_test: [$SECONDS s] 4. missing input: job failed in $((SECONDS - start)) s with $lines lines:"
-sed 's/^/    /' "$T/run/svx-build-$jid.out"
+echo "cluster_test: [$SECONDS s] 4. missing input: job failed in $((SECONDS - start)) s with $lines lines"
 
-# 5. srun without a plugin that Open MPI can use: the plugin directory of the clients (srun
+# 5. A site whose MpiDefault is pmix: the scripts keep it.
+sed -i 's/^MpiDefault=none$/MpiDefault=pmix/' "$SLURM_CONF" && scontrol reconfigure || fail "reconfigure"
+wait_for 20 "MpiDefault pmix" bash -c 'scontrol show config | grep -q "^MpiDefault *= *pmix"'
+wait_for 30 "idle node" bash -c '[ "$(sinfo -h -n svxnode -o %T)" = idle ]'
+rm -rf out
+jid=$(submit SVX_JOB=small.toml -- "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
+wait_job "$jid" COMPLETED 60
+expect_out "$jid" "svx: srun's MPI plugin: pmix (the site's MpiDefault)"
+[ "$(crc out/small.svxdb)" = "$ref_small" ] || fail "the database differs with MpiDefault=pmix"
+sed -i 's/^MpiDefault=pmix$/MpiDefault=none/' "$SLURM_CONF" && scontrol reconfigure || fail "reconfigure"
+wait_for 20 "MpiDefault none" bash -c 'scontrol show config | grep -q "^MpiDefault *= *none"'
+echo "cluster_test: [$SECONDS s] 5. MpiDefault=pmix: kept, same content"
+
+# 6. srun without a plugin that Open MPI can use: the plugin directory of the clients (srun
 # reads slurm.conf when it starts; slurmd gives the jobs SLURM_CONF) without mpi/pmix.
 mkdir -p "$T/plugins"
 plugin_dir=$(scontrol show config | sed -n 's/^PluginDir *= *//p')
@@ -267,12 +298,11 @@ for so in "$plugin_dir"/*.so; do
 done
 sed -i "s|^ClusterName=.*|&\nPluginDir=$T/plugins|" "$SLURM_CONF"
 srun --mpi=list 2>&1 | grep -qw pmix && fail "srun still offers pmix"
-jid=$(SVX_JOB=small.toml sbatch --parsable "${two_tasks[@]}" "$SRC/slurm/build.sbatch") ||
+jid=$(submit SVX_JOB=small.toml -- "${two_tasks[@]}" "$SRC/slurm/build.sbatch") ||
   fail "sbatch without pmix"
 wait_job "$jid" FAILED 60
 expect_out "$jid" "SVX_SRUN_ARGS"
 ! grep -q "svx-build job" "$T/run/svx-build-$jid.out" || fail "the build ran without an MPI plugin"
-echo "cluster_test: [$SECONDS s] 5. no usable plugin:"
-sed 's/^/    /' "$T/run/svx-build-$jid.out"
+echo "cluster_test: [$SECONDS s] 6. no usable plugin: stopped before srun, naming SVX_SRUN_ARGS"
 
 echo "PASS: slurm scripts on a real Slurm cluster"
