@@ -132,6 +132,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 MpiDefault=none
 ReturnToService=2
+FirstJobId=$(((RANDOM % 60000 + 1) * 1000))
 KillWait=5
 NodeName=svxnode NodeHostname=$host NodeAddr=127.0.0.1 $hw State=UNKNOWN
 PartitionName=svx Nodes=svxnode Default=YES MaxTime=INFINITE State=UP
@@ -140,7 +141,9 @@ EOF
 echo "CgroupPlugin=autodetect" >"$T/cgroup.conf"
 # Nothing of an enclosing Slurm job (ctest run inside one) may reach this cluster's jobs.
 for v in $(compgen -v | grep -E '^(SLURM|SBATCH|SRUN|SALLOC)_'); do unset "$v"; done
-export SLURM_CONF=$T/slurm.conf TMPDIR=$T/tmp
+# Open MPI names its shared-memory segments after the job (in /dev/shm by default): a concurrent
+# run of this test, its own cluster giving the same job ids, must not meet them.
+export SLURM_CONF=$T/slurm.conf TMPDIR=$T/tmp OMPI_MCA_btl_vader_backing_directory=$T/tmp
 
 slurmctld -D -f "$SLURM_CONF" >"$T/log/slurmctld.out" 2>&1 &
 daemons+=("slurmctld $!")
