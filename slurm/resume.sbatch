@@ -52,9 +52,10 @@ if [[ " ${SVX_SRUN_ARGS:-} " != *" --mpi"* ]]; then
   usable=""  # what Open MPI can take from srun: PMIx (its pmix ext* components), PMI-2 (s2)
   ompi="no ompi_info here to tell what the MPI takes"
   if command -v ompi_info >/dev/null; then
-    components=$(ompi_info --parsable 2>/dev/null | cut -d: -f1-3 | sort -u)
-    grep -q '^mca:pmix:ext' <<<"$components" && usable+="pmix "
-    grep -q '^mca:pmix:s2$' <<<"$components" && usable+="pmi2 "
+    components=$(ompi_info --parsable 2>/dev/null | cut -d: -f1-4 | sort -u)
+    # Open MPI ≥ 5 has PMIx built in (no pmix framework); 4.x through an ext* component.
+    grep -qE '^mca:pmix:ext|^ompi:version:full:([5-9]|[1-9][0-9])' <<<"$components" && usable+="pmix "
+    grep -q '^mca:pmix:s2:' <<<"$components" && usable+="pmi2 "
     usable=${usable% }
     ompi="Open MPI takes ${usable:-neither pmix nor pmi2}"
   fi
