@@ -454,11 +454,12 @@ EOF
   expect_log a-resumed "resuming: $total units already committed"
   [ "$(crc "$T/a.svxdb")" = "$ref" ] || fail "resumed after a full disk (database) differs"
 
-  # Small units fit, large ones do not: the failure names the unit file; the committed units are
-  # intact (the resumed build reads every one of them back, checksums included).
+  # Three units in four fit, the largest do not (with a median limit a loaded machine could fail
+  # on the first unit of each rank and keep none): the failure names the unit file; the
+  # committed units are intact (the resumed build reads every one of them back, checksums included).
   local sizes small
   sizes=$(find "$T/ref.svxdb.work/units" -name '*.unit' -printf '%s\n' | sort -n)
-  small=$(echo "$sizes" | awk '{ a[NR] = $1 } END { print int(a[int(NR / 2)] / 1024) + 1 }')
+  small=$(echo "$sizes" | awk '{ a[NR] = $1 } END { print int(a[int(NR * 3 / 4)] / 1024) + 1 }')
   run unit-full mpirun -np 2 -x SVX_FSIZE_KIB="$small" "$T/fsize.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/b.svxdb"
   expect_failure unit-full
   expect_log unit-full "$T/b.svxdb.work/units/d"
