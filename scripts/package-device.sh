@@ -40,6 +40,11 @@ copy_libs() {
 # svx_interop_tests loads libEGL.so.1 with dlopen (ldd does not list it): glvnd's dispatcher, so
 # the GPU machine needs only the driver's EGL vendor library (libEGL_nvidia.so.0).
 cp -L /lib/x86_64-linux-gnu/libEGL.so.1 /lib/x86_64-linux-gnu/libGLdispatch.so.0 device/lib/
+# Dear ImGui's OpenGL 3 backend (Debian's 1.86) finds GL functions itself: it dlopens libGL.so.1
+# and asks glXGetProcAddressARB, whatever the context's platform. glvnd's libGL answers from the
+# dispatch table it shares with libEGL, so the headless viewer's UI works on an EGL context; the
+# GPU machines have no libGL.so.1 of their own (without it: "Failed to initialize OpenGL loader!").
+cp -L /lib/x86_64-linux-gnu/libGL.so.1 /lib/x86_64-linux-gnu/libGLX.so.0 device/lib/
 cp -L /lib/x86_64-linux-gnu/libc.so.6 /lib/x86_64-linux-gnu/libm.so.6 /lib64/ld-linux-x86-64.so.2 device/glibc/
 mpi=0 x=0 ws=0
 case ${1:-} in
