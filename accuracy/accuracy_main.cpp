@@ -30,6 +30,7 @@
 #include "core/error.h"
 #include "io/database_reader.h"
 #include "io/database_writer.h"
+#include "io/value_kind_guess.h"
 #include "merge/database_metadata.h"
 #include "merge/octree_builder.h"
 #include "render/image_io.h"
@@ -48,12 +49,15 @@ using render::Rgba;
 struct Options {
   std::string scene = "labels";
   std::string input;
-  std::string kind = "label";
+  std::string kind = "auto";  // as svx-build: guessed from the input (io/value_kind_guess.h)
   int dims = 128;
   double noise = 6.0;
   std::vector<std::string> recon{"split"};
-  int n = 2, m = 2, mi = BuildConfig{}.inner_overlap, brick = 8, iterations = 32;
-  double threshold = 10.0;
+  // svx-build's defaults (BuildConfig), so the databases measured are the ones users get.
+  int n = BuildConfig{}.split.block_width, m = BuildConfig{}.split.overlap,
+      mi = BuildConfig{}.inner_overlap, brick = BuildConfig{}.brick_size,
+      iterations = BuildConfig{}.split.max_iterations;
+  double threshold = BuildConfig{}.split.separation_threshold;
   std::string solver = "lloyd";
   int width = 320, height = 240, repeat = 3;
   std::vector<float> tolerances;
@@ -321,8 +325,18 @@ void run_scene(const Options& o) {
 }
 
 void run_volume(const Options& o) {
-  const ValueKind kind = o.kind == "label" ? ValueKind::kLabel : ValueKind::kIntensity;
   const auto reader = open_volume(o.input);
+  ValueKind kind;
+  if (o.kind == "auto") {
+    const ValueKindGuess guess = guess_value_kind(*reader);
+    kind = guess.kind;
+    std::cerr << fmt::format("svx-accuracy: {}: value kind {} (guessed: {}; --kind overrides)\n", o.input,
+                             value_kind_name(kind), guess.reason);
+  } else {
+    const auto parsed = parse_value_kind(o.kind);
+    if (!parsed) throw InputError("--kind " + o.kind + ": expected label, intensity or auto");
+    kind = *parsed;
+  }
   const VolumeInfo& info = reader->info();
   const fs::path dir = fs::path(o.work) / fs::path(o.input).stem().stem();
   fs::create_directories(dir);
@@ -415,7 +429,7 @@ int main(int argc, char** argv) {
   common(sc);
   CLI::App* vc = app.add_subcommand("volume", "a real volume, full-resolution reference");
   vc->add_option("input", o.input)->required();
-  vc->add_option("--kind", o.kind, "label or intensity");
+  vc->add_option("--kind", o.kind, "label, intensity or auto (default: guessed, as svx-build)");
   common(vc);
   CLI11_PARSE(app, argc, argv);
   // "shading+specular" on the command line (commas separate the sets).

@@ -1,5 +1,5 @@
 # Command-line programs, one source file per subcommand.
-add_executable(svx main.cpp synth_command.cpp info_command.cpp)
+add_executable(svx main.cpp synth_command.cpp info_command.cpp diff_command.cpp)
 target_link_libraries(svx PRIVATE svx_partition svx_io svx_synth CLI11::CLI11 spdlog::spdlog svx_warnings)
 
 add_executable(svx-build build_main.cpp progress_bar.cpp)

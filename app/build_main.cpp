@@ -22,6 +22,7 @@
 
 #include "core/error.h"
 #include "io/database_writer.h"
+#include "io/value_kind_guess.h"
 #include "io/volume_reader.h"
 #include "app/progress_bar.h"
 #include "merge/database_metadata.h"
@@ -72,10 +73,13 @@ svx::BuildJob make_job(const Overrides& o) {
   svx::BuildConfig& c = job.config;
   if (!o.input.empty()) job.input = o.input;
   if (!o.output.empty()) job.output = o.output;
-  if (!o.kind.empty()) {
+  if (o.kind == "auto") {
+    job.value_kind_given = false;
+  } else if (!o.kind.empty()) {
     const auto kind = svx::parse_value_kind(o.kind);
-    if (!kind) throw svx::InputError("--kind " + o.kind + ": expected label or intensity");
+    if (!kind) throw svx::InputError("--kind " + o.kind + ": expected label, intensity or auto");
     c.value_kind = *kind;
+    job.value_kind_given = true;
   }
   if (!o.reconstruction.empty()) {
     if (o.reconstruction == "split") {
@@ -164,7 +168,7 @@ uint64_t kill_after_units() {
 int run(const Overrides& o, const svx::MpiSession& mpi) {
   const auto start = std::chrono::steady_clock::now();
   const bool root = mpi.rank() == 0;
-  const svx::BuildJob job = make_job(o);
+  svx::BuildJob job = make_job(o);
   std::optional<tbb::global_control> threads;
   if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
   const std::string& limit_text = o.memory_limit.empty() ? job.memory_limit : o.memory_limit;
@@ -172,11 +176,18 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
 
   const auto reader = svx::open_volume(job.input, job.open_options);
   const svx::VolumeInfo& info = reader->info();
+  // Labels or intensities: as given, else guessed from the input (every rank guesses alike).
+  std::string kind_reason = o.kind.empty() ? "[build] kind in " + o.config : "--kind";
+  if (!job.value_kind_given) {
+    const svx::ValueKindGuess guess = svx::guess_value_kind(*reader);
+    job.config.value_kind = guess.kind;
+    kind_reason = "guessed: " + guess.reason + "; --kind overrides";
+  }
   const svx::DatabaseHeader header = svx::make_database_header(info, job.config);
   const svx::BuildPlan plan(svx::make_plan_inputs(info, job.config, mpi.size(), memory_limit));
   const svx::WorkDirectory work(job.output.string() + ".work");
   const svx::BuildContext context{plan, job.config, header,
-                                  svx::ValueMapping::for_type(info.type, job.config.f32_range, job.config.f32_bits)};
+                                  svx::ValueMapping::for_kind(info.type, job.config.value_kind, job.config.f32_range, job.config.f32_bits)};
 
   // Rank 0 checks the output and the checkpoints; everyone learns the verdict.
   std::string problem;
@@ -203,6 +214,8 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
                  (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(), mpi.size(),
                  mpi.size() == 1 ? "" : "s", plan.slab_depth(), (long long)plan.tile_width(),
                  found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
+    std::fprintf(stderr, "svx-build: value kind %s (%s)\n",
+                 std::string(svx::value_kind_name(job.config.value_kind)).c_str(), kind_reason.c_str());
   }
 
   svx::ProgressChannel channel(mpi);
@@ -282,6 +295,7 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   report.header = header;
   report.levels = std::move(assembled.levels);
   report.histogram = std::move(assembled.histogram);
+  report.label_counts = std::move(assembled.label_counts);
   report.voxels = uint64_t(info.dims.product());
   report.input_bytes = report.voxels * svx::voxel_type_size(info.type);
   database.put_metadata(svx::make_database_metadata(job.config, report, job.input));
@@ -335,7 +349,7 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", o.config, "TOML build job (configs/*.toml); flags override it")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output", o.output, "output database (.svxdb)");
-  app.add_option("--kind", o.kind, "label | intensity");
+  app.add_option("--kind", o.kind, "label | intensity | auto (default: guessed from the input, and printed)");
   app.add_option("--block-width", o.block_width, "N: voxels per split-voxel edge (2 or 4)");
   app.add_option("--overlap", o.overlap, "M: overlap layers of the leaves (0..2)");
   app.add_option("--inner-overlap", o.inner_overlap, "M of the inner levels (0..2)");

@@ -7,5 +7,6 @@ namespace svx::app {
 
 void register_synth_command(CLI::App& app);
 void register_info_command(CLI::App& app);
+void register_diff_command(CLI::App& app);
 
 }  // namespace svx::app

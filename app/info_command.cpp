@@ -98,6 +98,20 @@ int database_info(const InfoOptions& o) {
                   std::string(reconstruction_name(h.reconstruction)).c_str(), h.brick_size, h.value_bits);
     }
     if (meta.contains("build")) std::printf("  parameters    %s\n", meta["build"].dump().c_str());
+    if (meta.contains("labels") && meta["labels"].contains("values")) {
+      // The label set the build found (format ≥ 1.2), in the input's own values.
+      const nlohmann::json& values = meta["labels"]["values"];
+      std::string list;
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        if (i == 8 && values.size() > 10) {
+          list += fmt::format(", … {}", values.back().get<int64_t>());
+          break;
+        }
+        list += fmt::format("{}{}", i ? ", " : "", values[i].get<int64_t>());
+      }
+      std::printf("  labels        %zu present: %s (voxels per label: --json, metadata.labels)\n",
+                  values.size(), list.c_str());
+    }
     std::printf("  %-6s %10s %10s %14s %14s %8s\n", "depth", "nodes", "constant", "cells",
                 "split cells", "split %");
     for (std::size_t d = 0; d < levels.size(); ++d) {
@@ -116,6 +130,10 @@ int database_info(const InfoOptions& o) {
       for (const std::string& p : stats.problems) std::printf("  problem       %s\n", p.c_str());
       std::printf("  verify        %s\n", stats.problems.empty() ? "every record is sound" : "FAILED");
     }
+    // Equal content need not mean equal file bytes (Berkeley DB page layout: docs/FORMAT.md §2.1).
+    std::printf("  compare       svx diff %s OTHER (first differing record) or --verify's content "
+                "CRC; equal content has equal file bytes only when the same build wrote both\n",
+                o.path.c_str());
   }
   return stats.problems.empty() ? 0 : 1;
 }

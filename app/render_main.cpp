@@ -34,6 +34,7 @@ struct Options {
   std::string effects;
   std::optional<int> width, height;
   std::optional<float> tolerance;
+  std::optional<int> level;
   std::optional<int64_t> cache_mb;
   int repeat = 1;
   int loader_threads = 0;
@@ -51,9 +52,15 @@ int run(const Options& o) {
   if (!o.scene.empty()) scene = load_scene(o.scene);
   if (!o.database.empty()) scene.database = o.database;
   if (scene.database.empty()) throw svx::InputError("no database: give one in the scene file or with --database");
+  if (scene.keyframes.empty()) {  // no scene file: the scene files' default orbit
+    CameraKey orbit;
+    orbit.orbit = true;
+    scene.keyframes.push_back(orbit);
+  }
   if (o.width) scene.width = *o.width;
   if (o.height) scene.height = *o.height;
   if (o.tolerance) scene.pixel_tolerance = *o.tolerance;
+  if (o.level) scene.level = *o.level;
   if (o.cache_mb) scene.cache_bytes = uint64_t(*o.cache_mb) << 20;
   if (!o.effects.empty()) scene.effects = parse_effects(o.effects);
   if (!o.reconstruction.empty() && o.reconstruction != "auto") {
@@ -91,6 +98,7 @@ int run(const Options& o) {
   fs.effects = scene.effects;
   fs.pixel_tolerance = scene.pixel_tolerance;
   fs.wait_complete = scene.wait_complete;
+  if (scene.level) fs.level = checked_level(*scene.level, h, "--level");
 
   nlohmann::json stats = {{"database", scene.database.string()},
                           {"backend", renderer.backend().name()},
@@ -100,6 +108,7 @@ int run(const Options& o) {
                           {"mode", mode_name(fs.params.mode)},
                           {"effects", effects_name(fs.effects)},
                           {"pixel_tolerance", fs.pixel_tolerance},
+                          {"level", scene.level ? nlohmann::json(*scene.level) : nlohmann::json()},
                           {"cache_bytes", scene.cache_bytes},
                           {"frames", nlohmann::json::array()}};
   std::vector<Rgba> image;
@@ -115,6 +124,9 @@ int run(const Options& o) {
       std::cerr << fmt::format("frame {} ({}): {:.1f} ms, cut {} bricks{}, {} uploaded, {} DDA steps\n", f, r,
                                s.seconds * 1e3, s.cut.brick_leaves, s.cut.budget_limited ? " (budget-limited)" : "",
                                s.bricks_uploaded, s.dda_steps);
+      if (fs.level && s.cut.budget_limited)
+        std::cerr << fmt::format("svx-render: level {} needs more bricks than the cache holds: "
+                                 "parts are drawn coarser (raise --cache-mb)\n", *fs.level);
     }
     write_png(frame_path(o.output, f, scene.frames), image, scene.width, scene.height, scene.background);
     if (!o.float_output.empty())
@@ -148,6 +160,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", o.width, "image width");
   app.add_option("--height", o.height, "image height");
   app.add_option("--tolerance", o.tolerance, "LOD pixel tolerance (projected cell size, pixels)");
+  app.add_option("--level", o.level,
+                 "draw exactly octree depth K (0 = root, as `svx info` lists them) instead of the LOD cut");
   app.add_option("--cache-mb", o.cache_mb, "brick cache budget in MiB (device memory for cuda)");
   app.add_option("--repeat", o.repeat, "render each frame this many times (steady-state timing)");
   app.add_option("--loader-threads", o.loader_threads, "brick loader threads (0: automatic, half the cores up to 4)");

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", o.width, "window width (pixels)");
   app.add_option("--height", o.height, "window height (pixels)");
   app.add_option("--tolerance", o.tolerance, "LOD pixel tolerance at start");
+  app.add_option("--level", o.level,
+                 "draw exactly octree depth K (0 = root, as `svx info` lists them) instead of the LOD cut");
   app.add_option("--cache-mb", o.cache_mb, "brick cache budget in MiB (per database)");
   app.add_option("--loader-threads", o.loader_threads, "brick loader threads (0: automatic, half the cores up to 4)");
   app.add_option("--motion-scale", o.motion_scale,

@@ -45,7 +45,9 @@ results="$out/results.jsonl"
 work="$out/work"
 if [[ $scenes == 1 ]]; then rm -f "$results"; fi
 start=$(date +%s)
-common=(--width "$width" --height "$height" --work "$work" --out "$results")
+# S = 8: the brick size docs/ACCURACY.md's tables were measured with (svx-accuracy now defaults
+# to svx-build's S = 32, like every other knob).
+common=(--width "$width" --height "$height" --work "$work" --out "$results" --brick-size 8)
 run() { echo "+ svx-accuracy $*" >&2; "$tool" "$@"; }
 
 if [[ $scenes == 1 ]]; then

@@ -3,11 +3,17 @@
 #include <db_cxx.h>
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <malloc.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 
 #include "core/error.h"
 #include "io/database_format.h"
+#include "io/record_codec.h"
 
 namespace svx::dbformat {
 
@@ -50,6 +56,50 @@ struct ReallocDbt {
   }
 };
 
+// Reproducible files (docs/FORMAT.md §2.1): Berkeley DB builds pages in buffers it mallocs and
+// writes unused parts of them as they were, so heap garbage of the writing process would reach
+// the file. Its allocations are zeroed instead (every usable byte: realloc's growth too). Both
+// stay compatible with free(), which is how svx releases DB_DBT_MALLOC buffers.
+void* zeroed_malloc(std::size_t n) {
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p != nullptr) std::memset(p, 0, malloc_usable_size(p));
+  return p;
+}
+
+void* zeroed_realloc(void* p, std::size_t n) {
+  const std::size_t old = p != nullptr ? malloc_usable_size(p) : 0;
+  void* q = std::realloc(p, n == 0 ? 1 : n);
+  if (q != nullptr) {
+    const std::size_t usable = malloc_usable_size(q);
+    if (usable > old) std::memset(static_cast<char*>(q) + old, 0, usable - old);
+  }
+  return q;
+}
+
+void use_zeroed_allocations() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    db_env_set_func_malloc(&zeroed_malloc);
+    db_env_set_func_realloc(&zeroed_realloc);
+  });
+}
+
+// The Berkeley DB meta page (page 0) holds a 20-byte file id at offset 52 (DBMETA.uid, after
+// lsn, pgno, magic, version, pagesize, encrypt_alg, type, metaflags, unused, free, last_pgno,
+// nparts, key_count, record_count, flags) that Berkeley DB makes unique from the inode and the
+// clock. It only identifies open files inside one shared environment, which svx never uses.
+constexpr off_t kMetaMagicOffset = 12;
+constexpr off_t kMetaUidOffset = 52;
+constexpr uint32_t kBtreeMagic = 0x053162;
+
+uint64_t mix64(uint64_t x) {  // splitmix64's finaliser
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
 Dbt input_dbt(std::span<const uint8_t> bytes) {
   // Berkeley DB only reads input Dbts; its API is not const-correct.
   return Dbt(const_cast<uint8_t*>(bytes.data()), uint32_t(bytes.size()));
@@ -57,7 +107,9 @@ Dbt input_dbt(std::span<const uint8_t> bytes) {
 
 }  // namespace
 
-BdbFile::BdbFile(const std::filesystem::path& path, Mode mode) : path_(path.string()) {
+BdbFile::BdbFile(const std::filesystem::path& path, Mode mode)
+    : path_(path.string()), creating_(mode == Mode::kCreate) {
+  use_zeroed_allocations();  // before the first handle: applies to the whole process
   try {
     db_ = new Db(nullptr, DB_CXX_NO_EXCEPTIONS);
   } catch (const DbException& e) {
@@ -120,6 +172,10 @@ void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) 
   Dbt k = input_dbt(key);
   Dbt v = input_dbt(value);
   check(db_->put(nullptr, &k, &v, 0), "cannot write record");
+  // Order-independent digests of what was put, for the file id (close()).
+  const uint64_t h = mix64((uint64_t(crc32_of(key)) << 32) | crc32_of(value));
+  content_sum_ += h;
+  content_xor_ ^= mix64(h);
 }
 
 void BdbFile::remove(std::span<const uint8_t> key) {
@@ -175,6 +231,26 @@ void BdbFile::close() {
   delete db_;  // the handle is gone whatever close returned
   db_ = nullptr;
   check(rc, "cannot close the database");
+  if (creating_) write_file_id();
+}
+
+void BdbFile::write_file_id() const {
+  // "SVXD", then the two 64-bit digests of the records put: equal files for equal builds, and
+  // files of different content keep different ids.
+  uint8_t id[20] = {'S', 'V', 'X', 'D'};
+  put_le64(id + 4, content_sum_);
+  put_le64(id + 12, content_xor_);
+  const int fd = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) throw IoError(describe_errno(path_, "cannot reopen to set the file id", errno));
+  uint8_t magic[4] = {};
+  bool ok = ::pread(fd, magic, 4, kMetaMagicOffset) == 4;
+  // The magic is in the host's byte order (Berkeley DB swaps on open when it differs).
+  uint32_t value = 0;
+  std::memcpy(&value, magic, 4);
+  if (ok && value == kBtreeMagic) ok = ::pwrite(fd, id, sizeof id, kMetaUidOffset) == ssize_t(sizeof id);
+  const int saved = errno;
+  ::close(fd);
+  if (!ok) throw IoError(describe_errno(path_, "cannot write the file id", saved));
 }
 
 }  // namespace svx::dbformat

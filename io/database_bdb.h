@@ -55,15 +55,21 @@ class BdbFile {
   void visit_from(std::span<const uint8_t> start, const Visitor& visit) const;
 
   void sync();
-  // Closes the handle; afterwards only the destructor may be called.
+  // Closes the handle; afterwards only the destructor may be called. A file this handle
+  // created then gets a file id derived from its records instead of Berkeley DB's unique one,
+  // so that equal builds give byte-identical files (docs/FORMAT.md §2.1).
   void close();
 
  private:
   // Throws for rc != 0; `what` says what was being done.
   void check(int rc, const std::string& what) const;
 
+  void write_file_id() const;
+
   std::string path_;
   Db* db_ = nullptr;
+  bool creating_ = false;
+  uint64_t content_sum_ = 0, content_xor_ = 0;
 };
 
 }  // namespace svx::dbformat

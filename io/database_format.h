@@ -23,7 +23,10 @@ namespace svx::dbformat {
 enum FormatVersion : uint32_t {
   kFormatV1_0 = (1u << 16) | 0u,
   kFormatV1_1 = (1u << 16) | 1u,  // header payload: inner_overlap appended (96 bytes)
-  kFormatCurrent = kFormatV1_1,
+  // i16 labels stored as their own values (two's complement, value_offset 0) instead of
+  // offset by 32768; metadata `labels` (the label values present and their voxel counts).
+  kFormatV1_2 = (1u << 16) | 2u,
+  kFormatCurrent = kFormatV1_2,
 };
 constexpr uint16_t format_major(FormatVersion v) {
   return uint16_t(uint32_t(v) >> 16);

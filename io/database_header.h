@@ -34,9 +34,22 @@ struct DatabaseHeader {
   uint8_t inner_overlap = 0;  // M of inner levels (format 1.1; a 1.0 file used `overlap`)
   uint16_t brick_size = 32;  // S (split) or G (grid): cells per brick edge
   uint8_t depth_count = 1;   // octree levels; depth 0 = root, depth_count−1 = leaves
-  // sample value v stands for source value value_offset + value_scale · v (i16 and f32 inputs)
+  // sample value v stands for source value value_offset + value_scale · v (i16 and f32 inputs),
+  // except for signed labels (below)
   double value_offset = 0.0;
   double value_scale = 1.0;
+
+  // i16 labels written by format ≥ 1.2: a sample is the label's two's-complement bit pattern
+  // (label −1 is sample 65535) and value_offset is 0. Format 1.0/1.1 files offset i16 labels
+  // by 32768 like intensities (value_offset −32768), which source_value() also undoes.
+  bool signed_labels() const {
+    return value_kind == ValueKind::kLabel && source_type == VoxelType::kI16 &&
+           value_offset == 0.0;
+  }
+  // The source value (the input's label or intensity) that sample value v stands for.
+  double source_value(uint16_t v) const {
+    return signed_labels() ? double(int16_t(v)) : value_offset + value_scale * double(v);
+  }
 
   // Voxels of the source volume covered by one leaf cell (split voxel or grid value) per axis.
   int64_t leaf_cell_width() const { return block_width; }

@@ -164,6 +164,10 @@ nlohmann::json DatabaseReader::metadata() const {
                              [&] { return read_metadata_record(record->bytes()); });
 }
 
+void DatabaseReader::for_each_record(const RecordVisitor& visit) const {
+  impl_->db->visit_from({}, visit);
+}
+
 DatabaseStats DatabaseReader::scan() const {
   DatabaseStats stats;
   stats.bricks_per_depth.assign(impl_->header.depth_count, 0);

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,12 @@ class DatabaseReader {
 
   // Reads and checks every record; never throws for a bad record, lists it instead.
   DatabaseStats scan() const;
+
+  // Every record's key and value as stored (record header included), in key order, until
+  // `visit` returns false. Nothing is checked: `svx diff` compares the bytes themselves.
+  using RecordVisitor =
+      std::function<bool(std::span<const uint8_t> key, std::span<const uint8_t> value)>;
+  void for_each_record(const RecordVisitor& visit) const;
 
  private:
   struct Impl;

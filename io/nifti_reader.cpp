@@ -62,6 +62,7 @@ NiftiHeader parse_nifti_header(std::span<const std::byte> bytes, const std::stri
   }
   const ByteOrder o = h.byte_order;
   for (std::size_t i = 0; i < 8; ++i) h.dim[i] = load<int16_t>(bytes, 40 + 2 * i, o);
+  h.intent_code = load<int16_t>(bytes, 68, o);
   h.datatype = load<int16_t>(bytes, 70, o);
   h.bitpix = load<int16_t>(bytes, 72, o);
   for (std::size_t i = 0; i < 8; ++i) h.pixdim[i] = load<float>(bytes, 76 + 4 * i, o);
@@ -102,6 +103,7 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
   VolumeInfo info;
   info.path = path;
   info.format = "nifti";
+  info.nifti_intent = h.intent_code;
   info.dims = {h.dim[1], h.dim[2], h.dim[3]};
   if (info.dims.x <= 0 || info.dims.y <= 0 || info.dims.z <= 0) {
     throw InputError(describe_at(

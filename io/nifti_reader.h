@@ -23,6 +23,7 @@ namespace svx {
 struct NiftiHeader {
   ByteOrder byte_order = ByteOrder::kLittle;
   std::array<int16_t, 8> dim{};
+  int16_t intent_code = 0;  // offset 68: 1002 NIFTI_INTENT_LABEL, 1003 NIFTI_INTENT_NEURONAME
   int16_t datatype = 0;
   int16_t bitpix = 0;
   std::array<float, 8> pixdim{};

@@ -93,6 +93,17 @@ ValueMapping ValueMapping::for_type(VoxelType type,
   return m;
 }
 
+ValueMapping ValueMapping::for_kind(VoxelType type, ValueKind kind,
+                                    std::optional<std::pair<float, float>> f32_range,
+                                    int f32_bits) {
+  ValueMapping m = for_type(type, f32_range, f32_bits);
+  if (kind == ValueKind::kLabel && type == VoxelType::kI16) {
+    m.offset = 0.0;
+    m.signed_labels = true;
+  }
+  return m;
+}
+
 void map_to_samples(const ValueMapping& mapping, std::span<const std::byte> voxels,
                     std::span<uint16_t> samples) {
   const std::size_t n = samples.size();
@@ -109,7 +120,11 @@ void map_to_samples(const ValueMapping& mapping, std::span<const std::byte> voxe
       map_u16(voxels.data(), samples.data(), n);
       return;
     case VoxelType::kI16:
-      map_i16(voxels.data(), samples.data(), n);
+      if (mapping.signed_labels) {
+        map_u16(voxels.data(), samples.data(), n);  // the bit pattern, unchanged
+      } else {
+        map_i16(voxels.data(), samples.data(), n);
+      }
       return;
     case VoxelType::kF32: {
       const double lo = mapping.range_lo;

@@ -6,6 +6,11 @@
 //   u8   -> 8-bit,  identity            (offset 0,      scale 1)
 //   u16  -> 16-bit, identity            (offset 0,      scale 1)
 //   i16  -> 16-bit, sample = v + 32768  (offset -32768, scale 1): order-preserving, lossless
+//   i16 labels (for_kind with ValueKind::kLabel) -> 16-bit, sample = the two's-complement bit
+//           pattern of v (0 -> 0, 700 -> 700, -1 -> 65535): a label is an identifier, so its
+//           value survives exactly and label 0 stays sample 0 (background). to_source() gives
+//           int16_t(sample) back; the affine fields say offset 0, scale 1 (docs/FORMAT.md §6).
+//   u8 / u16 labels: the identities above.
 //   f32  -> 8- or 16-bit through a declared range [lo, hi]:
 //           sample = round((v - lo) / (hi - lo) * (2^bits - 1)), clamped to [0, 2^bits - 1]
 //           (offset lo, scale (hi - lo) / (2^bits - 1)). A range is required: floats carry no
@@ -33,15 +38,24 @@ struct ValueMapping {
   double scale = 1.0;
   float range_lo = 0.0f;  // the source values mapped onto sample 0 and 2^bits - 1
   float range_hi = 255.0f;
+  // i16 labels: samples are the labels' two's-complement bit patterns (see above).
+  bool signed_labels = false;
 
   // f32_range and f32_bits (8 or 16) are used for kF32 only; InputError when a float volume
   // comes without a range, or with an empty, inverted or non-finite one.
   static ValueMapping for_type(VoxelType type,
                                std::optional<std::pair<float, float>> f32_range = std::nullopt,
                                int f32_bits = 16);
+  // The mapping a build of `kind` uses: for_type, except that i16 labels keep their values
+  // (signed_labels). Labels of every integer type are then stored exactly.
+  static ValueMapping for_kind(VoxelType type, ValueKind kind,
+                               std::optional<std::pair<float, float>> f32_range = std::nullopt,
+                               int f32_bits = 16);
 
   uint16_t max_sample() const { return static_cast<uint16_t>((1u << value_bits) - 1u); }
-  double to_source(uint16_t sample) const { return offset + scale * sample; }
+  double to_source(uint16_t sample) const {
+    return signed_labels ? double(int16_t(sample)) : offset + scale * sample;
+  }
 };
 
 // Converts voxels (of mapping.source, host order) to samples. voxels.size() must equal

@@ -28,6 +28,8 @@ struct VolumeInfo {
   // Every file the voxels are read from: `path` itself, or the data file a detached header
   // (NRRD "data file", MetaImage ElementDataFile) names. A resumed build checks these.
   std::vector<std::string> data_files;
+  // NIfTI-1 intent_code (1002 label, 1003 NeuroNames: io/value_kind_guess.h); 0 otherwise.
+  int nifti_intent = 0;
 };
 
 class VolumeReader {

@@ -24,6 +24,9 @@ struct LevelReport {
 struct AssemblyReport {
   std::vector<LevelReport> levels;  // index = depth
   std::vector<uint64_t> histogram;  // 256 bins (8-bit: value; 16-bit: high byte)
+  // Label builds: voxels per sample value (2^value_bits entries), from the leaf units'
+  // exact counts; empty for intensity builds.
+  std::vector<uint64_t> label_counts;
 };
 
 // Throws FormatError naming the unit file when a unit is missing or damaged.

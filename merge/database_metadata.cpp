@@ -1,19 +1,19 @@
 #include "merge/database_metadata.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/voxel_type.h"
 
 namespace svx {
 namespace {
 
-// Evenly spread hues (golden angle), fixed saturation and value: distinct, deterministic.
-std::array<double, 3> label_colour(unsigned label) {
-  const double hue = std::fmod(double(label) * 137.50776405, 360.0) / 60.0;
-  const double c = 0.85 * 0.9, x = c * (1.0 - std::fabs(std::fmod(hue, 2.0) - 1.0)), m = 0.85 - c;
-  const int sector = int(hue);
+std::array<double, 3> hsv_to_rgb(double hue_degrees, double s, double v) {
+  const double h = std::fmod(hue_degrees, 360.0) / 60.0;
+  const double c = v * s, x = c * (1.0 - std::fabs(std::fmod(h, 2.0) - 1.0)), m = v - c;
   std::array<double, 3> rgb{};
-  switch (sector) {
+  switch (int(h)) {
     case 0: rgb = {c, x, 0}; break;
     case 1: rgb = {x, c, 0}; break;
     case 2: rgb = {0, c, x}; break;
@@ -26,19 +26,55 @@ std::array<double, 3> label_colour(unsigned label) {
 
 }  // namespace
 
+std::array<double, 3> label_colour(unsigned sample) {
+  // R3 sequence (Roberts): the fractional parts of n·(1/φ3, 1/φ3², 1/φ3³), φ3 the plastic
+  // number; hue over the full circle, saturation in [0.45, 0.95], value in [0.6, 1].
+  constexpr double a1 = 0.8191725133961645, a2 = 0.6710436067037893, a3 = 0.5497004779019703;
+  const double n = double(sample);
+  const double h = std::fmod(0.5 + a1 * n, 1.0), s = std::fmod(0.5 + a2 * n, 1.0),
+               v = std::fmod(0.5 + a3 * n, 1.0);
+  return hsv_to_rgb(360.0 * h, 0.45 + 0.5 * s, 0.6 + 0.4 * v);
+}
+
+nlohmann::json label_set_json(const DatabaseHeader& header,
+                              const std::vector<uint64_t>& label_counts) {
+  std::vector<std::pair<int64_t, uint64_t>> present;
+  for (std::size_t v = 0; v < label_counts.size(); ++v) {
+    if (label_counts[v] != 0) present.emplace_back(int64_t(header.source_value(uint16_t(v))), label_counts[v]);
+  }
+  std::sort(present.begin(), present.end());
+  nlohmann::json values = nlohmann::json::array(), voxels = nlohmann::json::array();
+  for (const auto& [value, count] : present) {
+    values.push_back(value);
+    voxels.push_back(count);
+  }
+  return {{"count", present.size()}, {"values", values}, {"voxels", voxels}};
+}
+
 nlohmann::json default_transfer_function(ValueKind kind, const std::vector<uint64_t>& histogram,
-                                         int value_bits) {
+                                         int value_bits, const std::vector<uint64_t>& label_counts,
+                                         const DatabaseHeader* header) {
   const unsigned bin_width = value_bits <= 8 ? 1u : 256u;
   if (kind == ValueKind::kLabel) {
     nlohmann::json labels = nlohmann::json::array();
-    for (unsigned bin = 0; bin < histogram.size(); ++bin) {
-      if (histogram[bin] == 0) continue;
-      // 16-bit labels are listed by their histogram bin's first label.
-      const unsigned label = bin * bin_width;
-      const auto rgb = label_colour(label);
-      labels.push_back({{"value", label},
-                        {"color", {rgb[0], rgb[1], rgb[2]}},
-                        {"opacity", label == 0 ? 0.0 : 1.0}});
+    auto add = [&](unsigned sample) {
+      const auto rgb = label_colour(sample);
+      nlohmann::json e = {{"value", sample},
+                          {"color", {rgb[0], rgb[1], rgb[2]}},
+                          {"opacity", sample == 0 ? 0.0 : 1.0}};
+      if (header != nullptr && header->signed_labels() && header->source_value(uint16_t(sample)) != double(sample)) {
+        e["label"] = int64_t(header->source_value(uint16_t(sample)));
+      }
+      labels.push_back(std::move(e));
+    };
+    if (!label_counts.empty()) {
+      for (unsigned v = 0; v < label_counts.size(); ++v)
+        if (label_counts[v] != 0) add(v);
+    } else {
+      // No exact label set (callers without a build report): the histogram's bins, each listed
+      // by its first value — exact for 8-bit values only.
+      for (unsigned bin = 0; bin < histogram.size(); ++bin)
+        if (histogram[bin] != 0) add(bin * bin_width);
     }
     return {{"type", "label"}, {"labels", labels}};
   }
@@ -72,7 +108,7 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
                       {"cells", l.cells},
                       {"split_cells", l.split_cells}});
   }
-  return {
+  nlohmann::json meta = {
       {"generator", "svx-build"},
       {"source", {{"path", source_path},
                   {"type", voxel_type_name(report.header.source_type)},
@@ -93,8 +129,11 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
                      {"bin_width", report.header.value_bits <= 8 ? 1 : 256},
                      {"counts", report.histogram}}},
       {"transfer_function",
-       default_transfer_function(config.value_kind, report.histogram, report.header.value_bits)},
+       default_transfer_function(config.value_kind, report.histogram, report.header.value_bits,
+                                 report.label_counts, &report.header)},
   };
+  if (config.value_kind == ValueKind::kLabel) meta["labels"] = label_set_json(report.header, report.label_counts);
+  return meta;
 }
 
 }  // namespace svx

@@ -18,7 +18,7 @@ BuildReport build_octree(const VolumeReader& reader, const BuildConfig& config,
   const VolumeInfo& info = reader.info();
   const BuildPlan plan(make_plan_inputs(info, config, 1, memory_limit));
   const BuildContext context{plan, config, database.header(),
-                             ValueMapping::for_type(info.type, config.f32_range, config.f32_bits)};
+                             ValueMapping::for_kind(info.type, config.value_kind, config.f32_range, config.f32_bits)};
   static std::atomic<int> counter{0};
   const bool temporary = work_root.empty();
   const WorkDirectory work(temporary ? std::filesystem::temp_directory_path() /
@@ -49,6 +49,7 @@ BuildReport build_octree(const VolumeReader& reader, const BuildConfig& config,
   report.header = database.header();
   report.levels = std::move(assembled.levels);
   report.histogram = std::move(assembled.histogram);
+  report.label_counts = std::move(assembled.label_counts);
   report.voxels = uint64_t(info.dims.product());
   report.input_bytes = report.voxels * voxel_type_size(info.type);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -22,6 +22,7 @@ struct BuildReport {
   DatabaseHeader header;
   std::vector<LevelReport> levels;  // index = depth
   std::vector<uint64_t> histogram;  // 256 bins of sample values (8-bit: value; 16-bit: high byte)
+  std::vector<uint64_t> label_counts;  // label builds: voxels per sample value (AssemblyReport)
   uint64_t voxels = 0;
   uint64_t input_bytes = 0;
   double seconds = 0.0;

@@ -60,14 +60,15 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     BuildConfig& c = job.config;
     SplitParams& p = c.split;
     std::string kind, solver;
-    optional_value(path, *b, "kind", "\"label\" or \"intensity\"", kind);
-    if (!kind.empty()) {
+    optional_value(path, *b, "kind", "\"label\", \"intensity\" or \"auto\"", kind);
+    if (!kind.empty() && kind != "auto") {
       const auto parsed = parse_value_kind(kind);
       if (!parsed) {
-        throw InputError(fmt::format("{}: 'kind' = \"{}\": expected \"label\" or \"intensity\"",
+        throw InputError(fmt::format("{}: 'kind' = \"{}\": expected \"label\", \"intensity\" or \"auto\"",
                                      where(path, *b->get("kind")), kind));
       }
       c.value_kind = *parsed;
+      job.value_kind_given = true;
     }
     int64_t n = p.block_width, m = p.overlap, mi = c.inner_overlap, s = c.brick_size, it = p.max_iterations;
     optional_value(path, *b, "block_width", "an integer", n);

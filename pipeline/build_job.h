@@ -4,7 +4,7 @@
 //
 //   input = "data/bonsai.nii.gz"       # any format io/volume_reader.h opens
 //   output = "out/bonsai.svxdb"
-//   [build]  kind, reconstruction = "split" | "nearest" | "linear", block_width, overlap,
+//   [build]  kind = "label" | "intensity" | "auto" (default: guessed), reconstruction = "split" | "nearest" | "linear", block_width, overlap,
 //            inner_overlap, brick_size, separation_threshold, max_iterations, solver = "lloyd" | "exact",
 //            min_barycentre_distance, memory_limit = "2G" (per rank)
 //
@@ -28,6 +28,9 @@ struct BuildJob {
   std::filesystem::path output;
   VolumeOpenOptions open_options;
   BuildConfig config;
+  // Whether the job file set [build] kind; if not, the program guesses the kind from the input
+  // (io/value_kind_guess.h) and config.value_kind is only a placeholder.
+  bool value_kind_given = false;
   std::string memory_limit;  // as written ("512M"); parsed by the program
 };
 

@@ -10,7 +10,7 @@ namespace svx {
 
 DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config) {
   config.validate();
-  const ValueMapping mapping = ValueMapping::for_type(info.type, config.f32_range, config.f32_bits);
+  const ValueMapping mapping = ValueMapping::for_kind(info.type, config.value_kind, config.f32_range, config.f32_bits);
   const PlanInputs p = make_plan_inputs(info, config, 1, 0);
   const OctreeLayout layout(info.dims, p.block_width, p.brick_size);
   DatabaseHeader h;

@@ -175,6 +175,22 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
       for (int64_t x = 0; x < own.hi.x - own.lo.x; ++x) ++out.histogram[row[x] >> shift];
     }
   }
+  if (c.config.value_kind == ValueKind::kLabel) {
+    // Exact per-value counts: the label set the metadata records (docs/FORMAT.md §7).
+    thread_local std::vector<uint64_t> counts;
+    counts.assign(std::size_t(1) << c.header.value_bits, 0);
+    for (int64_t z = own.lo.z; z < own.hi.z; ++z) {
+      for (int64_t y = own.lo.y; y < own.hi.y; ++y) {
+        const uint16_t* row = samples.data() + std::size_t(own.lo.x - box.lo.x) +
+                              std::size_t(extent.x) * (std::size_t(y - box.lo.y) +
+                                                       std::size_t(extent.y) * std::size_t(z - box.lo.z));
+        for (int64_t x = 0; x < own.hi.x - own.lo.x; ++x) ++counts[row[x]];
+      }
+    }
+    for (std::size_t v = 0; v < counts.size(); ++v) {
+      if (counts[v] != 0) out.label_counts.emplace_back(uint16_t(v), counts[v]);
+    }
+  }
   return out;
 }
 

@@ -11,7 +11,7 @@ namespace svx {
 namespace {
 
 constexpr char kMagic[4] = {'S', 'V', 'X', 'U'};
-constexpr uint16_t kVersion = 1;
+constexpr uint16_t kVersion = 2;  // 2: label counts
 
 class Writer {
  public:
@@ -59,7 +59,7 @@ class Reader {
 
 std::vector<uint8_t> serialize_unit(const UnitFile& u) {
   Writer w;
-  std::size_t size = 64 + 8 * u.histogram.size();
+  std::size_t size = 68 + 8 * u.histogram.size() + 10 * u.label_counts.size();
   for (const UnitRecord& r : u.records) size += 18 + r.bytes.size();
   w.bytes.reserve(size);
   w.put_bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(kMagic), 4));
@@ -73,6 +73,11 @@ std::vector<uint8_t> serialize_unit(const UnitFile& u) {
   w.put(uint32_t(u.records.size()));
   w.put(uint32_t(u.histogram.size()));
   for (uint64_t c : u.histogram) w.put(c);
+  w.put(uint32_t(u.label_counts.size()));
+  for (const auto& [value, voxels] : u.label_counts) {
+    w.put(value);
+    w.put(voxels);
+  }
   for (const UnitRecord& r : u.records) {
     w.put(uint8_t(r.kind));
     w.put(uint8_t(r.key.depth));
@@ -98,7 +103,8 @@ UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path) {
   Reader r(bytes.first(bytes.size() - 4), path);
   r.take(4);
   if (const auto version = r.get<uint16_t>(); version != kVersion) {
-    throw FormatError(describe(path, fmt::format("unit file version {} (expected {})", version, kVersion)));
+    throw FormatError(describe(path, fmt::format("unit file version {} (expected {}): a checkpoint of another svx version; "
+                                                  "rerun with --restart", version, kVersion)));
   }
   r.get<uint16_t>();
   UnitFile u;
@@ -111,6 +117,13 @@ UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path) {
   const uint32_t bins = r.get<uint32_t>();
   u.histogram.resize(bins);
   for (auto& c : u.histogram) c = r.get<uint64_t>();
+  const uint32_t labels = r.get<uint32_t>();
+  if (labels > 65536u) throw FormatError(describe_at(path, r.at() - 4, fmt::format("{} labels (at most 65536)", labels)));
+  u.label_counts.resize(labels);
+  for (auto& [value, voxels] : u.label_counts) {
+    value = r.get<uint16_t>();
+    voxels = r.get<uint64_t>();
+  }
   u.records.resize(count);
   for (UnitRecord& rec : u.records) {
     rec.kind = RecordKind(r.get<uint8_t>());

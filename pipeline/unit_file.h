@@ -5,15 +5,17 @@
 // (io/durable_file.h), so a unit file that exists is complete and a crash redoes only the units
 // that were in flight. Layout (little-endian), docs/FORMAT.md §11:
 //
-//   "SVXU"  u16 version (1)  u16 reserved
+//   "SVXU"  u16 version (2)  u16 reserved
 //   i32 depth  i64 z  i64 y  i64 x_begin  i64 x_end
 //   u32 record count  u32 histogram bins (0 or 256)  bins × u64
+//   u32 label count L (label builds' leaf units, else 0)  L × (u16 sample value, u64 voxels)
 //   records: u8 kind (1 brick, 2 node)  u8 depth  u32 x  u32 y  u32 z  u32 length  bytes
 //   u32 CRC-32 of everything before it
 
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/node_key.h"
@@ -32,6 +34,9 @@ struct UnitFile {
   WorkUnit unit;
   std::vector<UnitRecord> records;  // per node in x order: its brick (if stored), then its summary
   std::vector<uint64_t> histogram;  // leaf units: 256 bins over the unit's own voxels
+  // Leaf units of label builds: every sample value among the unit's own voxels with its voxel
+  // count, ascending by value (the exact label set; the histogram's 16-bit bins are coarse).
+  std::vector<std::pair<uint16_t, uint64_t>> label_counts;
 };
 
 std::vector<uint8_t> serialize_unit(const UnitFile& unit);

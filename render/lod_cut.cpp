@@ -6,6 +6,10 @@
 #include <limits>
 #include <queue>
 
+#include <fmt/format.h>
+
+#include "core/error.h"
+
 namespace svx::render {
 namespace {
 
@@ -50,6 +54,20 @@ float distance_to_box(Float3 p, const Box& b) {
 }
 
 }  // namespace
+
+void force_level(CutSettings& settings, uint32_t depth) {
+  settings.max_depth = depth;
+  settings.pixel_tolerance = 0.0f;
+  settings.refine_constant = true;
+}
+
+uint32_t checked_level(int level, const DatabaseHeader& header, const char* what) {
+  if (level < 0 || level >= int(header.depth_count)) {
+    throw InputError(fmt::format("{} {}: the database's levels are depths 0 (root) to {} (leaves)",
+                                 what, level, int(header.depth_count) - 1));
+  }
+  return uint32_t(level);
+}
 
 VolumeGeometry volume_geometry(const DatabaseHeader& h) {
   VolumeGeometry g;

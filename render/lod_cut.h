@@ -41,6 +41,15 @@ struct CutSettings {
   bool frustum_cull = true;
 };
 
+// Settings that cut exactly at octree depth `depth` (0 = root, depth_count − 1 = leaves, as
+// `svx info` lists the levels) wherever that depth has nodes: max_depth = depth, pixel
+// tolerance 0, constant nodes refined too, so no coarser node stands in for what the level
+// stores. svx-render --level / render.level and svx-view --level use it; the budget still
+// applies (stats.budget_limited says when the level did not fit the cache).
+void force_level(CutSettings& settings, uint32_t depth);
+// InputError unless 0 ≤ level < header.depth_count, naming `what` (e.g. "--level").
+uint32_t checked_level(int level, const DatabaseHeader& header, const char* what);
+
 struct CutStats {
   uint64_t nodes = 0;            // entries of the flattened index
   uint64_t brick_leaves = 0;

@@ -139,6 +139,7 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   cs.frustum_cull = settings.frustum_cull;
   cs.max_depth = settings.max_depth;
   cs.refine_constant = settings.refine_constant;
+  if (settings.level) force_level(cs, *settings.level);
   LodCut cut = select_cut(summaries_, header(), settings.camera, table_, cs);
   stats.cut_seconds = cut.stats.seconds;
 

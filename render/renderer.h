@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <unordered_set>
 #include <vector>
 
@@ -43,6 +44,8 @@ struct FrameSettings {
   float pixel_tolerance = 1.0f;
   uint32_t max_depth = 0xFFFFFFFFu;  // cut refined no deeper (CutSettings::max_depth)
   bool refine_constant = false;      // CutSettings::refine_constant
+  // Exactly this octree depth (force_level in render/lod_cut.h): overrides the three above.
+  std::optional<uint32_t> level;
   bool wait_complete = true;
   bool frustum_cull = true;
   bool count_steps = true;  // per-ray counters (DDA steps) for the stats

@@ -206,6 +206,12 @@ SceneSpec load_scene(const std::filesystem::path& path) {
         if (!s.mode) fail(path, "render.reconstruction must be auto, split, nearest or linear");
       }
     }
+    if (const auto* level = (*r)["level"].as_integer()) {
+      if (level->get() < 0 || level->get() > 31) fail(path, "render.level must be an octree depth 0..31");
+      s.level = int(level->get());
+    } else if ((*r)["level"]) {
+      fail(path, "render.level must be an integer (an octree depth, 0 = root)");
+    }
     s.step_cells = float((*r)["step"].value_or(0.5));
     s.opacity_cutoff = float((*r)["early_termination"].value_or(0.99));
     s.cache_bytes = uint64_t((*r)["cache_mb"].value_or(int64_t(1024))) << 20;

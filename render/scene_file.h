@@ -40,6 +40,7 @@ struct SceneSpec {
   Lighting lighting;
   uint32_t effects = 0;
   float pixel_tolerance = 1.0f;
+  std::optional<int> level;  // render.level: exactly this octree depth (FrameSettings::level)
   std::optional<Mode> mode;  // nullopt: what the database holds
   float step_cells = 0.5f;
   float opacity_cutoff = 0.99f;

@@ -37,8 +37,13 @@ if(TARGET svx_accuracy)
   svx_add_test_suite(svx_stability_tests stability svx_accuracy svx_render svx_merge svx_pipeline svx_synth svx_io)
 endif()
 svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
-# The CLI tests run the programs themselves.
+# The CLI tests run the programs themselves (and write their inputs with the header-only
+# tests/render/label_tiles.h).
 add_dependencies(svx_app_tests svx svx-build)
+if(TARGET svx-render)
+  add_dependencies(svx_app_tests svx-render)
+endif()
+target_include_directories(svx_app_tests PRIVATE ${PROJECT_SOURCE_DIR})
 
 if(SVX_HAVE_CUDA)
   add_subdirectory(cuda)

@@ -26,6 +26,8 @@ PanelResult draw_control_panel(ViewState& s, const std::vector<render::Mode>& av
     r.settings_changed |= ImGui::SliderFloat("tolerance (px)", &s.pixel_tolerance, 0.25f, 32.0f,
                                              "%.2f", ImGuiSliderFlags_Logarithmic);
     s.pixel_tolerance = std::max(s.pixel_tolerance, 0.01f);
+    r.settings_changed |= ImGui::SliderInt("level (-1: LOD)", &s.level, -1, s.depth_count - 1);
+    s.level = std::clamp(s.level, -1, s.depth_count - 1);
 
     if (ImGui::BeginCombo("reconstruction", render::mode_name(s.mode))) {
       for (render::Mode m :

@@ -13,6 +13,10 @@ namespace svx::viewer {
 
 struct ViewState {
   float pixel_tolerance = 1.0f;
+  // Exactly this octree depth (render::FrameSettings::level, --level, render.level), or −1: the
+  // view-dependent LOD cut. depth_count bounds the control panel's slider.
+  int level = -1;
+  int depth_count = 1;
   render::Mode mode = render::Mode::kSplit;
   uint32_t effects = 0;
   CameraMode camera_mode = CameraMode::kOrbit;

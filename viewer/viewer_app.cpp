@@ -149,6 +149,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
   if (o.width) scene_.width = *o.width;
   if (o.height) scene_.height = *o.height;
   if (o.tolerance) scene_.pixel_tolerance = *o.tolerance;
+  if (o.level) scene_.level = *o.level;
   if (o.cache_mb) scene_.cache_bytes = uint64_t(*o.cache_mb) << 20;
   if (!o.effects.empty()) scene_.effects = render::parse_effects(o.effects);
   if (!o.reconstruction.empty() && o.reconstruction != "auto") {
@@ -200,6 +201,8 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
                                        "transfer_function.json");
 
   state_.pixel_tolerance = scene_.pixel_tolerance;
+  state_.depth_count = int(h.depth_count);
+  if (scene_.level) state_.level = int(render::checked_level(*scene_.level, h, "--level"));
   state_.effects = scene_.effects;
   state_.ui_visible = !o.hide_ui;
   state_.motion_scale = o.motion_scale;
@@ -387,6 +390,7 @@ void ViewerApp::maybe_render(double now) {
   settings.params.lighting = scene_.lighting;
   settings.effects = state_.effects;
   settings.pixel_tolerance = state_.pixel_tolerance;
+  if (state_.level >= 0) settings.level = uint32_t(state_.level);
   settings.wait_complete = false;  // progressive: a coarse cut at once, refined as bricks arrive
   settings.count_steps = false;
   last_ = render_shown(settings, w, h);
@@ -473,6 +477,7 @@ void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h,
   const int qw = std::max(1, w / kCoarseDivisor), qh = std::max(1, h / kCoarseDivisor);
   quick.camera = camera_.view(qw, qh);
   quick.pixel_tolerance = std::max(kCoarseTolerance, 2.0f * fine.pixel_tolerance);
+  quick.level.reset();  // a forced level is drawn by the fine frame; the stand-ins are coarse
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(kCoarseWaitMs);
   for (;;) {
     last_ = session_->render(quick, coarse_image_);

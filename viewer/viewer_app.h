@@ -27,6 +27,7 @@ struct ViewerOptions {
   std::string screenshot_dir = ".";  // F12 / P screenshots
   std::optional<int> width, height;
   std::optional<float> tolerance;
+  std::optional<int> level;  // exactly this octree depth (render.level), else the LOD cut
   std::optional<int64_t> cache_mb;
   int loader_threads = 0;  // 0: automatic (render/renderer.h)
   bool hide_ui = false;

@@ -134,12 +134,12 @@ TEST_F(DatabaseCorruption, UnknownMajorVersionInHeaderRecordFraming) {
 
 TEST_F(DatabaseCorruption, HeaderPayloadDisagreesWithItsFraming) {
   test::edit_record(path_, test::text_key(kHeaderKey), [](std::vector<uint8_t>& r) {
-    put_le16(&r[kRecordMinorOffset], 4);  // a 1.4 record around a 1.1 header payload
+    put_le16(&r[kRecordMinorOffset], 4);  // a 1.4 record around a 1.2 header payload
     reseal_record(r);
     return true;
   });
   expect_format_error([&] { DatabaseReader{path_}; },
-                      {"header record", "header payload says format 1.1, its record header 1.4"});
+                      {"header record", "header payload says format 1.2, its record header 1.4"});
 }
 
 TEST_F(DatabaseCorruption, InvalidHeaderField) {

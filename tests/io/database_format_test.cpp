@@ -17,12 +17,14 @@ namespace {
 
 using namespace dbformat;
 
-TEST(DatabaseFormat, VersionIsOnePointOne) {
+TEST(DatabaseFormat, VersionIsOnePointTwo) {
   EXPECT_EQ(format_major(kFormatV1_0), 1);
   EXPECT_EQ(format_minor(kFormatV1_0), 0);
   EXPECT_EQ(format_major(kFormatV1_1), 1);
   EXPECT_EQ(format_minor(kFormatV1_1), 1);
-  EXPECT_EQ(kFormatCurrent, kFormatV1_1);
+  EXPECT_EQ(format_major(kFormatV1_2), 1);
+  EXPECT_EQ(format_minor(kFormatV1_2), 2);
+  EXPECT_EQ(kFormatCurrent, kFormatV1_2);
   EXPECT_TRUE(is_known_major(1));
   EXPECT_FALSE(is_known_major(0));
   EXPECT_FALSE(is_known_major(2));
@@ -99,7 +101,7 @@ TEST(DatabaseFormat, RecordHeaderLayout) {
   ASSERT_EQ(record.size(), 24u + 5u);
   EXPECT_EQ(std::string(record.begin(), record.begin() + 4), "SVXN");
   EXPECT_EQ(get_le16(&record[4]), 1);    // major
-  EXPECT_EQ(get_le16(&record[6]), 1);    // minor
+  EXPECT_EQ(get_le16(&record[6]), 2);    // minor
   EXPECT_EQ(get_le16(&record[8]), 0);    // codec none
   EXPECT_EQ(get_le16(&record[10]), 0);   // reserved
   EXPECT_EQ(get_le32(&record[12]), 5u);  // raw size
@@ -197,6 +199,42 @@ TEST(DatabaseFormat, HeaderV1_1AppendsInnerOverlap) {
   DatabaseHeader later = h;
   later.format_minor = 2;
   EXPECT_EQ(decode_header_payload(longer), later);
+}
+
+// Format 1.2 changed no payload: its i16 labels are their own two's-complement values
+// (value_offset 0), while a 1.1 file's i16 labels are offset by 32768 (value_offset −32768).
+// Both decode to the input's labels.
+TEST(DatabaseFormat, SignedLabelsOfOneTwoAndOlderFiles) {
+  DatabaseHeader h;
+  h.format_major = 1;
+  h.format_minor = 2;
+  h.dims = {4, 4, 4};
+  h.source_type = VoxelType::kI16;
+  h.value_kind = ValueKind::kLabel;
+  h.value_bits = 16;
+  const auto p = encode_header_payload(h);
+  ASSERT_EQ(p.size(), 96u);
+  const DatabaseHeader v1_2 = decode_header_payload(p);
+  EXPECT_TRUE(v1_2.signed_labels());
+  EXPECT_EQ(v1_2.source_value(0), 0.0);
+  EXPECT_EQ(v1_2.source_value(700), 700.0);
+  EXPECT_EQ(v1_2.source_value(65535), -1.0);
+  EXPECT_EQ(v1_2.source_value(32768), -32768.0);
+
+  DatabaseHeader old = h;  // as svx wrote i16 labels before 1.2
+  old.format_minor = 1;
+  old.value_offset = -32768.0;
+  const DatabaseHeader v1_1 = decode_header_payload(encode_header_payload(old));
+  EXPECT_FALSE(v1_1.signed_labels());
+  EXPECT_EQ(v1_1.source_value(32768), 0.0);
+  EXPECT_EQ(v1_1.source_value(32767), -1.0);
+  EXPECT_EQ(v1_1.source_value(33468), 700.0);
+
+  DatabaseHeader intensity = h;  // i16 intensities keep the order-preserving offset
+  intensity.value_kind = ValueKind::kIntensity;
+  intensity.value_offset = -32768.0;
+  EXPECT_FALSE(intensity.signed_labels());
+  EXPECT_EQ(intensity.source_value(0), -32768.0);
 }
 
 TEST(DatabaseFormat, NodeFieldsAtDocumentedOffsets) {

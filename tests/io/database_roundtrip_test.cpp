@@ -86,7 +86,7 @@ TEST_F(DatabaseRoundTrip, HeaderComesBackWithFormatVersion) {
   }
   DatabaseReader reader(path);
   header.format_major = 1;
-  header.format_minor = 1;
+  header.format_minor = 2;
   EXPECT_EQ(reader.header(), header);
   EXPECT_EQ(reader.path(), path);
   EXPECT_EQ(reader.header().node_width(0), 32 * 2 * 16);

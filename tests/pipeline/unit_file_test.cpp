@@ -35,12 +35,14 @@ UnitFile sample_unit() {
   u.histogram.assign(256, 0);
   u.histogram[0] = 1ull << 40;  // 64-bit counts
   u.histogram[255] = 7;
+  u.label_counts = {{0, 1ull << 36}, {701, 3}, {65535, 12}};  // version 2: exact label counts
   return u;
 }
 
 void expect_same(const UnitFile& a, const UnitFile& b) {
   EXPECT_EQ(a.unit, b.unit);
   EXPECT_EQ(a.histogram, b.histogram);
+  EXPECT_EQ(a.label_counts, b.label_counts);
   ASSERT_EQ(a.records.size(), b.records.size());
   for (std::size_t i = 0; i < a.records.size(); ++i) {
     EXPECT_EQ(a.records[i].key, b.records[i].key) << i;

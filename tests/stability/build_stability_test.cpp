@@ -358,7 +358,7 @@ class Hub {
 uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks, const fs::path& dir) {
   const BuildPlan plan(make_plan_inputs(reader.info(), c, ranks, 0));
   const DatabaseHeader header = make_database_header(reader.info(), c);
-  const BuildContext context{plan, c, header, ValueMapping::for_type(reader.info().type, c.f32_range, c.f32_bits)};
+  const BuildContext context{plan, c, header, ValueMapping::for_kind(reader.info().type, c.value_kind, c.f32_range, c.f32_bits)};
   const WorkDirectory work(dir / "work");
   work.prepare(build_fingerprint("v", reader.info(), c, plan), true);
   Hub hub;
