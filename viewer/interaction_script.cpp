@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <cmath>
 #include <charconv>
 #include <fstream>
 #include <sstream>
@@ -87,6 +88,7 @@ constexpr CommandSpec kCommands[] = {
     {"tf", "load", CommandKind::kTfLoad, Args::kWord, 1, 1},
     {"tf", "save", CommandKind::kTfSave, Args::kWord, 1, 1},
     {nullptr, "tolerance", CommandKind::kTolerance, Args::kNumbers, 1, 1},
+    {nullptr, "level", CommandKind::kLevel, Args::kNumbers, 1, 1},
     {nullptr, "reconstruction", CommandKind::kReconstruction, Args::kWord, 1, 1},
     {nullptr, "effects", CommandKind::kEffects, Args::kWord, 1, 1},
     {nullptr, "ui", CommandKind::kUi, Args::kSwitch, 1, 1},
@@ -132,6 +134,10 @@ void validate(const Parser& p, ScriptCommand& c) {
       break;
     case CommandKind::kTolerance:
       if (!(n[0] > 0)) p.fail("tolerance must be positive");
+      break;
+    case CommandKind::kLevel:
+      if (n[0] != std::floor(n[0]) || n[0] < -1 || n[0] > 31)
+        p.fail("level must be an octree depth 0..31, or -1 for the LOD cut");
       break;
     case CommandKind::kCameraMode:
       if (c.text != "orbit" && c.text != "fly") p.fail("camera_mode must be orbit or fly");

@@ -59,6 +59,7 @@ enum class CommandKind {
   kTfLoad,
   kTfSave,
   kTolerance,
+  kLevel,  // level K: exactly octree depth K (-1: the LOD cut)
   kReconstruction,
   kEffects,
   kUi,

@@ -651,6 +651,15 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
       state_.pixel_tolerance = f(0);
       dirty_ = view_changed_ = true;
       return true;
+    case CommandKind::kLevel: {
+      const int level = int(c.numbers[0]), depths = int(session_->header().depth_count);
+      if (level >= depths)
+        script_fail(c, fmt::format("level {}: the database's levels are depths 0 (root) to {} "
+                                   "(leaves)", level, depths - 1));
+      state_.level = level;
+      dirty_ = view_changed_ = true;
+      return true;
+    }
     case CommandKind::kReconstruction: {
       const auto m = render::parse_mode(c.text);
       if (!m || !session_->has_mode(*m))
@@ -759,6 +768,7 @@ void ViewerApp::write_stats(const fs::path& path) const {
       {"presentation", presentation_},
       {"effects", render::effects_name(state_.effects)},
       {"pixel_tolerance", state_.pixel_tolerance},
+      {"level", state_.level},
       {"camera",
        {{"eye", vec_json(camera_.eye())},
         {"target", vec_json(camera_.target())},

@@ -105,6 +105,18 @@ TEST(InteractionScript, ParsesEveryCommand) {
   EXPECT_EQ(c[28].source, "s.txt:31");
 }
 
+TEST(InteractionScript, LevelIsADepthOrTheLodCut) {
+  const auto c = parse("level 2\nlevel -1\nlevel 0\n");
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].kind, CommandKind::kLevel);
+  EXPECT_EQ(c[0].numbers, (std::vector<double>{2}));
+  EXPECT_EQ(c[1].numbers, (std::vector<double>{-1}));
+  EXPECT_NE(error_of("level 1.5\n").find("s.txt:1: level must be an octree depth"), std::string::npos)
+      << error_of("level 1.5\n");
+  EXPECT_NE(error_of("level -2\n").find("level must be"), std::string::npos);
+  EXPECT_NE(error_of("level\n").find("s.txt:1:"), std::string::npos);
+}
+
 TEST(InteractionScript, BadLinesNameFileAndLine) {
   EXPECT_NE(error_of("quit\nwobble 3\n").find("s.txt:2: unknown command 'wobble'"),
             std::string::npos);
