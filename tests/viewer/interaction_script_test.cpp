@@ -111,8 +111,8 @@ TEST(InteractionScript, LevelIsADepthOrTheLodCut) {
   EXPECT_EQ(c[0].kind, CommandKind::kLevel);
   EXPECT_EQ(c[0].numbers, (std::vector<double>{2}));
   EXPECT_EQ(c[1].numbers, (std::vector<double>{-1}));
-  EXPECT_NE(error_of("level 1.5\n").find("s.txt:1: level must be an octree depth"), std::string::npos)
-      << error_of("level 1.5\n");
+  const std::string fraction = error_of("level 1.5\n");
+  EXPECT_NE(fraction.find("s.txt:1: level must be an octree depth"), std::string::npos) << fraction;
   EXPECT_NE(error_of("level -2\n").find("level must be"), std::string::npos);
   EXPECT_NE(error_of("level\n").find("s.txt:1:"), std::string::npos);
 }

@@ -472,4 +472,38 @@ TEST_F(ViewerWindow, MouseDragWheelAndKeysFromTheXServer) {
   EXPECT_GT(zoom.pixels, pixels / 20) << "the wheel did not zoom";
 }
 
+// --level K (issue 11): the viewer draws exactly octree depth K, as svx-render --level K does,
+// and the script's `level` command switches depths.
+TEST_F(ViewerWindow, LevelShowsExactlyThatDepth) {
+  const fs::path d = dir;
+  const Result ref = run(kBin + "svx-render " + (d / "a.toml").string() + " --level 1 -o " +
+                         (d / "ref_l1.png").string());
+  ASSERT_EQ(ref.code, 0) << ref.output;
+  std::ofstream(d / "script_l.txt") << "wait_for_bricks 20\n"
+                                    << "screenshot " << (d / "L1.png").string() << "\n"
+                                    << "stats " << (d / "l1.json").string() << "\n"
+                                    << "level 0\n"
+                                    << "wait_for_bricks 20\n"
+                                    << "stats " << (d / "l0.json").string() << "\n"
+                                    << "level -1\n"
+                                    << "wait_for_bricks 20\n"
+                                    << "stats " << (d / "lod.json").string() << "\n"
+                                    << "quit\n";
+  const Result r = run("timeout 60 " + kBin + "svx-view " + (d / "a.toml").string() +
+                       " --level 1 --script " + (d / "script_l.txt").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Diff diff_l1 = diff(shot("L1.png"), shot("ref_l1.png"));
+  std::cout << "level 1 vs svx-render --level 1: max |Δ| " << diff_l1.max << "/255, "
+            << diff_l1.pixels << " pixels differ\n";
+  EXPECT_LE(diff_l1.max, 1);
+  EXPECT_LE(double(diff_l1.pixels), 0.005 * kWidth * kHeight);
+  const auto l1 = json("l1.json"), l0 = json("l0.json"), lod = json("lod.json");
+  EXPECT_EQ(l1["level"], 1);
+  EXPECT_EQ(l1["last_frame"]["cut"]["max_depth"], 1);
+  EXPECT_EQ(l0["level"], 0);
+  EXPECT_EQ(l0["last_frame"]["cut"]["max_depth"], 0);
+  EXPECT_EQ(lod["level"], -1);
+  EXPECT_EQ(lod["last_frame"]["cut"]["max_depth"], 2);  // the LOD cut reaches the leaves
+}
+
 }  // namespace
