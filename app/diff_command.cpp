@@ -88,6 +88,11 @@ int diff_databases(const DiffOptions& o) {
   } else {
     std::printf("%s and %s differ in %zu records (%zu vs %zu records); the first: %s\n",
                 o.a.c_str(), o.b.c_str(), differing, left.size(), right_count, first.c_str());
+    const DatabaseHeader &ha = a.header(), &hb = b.header();
+    if (ha.format_major != hb.format_major || ha.format_minor != hb.format_minor) {
+      std::printf("note: format %u.%u vs %u.%u: every record's header holds the format version\n",
+                  ha.format_major, ha.format_minor, hb.format_major, hb.format_minor);
+    }
   }
   return differing == 0 ? 0 : 1;
 }

@@ -109,7 +109,9 @@ Dbt input_dbt(std::span<const uint8_t> bytes) {
 
 BdbFile::BdbFile(const std::filesystem::path& path, Mode mode)
     : path_(path.string()), creating_(mode == Mode::kCreate) {
-  use_zeroed_allocations();  // before the first handle: applies to the whole process
+  // Writers only (readers need no clean pages); process-wide from then on, and harmless to
+  // handles opened before: both allocators are free()-compatible.
+  if (mode == Mode::kCreate) use_zeroed_allocations();
   try {
     db_ = new Db(nullptr, DB_CXX_NO_EXCEPTIONS);
   } catch (const DbException& e) {
