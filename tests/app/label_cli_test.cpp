@@ -128,8 +128,8 @@ TEST_F(LabelCli, RenderDrawsExactlyTheLevelAsked) {
   const std::string db = (dir_ / "a.svxdb").string();
   ASSERT_EQ(run(kBin + "svx-build -q " + atlas_ + " -o " + db).exit_code, 0);
   for (int level : {0, 1}) {
-    const std::string png = (dir_ / ("l" + std::to_string(level) + ".png")).string();
-    const std::string stats = (dir_ / ("l" + std::to_string(level) + ".json")).string();
+    const std::string base = (dir_ / "l").string() + std::to_string(level);
+    const std::string png = base + ".png", stats = base + ".json";
     const CommandResult r = run(kBin + "svx-render -d " + db + " --level " + std::to_string(level) +
                                 " --width 96 --height 72 -o " + png + " --stats " + stats);
     ASSERT_EQ(r.exit_code, 0) << r.output;
