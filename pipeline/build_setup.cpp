@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include "io/value_mapping.h"
+#include "pipeline/unit_file.h"
 
 #include "core/error.h"
 
@@ -89,6 +90,9 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
                                      : nlohmann::json()},
       {"f32_bits", config.f32_bits},
       {"tile_width", plan.tile_width()},
+      // Checkpoints of another unit file version (and, with version 2, i16 labels' sample
+      // mapping) are not this build's.
+      {"unit_file_version", kUnitFileVersion},
   };
 }
 

@@ -11,7 +11,7 @@ namespace svx {
 namespace {
 
 constexpr char kMagic[4] = {'S', 'V', 'X', 'U'};
-constexpr uint16_t kVersion = 2;  // 2: label counts
+constexpr uint16_t kVersion = kUnitFileVersion;
 
 class Writer {
  public:

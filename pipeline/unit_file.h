@@ -24,6 +24,10 @@
 
 namespace svx {
 
+// Version 2 appended the label counts. A build's fingerprint (build_fingerprint) names it, so
+// checkpoints of another version are a different build (--restart), never half-read.
+inline constexpr uint16_t kUnitFileVersion = 2;
+
 struct UnitRecord {
   NodeKey key;
   RecordKind kind = RecordKind::kNode;
