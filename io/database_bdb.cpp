@@ -1,9 +1,8 @@
 #include "io/database_bdb.h"
 
 #include <db_cxx.h>
-#include <fmt/format.h>
-
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <malloc.h>
 #include <unistd.h>
 
@@ -249,7 +248,8 @@ void BdbFile::write_file_id() const {
   // The magic is in the host's byte order (Berkeley DB swaps on open when it differs).
   uint32_t value = 0;
   std::memcpy(&value, magic, 4);
-  if (ok && value == kBtreeMagic) ok = ::pwrite(fd, id, sizeof id, kMetaUidOffset) == ssize_t(sizeof id);
+  if (ok && value == kBtreeMagic)
+    ok = ::pwrite(fd, id, sizeof id, kMetaUidOffset) == ssize_t(sizeof id);
   const int saved = errno;
   ::close(fd);
   if (!ok) throw IoError(describe_errno(path_, "cannot write the file id", saved));

@@ -14,12 +14,24 @@ std::array<double, 3> hsv_to_rgb(double hue_degrees, double s, double v) {
   const double c = v * s, x = c * (1.0 - std::fabs(std::fmod(h, 2.0) - 1.0)), m = v - c;
   std::array<double, 3> rgb{};
   switch (int(h)) {
-    case 0: rgb = {c, x, 0}; break;
-    case 1: rgb = {x, c, 0}; break;
-    case 2: rgb = {0, c, x}; break;
-    case 3: rgb = {0, x, c}; break;
-    case 4: rgb = {x, 0, c}; break;
-    default: rgb = {c, 0, x}; break;
+    case 0:
+      rgb = {c, x, 0};
+      break;
+    case 1:
+      rgb = {x, c, 0};
+      break;
+    case 2:
+      rgb = {0, c, x};
+      break;
+    case 3:
+      rgb = {0, x, c};
+      break;
+    case 4:
+      rgb = {x, 0, c};
+      break;
+    default:
+      rgb = {c, 0, x};
+      break;
   }
   return {rgb[0] + m, rgb[1] + m, rgb[2] + m};
 }
@@ -40,7 +52,8 @@ nlohmann::json label_set_json(const DatabaseHeader& header,
                               const std::vector<uint64_t>& label_counts) {
   std::vector<std::pair<int64_t, uint64_t>> present;
   for (std::size_t v = 0; v < label_counts.size(); ++v) {
-    if (label_counts[v] != 0) present.emplace_back(int64_t(header.source_value(uint16_t(v))), label_counts[v]);
+    if (label_counts[v] != 0)
+      present.emplace_back(int64_t(header.source_value(uint16_t(v))), label_counts[v]);
   }
   std::sort(present.begin(), present.end());
   nlohmann::json values = nlohmann::json::array(), voxels = nlohmann::json::array();
@@ -62,7 +75,8 @@ nlohmann::json default_transfer_function(ValueKind kind, const std::vector<uint6
       nlohmann::json e = {{"value", sample},
                           {"color", {rgb[0], rgb[1], rgb[2]}},
                           {"opacity", sample == 0 ? 0.0 : 1.0}};
-      if (header != nullptr && header->signed_labels() && header->source_value(uint16_t(sample)) != double(sample)) {
+      if (header != nullptr && header->signed_labels() &&
+          header->source_value(uint16_t(sample)) != double(sample)) {
         e["label"] = int64_t(header->source_value(uint16_t(sample)));
       }
       labels.push_back(std::move(e));
@@ -110,9 +124,10 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
   }
   nlohmann::json meta = {
       {"generator", "svx-build"},
-      {"source", {{"path", source_path},
-                  {"type", voxel_type_name(report.header.source_type)},
-                  {"dims", {report.header.dims.x, report.header.dims.y, report.header.dims.z}}}},
+      {"source",
+       {{"path", source_path},
+        {"type", voxel_type_name(report.header.source_type)},
+        {"dims", {report.header.dims.x, report.header.dims.y, report.header.dims.z}}}},
       {"build",
        {{"value_kind", value_kind_name(config.value_kind)},
         {"reconstruction", reconstruction_name(config.reconstruction)},
@@ -125,14 +140,16 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
         {"solver", p.solver == TwoMeansSolver::kExact ? "exact" : "lloyd"},
         {"min_barycentre_distance", p.min_barycentre_distance}}},
       {"levels", levels},
-      {"histogram", {{"bins", report.histogram.size()},
-                     {"bin_width", report.header.value_bits <= 8 ? 1 : 256},
-                     {"counts", report.histogram}}},
+      {"histogram",
+       {{"bins", report.histogram.size()},
+        {"bin_width", report.header.value_bits <= 8 ? 1 : 256},
+        {"counts", report.histogram}}},
       {"transfer_function",
        default_transfer_function(config.value_kind, report.histogram, report.header.value_bits,
                                  report.label_counts, &report.header)},
   };
-  if (config.value_kind == ValueKind::kLabel) meta["labels"] = label_set_json(report.header, report.label_counts);
+  if (config.value_kind == ValueKind::kLabel)
+    meta["labels"] = label_set_json(report.header, report.label_counts);
   return meta;
 }
 

@@ -2,13 +2,12 @@
 // The metadata record of a database (docs/FORMAT.md §"metadata"): how it was built, the value
 // histogram, and a default transfer function the renderer and viewer start from.
 
-#include <nlohmann/json.hpp>
-
 #include <array>
+#include <nlohmann/json.hpp>
 #include <vector>
 
-#include "pipeline/build_config.h"
 #include "merge/octree_builder.h"
+#include "pipeline/build_config.h"
 
 namespace svx {
 

@@ -103,8 +103,11 @@ UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path) {
   Reader r(bytes.first(bytes.size() - 4), path);
   r.take(4);
   if (const auto version = r.get<uint16_t>(); version != kVersion) {
-    throw FormatError(describe(path, fmt::format("unit file version {} (expected {}): a checkpoint of another svx version; "
-                                                  "rerun with --restart", version, kVersion)));
+    throw FormatError(describe(
+        path,
+        fmt::format("unit file version {} (expected {}): a checkpoint of another svx version; "
+                    "rerun with --restart",
+                    version, kVersion)));
   }
   r.get<uint16_t>();
   UnitFile u;
@@ -118,7 +121,10 @@ UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path) {
   u.histogram.resize(bins);
   for (auto& c : u.histogram) c = r.get<uint64_t>();
   const uint32_t labels = r.get<uint32_t>();
-  if (labels > 65536u) throw FormatError(describe_at(path, r.at() - 4, fmt::format("{} labels (at most 65536)", labels)));
+  if (labels > 65536u) {
+    throw FormatError(
+        describe_at(path, r.at() - 4, fmt::format("{} labels (at most 65536)", labels)));
+  }
   u.label_counts.resize(labels);
   for (auto& [value, voxels] : u.label_counts) {
     value = r.get<uint16_t>();

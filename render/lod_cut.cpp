@@ -1,12 +1,12 @@
 #include "render/lod_cut.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <queue>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 
