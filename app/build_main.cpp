@@ -22,6 +22,7 @@
 
 #include "core/error.h"
 #include "io/database_writer.h"
+#include "io/value_kind_guess.h"
 #include "io/volume_reader.h"
 #include "app/progress_bar.h"
 #include "merge/database_metadata.h"
@@ -73,10 +74,13 @@ svx::BuildJob make_job(const Overrides& o) {
   svx::BuildConfig& c = job.config;
   if (!o.input.empty()) job.input = o.input;
   if (!o.output.empty()) job.output = o.output;
-  if (!o.kind.empty()) {
+  if (o.kind == "auto") {
+    job.value_kind_given = false;
+  } else if (!o.kind.empty()) {
     const auto kind = svx::parse_value_kind(o.kind);
-    if (!kind) throw svx::InputError("--kind " + o.kind + ": expected label or intensity");
+    if (!kind) throw svx::InputError("--kind " + o.kind + ": expected label, intensity or auto");
     c.value_kind = *kind;
+    job.value_kind_given = true;
   }
   if (!o.reconstruction.empty()) {
     if (o.reconstruction == "split") {
@@ -173,14 +177,25 @@ struct Setup {
       : job(make_job(o)),
         memory_limit(bytes_or_zero(o.memory_limit.empty() ? job.memory_limit : o.memory_limit)),
         reader(svx::open_volume(job.input, job.open_options)),
+        kind_reason(resolve_kind(o, job, *reader)),
         header(svx::make_database_header(reader->info(), job.config)),
         plan(svx::make_plan_inputs(reader->info(), job.config, ranks, memory_limit)) {}
   static uint64_t bytes_or_zero(const std::string& text) {
     return text.empty() ? 0 : parse_bytes(text);
   }
+  // Labels or intensities: as given, else guessed from the input (every rank guesses alike).
+  // Returns why, for the log.
+  static std::string resolve_kind(const Overrides& o, svx::BuildJob& job,
+                                  const svx::VolumeReader& reader) {
+    if (job.value_kind_given) return o.kind.empty() ? "[build] kind in " + o.config : "--kind";
+    const svx::ValueKindGuess guess = svx::guess_value_kind(reader);
+    job.config.value_kind = guess.kind;
+    return "guessed: " + guess.reason + "; --kind overrides";
+  }
   svx::BuildJob job;
   uint64_t memory_limit;
   std::unique_ptr<svx::VolumeReader> reader;
+  std::string kind_reason;
   svx::DatabaseHeader header;
   svx::BuildPlan plan;
 };
@@ -225,9 +240,10 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   const svx::VolumeInfo& info = reader->info();
   const svx::DatabaseHeader& header = setup->header;
   const svx::BuildPlan& plan = setup->plan;
+  const std::string& kind_reason = setup->kind_reason;
   const svx::WorkDirectory work(job.output.string() + ".work");
   const svx::BuildContext context{plan, job.config, header,
-                                  svx::ValueMapping::for_type(info.type, job.config.f32_range, job.config.f32_bits)};
+                                  svx::ValueMapping::for_kind(info.type, job.config.value_kind, job.config.f32_range, job.config.f32_bits)};
 
   // Rank 0 checks the output and the checkpoints; everyone learns the verdict.
   std::string problem;
@@ -251,6 +267,8 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
                  (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(), mpi.size(),
                  mpi.size() == 1 ? "" : "s", plan.slab_depth(), (long long)plan.tile_width(),
                  found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
+    std::fprintf(stderr, "svx-build: value kind %s (%s)\n",
+                 std::string(svx::value_kind_name(job.config.value_kind)).c_str(), kind_reason.c_str());
   }
 
   svx::ProgressChannel channel(mpi);
@@ -341,6 +359,7 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   report.header = header;
   report.levels = std::move(assembled.levels);
   report.histogram = std::move(assembled.histogram);
+  report.label_counts = std::move(assembled.label_counts);
   report.voxels = uint64_t(info.dims.product());
   report.input_bytes = report.voxels * svx::voxel_type_size(info.type);
   database.put_metadata(svx::make_database_metadata(job.config, report, job.input));
@@ -394,7 +413,7 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", o.config, "TOML build job (configs/*.toml); flags override it")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output", o.output, "output database (.svxdb)");
-  app.add_option("--kind", o.kind, "label | intensity");
+  app.add_option("--kind", o.kind, "label | intensity | auto (default: guessed from the input, and printed)");
   app.add_option("--block-width", o.block_width, "N: voxels per split-voxel edge (2 or 4)");
   app.add_option("--overlap", o.overlap, "M: overlap layers of the leaves (0..2)");
   app.add_option("--inner-overlap", o.inner_overlap, "M of the inner levels (0..2)");

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include "io/value_mapping.h"
+#include "pipeline/unit_file.h"
 
 #include "core/error.h"
 
@@ -10,7 +11,7 @@ namespace svx {
 
 DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config) {
   config.validate();
-  const ValueMapping mapping = ValueMapping::for_type(info.type, config.f32_range, config.f32_bits);
+  const ValueMapping mapping = ValueMapping::for_kind(info.type, config.value_kind, config.f32_range, config.f32_bits);
   const PlanInputs p = make_plan_inputs(info, config, 1, 0);
   const OctreeLayout layout(info.dims, p.block_width, p.brick_size);
   DatabaseHeader h;
@@ -89,6 +90,9 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
                                      : nlohmann::json()},
       {"f32_bits", config.f32_bits},
       {"tile_width", plan.tile_width()},
+      // Checkpoints of another unit file version (and, with version 2, i16 labels' sample
+      // mapping) are not this build's.
+      {"unit_file_version", kUnitFileVersion},
   };
 }
 

@@ -148,6 +148,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
   if (o.width) scene_.width = *o.width;
   if (o.height) scene_.height = *o.height;
   if (o.tolerance) scene_.pixel_tolerance = *o.tolerance;
+  if (o.level) scene_.level = *o.level;
   if (o.cache_mb) scene_.cache_bytes = uint64_t(*o.cache_mb) << 20;
   if (!o.effects.empty()) scene_.effects = render::parse_effects(o.effects);
   if (!o.reconstruction.empty() && o.reconstruction != "auto") {
@@ -199,6 +200,8 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
                                        "transfer_function.json");
 
   state_.pixel_tolerance = scene_.pixel_tolerance;
+  state_.depth_count = int(h.depth_count);
+  if (scene_.level) state_.level = int(render::checked_level(*scene_.level, h, "--level"));
   state_.effects = scene_.effects;
   state_.ui_visible = !o.hide_ui;
   state_.motion_scale = o.motion_scale;
@@ -365,6 +368,7 @@ void ViewerApp::maybe_render(double now) {
   settings.params.lighting = scene_.lighting;
   settings.effects = state_.effects;
   settings.pixel_tolerance = state_.pixel_tolerance;
+  if (state_.level >= 0) settings.level = uint32_t(state_.level);
   settings.wait_complete = false;  // progressive: a coarse cut at once, refined as bricks arrive
   settings.count_steps = false;
   last_ = render_shown(settings, w, h);
@@ -451,6 +455,7 @@ void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h,
   const int qw = std::max(1, w / kCoarseDivisor), qh = std::max(1, h / kCoarseDivisor);
   quick.camera = camera_.view(qw, qh);
   quick.pixel_tolerance = std::max(kCoarseTolerance, 2.0f * fine.pixel_tolerance);
+  quick.level.reset();  // a forced level is drawn by the fine frame; the stand-ins are coarse
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(kCoarseWaitMs);
   for (;;) {
     last_ = session_->render(quick, coarse_image_);
@@ -625,6 +630,15 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
       state_.pixel_tolerance = f(0);
       dirty_ = view_changed_ = true;
       return true;
+    case CommandKind::kLevel: {
+      const int level = int(c.numbers[0]), depths = int(session_->header().depth_count);
+      if (level >= depths)
+        script_fail(c, fmt::format("level {}: the database's levels are depths 0 (root) to {} "
+                                   "(leaves)", level, depths - 1));
+      state_.level = level;
+      dirty_ = view_changed_ = true;
+      return true;
+    }
     case CommandKind::kReconstruction: {
       const auto m = render::parse_mode(c.text);
       if (!m || !session_->has_mode(*m))
@@ -737,6 +751,7 @@ void ViewerApp::write_stats(const fs::path& path) const {
       {"time_s", surface_->time()},  // the frame log's clock
       {"effects", render::effects_name(state_.effects)},
       {"pixel_tolerance", state_.pixel_tolerance},
+      {"level", state_.level},
       {"camera",
        {{"eye", vec_json(camera_.eye())},
         {"target", vec_json(camera_.target())},
