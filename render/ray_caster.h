@@ -61,8 +61,8 @@ SVX_INLINE bool clip_box(const Ray& ray, Float3 inv, Float3 lo, Float3 hi, float
       ta = tb;
       tb = s;
     }
-    t0 = fmaxf(t0, ta);
-    t1 = fminf(t1, tb);
+    t0 = max_f(t0, ta);
+    t1 = min_f(t1, tb);
   }
   return t1 > t0;
 }
@@ -113,7 +113,7 @@ SVX_INLINE void composite(Rgba& acc, const RenderParams& p, const Ray& ray, Rgba
   if constexpr ((E & kBoundary) != 0) {
     if (normal != nullptr) {
       const float e = 1.0f - fabsf(dot(*normal, ray.dir));
-      c = c * fmaxf(0.0f, 1.0f - light.boundary_strength * e * e);
+      c = c * max_f(0.0f, 1.0f - light.boundary_strength * e * e);
     }
   }
   if constexpr ((E & kFog) != 0) {
@@ -149,6 +149,10 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
     composite<E>(acc, v.params, ray, transfer(v.tf, f), l, 0.5f * (t_in + t_out), nullptr);
     return;
   }
+  const Rgba mf = transfer(v.tf, f), mb = transfer(v.tf, b);
+  // Both sides transparent: compositing would add nothing (composite's first test); skip the
+  // plane decode and the normal.
+  if (!(mf.a > 0.0f) && !(mb.a > 0.0f)) return;
   const Plane pl = decode_plane(v.pool.plane_codes[index]);
   const Float3 centre{bf.origin.x + (float(cell[0]) + 0.5f) * bf.cell.x,
                       bf.origin.y + (float(cell[1]) + 0.5f) * bf.cell.y,
@@ -163,14 +167,13 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
   const bool front_first = f_in > 0.0f;
   const bool front_last = f_out > 0.0f;
   if (front_first == front_last) {
-    composite<E>(acc, v.params, ray, transfer(v.tf, front_first ? f : b), l,
-                 0.5f * (t_in + t_out), &normal);
+    composite<E>(acc, v.params, ray, front_first ? mf : mb, l, 0.5f * (t_in + t_out), &normal);
     return;
   }
   const float t_plane = t_in + l * (f_in / (f_in - f_out));
-  composite<E>(acc, v.params, ray, transfer(v.tf, front_first ? f : b), t_plane - t_in,
-               0.5f * (t_in + t_plane), &normal);
-  composite<E>(acc, v.params, ray, transfer(v.tf, front_first ? b : f), t_out - t_plane,
+  composite<E>(acc, v.params, ray, front_first ? mf : mb, t_plane - t_in, 0.5f * (t_in + t_plane),
+               &normal);
+  composite<E>(acc, v.params, ray, front_first ? mb : mf, t_out - t_plane,
                0.5f * (t_plane + t_out), &normal);
 }
 
@@ -183,7 +186,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
   const BrickFrame bf = brick_frame(g, leaf.brick_depth, leaf.bx, leaf.by, leaf.bz);
   // The start cell is the one holding a point just past t0, so a ray entering exactly on a
   // cell face starts in the cell it enters, not the one it leaves.
-  const float probe = t0 + fminf(0.5f * (t1 - t0), 1e-4f * min3(bf.cell.x, bf.cell.y, bf.cell.z));
+  const float probe = t0 + min_f(0.5f * (t1 - t0), 1e-4f * min3(bf.cell.x, bf.cell.y, bf.cell.z));
   const Float3 p = ray.origin + ray.dir * probe - bf.origin;
   int cell[3];
   int step[3];
@@ -205,7 +208,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     }
     const int axis = t_exit[0] <= t_exit[1] ? (t_exit[0] <= t_exit[2] ? 0 : 2)
                                             : (t_exit[1] <= t_exit[2] ? 1 : 2);
-    const float t_out = fminf(fmaxf(t_exit[axis], t_in), t1);
+    const float t_out = min_f(max_f(t_exit[axis], t_in), t1);
     if (t_out > t_in) {
       const uint64_t index =
           base + uint64_t(cell[0]) + uint64_t(s) * (uint64_t(cell[1]) + uint64_t(s) * uint64_t(cell[2]));
@@ -274,9 +277,9 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
   const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
   const int s = v.geometry.brick_size;
   const uint64_t stride[3] = {1, uint64_t(s), uint64_t(s) * uint64_t(s)};
-  const float h0 = fmaxf(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
+  const float h0 = max_f(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
   const float l = t1 - t0;
-  const int n = int(fmaxf(1.0f, ceilf(l / h0)));
+  const int n = int(max_f(1.0f, ceilf(l / h0)));
   const float h = l / float(n);
   for (int k = 0; k < n; ++k) {
     const float t = t0 + (float(k) + 0.5f) * h;
@@ -330,7 +333,7 @@ SVX_HOST_DEVICE inline Rgba trace_ray(const FrameView& v, const Ray& ray, RayCou
                    ray.dir.z != 0.0f ? 1.0f / ray.dir.z : kInf};
   float t0, t1;
   if (!clip_box(ray, inv, Float3{0.0f, 0.0f, 0.0f}, v.geometry.extent, t0, t1)) return acc;
-  t0 = fmaxf(t0, 0.0f);
+  t0 = max_f(t0, 0.0f);
   if (!(t1 > t0)) return acc;
 
   const VolumeGeometry& g = v.geometry;

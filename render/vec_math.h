@@ -28,9 +28,27 @@ SVX_INLINE Float3 normalize(Float3 a) {
   const float l = length(a);
   return l > 0.0f ? a * (1.0f / l) : a;
 }
-SVX_INLINE float min3(float a, float b, float c) { return fminf(a, fminf(b, c)); }
-SVX_INLINE float max3(float a, float b, float c) { return fmaxf(a, fmaxf(b, c)); }
-SVX_INLINE float clampf(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
+// fminf / fmaxf with the C library's results — the first operand where it is smaller (larger)
+// or where the second is NaN, else the second — but inline on the host: without
+// -ffinite-math-only GCC calls libm for them, a function call per DDA step in the CPU backend.
+// The device keeps CUDA's intrinsics.
+SVX_INLINE float min_f(float a, float b) {
+#ifdef __CUDA_ARCH__
+  return fminf(a, b);
+#else
+  return (a < b || b != b) ? a : b;
+#endif
+}
+SVX_INLINE float max_f(float a, float b) {
+#ifdef __CUDA_ARCH__
+  return fmaxf(a, b);
+#else
+  return (a > b || b != b) ? a : b;
+#endif
+}
+SVX_INLINE float min3(float a, float b, float c) { return min_f(a, min_f(b, c)); }
+SVX_INLINE float max3(float a, float b, float c) { return max_f(a, max_f(b, c)); }
+SVX_INLINE float clampf(float v, float lo, float hi) { return min_f(max_f(v, lo), hi); }
 
 // Premultiplied RGBA: (r, g, b) already weighted by opacity, a = accumulated opacity.
 struct Rgba {
