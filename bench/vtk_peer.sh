@@ -14,7 +14,9 @@
 # (scripts/install-deps.sh --bench).
 #
 #   bench/vtk_peer.sh            env: BUILD (./build), OUT (./out/vtk-peer), ROUNDS (3), FRAMES (6),
-#                                     SIZE (512), SPLIT_TOL (1), LINEAR_TOL (0.5)
+#                                     SIZE (512), SPLIT_TOL (1), LINEAR_TOL (0.5), BASELINE (another
+#                                     build tree, e.g. of an earlier commit: its svx-render runs
+#                                     in the same rounds, for a before / after)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
@@ -24,6 +26,7 @@ FRAMES=${FRAMES:-6}
 SIZE=${SIZE:-512}
 SPLIT_TOL=${SPLIT_TOL:-1}
 LINEAR_TOL=${LINEAR_TOL:-0.5}
+BASELINE=${BASELINE:-}
 PY=/usr/bin/python3  # Debian's, with python3-vtk9 (not a virtual environment's)
 mkdir -p "$OUT"
 cd "$ROOT"
@@ -45,6 +48,13 @@ for round in $(seq "$ROUNDS"); do
   "$BUILD/app/svx-render" "$OUT/scene.toml" --database "$OUT/bonsai-linear.svxdb" --reconstruction linear \
     --width "$SIZE" --height "$SIZE" --effects shading --tolerance "$LINEAR_TOL" --repeat $((FRAMES + 1)) \
     -o "$OUT/trilinear.png" --stats "$OUT/trilinear.json" >>"$OUT/log.txt" 2>&1
+  if [[ -n $BASELINE ]]; then
+    "$BASELINE/app/svx-render" "$OUT/scene.toml" --width "$SIZE" --height "$SIZE" --effects shading \
+      --tolerance "$SPLIT_TOL" --repeat $((FRAMES + 1)) -o "$OUT/base-split.png" --stats "$OUT/base-split.json" >>"$OUT/log.txt" 2>&1
+    "$BASELINE/app/svx-render" "$OUT/scene.toml" --database "$OUT/bonsai-linear.svxdb" --reconstruction linear \
+      --width "$SIZE" --height "$SIZE" --effects shading --tolerance "$LINEAR_TOL" --repeat $((FRAMES + 1)) \
+      -o "$OUT/base-trilinear.png" --stats "$OUT/base-trilinear.json" >>"$OUT/log.txt" 2>&1
+  fi
   $PY - "$OUT" "$round" "$vtk" <<'PY' | tee -a "$OUT/rounds.jsonl"
 import json, statistics, sys
 out, rnd, vtk = sys.argv[1], int(sys.argv[2]), sys.argv[3].split()
@@ -53,9 +63,15 @@ def steady(name):
     fr = json.load(open(f"{out}/{name}.json"))["frames"]
     return statistics.median(f["frame_ms"] for f in fr[1:]) / 1e3, fr[0]["cut"]["brick_leaves"]
 split, sb = steady("split"); tri, tb = steady("trilinear")
-print(json.dumps({"round": rnd, "vtk_s": v["median_s"], "vtk_first_s": v["vtk_first_s"], "split_s": split,
-                  "trilinear_s": tri, "split_bricks": sb, "trilinear_bricks": tb,
-                  "split_vs_vtk": v["median_s"] / split, "trilinear_vs_vtk": v["median_s"] / tri}))
+row = {"round": rnd, "vtk_s": v["median_s"], "vtk_first_s": v["vtk_first_s"], "split_s": split,
+       "trilinear_s": tri, "split_bricks": sb, "trilinear_bricks": tb,
+       "split_vs_vtk": v["median_s"] / split, "trilinear_vs_vtk": v["median_s"] / tri}
+import os
+if os.path.exists(f"{out}/base-split.json"):
+    row["baseline_split_s"] = steady("base-split")[0]; row["baseline_trilinear_s"] = steady("base-trilinear")[0]
+    row["baseline_split_vs_vtk"] = v["median_s"] / row["baseline_split_s"]
+    row["baseline_trilinear_vs_vtk"] = v["median_s"] / row["baseline_trilinear_s"]
+print(json.dumps(row))
 PY
 done
 $PY - "$OUT" <<'PY'
@@ -63,10 +79,15 @@ import json, statistics, sys
 out = sys.argv[1]
 rows = [json.loads(l) for l in open(f"{out}/rounds.jsonl")]
 med = lambda k: statistics.median(r[k] for r in rows)
-s = {k: med(k) for k in ("vtk_s", "split_s", "trilinear_s", "split_vs_vtk", "trilinear_vs_vtk")}
+keys = ["vtk_s", "split_s", "trilinear_s", "split_vs_vtk", "trilinear_vs_vtk"]
+keys += [k for k in ("baseline_split_s", "baseline_trilinear_s", "baseline_split_vs_vtk", "baseline_trilinear_vs_vtk") if k in rows[0]]
+s = {k: med(k) for k in keys}
 s["rounds"] = len(rows)
 json.dump(s, open(f"{out}/summary.json", "w"), indent=1)
 print(f"vtk_peer: median of {len(rows)} rounds: VTK {s['vtk_s']:.3f} s, split {s['split_s']:.3f} s "
       f"({s['split_vs_vtk']:.2f}x VTK's frame rate; target 2), trilinear {s['trilinear_s']:.3f} s "
       f"({s['trilinear_vs_vtk']:.2f}x; target 1)")
+if "baseline_split_s" in s:
+    print(f"vtk_peer: baseline build: split {s['baseline_split_s']:.3f} s ({s['baseline_split_vs_vtk']:.2f}x), "
+          f"trilinear {s['baseline_trilinear_s']:.3f} s ({s['baseline_trilinear_vs_vtk']:.2f}x)")
 PY
