@@ -1,5 +1,5 @@
 #pragma once
-// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (DESIGN §4, paper
+// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (ARCHITECTURE §4, paper
 // §5). One call traces one pixel:
 //
 //  1. clip the ray to the volume box [0, extent] (t ≥ 0, so a camera inside the volume starts
@@ -195,7 +195,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     cell[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
     step[a] = ray.dir[a] > 0.0f ? 1 : (ray.dir[a] < 0.0f ? -1 : 0);
   }
-  const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const uint64_t base = uint64_t(leaf.slot) * v.pool.cells_per_slot;
   const float cutoff = v.params.opacity_cutoff;
   float t_in = t0;
   for (;;) {
@@ -274,7 +274,7 @@ template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {
   const BrickFrame bf = brick_frame(v.geometry, leaf.brick_depth, leaf.bx, leaf.by, leaf.bz);
-  const uint64_t base = uint64_t(leaf.value) * v.pool.cells_per_slot;
+  const uint64_t base = uint64_t(leaf.slot) * v.pool.cells_per_slot;
   const int s = v.geometry.brick_size;
   const uint64_t stride[3] = {1, uint64_t(s), uint64_t(s) * uint64_t(s)};
   const float h0 = max_f(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);

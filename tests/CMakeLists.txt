@@ -12,6 +12,7 @@ function(svx_add_test_suite name folder)
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main svx_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SVX_TEST_DATA_DIR="${SVX_TEST_DATA_DIR}"
     SVX_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -25,15 +26,16 @@ svx_add_test_suite(svx_pipeline_tests pipeline svx_merge svx_pipeline svx_io)
 svx_add_test_suite(svx_merge_tests merge svx_merge svx_io)
 svx_add_test_suite(svx_synth_tests synth svx_synth)
 if(TARGET svx_render)
-  svx_add_test_suite(svx_render_tests render svx_render svx_merge svx_synth)
+  svx_add_test_suite(svx_render_tests render svx_accuracy svx_render svx_merge svx_synth)
 endif()
 if(TARGET svx-view)
   add_subdirectory(viewer)  # the viewer under Xvfb (tests/viewer/CMakeLists.txt)
 endif()
-# Hard cases across primitive, build and both render backends (DESIGN §5), label `stability`;
+# Hard cases across primitive, build and both render backends (ARCHITECTURE §5), label `stability`;
 # the render cases' CUDA instances skip where there is no device (bench/gpu_stability.sh runs
 # them on a GPU machine).
 if(TARGET svx_accuracy)
+  svx_add_test_suite(svx_accuracy_tests accuracy svx_accuracy)
   svx_add_test_suite(svx_stability_tests stability svx_accuracy svx_render svx_merge svx_pipeline svx_synth svx_io)
 endif()
 svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
@@ -45,7 +47,7 @@ if(SVX_HAVE_CUDA)
 endif()
 
 # The distributed build through the real programs under mpirun (tests/mpi/run_mpi_case.sh), and
-# the sbatch scripts of slurm/ with srun replaced by mpirun. Two MPI jobs at once would fight
+# the sbatch scripts of slurm/ on a real Slurm cluster. Two MPI jobs at once would fight
 # over the cores (and 3-rank cases oversubscribe already): RESOURCE_LOCK serialises them.
 find_program(SVX_MPIRUN mpirun)
 if(SVX_MPIRUN)
@@ -60,6 +62,20 @@ if(SVX_MPIRUN)
   add_test(NAME slurm.check_scripts
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/check_scripts.sh ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR}/app)
-  set_tests_properties(slurm.check_scripts PROPERTIES LABELS slurm RESOURCE_LOCK mpi TIMEOUT 300
+  set_tests_properties(slurm.check_scripts PROPERTIES LABELS slurm TIMEOUT 60)
+  # A one-node Slurm cluster (munged, slurmctld, slurmd) started by the test; its jobs use both
+  # cores, like the mpi cases.
+  add_test(NAME slurm.cluster
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/app)
+  set_tests_properties(slurm.cluster PROPERTIES LABELS slurm RESOURCE_LOCK mpi TIMEOUT 300
                        ENVIRONMENT "${svx_mpi_env}")
+endif()
+
+# The include rule of docs/ARCHITECTURE.md §6 (who may include whom), over every source file.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME style.include_rule
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
+  set_tests_properties(style.include_rule PROPERTIES LABELS style)
 endif()
