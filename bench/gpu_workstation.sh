@@ -268,7 +268,7 @@ fi
 
 # ---- larger than the card's cache ----
 if want large && [[ -e $LABELS ]]; then
-  mkdir -p "$OUT/large"
+  mkdir -p "$OUT/large" "$OUT/render"
   # What the 1080p tolerance-1 split cut needs: its bricks × the bytes of a cache slot.
   need=$OUT/render/labels-split-$HD-tol1.json
   [[ -f $need ]] || timed "large: cut size" 60 "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
