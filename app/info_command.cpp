@@ -131,6 +131,7 @@ int volume_info(const InfoOptions& o) {
                       {"spacing", v.spacing},
                       {"compressed", v.compressed},
                       {"voxels", v.dims.product()}};
+  for (const auto& [key, value] : v.details) j["details"][key] = value;
   if (o.stats) {
     // One z-slice at a time: bounded memory whatever the volume size.
     const std::size_t slice = std::size_t(v.dims.x) * std::size_t(v.dims.y);
@@ -172,6 +173,9 @@ int volume_info(const InfoOptions& o) {
   std::printf("  type     %s, %s-endian\n", std::string(voxel_type_name(v.type)).c_str(),
               v.byte_order == ByteOrder::kBig ? "big" : "little");
   std::printf("  spacing  %g × %g × %g\n", v.spacing[0], v.spacing[1], v.spacing[2]);
+  for (const auto& [key, value] : v.details) {
+    std::printf("  %-8s %s\n", key.c_str(), value.c_str());
+  }
   if (o.stats) {
     std::printf("  values   min %g, max %g, mean %.3f\n", j["stats"]["min"].get<double>(),
                 j["stats"]["max"].get<double>(), j["stats"]["mean"].get<double>());

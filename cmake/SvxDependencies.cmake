@@ -34,6 +34,9 @@ svx_require(TBB_FOUND "oneTBB" "libtbb-dev")
 find_package(ZLIB QUIET)
 svx_require(ZLIB_FOUND "zlib" "zlib1g-dev")
 
+find_package(TIFF QUIET)
+svx_require(TIFF_FOUND "libtiff" "libtiff-dev")
+
 find_package(PNG QUIET)
 svx_require(PNG_FOUND "libpng" "libpng-dev")
 

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
+
 #include "core/error.h"
 #include "io/hdf5_reader.h"
 #include "io/header_text.h"
@@ -9,6 +11,7 @@
 #include "io/nifti_reader.h"
 #include "io/nrrd_reader.h"
 #include "io/raw_reader.h"
+#include "io/tiff_reader.h"
 
 namespace svx {
 namespace {
@@ -36,11 +39,16 @@ std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return open_nrrd_volume(spec);
   if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return open_nifti_volume(spec);
   if (ends_with(name, ".mhd") || ends_with(name, ".mha")) return open_metaimage_volume(spec);
+  // Stacks of slices: a TIFF file, glob or list, or a folder.
+  std::error_code ec;
+  const bool folder = std::filesystem::is_directory(spec, ec);
+  if (folder || looks_like_tiff_spec(spec)) return open_tiff_volume(spec, options);
   throw InputError(
       describe(spec,
                "unknown volume format: supported are .raw/.bin/.dat (with a .toml sidecar or "
                "dims/type options), .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 "
-               "(\"file.h5:/dataset\")"));
+               "(\"file.h5:/dataset\"), .tif/.tiff/.btf, a glob or .txt/.lst list of TIFF slices, a "
+               "folder of TIFF slices"));
 }
 
 }  // namespace svx

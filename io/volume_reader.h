@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/index3.h"
@@ -19,7 +20,7 @@ namespace svx {
 
 struct VolumeInfo {
   std::string path;    // the file the user named
-  std::string format;  // "raw", "nrrd", "nifti", "metaimage", "hdf5"
+  std::string format;  // "raw", "nrrd", "nifti", "metaimage", "hdf5", "tiff", "zarr", "dicom"
   Index3 dims;
   VoxelType type = VoxelType::kU8;
   ByteOrder byte_order = ByteOrder::kLittle;  // of the data in the file
@@ -28,6 +29,9 @@ struct VolumeInfo {
   // Every file the voxels are read from: `path` itself, or the data file a detached header
   // (NRRD "data file", MetaImage ElementDataFile) names. A resumed build checks these.
   std::vector<std::string> data_files;
+  // What the reader found, for `svx info`: ("slices", "120 from 120 files"), ("chunk grid",
+  // "4 x 4 x 2 chunks of 64^3"), ("series", UID), ... in the order to show them.
+  std::vector<std::pair<std::string, std::string>> details;
 };
 
 class VolumeReader {

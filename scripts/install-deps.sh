@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git python3
   libopenmpi-dev openmpi-bin            # MPI (distributed build)
   libhdf5-dev                           # HDF5 input
+  libtiff-dev                           # TIFF stack input
   liblzo2-dev                           # brick compression
   libdb++-dev                           # Berkeley DB C++ API (the octree database)
   libtbb-dev                            # oneTBB (threads in the build and the CPU renderer)
