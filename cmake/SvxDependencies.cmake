@@ -37,6 +37,12 @@ svx_require(ZLIB_FOUND "zlib" "zlib1g-dev")
 find_package(TIFF QUIET)
 svx_require(TIFF_FOUND "libtiff" "libtiff-dev")
 
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(BLOSC QUIET IMPORTED_TARGET blosc)
+endif()
+svx_require(BLOSC_FOUND "c-blosc" "libblosc-dev")
+
 find_package(PNG QUIET)
 svx_require(PNG_FOUND "libpng" "libpng-dev")
 

@@ -12,6 +12,7 @@
 #include "io/nrrd_reader.h"
 #include "io/raw_reader.h"
 #include "io/tiff_reader.h"
+#include "io/zarr_reader.h"
 
 namespace svx {
 namespace {
@@ -39,7 +40,8 @@ std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return open_nrrd_volume(spec);
   if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return open_nifti_volume(spec);
   if (ends_with(name, ".mhd") || ends_with(name, ".mha")) return open_metaimage_volume(spec);
-  // Stacks of slices: a TIFF file, glob or list, or a folder.
+  // Folders: a Zarr array or OME-Zarr group, else a stack of slices (TIFF file, glob, list).
+  if (is_zarr_folder(spec)) return open_zarr_volume(spec);
   std::error_code ec;
   const bool folder = std::filesystem::is_directory(spec, ec);
   if (folder || looks_like_tiff_spec(spec)) return open_tiff_volume(spec, options);
@@ -48,7 +50,7 @@ std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
                "unknown volume format: supported are .raw/.bin/.dat (with a .toml sidecar or "
                "dims/type options), .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 "
                "(\"file.h5:/dataset\"), .tif/.tiff/.btf, a glob or .txt/.lst list of TIFF slices, a "
-               "folder of TIFF slices"));
+               "folder of TIFF slices, a Zarr v2 / OME-Zarr folder"));
 }
 
 }  // namespace svx

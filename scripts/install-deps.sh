@@ -8,6 +8,7 @@ packages=(
   libopenmpi-dev openmpi-bin            # MPI (distributed build)
   libhdf5-dev                           # HDF5 input
   libtiff-dev                           # TIFF stack input
+  libblosc-dev                          # Zarr input: Blosc-compressed chunks
   liblzo2-dev                           # brick compression
   libdb++-dev                           # Berkeley DB C++ API (the octree database)
   libtbb-dev                            # oneTBB (threads in the build and the CPU renderer)

@@ -141,4 +141,41 @@ TEST(Cli, InfoDescribesEveryBundledVolume) {
   }
 }
 
+// A Zarr v2 array written by hand (uncompressed chunks, the last ones partial): `svx info` names
+// the format and the chunk grid, and svx-build builds it like any other volume.
+TEST(Cli, InfoAndBuildReadAZarrArray) {
+  const fs::path dir = temp_dir("zarr");
+  const fs::path array = dir / "sphere.zarr";
+  fs::create_directories(array);
+  std::ofstream(array / ".zarray") << R"({"zarr_format": 2, "shape": [10, 12, 16], "chunks": [4, 8, 8],
+    "dtype": "|u1", "compressor": null, "fill_value": 0, "order": "C", "filters": null})";
+  for (int cz = 0; cz < 3; ++cz)
+    for (int cy = 0; cy < 2; ++cy)
+      for (int cx = 0; cx < 2; ++cx) {
+        std::string chunk(4 * 8 * 8, '\0');
+        for (int z = 0; z < 4; ++z)
+          for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+              const int vx = cx * 8 + x - 8, vy = cy * 8 + y - 6, vz = cz * 4 + z - 5;
+              chunk[std::size_t((z * 8 + y) * 8 + x)] = vx * vx + vy * vy + vz * vz < 16 ? char(200) : char(10);
+            }
+        std::ofstream(array / (std::to_string(cz) + "." + std::to_string(cy) + "." + std::to_string(cx)),
+                      std::ios::binary) << chunk;
+      }
+  const CommandResult info = run(kBin + "svx info " + array.string() + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const nlohmann::json j = nlohmann::json::parse(info.output);
+  EXPECT_EQ(j["format"], "zarr");
+  EXPECT_EQ(j["dims"], nlohmann::json::parse("[16, 12, 10]"));
+  EXPECT_NE(j["details"]["chunks"].get<std::string>().find("grid 3 x 2 x 2"), std::string::npos)
+      << info.output;
+  const CommandResult text = run(kBin + "svx info " + array.string());
+  EXPECT_NE(text.output.find("zarr volume"), std::string::npos) << text.output;
+  const std::string db = (dir / "sphere.svxdb").string();
+  const CommandResult build = run(kBin + "svx-build " + array.string() + " --kind label -q -o " + db);
+  EXPECT_EQ(build.exit_code, 0) << build.output;
+  EXPECT_TRUE(fs::exists(db));
+  fs::remove_all(dir);
+}
+
 }  // namespace
