@@ -17,6 +17,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
+  pybind11-dev python3-dev python3-numpy  # the Python module svx (python/)
+  python3-pytest python3-tifffile python3-zarr python3-matplotlib  # its tests and docs/python_example.py
   libegl-dev                            # EGL headers: the headless CUDA-OpenGL interop test
 )
 

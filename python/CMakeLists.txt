@@ -1,0 +1,30 @@
+# The Python module `svx` (pybind11): build/python/svx.cpython-*.so, imported with
+# PYTHONPATH=<build>/python (docs/PYTHON.md). Its pytest suite runs under CTest (label python).
+# Debian's interpreter, which has python3-numpy / -pytest / -matplotlib, unless one is named
+# (a pyenv or virtualenv python3 earlier on PATH would lack them).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development QUIET)
+set(PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE FILEPATH "Python for pybind11")
+svx_require(Python3_FOUND "Python 3 (interpreter and headers)" "python3-dev")
+find_package(pybind11 CONFIG QUIET)
+svx_require(pybind11_FOUND "pybind11" "pybind11-dev")
+
+# The libraries go into a shared object: compile them position-independent.
+set_target_properties(svx_core svx_io svx_partition svx_pipeline svx_merge svx_render
+                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+pybind11_add_module(svx_python MODULE NO_EXTRAS level_sampler.cpp svx_module.cpp)
+set_target_properties(svx_python PROPERTIES OUTPUT_NAME svx
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+target_link_libraries(svx_python PRIVATE svx_render svx_merge svx_pipeline svx_io svx_core
+                      TBB::tbb fmt::fmt nlohmann_json::nlohmann_json svx_warnings)
+
+if(SVX_BUILD_TESTS)
+  add_test(NAME python.pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SVX_TEST_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+endif()
