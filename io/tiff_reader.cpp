@@ -1,5 +1,6 @@
 #include "io/tiff_reader.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <glob.h>
 #include <sys/stat.h>
@@ -46,8 +47,9 @@ class TiffHandle {
     TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
     TIFFOpenOptionsSetErrorHandlerExtR(opts, &TiffHandle::on_error, this);
     TIFFOpenOptionsSetWarningHandlerExtR(opts, &TiffHandle::on_warning, this);
-    // "O": strip/tile offsets are loaded on demand, so a box in a huge slice costs little.
-    tif_ = TIFFOpenExt(path.c_str(), "rO", opts);
+    // "O": strip/tile offsets are loaded on demand, so a box in a huge slice costs little;
+    // "m": no mmap of the whole file for every open.
+    tif_ = TIFFOpenExt(path.c_str(), "rOm", opts);  // m: pread, not mmap
     TIFFOpenOptionsFree(opts);
     if (!tif_) {
       if (::access(path.c_str(), R_OK) != 0) {
@@ -103,7 +105,17 @@ struct Slice {
   uint32_t page = 0;        // directory number in that file
   uint64_t dir_offset = 0;  // byte offset of the directory, for TIFFSetSubDirectory
   SliceLayout layout;
+  // Uncompressed strips (at most kMaxKeptStrips): offset and byte count of each, so read_box
+  // needs only pread on the file, not libtiff's parse of the directory.
+  std::vector<uint64_t> strips;
+  bool big_endian = false;
 };
+
+constexpr uint32_t kMaxKeptStrips = 4096;
+
+bool raw_strips(const SliceLayout& l) {
+  return !l.tiled && l.compression == COMPRESSION_NONE && l.fill_order == FILLORDER_MSB2LSB;
+}
 
 std::string compression_name(uint16_t c) {
   if (c == COMPRESSION_NONE) return "uncompressed";
@@ -246,6 +258,24 @@ void pread_exact(int fd, const std::string& path, uint64_t offset, std::span<std
   }
 }
 
+// A plain file descriptor for the uncompressed fast path, closed when replaced or destroyed.
+struct FileDescriptor {
+  int fd = -1;
+  uint32_t file = std::numeric_limits<uint32_t>::max();
+  FileDescriptor() = default;
+  FileDescriptor(const FileDescriptor&) = delete;
+  FileDescriptor& operator=(const FileDescriptor&) = delete;
+  ~FileDescriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+  void open(const std::string& path, uint32_t index) {
+    if (fd >= 0) ::close(fd);
+    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    file = index;
+    if (fd < 0) throw IoError(describe_errno(path, "cannot open", errno));
+  }
+};
+
 class TiffStackReader final : public VolumeReader {
  public:
   TiffStackReader(VolumeInfo info, std::vector<std::string> files, std::vector<Slice> slices)
@@ -263,8 +293,22 @@ class TiffStackReader final : public VolumeReader {
     uint32_t open_file = std::numeric_limits<uint32_t>::max();
     uint32_t page = 0;
     std::vector<std::byte> scratch;
+    FileDescriptor fd;
     for (int64_t z = box.lo.z; z < box.hi.z; ++z) {
       const Slice& slice = slices_[static_cast<std::size_t>(z)];
+      const std::span<std::byte> out =
+          dst.subspan(static_cast<std::size_t>(z - box.lo.z) * plane, plane);
+      if (!slice.strips.empty()) {
+        const std::string& path = files_[slice.file];
+        if (fd.file != slice.file) fd.open(path, slice.file);
+        read_raw_strips(
+            fd.fd, path, slice, box,
+            [&](uint32_t i) {
+              return std::pair{slice.strips[2 * i], slice.strips[2 * i + 1]};
+            },
+            out, scratch);
+        continue;
+      }
       if (slice.file != open_file) {
         handle = std::make_unique<TiffHandle>(files_[slice.file]);
         open_file = slice.file;
@@ -277,8 +321,6 @@ class TiffStackReader final : public VolumeReader {
         }
         page = slice.page;
       }
-      const std::span<std::byte> out =
-          dst.subspan(static_cast<std::size_t>(z - box.lo.z) * plane, plane);
       read_slice(*handle, slice, box, out, scratch);
     }
   }
@@ -322,40 +364,19 @@ class TiffStackReader final : public VolumeReader {
       return;
     }
 
+    if (raw_strips(l)) {
+      read_raw_strips(
+          TIFFFileno(tif), h.path(), slice, box,
+          [&](uint32_t i) {
+            return std::pair{TIFFGetStrileOffset(tif, i), TIFFGetStrileByteCount(tif, i)};
+          },
+          out, scratch);
+      return;
+    }
     const uint32_t rps = l.rows_per_strip;
-    const bool raw = l.compression == COMPRESSION_NONE && l.fill_order == FILLORDER_MSB2LSB;
     for (uint32_t strip = y0 / rps; strip * rps < y1; ++strip) {
       const uint32_t sy0 = strip * rps;
       const uint32_t cy0 = std::max(y0, sy0), cy1 = std::min(y1, sy0 + rps);
-      if (raw) {
-        // Uncompressed: read only the box's bytes, as the raw reader would.
-        const uint64_t base = TIFFGetStrileOffset(tif, strip);
-        const uint64_t first = base + uint64_t(cy0 - sy0) * scanline + x0 * esize;
-        const uint64_t span = uint64_t(cy1 - cy0 - 1) * scanline + row_bytes;
-        const uint64_t strip_end = base + TIFFGetStrileByteCount(tif, strip);
-        if (first + span > strip_end) {
-          throw InputError(describe(
-              h.path(), fmt::format("page {}: strip {} holds {} bytes, too few for its rows",
-                                    slice.page, strip, strip_end - base)));
-        }
-        std::byte* dst_row = out.data() + (cy0 - y0) * row_bytes;
-        if (row_bytes == scanline) {
-          pread_exact(TIFFFileno(tif), h.path(), first, std::span(dst_row, span));
-        } else if (span <= kMaxSpanBytes) {
-          scratch.resize(span);
-          pread_exact(TIFFFileno(tif), h.path(), first, scratch);
-          for (uint32_t y = cy0; y < cy1; ++y) {
-            std::memcpy(dst_row + (y - cy0) * row_bytes, scratch.data() + (y - cy0) * scanline,
-                        row_bytes);
-          }
-        } else {
-          for (uint32_t y = cy0; y < cy1; ++y) {
-            pread_exact(TIFFFileno(tif), h.path(), first + uint64_t(y - cy0) * scanline,
-                        std::span(dst_row + (y - cy0) * row_bytes, row_bytes));
-          }
-        }
-        continue;
-      }
       const uint32_t rows = std::min(rps, l.height - sy0);
       scratch.resize(rows * scanline);
       const tmsize_t got =
@@ -366,7 +387,50 @@ class TiffStackReader final : public VolumeReader {
                     scratch.data() + (y - sy0) * scanline + x0 * esize, row_bytes);
       }
     }
-    if (raw) to_host_order(out, esize, TIFFIsBigEndian(tif) ? ByteOrder::kBig : ByteOrder::kLittle);
+  }
+
+  // Uncompressed strips: read only the box's bytes with pread, as the raw reader would.
+  // strip(i) gives strip i's offset and byte count.
+  template <typename StripAt>
+  void read_raw_strips(int fd, const std::string& path, const Slice& slice, const Box3& box,
+                       StripAt strip_at, std::span<std::byte> out,
+                       std::vector<std::byte>& scratch) const {
+    const SliceLayout& l = slice.layout;
+    const std::size_t esize = voxel_type_size(info_.type);
+    const auto x0 = static_cast<uint32_t>(box.lo.x), x1 = static_cast<uint32_t>(box.hi.x);
+    const auto y0 = static_cast<uint32_t>(box.lo.y), y1 = static_cast<uint32_t>(box.hi.y);
+    const std::size_t row_bytes = (x1 - x0) * esize;
+    const std::size_t scanline = std::size_t(l.width) * esize;
+    const uint32_t rps = l.rows_per_strip;
+    for (uint32_t strip = y0 / rps; strip * rps < y1; ++strip) {
+      const uint32_t sy0 = strip * rps;
+      const uint32_t cy0 = std::max(y0, sy0), cy1 = std::min(y1, sy0 + rps);
+      const auto [base, count] = strip_at(strip);
+      const uint64_t first = base + uint64_t(cy0 - sy0) * scanline + x0 * esize;
+      const uint64_t span = uint64_t(cy1 - cy0 - 1) * scanline + row_bytes;
+      if (first + span > base + count) {
+        throw InputError(describe(path, fmt::format("page {}: strip {} holds {} bytes, too few "
+                                                    "for its rows",
+                                                    slice.page, strip, count)));
+      }
+      std::byte* dst_row = out.data() + (cy0 - y0) * row_bytes;
+      if (row_bytes == scanline) {
+        pread_exact(fd, path, first, std::span(dst_row, span));
+      } else if (span <= kMaxSpanBytes) {
+        scratch.resize(span);
+        pread_exact(fd, path, first, scratch);
+        for (uint32_t y = cy0; y < cy1; ++y) {
+          std::memcpy(dst_row + (y - cy0) * row_bytes, scratch.data() + (y - cy0) * scanline,
+                      row_bytes);
+        }
+      } else {
+        for (uint32_t y = cy0; y < cy1; ++y) {
+          pread_exact(fd, path, first + uint64_t(y - cy0) * scanline,
+                      std::span(dst_row + (y - cy0) * row_bytes, row_bytes));
+        }
+      }
+    }
+    to_host_order(out, esize, slice.big_endian ? ByteOrder::kBig : ByteOrder::kLittle);
   }
 
   std::vector<std::string> files_;
@@ -395,7 +459,15 @@ std::unique_ptr<VolumeReader> open_tiff_volume(const std::string& spec,
       s.page = page;
       s.dir_offset = TIFFCurrentDirOffset(h.get());
       s.layout = read_layout(h, page);
-      slices.push_back(s);
+      s.big_endian = TIFFIsBigEndian(h.get()) != 0;
+      const uint32_t strips = TIFFNumberOfStrips(h.get());
+      if (raw_strips(s.layout) && strips <= kMaxKeptStrips) {
+        for (uint32_t i = 0; i < strips; ++i) {
+          s.strips.push_back(TIFFGetStrileOffset(h.get(), i));
+          s.strips.push_back(TIFFGetStrileByteCount(h.get(), i));
+        }
+      }
+      slices.push_back(std::move(s));
       if (TIFFLastDirectory(h.get())) break;
       if (!TIFFReadDirectory(h.get())) {
         throw InputError(describe(files[f], fmt::format("page {}: {}", page + 1, h.take_error())));

@@ -1,10 +1,14 @@
 #include "io/zarr_reader.h"
 
 #include <blosc.h>
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -229,15 +233,33 @@ ZarrArray parse_array(const std::string& dir, const json& axes) {
   return a;
 }
 
+// The whole file into out; false when it does not exist.
 bool read_whole_file(const std::string& path, std::vector<std::byte>& out) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return false;
-  const std::streamsize n = in.tellg();
-  in.seekg(0);
-  out.resize(static_cast<std::size_t>(n));
-  if (n > 0 && !in.read(reinterpret_cast<char*>(out.data()), n)) {
-    throw IoError(describe(path, "read failed"));
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return false;
+    throw IoError(describe_errno(path, "cannot open the chunk", errno));
   }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw IoError(describe_errno(path, "cannot stat the chunk", e));
+  }
+  out.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t done = 0;
+  while (done < out.size()) {
+    const ssize_t n = ::pread(fd, out.data() + done, out.size() - done, off_t(done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      if (n == 0) throw InputError(describe_at(path, done, "chunk file shrank while read"));
+      throw IoError(describe_errno(path, "read failed", e));
+    }
+    done += std::size_t(n);
+  }
+  ::close(fd);
   return true;
 }
 
@@ -319,11 +341,7 @@ class ZarrReader final : public VolumeReader {
   bool load_chunk(const std::string& key, std::vector<std::byte>& compressed,
                   std::vector<std::byte>& chunk) const {
     const std::string path = (fs::path(a_.dir) / key).string();
-    if (!read_whole_file(path, a_.codec == Codec::kNone ? chunk : compressed)) {
-      std::error_code ec;
-      if (fs::exists(path, ec)) throw IoError(describe(path, "cannot open the chunk"));
-      return false;
-    }
+    if (!read_whole_file(path, a_.codec == Codec::kNone ? chunk : compressed)) return false;
     const std::size_t expected = chunk_size();
     auto wrong_size = [&](std::size_t got) {
       return InputError(describe(

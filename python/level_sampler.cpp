@@ -42,7 +42,8 @@ Index3 level_dims(const DatabaseHeader& h, int level) {
   return ceil_div(h.dims, w);
 }
 
-void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::span<uint16_t> dst) {
+template <typename T>
+void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::span<T> dst) {
   const DatabaseHeader& h = db.header();
   if (level < 0 || level >= int(h.depth_count)) {
     throw InputError(describe(
@@ -83,7 +84,7 @@ void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::s
         {std::max(box.lo.x, origin.x), std::max(box.lo.y, origin.y), std::max(box.lo.z, origin.z)},
         {std::min(box.hi.x, origin.x + w), std::min(box.hi.y, origin.y + w),
          std::min(box.hi.z, origin.z + w)}};
-    auto out = [&](int64_t x, int64_t y, int64_t z) -> uint16_t& {
+    auto out = [&](int64_t x, int64_t y, int64_t z) -> T& {
       return dst[std::size_t(((z - box.lo.z) * s.y + (y - box.lo.y)) * s.x + (x - box.lo.x))];
     };
     std::optional<SplitBrick> sb;
@@ -97,7 +98,7 @@ void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::s
       const uint16_t v = constant_value(db, key);
       for (int64_t z = part.lo.z; z < part.hi.z; ++z)
         for (int64_t y = part.lo.y; y < part.hi.y; ++y)
-          std::fill_n(&out(part.lo.x, y, z), part.hi.x - part.lo.x, v);
+          std::fill_n(&out(part.lo.x, y, z), part.hi.x - part.lo.x, T(v));
       return;
     }
     if (gb) {
@@ -105,7 +106,7 @@ void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::s
         for (int64_t y = part.lo.y; y < part.hi.y; ++y)
           for (int64_t x = part.lo.x; x < part.hi.x; ++x)
             out(x, y, z) =
-                gb->values()[gb->index(int(x - origin.x), int(y - origin.y), int(z - origin.z))];
+                T(gb->values()[gb->index(int(x - origin.x), int(y - origin.y), int(z - origin.z))]);
       return;
     }
     // Split: decode each cell the part touches once, then evaluate its voxels.
@@ -123,18 +124,22 @@ void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::s
           const int64_t z0 = std::max(part.lo.z, c0.z), z1 = std::min(part.hi.z, c0.z + n);
           for (int64_t z = z0; z < z1; ++z)
             for (int64_t y = y0; y < y1; ++y) {
-              uint16_t* row = &out(x0, y, z);
+              T* row = &out(x0, y, z);
               if (v.is_uniform()) {
-                std::fill_n(row, x1 - x0, v.front);
+                std::fill_n(row, x1 - x0, T(v.front));
                 continue;
               }
               const float qz = q[std::size_t(z - c0.z)], qy = q[std::size_t(y - c0.y)];
               for (int64_t x = x0; x < x1; ++x) {
-                *row++ = v.sharp_value(q[std::size_t(x - c0.x)], qy, qz);
+                *row++ = T(v.sharp_value(q[std::size_t(x - c0.x)], qy, qz));
               }
             }
         }
   });
 }
+
+template void read_level_box<uint8_t>(const DatabaseReader&, int, const Box3&, std::span<uint8_t>);
+template void read_level_box<uint16_t>(const DatabaseReader&, int, const Box3&,
+                                       std::span<uint16_t>);
 
 }  // namespace svx::python

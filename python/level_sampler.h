@@ -28,6 +28,8 @@ Index3 level_dims(const DatabaseHeader& h, int level);
 // level-L voxel coordinates) of `level`. Throws InputError for a level or box outside the
 // database, FormatError for records that are missing or corrupt. Nodes are decoded in
 // parallel (TBB).
-void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::span<uint16_t> dst);
+// uint8_t for 8-bit databases (values above 255 cannot occur there), uint16_t for 16-bit.
+template <typename T>
+void read_level_box(const DatabaseReader& db, int level, const Box3& box, std::span<T> dst);
 
 }  // namespace svx::python

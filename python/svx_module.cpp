@@ -119,14 +119,17 @@ class Database {
     if (s.x < 0 || s.y < 0 || s.z < 0) {
       throw InputError(describe(path_, "box: every hi must be at least its lo"));
     }
-    py::array_t<uint16_t> values({s.z, s.y, s.x});
-    {
-      py::gil_scoped_release release;
-      read_level_box(reader_, level, box,
-                     std::span<uint16_t>(values.mutable_data(), std::size_t(box.volume())));
-    }
-    if (h.value_bits <= 8) return values.attr("astype")("uint8");
-    return values;
+    auto fill = [&](auto tag) {
+      using T = decltype(tag);
+      py::array_t<T> values({s.z, s.y, s.x});
+      std::span<T> dst(values.mutable_data(), std::size_t(box.volume()));
+      {
+        py::gil_scoped_release release;
+        read_level_box(reader_, level, box, dst);
+      }
+      return py::array(values);
+    };
+    return h.value_bits <= 8 ? fill(uint8_t{}) : fill(uint16_t{});
   }
 
  private:
