@@ -43,6 +43,24 @@ if(PkgConfig_FOUND)
 endif()
 svx_require(BLOSC_FOUND "c-blosc" "libblosc-dev")
 
+# GDCM's own CMake package also imports its command-line tools (warnings when libgdcm-tools is
+# absent): find the libraries directly.
+find_path(GDCM_INCLUDE_DIR gdcmImageReader.h PATH_SUFFIXES gdcm-3.0)
+find_library(GDCM_MSFF_LIBRARY gdcmMSFF)
+find_library(GDCM_DSED_LIBRARY gdcmDSED)
+find_library(GDCM_COMMON_LIBRARY gdcmCommon)
+find_library(GDCM_DICT_LIBRARY gdcmDICT)
+set(GDCM_FOUND OFF)
+if(GDCM_INCLUDE_DIR AND GDCM_MSFF_LIBRARY AND GDCM_DSED_LIBRARY AND GDCM_COMMON_LIBRARY
+   AND GDCM_DICT_LIBRARY)
+  set(GDCM_FOUND ON)
+endif()
+svx_require(GDCM_FOUND "GDCM" "libgdcm-dev")
+add_library(svx_gdcm INTERFACE)
+target_include_directories(svx_gdcm SYSTEM INTERFACE ${GDCM_INCLUDE_DIR})
+target_link_libraries(svx_gdcm INTERFACE ${GDCM_MSFF_LIBRARY} ${GDCM_DICT_LIBRARY}
+                      ${GDCM_DSED_LIBRARY} ${GDCM_COMMON_LIBRARY})
+
 find_package(PNG QUIET)
 svx_require(PNG_FOUND "libpng" "libpng-dev")
 

@@ -439,6 +439,15 @@ class TiffStackReader final : public VolumeReader {
 
 }  // namespace
 
+bool folder_has_tiff(const std::string& path) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(path, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!name.empty() && name.front() != '.' && is_tiff_name(name)) return true;
+  }
+  return false;
+}
+
 bool looks_like_tiff_spec(const std::string& spec) {
   const std::string n = header_text::lower(spec);
   return is_tiff_name(n) || ends_with(n, ".txt") || ends_with(n, ".lst") ||

@@ -31,6 +31,9 @@ namespace svx {
 // open_volume(), which looks inside.
 bool looks_like_tiff_spec(const std::string& spec);
 
+// Whether path is a folder holding at least one .tif / .tiff file.
+bool folder_has_tiff(const std::string& path);
+
 std::unique_ptr<VolumeReader> open_tiff_volume(const std::string& spec,
                                                const VolumeOpenOptions& options = {});
 

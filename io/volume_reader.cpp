@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "io/dicom_reader.h"
 #include "io/hdf5_reader.h"
 #include "io/header_text.h"
 #include "io/metaimage_reader.h"
@@ -40,17 +41,22 @@ std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return open_nrrd_volume(spec);
   if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return open_nifti_volume(spec);
   if (ends_with(name, ".mhd") || ends_with(name, ".mha")) return open_metaimage_volume(spec);
-  // Folders: a Zarr array or OME-Zarr group, else a stack of slices (TIFF file, glob, list).
+  // Folders: a Zarr array or OME-Zarr group, TIFF slices, else a DICOM series ("DIR:UID" too);
+  // a TIFF file, glob or list.
   if (is_zarr_folder(spec)) return open_zarr_volume(spec);
   std::error_code ec;
   const bool folder = std::filesystem::is_directory(spec, ec);
-  if (folder || looks_like_tiff_spec(spec)) return open_tiff_volume(spec, options);
-  throw InputError(
-      describe(spec,
-               "unknown volume format: supported are .raw/.bin/.dat (with a .toml sidecar or "
-               "dims/type options), .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 "
-               "(\"file.h5:/dataset\"), .tif/.tiff/.btf, a glob or .txt/.lst list of TIFF slices, a "
-               "folder of TIFF slices, a Zarr v2 / OME-Zarr folder"));
+  if ((folder && folder_has_tiff(spec)) || (!folder && looks_like_tiff_spec(spec))) {
+    return open_tiff_volume(spec, options);
+  }
+  if (folder || !split_dicom_spec(spec).second.empty()) return open_dicom_volume(spec);
+  throw InputError(describe(
+      spec,
+      "unknown volume format: supported are .raw/.bin/.dat (with a .toml sidecar or "
+      "dims/type options), .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 "
+      "(\"file.h5:/dataset\"), .tif/.tiff/.btf, a glob or .txt/.lst list of TIFF slices, a "
+      "folder of TIFF slices, a Zarr v2 / OME-Zarr folder, a folder of a DICOM series "
+      "(\"DIR:SERIES_UID\")"));
 }
 
 }  // namespace svx

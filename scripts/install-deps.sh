@@ -9,6 +9,7 @@ packages=(
   libhdf5-dev                           # HDF5 input
   libtiff-dev                           # TIFF stack input
   libblosc-dev                          # Zarr input: Blosc-compressed chunks
+  libgdcm-dev                           # DICOM series input
   liblzo2-dev                           # brick compression
   libdb++-dev                           # Berkeley DB C++ API (the octree database)
   libtbb-dev                            # oneTBB (threads in the build and the CPU renderer)

@@ -19,7 +19,7 @@ function(svx_add_test_suite name folder)
 endfunction()
 
 svx_add_test_suite(svx_core_tests core svx_core)
-svx_add_test_suite(svx_io_tests io svx_io svx_hdf5 ZLIB::ZLIB TIFF::TIFF PkgConfig::BLOSC)
+svx_add_test_suite(svx_io_tests io svx_io svx_hdf5 ZLIB::ZLIB TIFF::TIFF PkgConfig::BLOSC svx_gdcm)
 svx_add_test_suite(svx_partition_tests partition svx_partition)
 svx_add_test_suite(svx_pipeline_tests pipeline svx_merge svx_pipeline svx_io)
 svx_add_test_suite(svx_merge_tests merge svx_merge svx_io)

@@ -290,7 +290,9 @@ TEST(TiffReader, GarbageAndUnsupportedFilesAreInputErrors) {
                         "3 samples per pixel");
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("none_*.tif")), InputError, "no file matches");
   std::filesystem::create_directories(dir.file("empty"));
-  SVX_EXPECT_THROW_WITH(open_volume(dir.file("empty")), InputError, "no .tif / .tiff file");
+  SVX_EXPECT_THROW_WITH(open_tiff_volume(dir.file("empty")), InputError, "no .tif / .tiff file");
+  SVX_EXPECT_THROW_WITH(open_volume(dir.file("empty")), InputError, "no DICOM image",
+                        "nor TIFF slices");
   test::write_file(dir.file("list.lst"), std::string("missing.tif\n"));
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("list.lst")), IoError, "missing.tif");
 }
