@@ -303,7 +303,7 @@ class ZarrReader final : public VolumeReader {
           const std::array<int64_t, 3> o1{std::min(hi[0], c0[0] + clen[0]),
                                           std::min(hi[1], c0[1] + clen[1]),
                                           std::min(hi[2], c0[2] + clen[2])};
-          const bool present = load_chunk(key, compressed, chunk);
+          const bool present = load_chunk(key, compressed, chunk, o0[2] - c0[2], o1[2] - c0[2]);
           for (int64_t z = o0[2]; z < o1[2]; ++z) {
             for (int64_t y = o0[1]; y < o1[1]; ++y) {
               std::byte* out = dst.data() + static_cast<std::size_t>(
@@ -338,11 +338,46 @@ class ZarrReader final : public VolumeReader {
 
  private:
   // Fills chunk with the decompressed chunk `key`; false when its file does not exist.
+  // Uncompressed C-order chunks whose z-planes are contiguous (every array axis before z has
+  // chunk length 1) are read only for the planes [z0, z1) the box needs.
   bool load_chunk(const std::string& key, std::vector<std::byte>& compressed,
-                  std::vector<std::byte>& chunk) const {
+                  std::vector<std::byte>& chunk, int64_t z0, int64_t z1) const {
     const std::string path = (fs::path(a_.dir) / key).string();
-    if (!read_whole_file(path, a_.codec == Codec::kNone ? chunk : compressed)) return false;
     const std::size_t expected = chunk_size();
+    if (a_.codec == Codec::kNone && z_planes_contiguous()) {
+      const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) {
+        if (errno == ENOENT) return false;
+        throw IoError(describe_errno(path, "cannot open the chunk", errno));
+      }
+      struct stat st {};
+      const bool sized = ::fstat(fd, &st) == 0;
+      const std::size_t plane = expected / std::size_t(a_.chunks[std::size_t(a_.axis[2])]);
+      chunk.resize(expected);
+      std::size_t done = 0;
+      const std::size_t first = std::size_t(z0) * plane, count = std::size_t(z1 - z0) * plane;
+      int error = 0;
+      while (sized && std::size_t(st.st_size) == expected && done < count) {
+        const ssize_t n =
+            ::pread(fd, chunk.data() + first + done, count - done, off_t(first + done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+          error = n < 0 ? errno : EIO;
+          break;
+        }
+        done += std::size_t(n);
+      }
+      ::close(fd);
+      if (!sized || error) throw IoError(describe_errno(path, "cannot read the chunk", error));
+      if (std::size_t(st.st_size) != expected) {
+        throw InputError(describe(path, fmt::format("chunk holds {} bytes, expected {} ({} "
+                                                    "elements of {})",
+                                                    st.st_size, expected, join(a_.chunks, " x "),
+                                                    voxel_type_name(info_.type))));
+      }
+      return true;
+    }
+    if (!read_whole_file(path, a_.codec == Codec::kNone ? chunk : compressed)) return false;
     auto wrong_size = [&](std::size_t got) {
       return InputError(describe(
           path, fmt::format("chunk holds {} bytes once decompressed, "
@@ -392,6 +427,16 @@ class ZarrReader final : public VolumeReader {
         }
         break;
       }
+    }
+    return true;
+  }
+
+  bool z_planes_contiguous() const {
+    if (a_.fortran) return false;
+    const int z = a_.axis[2];
+    if (a_.axis[1] < z || a_.axis[0] < z) return false;
+    for (int i = 0; i < z; ++i) {
+      if (a_.chunks[std::size_t(i)] != 1) return false;
     }
     return true;
   }
