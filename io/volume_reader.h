@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/index3.h"
@@ -19,7 +20,7 @@ namespace svx {
 
 struct VolumeInfo {
   std::string path;    // the file the user named
-  std::string format;  // "raw", "nrrd", "nifti", "metaimage", "hdf5"
+  std::string format;  // "raw", "nrrd", "nifti", "metaimage", "hdf5", "tiff", "zarr", "dicom"
   Index3 dims;
   VoxelType type = VoxelType::kU8;
   ByteOrder byte_order = ByteOrder::kLittle;  // of the data in the file
@@ -30,6 +31,9 @@ struct VolumeInfo {
   std::vector<std::string> data_files;
   // NIfTI-1 intent_code (1002 label, 1003 NeuroNames: io/value_kind_guess.h); 0 otherwise.
   int nifti_intent = 0;
+  // What the reader found, for `svx info`: ("slices", "120 from 120 files"), ("chunk grid",
+  // "4 x 4 x 2 chunks of 64^3"), ("series", UID), ... in the order to show them.
+  std::vector<std::pair<std::string, std::string>> details;
 };
 
 class VolumeReader {

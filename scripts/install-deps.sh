@@ -9,6 +9,9 @@ packages=(
   libopenmpi-dev openmpi-bin            # MPI (distributed build)
   slurmctld slurmd slurm-client munge   # the tests' one-node Slurm cluster (slurm/*.sbatch)
   libhdf5-dev                           # HDF5 input
+  libtiff-dev                           # TIFF stack input
+  libblosc-dev                          # Zarr input: Blosc-compressed chunks
+  libgdcm-dev                           # DICOM series input
   liblzo2-dev                           # brick compression
   libdb++-dev                           # Berkeley DB C++ API (the octree database)
   libtbb-dev                            # oneTBB (threads in the build and the CPU renderer)
@@ -18,6 +21,8 @@ packages=(
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
   libegl-dev libegl-mesa0               # EGL headers, Mesa's EGL: svx-view --headless and its test, the interop test
+  pybind11-dev python3-dev python3-numpy  # the Python module svx (python/)
+  python3-pytest python3-tifffile python3-zarr python3-matplotlib  # its tests and docs/python_example.py
 )
 
 # --bench: also what bench/ scripts compare against (not needed to build or test):

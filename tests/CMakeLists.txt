@@ -20,7 +20,7 @@ function(svx_add_test_suite name folder)
 endfunction()
 
 svx_add_test_suite(svx_core_tests core svx_core)
-svx_add_test_suite(svx_io_tests io svx_io svx_hdf5 ZLIB::ZLIB)
+svx_add_test_suite(svx_io_tests io svx_io svx_hdf5 ZLIB::ZLIB TIFF::TIFF PkgConfig::BLOSC svx_gdcm)
 svx_add_test_suite(svx_partition_tests partition svx_partition)
 svx_add_test_suite(svx_pipeline_tests pipeline svx_merge svx_pipeline svx_io)
 svx_add_test_suite(svx_merge_tests merge svx_merge svx_io)
@@ -78,7 +78,6 @@ if(SVX_MPIRUN)
 endif()
 
 # The include rule of docs/ARCHITECTURE.md §6 (who may include whom), over every source file.
-find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME style.include_rule
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
