@@ -55,6 +55,13 @@ struct Options {
   int n = 2, m = 2, mi = BuildConfig{}.inner_overlap, brick = 8, iterations = 32;
   double threshold = 10.0;
   std::string solver = "lloyd";
+  std::string construction = "error";  // intensities: error (default) or threshold (the paper)
+  std::string inner_construction;       // the inner levels' (empty: as --construction)
+  double margin = SplitParams{}.split_margin;
+  std::string inner_resample = "mean";  // intensities: mean (default) or dominant
+  bool partial_volume = SplitParams{}.partial_volume;
+  bool axis_candidates = SplitParams{}.axis_candidates;
+  std::string inner_values = "median";  // error construction at the inner levels: median or mean
   int width = 320, height = 240, repeat = 3;
   std::vector<float> tolerances;
   std::vector<std::string> effects;
@@ -259,6 +266,30 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
   c.split.separation_threshold = o.threshold;
   c.split.max_iterations = o.iterations;
   c.split.solver = o.solver == "exact" ? TwoMeansSolver::kExact : TwoMeansSolver::kLloyd;
+  if (o.construction != "error" && o.construction != "threshold") {
+    throw InputError("--construction " + o.construction + ": expected error or threshold");
+  }
+  if (o.inner_resample != "mean" && o.inner_resample != "dominant") {
+    throw InputError("--inner-resample " + o.inner_resample + ": expected mean or dominant");
+  }
+  c.split.choice = o.construction == "error" ? SplitChoice::kError : SplitChoice::kThreshold;
+  // Default: error-fitted leaves, the paper's rule at the inner levels (SplitParams); naming
+  // --construction threshold alone gives the paper's construction everywhere.
+  const std::string inner = !o.inner_construction.empty() ? o.inner_construction
+                            : o.construction == "threshold" ? "threshold"
+                                                            : (SplitParams{}.inner_choice == SplitChoice::kError ? "error" : "threshold");
+  if (inner != "error" && inner != "threshold") {
+    throw InputError("--inner-construction " + inner + ": expected error or threshold");
+  }
+  c.split.inner_choice = inner == "error" ? SplitChoice::kError : SplitChoice::kThreshold;
+  c.split.split_margin = o.margin;
+  c.split.inner_resample = o.inner_resample == "mean" ? InnerResample::kMean : InnerResample::kDominant;
+  c.split.partial_volume = o.partial_volume;
+  c.split.axis_candidates = o.axis_candidates;
+  if (o.inner_values != "median" && o.inner_values != "mean") {
+    throw InputError("--inner-values " + o.inner_values + ": expected median or mean");
+  }
+  c.split.inner_side_values = o.inner_values == "median" ? SplitValues::kMedian : SplitValues::kMean;
   c.brick_size = o.brick;
   return c;
 }
@@ -266,7 +297,10 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
 nlohmann::json knobs(const Options& o) {
   return {{"n", o.n},         {"m", o.m},         {"mi", o.mi},        {"brick", o.brick}, {"threshold", o.threshold},
           {"iterations", o.iterations}, {"solver", o.solver}, {"width", o.width}, {"height", o.height},
-          {"refine_constant", o.refine_constant}};
+          {"refine_constant", o.refine_constant}, {"construction", o.construction},
+          {"inner_construction", o.inner_construction}, {"margin", o.margin},
+          {"axis_candidates", o.axis_candidates}, {"inner_values", o.inner_values},
+          {"inner_resample", o.inner_resample}, {"partial_volume", o.partial_volume}};
 }
 
 void append(const Options& o, const nlohmann::json& j) {
@@ -393,6 +427,14 @@ int main(int argc, char** argv) {
     c->add_option("--threshold", o.threshold, "2-means separation threshold");
     c->add_option("--iterations", o.iterations, "Lloyd iteration cap");
     c->add_option("--solver", o.solver, "lloyd or exact");
+    c->add_option("--construction", o.construction,
+                  "intensities: error (fit to the block's own samples) or threshold (the paper)");
+    c->add_option("--inner-construction", o.inner_construction, "the inner levels': error or threshold");
+    c->add_option("--margin", o.margin, "construction error: required relative error reduction");
+    c->add_option("--inner-resample", o.inner_resample, "intensities: mean or dominant");
+    c->add_flag("!--no-partial-volume", o.partial_volume, "construction error: plane mid-gap");
+    c->add_option("--inner-values", o.inner_values, "construction error, inner levels: median or mean");
+    c->add_flag("!--no-axis-candidates", o.axis_candidates, "construction error: no axis normals");
     c->add_option("--width", o.width);
     c->add_option("--height", o.height);
     c->add_option("--repeat", o.repeat, "timed frames per measurement (median)");

@@ -414,6 +414,199 @@ def montage(png_dir, outdir, command):
     return made
 
 
+CT_VARIANTS = (("ct", "split", "new (default)"),
+               ("ct-old", "split", "old: the paper's threshold rule, dominant inner values"),
+               ("ct-error-dominant", "split", "new, dominant inner values"),
+               ("ct-inner-threshold", "split", "new leaves, threshold rule at inner levels"),
+               ("ct-inner-mean", "split", "new, side means at inner levels"),
+               ("ct-margin0", "split", "new, margin 0"),
+               ("ct-margin0.3", "split", "new, margin 0.3"),
+               ("ct-midgap", "split", "new, plane mid-gap"),
+               ("ct-M0", "split", "new, M = 0"),
+               ("ct-old-M0", "split", "old, M = 0"),
+               ("ct", "linear", "trilinear"),
+               ("ct", "nearest", "nearest"))
+
+
+def ct_inputs(rows):
+    return sorted({r["input"] for r in rows if r["tag"] == "ct"}, key=lambda p: (("bonsai" in p), p))
+
+
+def short(inp):
+    return os.path.basename(inp).split(".")[0]
+
+
+def ct_verdicts(rows, inp, tag):
+    """[(k, split row at k, trilinear row at k − 1)] for the levels k ≥ 1 with bricks."""
+    s, lin = find(rows, inp, tag, "split"), find(rows, inp, "ct", "linear")
+    if not s or not lin:
+        return []
+    sl, ll = level_renders(s), level_renders(lin)
+    return [(k, sl[k], ll[k - 1]) for k in sorted(sl) if k >= 1 and (k - 1) in ll]
+
+
+def holds(a, b):
+    return a["rmse"] <= b["rmse"] and a["sil_mean"] <= b["sil_mean"]
+
+
+def ct_section(rows):
+    """Split (new and old construction) at level k vs trilinear at k − 1 on the CT-like
+    phantoms and bonsai, with build time and bytes of every variant."""
+    out = []
+    for inp in ct_inputs(rows):
+        new, old = ct_verdicts(rows, inp, "ct"), ct_verdicts(rows, inp, "ct-old")
+        if not new:
+            continue
+        dims = find(rows, inp, "ct", "split")["dims"]
+        out += [f"**{short(inp)}** (dims {dims}; reference: full-resolution nearest render)", ""]
+        oldk = {k: a for k, a, _ in old}
+        t = []
+        for k, a, b in new:
+            o = oldk.get(k)
+            t.append([k, fmt(a["rmse"]), fmt(a["sil_mean"], 3), fmt(o["rmse"]) if o else "–",
+                      fmt(o["sil_mean"], 3) if o else "–", k - 1, fmt(b["rmse"]), fmt(b["sil_mean"], 3),
+                      "holds" if holds(a, b) else "**fails**",
+                      ("holds" if holds(o, b) else "**fails**") if o else "–"])
+        out += [table(["k", "new split RMSE", "new sil px", "old split RMSE", "old sil px", "trilinear level",
+                       "trilinear RMSE", "trilinear sil px", "new vs trilinear(k−1)", "old vs trilinear(k−1)"], t), ""]
+        c = []
+        for tag, recon, name in CT_VARIANTS:
+            r = find(rows, inp, tag, recon)
+            if not r:
+                continue
+            lv = level_renders(r)
+            ks = [k for k, _, _ in new]
+            leaf = [l for l in r["levels"] if l["depth"] == r["depth_count"] - 1]
+            split_pct = 100.0 * leaf[0]["split_cells"] / max(1, leaf[0]["cells"]) if leaf and recon == "split" else None
+            fails = sum(1 for k, _, b in new if k in lv and not holds(lv[k], b)) if recon == "split" else None
+            c.append([name, fmt(r["build_seconds"], 3), kib(r["db_file_bytes"]), kib(r["db_stored_bytes"]),
+                      fmt(split_pct, 3) if split_pct is not None else "–"]
+                     + [fmt(lv[k]["rmse"]) if k in lv else "–" for k in ks]
+                     + [fmt(lv[k]["sil_mean"], 3) if k in lv else "–" for k in ks]
+                     + [fails if fails is not None else "–"])
+        ks = [k for k, _, _ in new]
+        out += [table(["variant", "build s", "db file KiB", "records KiB", "leaf split %"]
+                      + [f"RMSE L{k}" for k in ks] + [f"sil L{k}" for k in ks] + ["levels failing"], c), ""]
+    return "\n".join(out)
+
+
+def ct_figures(rows, outdir, command):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return []
+    inputs = ct_inputs(rows)
+    if not inputs:
+        return []
+    made = []
+    styles = {("ct", "split"): ("o-", "C0"), ("ct-old", "split"): ("s--", "C3"),
+              ("ct", "linear"): ("^-", "C2"), ("ct", "nearest"): ("v:", "C7")}
+    fig, axes = plt.subplots(2, len(inputs), figsize=(4.4 * len(inputs), 7.2), squeeze=False)
+    for j, inp in enumerate(inputs):
+        for (tag, recon), (st, col) in styles.items():
+            r = find(rows, inp, tag, recon)
+            if not r:
+                continue
+            name = {"ct": "new split", "ct-old": "old split"}[tag] if recon == "split" else MODE[recon]
+            lv = sorted(level_renders(r).items())
+            lv = [(k, e) for k, e in lv if not (recon == "nearest" and k == 0)]  # = the reference
+            xs = [bytes_to_level(r, k) / 1024 for k, _ in lv]
+            for i, key in enumerate(("rmse", "sil_mean")):
+                ax = axes[i][j]
+                ax.plot(xs, [e[key] for _, e in lv], st, color=col, label=name, ms=4)
+                for x, (k, e) in zip(xs, lv):
+                    ax.annotate(f"{k}", (x, e[key]), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        for i, key in enumerate(("RMSE", "silhouette mean (px)")):
+            ax = axes[i][j]
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("stored brick bytes down to the level (KiB)")
+            ax.set_ylabel(key)
+            ax.set_title(short(inp), fontsize=9)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.suptitle(f"error vs bytes per level (numbers: level) — lower left is better\n{command}", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(outdir, "ct_error_vs_bytes.png"), dpi=110)
+    plt.close(fig)
+    made.append("ct_error_vs_bytes.png")
+    # Build time and database bytes vs mean error ratio to trilinear(k − 1), per variant.
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    markers = "os^vDP*Xhd<>"
+    for j, inp in enumerate(inputs):
+        for v, (tag, recon, name) in enumerate(CT_VARIANTS):
+            if recon != "split":
+                continue
+            r = find(rows, inp, tag, "split")
+            vs = ct_verdicts(rows, inp, tag)
+            if not r or not vs:
+                continue
+            ratio = math.exp(sum(math.log(a["rmse"] / b["rmse"]) for _, a, b in vs) / len(vs))
+            for ax, x in zip(axes, (r["build_seconds"], r["db_stored_bytes"] / 1024)):
+                ax.scatter([x], [ratio], marker=markers[j % len(markers)], color=f"C{v}",
+                           label=f"{name}" if j == 0 else None, s=30)
+                if v in (0, 1):
+                    ax.annotate(short(inp), (x, ratio), fontsize=6, xytext=(3, -6), textcoords="offset points")
+    for ax, xl in zip(axes, ("build seconds (2 threads)", "records KiB")):
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.set_xlabel(xl)
+        ax.set_ylabel("geometric mean of RMSE split(k) / trilinear(k−1)")
+        ax.set_xscale("log")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=6)
+    fig.suptitle("construction variants: cost vs accuracy (below 1: split beats trilinear one level finer; "
+                 "markers: " + ", ".join(f"{markers[j]} {short(i)}" for j, i in enumerate(inputs)) + f")\n{command}",
+                 fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(outdir, "ct_pareto.png"), dpi=110)
+    plt.close(fig)
+    made.append("ct_pareto.png")
+    return made
+
+
+def ct_montage(png_dir, outdir, command):
+    """The anisotropic CT phantom and bonsai: new split, old split at k, trilinear at k − 1."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        import matplotlib.image as mpimg
+    except ImportError:
+        return []
+    rows_ = []
+    for prefix in ("ct-soft", "bonsai"):
+        rows_ += [(prefix, "new split", "ct-split", 0), (prefix, "old split", "ct-old-split", 0),
+                  (prefix, "trilinear", "ct-linear", -1)]
+    ks = [1, 2, 3]
+    fig, axes = plt.subplots(len(rows_), len(ks) + 1, figsize=(2.6 * (len(ks) + 1), 2.0 * len(rows_)))
+    ok = False
+    for i, (prefix, name, stem, dl) in enumerate(rows_):
+        for j in range(len(ks) + 1):
+            ax = axes[i][j]
+            ax.axis("off")
+            if j == 0:
+                f = os.path.join(png_dir, f"{prefix}-ct-nearest-L0.png")  # the reference
+                title = f"{prefix} reference"
+            else:
+                lev = ks[j - 1] + dl
+                f = os.path.join(png_dir, f"{prefix}-{stem}-L{lev}.png")
+                title = f"{prefix} {name} L{lev}"
+            if os.path.exists(f):
+                ax.imshow(mpimg.imread(f))
+                ok = True
+            ax.set_title(title, fontsize=7)
+    if not ok:
+        plt.close(fig)
+        return []
+    fig.suptitle(f"split at level k (new, old) vs trilinear at k − 1\n{command}", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(outdir, "ct_levels.png"), dpi=90)
+    plt.close(fig)
+    return ["ct_levels.png"]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("results")
@@ -469,6 +662,15 @@ def main():
         et = effects_table(rows, scene)
         if et:
             g += [f"### Effects — {scene} scene (split, leaf cut)", "", et, ""]
+    ct = ct_section(rows)
+    if ct:
+        made += ct_figures(rows, a.figures, a.command)
+        if a.pngs:
+            made += ct_montage(a.pngs, a.figures, a.command)
+        g += ["### CT-like data: split at level k vs trilinear at k − 1, old and new construction", "", ct, ""]
+        for f in ("ct_error_vs_bytes.png", "ct_pareto.png", "ct_levels.png"):
+            if f in made:
+                g += [f"![{f}]({rel}/{f})", ""]
     rt = real_tables(rows)
     if rt:
         g += ["### Real volumes: silhouettes per level, bleeding, split fractions", ""]

@@ -7,7 +7,12 @@
 # markers) and docs/accuracy/*.png with bench/accuracy_sweep.py.
 #
 #   bench/accuracy_sweep.sh [--build DIR] [--dims 128] [--width 320] [--height 240]
-#                           [--repeat 3] [--no-real] [--real-only] [--out DIR] [--no-report]
+#                           [--repeat 3] [--no-real] [--real-only] [--no-ct] [--ct-only]
+#                           [--out DIR] [--no-report]
+#
+# --ct-only: only the CT-like section (configs/synth/ct-soft*.toml, bonsai): the old (threshold,
+# the paper's) and the new (error-fitted) intensity construction side by side, appended to an
+# existing results file.
 #
 # Default: 128³ scenes, 320×240 frames, the three real volumes: about 70 s on 2 cores (measured).
 # Every figure in docs/ACCURACY.md names this command (with its sizes).
@@ -21,6 +26,7 @@ height=240
 repeat=3
 real=1
 scenes=1
+ct=1
 report=1
 out="$here/out/accuracy"
 while [[ $# -gt 0 ]]; do
@@ -32,6 +38,8 @@ while [[ $# -gt 0 ]]; do
     --repeat) repeat="$2"; shift 2 ;;
     --no-real) real=0; shift ;;
     --real-only) scenes=0; shift ;;
+    --no-ct) ct=0; shift ;;
+    --ct-only) scenes=0; real=0; ct=1; shift ;;
     --no-report) report=0; shift ;;
     --out) out="$2"; shift 2 ;;
     *) echo "accuracy_sweep.sh: unknown argument $1" >&2; exit 2 ;;
@@ -44,6 +52,9 @@ mkdir -p "$out"
 results="$out/results.jsonl"
 work="$out/work"
 if [[ $scenes == 1 ]]; then rm -f "$results"; fi
+if [[ $scenes == 0 && $real == 0 && -f "$results" ]]; then  # --ct-only: replace the CT rows
+  python3 -c 'import json,sys; p=sys.argv[1]; rows=[l for l in open(p) if l.strip() and not json.loads(l)["tag"].startswith("ct")]; open(p,"w").writelines(rows)' "$results"
+fi
 start=$(date +%s)
 common=(--width "$width" --height "$height" --work "$work" --out "$results")
 run() { echo "+ svx-accuracy $*" >&2; "$tool" "$@"; }
@@ -68,6 +79,8 @@ if [[ $scenes == 1 ]]; then
     if [[ $scene == intensity ]]; then
       # Separation threshold (paper: 10 on 8-bit data) and the 2-means solver.
       for t in 2 5 20 40 80; do run "${s[@]}" --tag "threshold$t" --recon split --threshold "$t"; done
+      # The paper's construction (split wherever 2-means separates; dominant inner values).
+      run "${s[@]}" --tag old --recon split --construction threshold --inner-resample dominant
       for i in 1 2 4; do run "${s[@]}" --tag "lloyd$i" --recon split --iterations "$i"; done
       run "${s[@]}" --tag exact --recon split --solver exact
     fi
@@ -94,6 +107,39 @@ if [[ $real == 1 ]]; then
   run volume "$here/data/torsoLabel.nii.gz" "${d[@]}" --kind label --extinction 0.05
   run scene --scene labels --dims "$dims" --repeat "$repeat" "${common[@]}" --tag default-cut \
     --recon split,nearest,linear --keep-constant-leaves --no-planes --tolerances 1
+fi
+if [[ $ct == 1 ]]; then
+  # CT-like data (issue 15): soft gradients, blur, noise, thin features, anisotropic voxels.
+  svx="$build/app/svx"
+  [[ -x "$svx" ]] || { echo "accuracy_sweep.sh: $svx not built (ninja -C $build svx)" >&2; exit 2; }
+  inputs=()
+  for scene in ct-soft ct-soft-iso; do
+    vol="$work/synth/$scene.nhdr"
+    if [[ ! -f "$vol" || "$here/configs/synth/$scene.toml" -nt "$vol" ]]; then
+      mkdir -p "$work/synth"
+      "$svx" synth "$here/configs/synth/$scene.toml" -o "$vol" >&2
+    fi
+    inputs+=("$vol")
+  done
+  inputs+=("$here/data/bonsai.nii.gz")
+  c=("${common[@]}" --repeat 1 --kind intensity --no-planes)
+  for vol in "${inputs[@]}"; do
+    # New (default): error-fitted split voxels, mean inner resampling; the baselines.
+    run volume "$vol" "${c[@]}" --recon split,nearest,linear --tag ct --png-dir "$out/png"
+    # Old: the paper's threshold rule with dominant inner values (format 1.1's construction).
+    run volume "$vol" "${c[@]}" --recon split --construction threshold --inner-resample dominant \
+      --tag ct-old --png-dir "$out/png"
+    # Ablations: which half of the change does what.
+    run volume "$vol" "${c[@]}" --recon split --inner-resample dominant --tag ct-error-dominant
+    run volume "$vol" "${c[@]}" --recon split --inner-construction threshold --tag ct-inner-threshold
+    run volume "$vol" "${c[@]}" --recon split --inner-values mean --tag ct-inner-mean
+  done
+  vol="${inputs[0]}"  # knobs of the new construction, on the anisotropic phantom
+  for mg in 0 0.3; do run volume "$vol" "${c[@]}" --recon split --margin "$mg" --tag "ct-margin$mg"; done
+  run volume "$vol" "${c[@]}" --recon split --no-partial-volume --tag ct-midgap
+  run volume "$vol" "${c[@]}" --recon split -M 0 --tag ct-M0
+  run volume "$vol" "${c[@]}" --recon split -M 0 --construction threshold --inner-resample dominant \
+    --tag ct-old-M0
 fi
 echo "accuracy_sweep.sh: measurements took $(( $(date +%s) - start )) s" >&2
 

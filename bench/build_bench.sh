@@ -8,9 +8,13 @@
 #   split-1r2t    split build, 1 rank × 2 threads             → thread scaling
 #   nearest-1r1t  nearest pyramid, linear-1r1t linear pyramid → the split/linear cost ratio
 #   split-limit   split build, 1 rank × 2 threads, --memory-limit (volume ≥ 4× the limit) → peak RSS
+#   fixture-error-1t / fixture-threshold-1t   intensity only: the single-process build
+#                 (bench/fixture_build.cpp, 1 thread) with the new error-fitted construction and
+#                 the paper's threshold rule, side by side (issue 15)
 # Every build's content CRC is recorded: the split builds must agree.
 #
-#   bench/build_bench.sh            env: DIMS (1280 → 2.1 Gvoxel), LIMIT (256M), OUT, WORK, BIN
+#   bench/build_bench.sh            env: DIMS (1280 → 2.1 Gvoxel), LIMIT (256M), OUT, WORK, BIN,
+#                                   KINDS ("label intensity"), RUNS (all; e.g. "split-1r1t fixture")
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 DIMS=${DIMS:-1280}
@@ -50,16 +54,20 @@ timed() {  # runs "$@", prints wall seconds
   python3 -c "print($t1 - $t0)"
 }
 
-for kind in label intensity; do
+KINDS=${KINDS:-label intensity}
+RUNS=${RUNS:-all}
+wanted() { [[ $RUNS == all || " $RUNS " == *" $1 "* ]]; }
+for kind in $KINDS; do
   vol=$WORK/$kind-$DIMS.nhdr
   if [[ ! -f $vol ]]; then
     echo "[build_bench] generating ${DIMS}³ $kind volume"
     "$BIN/svx" synth --preset intersecting --dims "$DIMS" --kind "$kind" -o "$vol" >>"$OUT/log.txt"
   fi
   echo "[build_bench] $kind: io floor"
-  record "$kind" io-floor "$(timed "$BIN/svx" info "$vol" --stats)" -
+  wanted io-floor && record "$kind" io-floor "$(timed "$BIN/svx" info "$vol" --stats)" -
   build() {  # name [mpirun prefix…] -- flags…
     local name=$1; shift
+    wanted "$name" || return 0
     local prefix=()
     while [[ $1 != -- ]]; do prefix+=("$1"); shift; done
     shift
@@ -76,6 +84,15 @@ for kind in label intensity; do
   build nearest-1r1t -- --threads 1 --reconstruction nearest
   build linear-1r1t -- --threads 1 --reconstruction linear
   build split-limit -- --threads 2 --memory-limit "$LIMIT"
+  if [[ $kind == intensity ]] && wanted fixture; then
+    for construction in error threshold; do
+      name=fixture-$construction-1t
+      echo "[build_bench] $kind: $name"
+      s=$(timed "$(dirname "$BIN")/bench/svx_fixture_build" "$vol" --kind "$kind" --threads 1 \
+            --construction "$construction" -o "$WORK/$kind-$name.svxdb")
+      record "$kind" "$name" "$s" -
+    done
+  fi
   rm -f "$WORK"/$kind-*.svxdb
 done
 
@@ -93,6 +110,11 @@ with open(sys.argv[2], "w") as f:
         f.write(f"| {r['kind']} | {r['run']} | {r['seconds']:.1f} | {r['mvoxels_per_s']:.1f} | {rss} | {out} | {split} | {r.get('content_crc','–')} |\n")
     for kind in ("label", "intensity"):
         by = {r["run"]: r for r in rows if r["kind"] == kind}
+        if {"fixture-error-1t", "fixture-threshold-1t"} <= by.keys():
+            e, t = by["fixture-error-1t"], by["fixture-threshold-1t"]
+            f.write(f"\n**{kind}, construction** (1 thread): error-fitted {e['mvoxels_per_s']:.1f} Mvoxel/s, "
+                    f"threshold (the paper's) {t['mvoxels_per_s']:.1f} Mvoxel/s: new / old time = "
+                    f"{e['seconds']/t['seconds']:.2f}×\n")
         if not {"split-1r1t", "split-2r1t", "linear-1r1t"} <= by.keys(): continue
         crcs = {by[k]["content_crc"] for k in by if k.startswith("split")}
         f.write(f"\n**{kind}**: {by['split-1r1t']['mvoxels_per_s']:.1f} Mvoxel/s per core (1 rank × 1 thread); "

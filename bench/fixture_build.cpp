@@ -3,6 +3,9 @@
 // have a GPU but no MPI runtime (bench/render_gpu.sh). Not a user tool: users run svx-build.
 //
 //   svx_fixture_build INPUT -o OUT.svxdb [--kind label|intensity] [--reconstruction split|nearest|linear]
+//                     [--construction error|threshold] [--threads N]
+// --construction: intensities' split construction (core/split_construction.h): error (the
+// default) or threshold (the paper's rule with dominant inner values), for bench/build_bench.sh.
 
 #include <tbb/global_control.h>
 
@@ -18,13 +21,15 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"single-process split-voxel build for benchmark fixtures"};
-  std::string input, output, kind = "label", reconstruction = "split";
+  std::string input, output, kind = "label", reconstruction = "split", construction = "error";
   int threads = 0;
   app.add_option("input", input)->required();
   app.add_option("-o,--output", output)->required();
   app.add_option("--kind", kind);
   app.add_option("--reconstruction", reconstruction);
   app.add_option("--threads", threads);
+  app.add_option("--construction", construction, "intensities: error or threshold")
+      ->check(CLI::IsMember({"error", "threshold"}));
   CLI11_PARSE(app, argc, argv);
   try {
     std::optional<tbb::global_control> limit;
@@ -34,6 +39,10 @@ int main(int argc, char** argv) {
     config.reconstruction = reconstruction == "linear"    ? svx::Reconstruction::kLinear
                             : reconstruction == "nearest" ? svx::Reconstruction::kNearest
                                                           : svx::Reconstruction::kSplit;
+    if (construction == "threshold") {
+      config.split.choice = config.split.inner_choice = svx::SplitChoice::kThreshold;
+      config.split.inner_resample = svx::InnerResample::kDominant;
+    }
     const auto reader = svx::open_volume(input);
     svx::DatabaseWriter db(output, svx::make_database_header(reader->info(), config), true);
     const svx::BuildReport report = svx::build_octree(*reader, config, db, {}, output + ".work");

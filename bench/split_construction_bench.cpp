@@ -1,5 +1,6 @@
 // Cost of one split voxel: label statistics and 2-means construction for each N and M, Lloyd
-// against the exact solver, and the plane encoder. Blocks are cut from a smooth random field
+// against the exact solver, the error-fitted intensity construction (default) against the
+// paper's threshold rule, and the plane encoder. Blocks are cut from a smooth random field
 // with a sharp interface, so every outcome (constant, inseparable, split) occurs.
 //
 //   build/bench/svx_primitive_bench --benchmark_min_time=0.2
@@ -40,8 +41,10 @@ std::vector<std::vector<uint16_t>> make_blocks(const SplitParams& p, bool labels
   return blocks;
 }
 
-void run(benchmark::State& state, bool labels, TwoMeansSolver solver) {
+void run(benchmark::State& state, bool labels, TwoMeansSolver solver,
+         SplitChoice choice = SplitChoice::kError) {
   SplitParams p;
+  p.choice = choice;
   p.block_width = int(state.range(0));
   p.overlap = int(state.range(1));
   p.solver = solver;
@@ -61,11 +64,16 @@ void run(benchmark::State& state, bool labels, TwoMeansSolver solver) {
 void BM_LabelSplit(benchmark::State& s) { run(s, true, TwoMeansSolver::kLloyd); }
 void BM_IntensityLloyd(benchmark::State& s) { run(s, false, TwoMeansSolver::kLloyd); }
 void BM_IntensityExact(benchmark::State& s) { run(s, false, TwoMeansSolver::kExact); }
+// The paper's rule (SplitChoice::kThreshold), for the cost of the error-fitted default.
+void BM_IntensityLloydThreshold(benchmark::State& s) {
+  run(s, false, TwoMeansSolver::kLloyd, SplitChoice::kThreshold);
+}
 
 #define SVX_NM_ARGS ArgsProduct({{2, 4}, {0, 1, 2}})
 BENCHMARK(BM_LabelSplit)->SVX_NM_ARGS;
 BENCHMARK(BM_IntensityLloyd)->SVX_NM_ARGS;
 BENCHMARK(BM_IntensityExact)->SVX_NM_ARGS;
+BENCHMARK(BM_IntensityLloydThreshold)->SVX_NM_ARGS;
 
 void BM_EncodePlane(benchmark::State& state) {
   std::mt19937 rng(1);

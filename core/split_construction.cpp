@@ -9,7 +9,6 @@
 #include "core/plane_codec.h"
 #include "core/two_means.h"
 
-
 namespace svx {
 namespace {
 
@@ -64,6 +63,184 @@ void accumulate_classes(std::span<const uint16_t> block, int edge, InF in_front,
   }
   f = {uint64_t(fc), fx, fy, fz};
   b = {uint64_t(bc), bx, by, bz};
+}
+
+// The N³ samples a split voxel stands for (the centre of the block), with their integer sums.
+struct OwnSamples {
+  int count = 0;
+  std::array<uint16_t, 64> value{};
+  std::array<uint8_t, 64> x{}, y{}, z{};  // sample indices within the split voxel, 0..N−1
+  int64_t sum = 0;
+  int64_t sum_squares = 0;
+};
+
+OwnSamples own_samples(std::span<const uint16_t> block, const SplitParams& p) {
+  OwnSamples o;
+  const int n = p.block_width, m = p.overlap, e = p.samples_per_edge();
+  for (int z = 0; z < n; ++z) {
+    for (int y = 0; y < n; ++y) {
+      const uint16_t* row =
+          &block[std::size_t(m) +
+                 std::size_t(e) * (std::size_t(y + m) + std::size_t(e) * std::size_t(z + m))];
+      for (int x = 0; x < n; ++x, ++o.count) {
+        const uint16_t v = row[x];
+        o.value[std::size_t(o.count)] = v;
+        o.x[std::size_t(o.count)] = uint8_t(x);
+        o.y[std::size_t(o.count)] = uint8_t(y);
+        o.z[std::size_t(o.count)] = uint8_t(z);
+        o.sum += v;
+        o.sum_squares += int64_t(v) * v;
+      }
+    }
+  }
+  return o;
+}
+
+// Rounded mean (half up) of `count` values summing to `sum`.
+uint16_t rounded_mean(int64_t sum, int64_t count) {
+  return uint16_t((2 * sum + count) / (2 * count));
+}
+
+// Σ (v − c)² of values with sum s and sum of squares q: exact in 64 bits (≤ 64 · 65535²).
+int64_t squared_error(int64_t count, int64_t s, int64_t q, int64_t c) {
+  return q - 2 * c * s + count * c * c;
+}
+
+// A unit normal of the least-squares linear fit of the block's values (the direction in which
+// they grow), from integer moments; false for a block with no linear trend.
+bool gradient_normal(std::span<const uint16_t> block, int edge, Plane& out) {
+  int64_t s = 0, sx = 0, sy = 0, sz = 0;
+  std::size_t i = 0;
+  for (int z = 0; z < edge; ++z) {
+    for (int y = 0; y < edge; ++y) {
+      for (int x = 0; x < edge; ++x, ++i) {
+        const int64_t v = block[i];
+        s += v, sx += v * x, sy += v * y, sz += v * z;
+      }
+    }
+  }
+  // Σ v·(x − x̄) = Σ v·x − S·(edge − 1)/2, times 2 to stay in integers.
+  const int64_t c = edge - 1;
+  const double gx = double(2 * sx - s * c), gy = double(2 * sy - s * c),
+               gz = double(2 * sz - s * c);
+  const double len = std::sqrt(gx * gx + gy * gy + gz * gz);
+  if (!(len > 0.0)) return false;
+  out = Plane{float(gx / len), float(gy / len), float(gz / len), 0.0f};
+  return true;
+}
+
+// SplitChoice::kError (core/split_construction.h): fits F, B and the plane offset to the
+// block's own N³ samples along each candidate normal, and keeps the best split only if it is
+// better than uniform by the margin. Candidates in order (ties → the earlier one): the 2-means
+// barycentre normal, the values' gradient, the three axes.
+SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candidates,
+                               const SplitParams& p, int iterations) {
+  const int64_t n = o.count;
+  const uint16_t mean = rounded_mean(o.sum, n);
+  const int64_t uniform_error = squared_error(n, o.sum, o.sum_squares, mean);
+  const SplitResult uniform{SplitVoxel::uniform(mean), SplitOutcome::kNotBetter, iterations};
+  if (uniform_error == 0) return uniform;
+  // eps keeps the plane farther from every own sample than the plane code's rounding can move
+  // it (kClassificationBound, in block units), so the encoded plane classifies them as chosen.
+  const double eps = 1.5 * double(kClassificationBound) * double(p.block_width);
+  int64_t best_error = 0;
+  bool found = false;
+  uint16_t best_f = 0, best_b = 0;
+  Plane best_normal;
+  double best_lo = 0, best_hi = 0;
+  uint16_t best_vl = 0, best_vh = 0;
+  int best_cut = 0;
+  std::array<uint8_t, 64> best_order{};
+  std::array<double, 64> proj;
+  std::array<uint8_t, 64> order;
+  for (const Plane& normal : candidates) {
+    // Projections on the normal, in voxels from the split voxel's corner (centre i + 0.5).
+    for (int i = 0; i < o.count; ++i) {
+      const auto k = std::size_t(i);
+      proj[k] = double(normal.nx) * (o.x[k] + 0.5) + double(normal.ny) * (o.y[k] + 0.5) +
+                double(normal.nz) * (o.z[k] + 0.5);
+      order[k] = uint8_t(i);
+    }
+    // Insertion sort by projection, ties by index: at most 64 values, deterministic.
+    for (int i = 1; i < o.count; ++i) {
+      const uint8_t cur = order[std::size_t(i)];
+      int j = i;
+      while (j > 0 &&
+             (proj[order[std::size_t(j - 1)]] > proj[cur] ||
+              (proj[order[std::size_t(j - 1)]] == proj[cur] && order[std::size_t(j - 1)] > cur))) {
+        order[std::size_t(j)] = order[std::size_t(j - 1)];
+        --j;
+      }
+      order[std::size_t(j)] = cur;
+    }
+    // Every cut between projections at least 2·eps apart: [0, c) is B (below), [c, n) is F.
+    int64_t below_sum = 0, below_squares = 0;
+    for (int c = 1; c < o.count; ++c) {
+      const uint16_t v = o.value[order[std::size_t(c - 1)]];
+      below_sum += v;
+      below_squares += int64_t(v) * v;
+      const double lo = proj[order[std::size_t(c - 1)]], hi = proj[order[std::size_t(c)]];
+      if (!(hi - lo > 2.0 * eps)) continue;
+      const int64_t above_sum = o.sum - below_sum, above_squares = o.sum_squares - below_squares;
+      const uint16_t b = rounded_mean(below_sum, c), f = rounded_mean(above_sum, n - c);
+      const int64_t err = squared_error(c, below_sum, below_squares, b) +
+                          squared_error(n - c, above_sum, above_squares, f);
+      if (!found || err < best_error) {
+        found = true;
+        best_error = err;
+        best_f = f;
+        best_b = b;
+        best_normal = normal;
+        best_lo = lo;
+        best_hi = hi;
+        best_vl = o.value[order[std::size_t(c - 1)]];
+        best_vh = o.value[order[std::size_t(c)]];
+        best_cut = c;
+        best_order = order;
+      }
+    }
+  }
+  // Medians instead of means (SplitValues::kMedian): the lower median of each side's values;
+  // the error is then recomputed for the decision.
+  if (found && p.side_values == SplitValues::kMedian) {
+    auto side_median = [&](int begin, int end) {
+      std::array<uint16_t, 64> v;
+      const int count = end - begin;
+      for (int i = 0; i < count; ++i)
+        v[std::size_t(i)] = o.value[best_order[std::size_t(begin + i)]];
+      std::sort(v.begin(), v.begin() + count);
+      return v[std::size_t((count - 1) / 2)];
+    };
+    best_b = side_median(0, best_cut);
+    best_f = side_median(best_cut, o.count);
+    best_error = 0;
+    for (int i = 0; i < o.count; ++i) {
+      const int64_t r = i < best_cut ? best_b : best_f;
+      const int64_t v = o.value[best_order[std::size_t(i)]];
+      best_error += (v - r) * (v - r);
+    }
+  }
+  // Keep the split only where it is better than uniform by the margin (exact in double: the
+  // errors are integers below 2^53).
+  if (!found || best_f == best_b ||
+      !(double(best_error) < (1.0 - p.split_margin) * double(uniform_error))) {
+    return uniform;
+  }
+  // The plane inside the gap [lo, hi] next to the cut: where the values of those two samples
+  // cross (F + B) / 2, else the middle; within the middle 80 % and eps of both samples.
+  double t = 0.5;
+  if (p.partial_volume) {
+    const double mid = 0.5 * (double(best_f) + double(best_b));
+    const double vl = best_vl, vh = best_vh;
+    if ((vl - mid) * (vh - mid) < 0.0) t = (mid - vl) / (vh - vl);
+    t = std::clamp(t, 0.1, 0.9);
+  }
+  const double cut = std::clamp(best_lo + t * (best_hi - best_lo), best_lo + eps, best_hi - eps);
+  const Plane& nn = best_normal;
+  const double d =
+      0.5 * (double(nn.nx) + double(nn.ny) + double(nn.nz)) - cut / double(p.block_width);
+  return {SplitVoxel{best_f, best_b, Plane{nn.nx, nn.ny, nn.nz, float(d)}}, SplitOutcome::kSplit,
+          iterations};
 }
 
 bool all_equal(std::span<const uint16_t> block) {
@@ -137,8 +314,51 @@ SplitResult construct_label_split(std::span<const uint16_t> block, const SplitPa
   return {SplitVoxel{front, back, plane}, SplitOutcome::kSplit, 0};
 }
 
-SplitResult construct_intensity_split(std::span<const uint16_t> block,
-                                      const SplitParams& params) {
+namespace {
+
+// SplitChoice::kError: 2-means over the whole block proposes the normal (as in the paper);
+// the values, the offset and the decision come from the block's own samples.
+SplitResult construct_intensity_split_by_error(std::span<const uint16_t> block,
+                                               const SplitParams& params, uint16_t lo,
+                                               uint16_t hi) {
+  const OwnSamples own = own_samples(block, params);
+  const SplitVoxel uniform = SplitVoxel::uniform(rounded_mean(own.sum, own.count));
+  if (double(hi - lo) < params.separation_threshold) {
+    return {uniform, SplitOutcome::kInseparableValues, 0};
+  }
+  thread_local ValueHistogram histogram;
+  histogram.build(block, lo, hi);
+  const TwoMeans m = params.solver == TwoMeansSolver::kExact
+                         ? exact_two_means(histogram)
+                         : lloyd_two_means(histogram, params.max_iterations);
+  if (m.high_mean - m.low_mean < params.separation_threshold) {
+    return {uniform, SplitOutcome::kInseparableValues, m.iterations};
+  }
+  const uint16_t split = uint16_t(m.high_from);
+  ClassMoments f, b;
+  accumulate_classes(
+      block, params.samples_per_edge(), [split](uint16_t v) { return v >= split; },
+      [](uint16_t) { return true; }, f, b);
+  Plane plane;
+  if (!plane_from_moments(f, b, params, plane)) {
+    return {uniform, SplitOutcome::kCoincidentBarycentres, m.iterations};
+  }
+  std::array<Plane, 5> candidates;
+  std::size_t count = 0;
+  candidates[count++] = plane;
+  if (gradient_normal(block, params.samples_per_edge(), candidates[count])) ++count;
+  if (params.axis_candidates) {
+    candidates[count++] = Plane{1.0f, 0.0f, 0.0f, 0.0f};
+    candidates[count++] = Plane{0.0f, 1.0f, 0.0f, 0.0f};
+    candidates[count++] = Plane{0.0f, 0.0f, 1.0f, 0.0f};
+  }
+  return fit_to_own_samples(own, std::span<const Plane>(candidates.data(), count), params,
+                            m.iterations);
+}
+
+}  // namespace
+
+SplitResult construct_intensity_split(std::span<const uint16_t> block, const SplitParams& params) {
   assert(block.size() == std::size_t(params.sample_count()));
   uint16_t lo = block[0], hi = block[0];
   for (uint16_t v : block) {
@@ -146,6 +366,8 @@ SplitResult construct_intensity_split(std::span<const uint16_t> block,
     hi = std::max(hi, v);
   }
   if (lo == hi) return {SplitVoxel::uniform(lo), SplitOutcome::kConstant, 0};
+  if (params.choice == SplitChoice::kError)
+    return construct_intensity_split_by_error(block, params, lo, hi);
   // One cumulative histogram: Lloyd steps become lookups and every median a binary search.
   thread_local ValueHistogram histogram;
   histogram.build(block, lo, hi);

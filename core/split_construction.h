@@ -14,6 +14,22 @@
 // → uniform with the median of the block; otherwise samples are classified by cluster and the
 // label rule applies with F = median of the high cluster, B = median of the low cluster
 // (coincident barycentres → uniform with the median of the larger cluster).
+//
+// Intensities, SplitChoice::kError (the default since 2026-12-16, docs/ACCURACY.md "Split
+// voxels on CT-like data"): the 2-means plane above only proposes a normal. The split voxel
+// is then fitted to the N³ samples it stands for (not the overlap): along that normal every
+// cut between two distinct sample projections is tried, F and B are the rounded means of the
+// samples on each side, and the cut with the least squared error wins (ties → the lowest cut).
+// The split is kept only if that error is below (1 − split_margin) × the error of the uniform
+// voxel, whose value is the rounded mean of the N³ samples; otherwise the voxel is uniform
+// with that mean. Inside the winning gap the plane sits where the values of the two samples
+// next to it cross (F + B) / 2 (partial volume: a boundary sample's value says how far the
+// edge is), clamped to the middle 80 % of the gap so the classification stays the chosen one.
+// Candidate normals: the 2-means barycentre normal, the least-squares gradient of the block's
+// values, and the three axes (ties → the earlier). At inner levels F and B are the lower
+// medians of the two sides instead of the means (SplitParams::inner_side_values).
+// Integer sums, exact integer errors and fixed tie rules: deterministic like the rest.
+// SplitChoice::kThreshold is the paper's rule above (kept for comparison: --construction).
 
 #include <cstdint>
 #include <span>
@@ -27,6 +43,23 @@ enum class TwoMeansSolver : uint8_t {
   kExact = 1,
 };
 
+enum class SplitChoice : uint8_t {
+  kThreshold = 0,  // the paper: split wherever 2-means separates by the threshold
+  kError = 1,      // split only where it reconstructs the block's own samples better
+};
+
+// How an inner level resamples its children's split voxels (core/dominant_value.h).
+enum class InnerResample : uint8_t {
+  kDominant = 0,  // the value that covers more of the region: F or B (labels always)
+  kMean = 1,      // intensities: the covered fractions' mean of F and B (a box filter)
+};
+
+// kError: the values of the two sides of the fitted cut.
+enum class SplitValues : uint8_t {
+  kMean = 0,    // rounded means: least squares on the samples (the leaves)
+  kMedian = 1,  // lower medians: keeps pure values at blurred edges (the inner levels)
+};
+
 struct SplitParams {
   int block_width = 2;                   // N: 2 or 4
   int overlap = 2;                       // M: 0, 1 or 2
@@ -34,6 +67,19 @@ struct SplitParams {
   int max_iterations = 32;               // Lloyd cap (assignment steps)
   TwoMeansSolver solver = TwoMeansSolver::kLloyd;
   double min_barycentre_distance = 0.1;  // voxels; closer barycentres → not separable
+  // Intensities only (labels always use the rule of the paper and the dominant value).
+  SplitChoice choice = SplitChoice::kError;
+  // The inner levels' (BuildConfig::inner_split). Their grid is already a box-filtered mean
+  // (inner_resample); fitted there with side means it blurs level after level, so the inner
+  // levels fit the cut and decide by error but keep side medians (inner_side_values), which
+  // stay pure at blurred edges (docs/ACCURACY.md measures the alternatives).
+  SplitChoice inner_choice = SplitChoice::kError;
+  double split_margin = 0.1;  // kError: required relative error reduction over uniform
+  bool partial_volume = true;  // kError: plane at the (F + B) / 2 crossing, not mid-gap
+  bool axis_candidates = true;  // kError: the three axes are candidate normals too
+  SplitValues side_values = SplitValues::kMean;  // kError, the leaves
+  SplitValues inner_side_values = SplitValues::kMedian;  // kError, the inner levels
+  InnerResample inner_resample = InnerResample::kMean;
 
   int samples_per_edge() const { return block_width + 2 * overlap; }
   int sample_count() const { return samples_per_edge() * samples_per_edge() * samples_per_edge(); }
@@ -45,6 +91,7 @@ enum class SplitOutcome : uint8_t {
   kInseparableValues = 1,     // intensities: cluster means closer than the threshold
   kCoincidentBarycentres = 2, // the two classes are not linearly separable
   kSplit = 3,
+  kNotBetter = 4,  // SplitChoice::kError: the fitted split is not better than uniform by the margin
 };
 
 struct SplitResult {

@@ -29,6 +29,8 @@ struct BuildConfig {
   SplitParams inner_split() const {
     SplitParams p = split;
     p.overlap = inner_overlap;
+    p.choice = split.inner_choice;
+    p.side_values = split.inner_side_values;
     return p;
   }
 

@@ -85,6 +85,12 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
       {"max_iterations", s.max_iterations},
       {"solver", s.solver == TwoMeansSolver::kExact ? "exact" : "lloyd"},
       {"min_barycentre_distance", s.min_barycentre_distance},
+      {"construction", s.choice == SplitChoice::kError ? "error" : "threshold"},
+      {"inner_construction", s.inner_choice == SplitChoice::kError ? "error" : "threshold"},
+      {"split_margin", s.split_margin},
+      {"inner_side_values", s.inner_side_values == SplitValues::kMedian ? "median" : "mean"},
+      {"partial_volume", s.partial_volume},
+      {"inner_resample", s.inner_resample == InnerResample::kMean ? "mean" : "dominant"},
       {"f32_range", config.f32_range ? nlohmann::json{config.f32_range->first, config.f32_range->second}
                                      : nlohmann::json()},
       {"f32_bits", config.f32_bits},

@@ -144,7 +144,9 @@ void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, 
           }
         }
         const float lo[3] = {ax.lo, ay.lo, az.lo}, hi[3] = {ax.hi, ay.hi, az.hi};
-        samples.at(x, y, z) = dominant_value(v, lo, hi);
+        samples.at(x, y, z) = params.inner_resample == InnerResample::kMean
+                                  ? covered_mean_value(v, lo, hi)
+                                  : dominant_value(v, lo, hi);
       }
     }
   });

@@ -226,7 +226,9 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
       nodes[std::size_t(i)] = finish(c, key, brick, &children);
       return;
     }
-    const SplitParams params = c.config.inner_split();
+    SplitParams params = c.config.inner_split();
+    // Labels are never averaged: the mean of two labels is a label that is not there.
+    if (c.config.value_kind == ValueKind::kLabel) params.inner_resample = InnerResample::kDominant;
     with_scratch(scratch, s, params, [&](BrickSamples& bs) {
       fill_inner_samples(children, layout, key, params, bs);
       nodes[std::size_t(i)] =

@@ -13,18 +13,26 @@ namespace svx::synth {
 double Scene::value_at(Vec3 p) const {
   if (!smooth()) {
     const int index = shape_index_at(p);
-    return index < 0 ? background : shapes[static_cast<std::size_t>(index)].value;
+    return index < 0 ? background_at(p) : shape_value(shapes[static_cast<std::size_t>(index)], p);
   }
-  double value = background;
+  double value = background_at(p);
   for (const SceneShape& s : shapes) {
     const double coverage = smooth_coverage(signed_distance(s.shape, p), smooth_width);
-    if (coverage > 0.0) value = blend(value, s.value, coverage);
+    if (coverage > 0.0) value = blend(value, shape_value(s, p), coverage);
   }
   return value;
 }
 
+bool Scene::has_gradients() const {
+  if (background_gradient != Vec3{}) return true;
+  for (const SceneShape& s : shapes) {
+    if (s.gradient != Vec3{}) return true;
+  }
+  return false;
+}
+
 uint16_t Scene::voxel(int64_t i, int64_t j, int64_t k) const {
-  double value = value_at(voxel_center(i, j, k));
+  double value = value_at(sample_point(i, j, k));
   if (noisy()) value += noise_sigma * gaussian_noise(seed, i, j, k);
   return quantize(value, max_value());
 }
@@ -73,6 +81,18 @@ std::optional<SceneProblem> Scene::check() const {
   if (!std::isfinite(noise_sigma) || noise_sigma < 0.0) {
     return volume_problem("noise_sigma", "must be a non-negative number");
   }
+  const auto finite = [](Vec3 v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+  };
+  if (!finite(spacing) || !(spacing.x > 0.0) || !(spacing.y > 0.0) || !(spacing.z > 0.0)) {
+    return volume_problem("spacing", "must be three positive numbers");
+  }
+  if (!finite(background_gradient)) {
+    return volume_problem("background_gradient", "must be three finite numbers");
+  }
+  if (labels && background_gradient != Vec3{}) {
+    return volume_problem("background_gradient", "applies to intensity scenes only");
+  }
   // Smoothing or noise would invent labels that exist nowhere in the scene.
   if (labels && smooth_width != 0.0) {
     return volume_problem("smooth_width", "applies to intensity scenes only (must be 0 here)");
@@ -94,6 +114,12 @@ std::optional<SceneProblem> Scene::check() const {
     }
     if (auto what = value_problem(shapes[n].value)) {
       return SceneProblem{index, "value", "'value' " + *what};
+    }
+    if (!finite(shapes[n].gradient)) {
+      return SceneProblem{index, "gradient", "'gradient' must be three finite numbers"};
+    }
+    if (labels && shapes[n].gradient != Vec3{}) {
+      return SceneProblem{index, "gradient", "'gradient' applies to intensity scenes only"};
     }
   }
   return std::nullopt;

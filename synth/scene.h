@@ -16,6 +16,12 @@
 //        coverage = clamp(0.5 - sd / (2 w), 0, 1)
 //    with sd the shape's exact signed distance. The ramp is linear over a band of width 2w
 //    centred on the surface (coverage 0.5 exactly on it).
+//  * Gradients (intensity only): a shape's value, and the background, may vary linearly,
+//        value(p) = value + gradient · (p − volume centre)
+//    (`gradient` per world unit; the volume centre is dims·spacing / 2): the soft ramps of real
+//    CT and MRI. Shapes then paint this field instead of a constant.
+//  * Spacing: voxel (i, j, k) is sampled at ((i+0.5)·sx, (j+0.5)·sy, (k+0.5)·sz), shapes and
+//    smooth_width are in world units, and the header says the spacing (anisotropic CT).
 //  * Then (intensity only) noise: value += noise_sigma * gaussian_noise(seed, i, j, k), see
 //    synth/noise.h. The stored sample is round-half-up(value) clamped to [0, max of type].
 
@@ -35,6 +41,7 @@ struct SceneShape {
   Shape shape;
   // Label or intensity in sample units; labels are integers.
   double value = 1.0;
+  Vec3 gradient{};  // intensity only: value change per world unit, about the volume centre
   friend bool operator==(const SceneShape&, const SceneShape&) = default;
 };
 
@@ -55,6 +62,29 @@ struct Scene {
   double smooth_width = 0.0;  // voxels; intensity only, 0 = sharp
   double noise_sigma = 0.0;   // sample units; intensity only, 0 = none
   uint64_t seed = 1;
+  Vec3 spacing{1.0, 1.0, 1.0};  // world size of a voxel per axis
+  Vec3 background_gradient{};   // intensity only, like SceneShape::gradient
+
+  // The centre of voxel (i, j, k) in world units.
+  Vec3 sample_point(int64_t i, int64_t j, int64_t k) const {
+    return {(static_cast<double>(i) + 0.5) * spacing.x, (static_cast<double>(j) + 0.5) * spacing.y,
+            (static_cast<double>(k) + 0.5) * spacing.z};
+  }
+  Vec3 center() const {
+    return {0.5 * static_cast<double>(dims.x) * spacing.x,
+            0.5 * static_cast<double>(dims.y) * spacing.y,
+            0.5 * static_cast<double>(dims.z) * spacing.z};
+  }
+  // A shape's value (or the background's) at p, gradient included.
+  double shape_value(const SceneShape& s, Vec3 p) const {
+    return s.gradient == Vec3{} ? s.value : s.value + dot(s.gradient, p - center());
+  }
+  double background_at(Vec3 p) const {
+    return background_gradient == Vec3{} ? background
+                                         : background + dot(background_gradient, p - center());
+  }
+  bool has_gradients() const;
+  bool unit_spacing() const { return spacing == Vec3{1.0, 1.0, 1.0}; }
 
   // The continuous value at a world point, before noise and rounding.
   double value_at(Vec3 p) const;

@@ -87,7 +87,8 @@ class Reader {
 void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
   const std::string context = "[volume]";
   r.reject_unknown_keys(
-      t, context, {"dims", "kind", "type", "background", "smooth_width", "noise_sigma", "seed"});
+      t, context, {"dims", "kind", "type", "background", "smooth_width", "noise_sigma", "seed",
+                       "spacing", "background_gradient"});
 
   const toml::node& dims = r.required(t, context, "dims");
   const toml::array* array = dims.as_array();
@@ -122,6 +123,10 @@ void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
   if (const toml::node* n = t.get("noise_sigma")) {
     scene.noise_sigma = r.number(*n, context, "noise_sigma");
   }
+  if (const toml::node* n = t.get("spacing")) scene.spacing = r.vec3(*n, context, "spacing");
+  if (const toml::node* n = t.get("background_gradient")) {
+    scene.background_gradient = r.vec3(*n, context, "background_gradient");
+  }
   if (const toml::node* n = t.get("seed")) {
     const int64_t seed = r.integer(*n, context, "seed");
     if (seed < 0) r.fail(n->source(), context, "'seed' must be a non-negative integer");
@@ -148,22 +153,23 @@ SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& 
 
   SceneShape result;
   if (type == "sphere") {
-    r.reject_unknown_keys(t, context, {"type", "value", "center", "radius"});
+    r.reject_unknown_keys(t, context, {"type", "value", "gradient", "center", "radius"});
     result.shape = Sphere{vec("center"), num("radius")};
   } else if (type == "box") {
-    r.reject_unknown_keys(t, context, {"type", "value", "min", "max"});
+    r.reject_unknown_keys(t, context, {"type", "value", "gradient", "min", "max"});
     result.shape = Box{vec("min"), vec("max")};
   } else if (type == "slab") {
-    r.reject_unknown_keys(t, context, {"type", "value", "normal", "offset", "thickness"});
+    r.reject_unknown_keys(t, context, {"type", "value", "gradient", "normal", "offset", "thickness"});
     result.shape = Slab{direction("normal", vec("normal")), num("offset"), num_or("thickness", 1.0)};
   } else if (type == "torus") {
     r.reject_unknown_keys(t, context,
-                          {"type", "value", "center", "axis", "major_radius", "minor_radius"});
+                          {"type", "value", "gradient", "center", "axis", "major_radius",
+                           "minor_radius"});
     const Vec3 axis =
         t.get("axis") == nullptr ? Vec3{0.0, 0.0, 1.0} : direction("axis", vec("axis"));
     result.shape = Torus{vec("center"), axis, num("major_radius"), num("minor_radius")};
   } else if (type == "shell") {
-    r.reject_unknown_keys(t, context, {"type", "value", "center", "radius", "thickness"});
+    r.reject_unknown_keys(t, context, {"type", "value", "gradient", "center", "radius", "thickness"});
     result.shape = Shell{vec("center"), num("radius"), num_or("thickness", 1.0)};
   } else {
     r.fail(t.get("type")->source(), context,
@@ -171,6 +177,7 @@ SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& 
                        type));
   }
   result.value = num_or("value", 1.0);
+  if (const toml::node* n = t.get("gradient")) result.gradient = r.vec3(*n, context, "gradient");
   return result;
 }
 
@@ -266,6 +273,10 @@ std::string format_scene(const Scene& scene) {
   out += fmt::format("smooth_width = {}\n", format_double(scene.smooth_width));
   out += fmt::format("noise_sigma = {}\n", format_double(scene.noise_sigma));
   out += fmt::format("seed = {}\n", scene.seed);
+  if (!scene.unit_spacing()) out += fmt::format("spacing = {}\n", format_vec3(scene.spacing));
+  if (scene.background_gradient != Vec3{}) {
+    out += fmt::format("background_gradient = {}\n", format_vec3(scene.background_gradient));
+  }
 
   for (const SceneShape& s : scene.shapes) {
     out += fmt::format("\n[[shape]]\ntype = \"{}\"\n", shape_type_name(s.shape));
@@ -286,6 +297,7 @@ std::string format_scene(const Scene& scene) {
                          format_double(shell->radius), format_double(shell->thickness));
     }
     out += fmt::format("value = {}\n", format_value(s.value));
+    if (s.gradient != Vec3{}) out += fmt::format("gradient = {}\n", format_vec3(s.gradient));
   }
   return out;
 }

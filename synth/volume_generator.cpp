@@ -28,6 +28,7 @@ namespace {
 // A shape worth visiting in the current slab, with what its rows need.
 struct ActiveShape {
   const Shape* shape;
+  const SceneShape* entry;
   double value;
   uint16_t sample;  // value quantised, for the label/sharp fast path
   Aabb box;         // bounds() inflated by the smoothing margin
@@ -58,21 +59,25 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
   const uint16_t max = scene.max_value();
   const bool smooth = scene.smooth();
   const bool noisy = scene.noisy();
-  const bool sharp_exact = !smooth && !noisy;
+  const bool graded = scene.has_gradients();
+  const bool sharp_exact = !smooth && !noisy && !graded;
   const double margin = smooth ? scene.smooth_width : 0.0;
+  const Vec3 sp = scene.spacing;
+  const double max_spacing = std::max({sp.x, sp.y, sp.z});
 
-  // Cull by z for the whole range once; rows then test y and their x-extent.
-  const double z_lo = static_cast<double>(row_begin / ny);
-  const double z_hi = static_cast<double>((row_end - 1) / ny + 1);
+  // Cull by z for the whole range once; rows then test y and their x-extent (world units).
+  const double z_lo = static_cast<double>(row_begin / ny) * sp.z;
+  const double z_hi = static_cast<double>((row_end - 1) / ny + 1) * sp.z;
   std::vector<ActiveShape> active;
   for (const SceneShape& s : scene.shapes) {
     Aabb box = bounds(s.shape);
-    const Vec3 m{margin + 1.0, margin + 1.0, margin + 1.0};
+    const Vec3 m{margin + max_spacing, margin + max_spacing, margin + max_spacing};
     box = {box.min - m, box.max + m};
     if (box.max.z < z_lo || box.min.z > z_hi) continue;
-    active.push_back({&s.shape, s.value, quantize(s.value, max), box});
+    active.push_back({&s.shape, &s, s.value, quantize(s.value, max), box});
   }
   const uint16_t background = quantize(scene.background, max);
+  const bool unit = scene.unit_spacing();
 
   tbb::parallel_for(
       tbb::blocked_range<int64_t>(row_begin, row_end),
@@ -87,12 +92,16 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
         for (int64_t row = rows.begin(); row != rows.end(); ++row) {
           const int64_t j = row % ny;
           const int64_t k = row / ny;
-          const Vec3 row_point = voxel_center(0, j, k);
+          const Vec3 row_point = scene.sample_point(0, j, k);
           std::byte* row_out = out + (row - row_begin) * nx * static_cast<int64_t>(sizeof(T));
           if (sharp_exact) {
             std::fill(samples.begin(), samples.end(), background);
-          } else {
+          } else if (scene.background_gradient == Vec3{}) {
             std::fill(values.begin(), values.end(), scene.background);
+          } else {
+            for (int64_t i = 0; i < nx; ++i) {
+              values[static_cast<std::size_t>(i)] = scene.background_at(scene.sample_point(i, j, k));
+            }
           }
           for (const ActiveShape& a : active) {
             if (row_point.y < a.box.min.y || row_point.y > a.box.max.y ||
@@ -101,22 +110,28 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
             }
             const auto extent = x_extent(*a.shape, row_point.y, row_point.z, margin);
             if (!extent) continue;
-            const auto [i0, i1] = index_range(*extent, nx);
+            // index_range works on voxel-centre coordinates i + 0.5.
+            const Interval iv = unit ? *extent : Interval{extent->lo / sp.x, extent->hi / sp.x};
+            const auto [i0, i1] = index_range(iv, nx);
+            const SceneShape& shape_entry = *a.entry;
             // Dispatch on the shape type once per row so the per-voxel test is inlined.
             std::visit(
                 [&](const auto& shape) {
                   for (int64_t i = i0; i < i1; ++i) {
-                    const Vec3 p = voxel_center(i, j, k);
+                    const Vec3 p = scene.sample_point(i, j, k);
                     const auto u = static_cast<std::size_t>(i);
                     if (smooth) {
                       const double c =
                           smooth_coverage(signed_distance(shape, p), scene.smooth_width);
-                      if (c > 0.0) values[u] = blend(values[u], a.value, c);
+                      if (c > 0.0) {
+                        values[u] = blend(values[u],
+                                          graded ? scene.shape_value(shape_entry, p) : a.value, c);
+                      }
                     } else if (contains(shape, p)) {
                       if (sharp_exact) {
                         samples[u] = a.sample;
                       } else {
-                        values[u] = a.value;
+                        values[u] = graded ? scene.shape_value(shape_entry, p) : a.value;
                       }
                     }
                   }
@@ -217,13 +232,13 @@ std::string nhdr_text(const Scene& scene, const std::string& raw_name,
       "type: {}\n"
       "dimension: 3\n"
       "sizes: {} {} {}\n"
-      "spacings: 1 1 1\n"
+      "spacings: {} {} {}\n"
       "endian: little\n"
       "encoding: raw\n"
       "data file: {}\n",
       value_kind_name(scene.kind), scene_name,
       scene.type == VoxelType::kU16 ? "uint16" : "uint8", scene.dims.x, scene.dims.y,
-      scene.dims.z, raw_name);
+      scene.dims.z, scene.spacing.x, scene.spacing.y, scene.spacing.z, raw_name);
 }
 
 }  // namespace

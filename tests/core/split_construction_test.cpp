@@ -36,10 +36,14 @@ std::vector<uint16_t> make_block(const SplitParams& p,
   return block;
 }
 
+// The paper's construction (SplitChoice::kThreshold): these cases pin its rule — F and B are
+// cluster medians, the threshold alone decides. The error-fitted default is covered by
+// tests/stability (StabilityPrimitive.ErrorChoice*).
 SplitParams params(int n, int m) {
   SplitParams p;
   p.block_width = n;
   p.overlap = m;
+  p.choice = SplitChoice::kThreshold;
   return p;
 }
 

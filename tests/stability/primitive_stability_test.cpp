@@ -173,7 +173,8 @@ TEST(StabilityPrimitive, CoincidentBarycentresCheckerboardIsUniform) {
 }
 
 TEST(StabilityPrimitive, CoincidentBarycentresIntensityIsUniformWithAMedian) {
-  const SplitParams p = params(2, 0);
+  SplitParams p = params(2, 0);
+  p.choice = SplitChoice::kThreshold;  // the paper's rule (kError: the mean, below)
   // Two opposite corners high, the rest low: symmetric about the centre.
   const auto b = block_of(p, [](double x, double y, double z) {
     return uint16_t((x < 1 && y < 1 && z < 1) || (x > 1 && y > 1 && z > 1) ? 200 : 20);
@@ -199,7 +200,8 @@ TEST(StabilityPrimitive, OneVoxelSliverLabelIsReproduced) {
 }
 
 TEST(StabilityPrimitive, OneVoxelThinSliverIntensityIsSplit) {
-  const SplitParams p = params(4, 2);
+  SplitParams p = params(4, 2);
+  p.choice = SplitChoice::kThreshold;  // F and B are cluster medians only under the paper's rule
   // A one-voxel plane x ∈ [1, 2) of 240 in 10.
   const auto b = block_of(p, [](double x, double, double) { return uint16_t(x > 1 && x < 2 ? 240 : 10); });
   const SplitResult r = construct_intensity_split(b, p);
@@ -264,7 +266,8 @@ TEST(StabilityPrimitive, OffsetsFarOutsideTheBlockClampWithoutChangingClassifica
 
 TEST(StabilityPrimitive, ExtremeSixteenBitValuesSplitCleanly) {
   for (int n : {2, 4}) {
-    const SplitParams p = params(n, 1);
+    SplitParams p = params(n, 1);
+    p.choice = SplitChoice::kThreshold;  // F and B: cluster medians (the paper's rule)
     const auto b = block_of(p, [](double x, double y, double z) { return uint16_t(x + 0.3 * y - 0.2 * z > 1.0 ? 65535 : 0); });
     const SplitResult r = construct_intensity_split(b, p);
     ASSERT_EQ(r.outcome, SplitOutcome::kSplit);
@@ -367,6 +370,188 @@ TEST(StabilityPrimitive, ConstructionIsIdenticalForAnyThreadCount) {
   };
   const auto one = run(1), two = run(2);
   for (std::size_t i = 0; i < one.size(); ++i) ASSERT_TRUE(same(one[i], two[i])) << i;
+}
+
+// --- SplitChoice::kError (issue 15): the split voxel fitted to the block's own samples. ---
+
+// Σ (v − reconstruction)² over the N³ own samples, with the encoded plane.
+int64_t own_error(const SplitParams& p, const std::vector<uint16_t>& block, const SplitVoxel& v) {
+  const Central c = central(p, block);
+  const SplitVoxel dec{v.front, v.back, v.is_uniform() ? Plane{} : decode_plane(encode_split_plane(v, p))};
+  int64_t e = 0;
+  for (std::size_t i = 0; i < c.v.size(); ++i) {
+    const int64_t r = dec.sharp_value(c.q[3 * i], c.q[3 * i + 1], c.q[3 * i + 2]);
+    e += (r - c.v[i]) * (r - c.v[i]);
+  }
+  return e;
+}
+
+// The uniform alternative: the rounded mean of the own samples, and its error.
+std::pair<uint16_t, int64_t> own_uniform(const SplitParams& p, const std::vector<uint16_t>& block) {
+  const Central c = central(p, block);
+  int64_t sum = 0;
+  for (uint16_t v : c.v) sum += v;
+  const int64_t n = int64_t(c.v.size());
+  const uint16_t mean = uint16_t((2 * sum + n) / (2 * n));
+  return {mean, own_error(p, block, SplitVoxel::uniform(mean))};
+}
+
+// What every kError result must satisfy: finite, deterministic, and a split only where it beats
+// the uniform voxel on the own samples by the margin (with the plane as encoded).
+void expect_error_rule(const SplitParams& p, const std::vector<uint16_t>& block, const SplitResult& r) {
+  EXPECT_TRUE(same(r, construct_intensity_split(block, p)));
+  const auto [mean, uniform_error] = own_uniform(p, block);
+  if (r.voxel.is_uniform()) {
+    EXPECT_EQ(r.voxel.front, mean);
+    return;
+  }
+  ASSERT_TRUE(finite_unit(r.voxel.plane));
+  ASSERT_TRUE(finite_unit(decode_plane(encode_split_plane(r.voxel, p))));
+  EXPECT_LT(double(own_error(p, block, r.voxel)), (1.0 - p.split_margin) * double(uniform_error));
+}
+
+TEST(StabilityPrimitive, ErrorChoiceFlatGradientsAreUniformOrBetterThanUniform) {
+  // Linear ramps in many directions and slopes, 8- and 16-bit ranges: shallow ones (range under
+  // the threshold) are uniform with the mean; steep ones split only where that helps.
+  std::mt19937 rng(21);
+  for (int n : {2, 4})
+    for (int m : {0, 1, 2})
+      for (int t = 0; t < 200; ++t) {
+        const SplitParams p = params(n, m);
+        const double gx = double(int(rng() % 2001) - 1000) / 1000.0, gy = double(int(rng() % 2001) - 1000) / 1000.0,
+                     gz = double(int(rng() % 2001) - 1000) / 1000.0;
+        const double slope = t % 4 == 0 ? 1.0 : double(1 + rng() % 3000) / 10.0;  // per voxel
+        const double base = double(rng() % 2) == 0 ? 128.0 : 30000.0;
+        const auto b = block_of(p, [&](double x, double y, double z) {
+          return uint16_t(std::lround(base + slope * (gx * x + gy * y + gz * z)));
+        });
+        const SplitResult r = construct_intensity_split(b, p);
+        expect_error_rule(p, b, r);
+      }
+}
+
+TEST(StabilityPrimitive, ErrorChoiceExactRampIsUniformWithTheMeanBelowTheThreshold) {
+  const SplitParams p = params(2, 2);
+  // Range 7 over the 6³ block (below 10): uniform with the own samples' rounded mean.
+  const auto b = block_of(p, [](double x, double, double) { return uint16_t(100 + std::floor(x + 2.0)); });
+  const SplitResult r = construct_intensity_split(b, p);
+  ASSERT_TRUE(r.voxel.is_uniform());
+  EXPECT_EQ(r.voxel.front, own_uniform(p, b).first);
+}
+
+TEST(StabilityPrimitive, ErrorChoicePureNoiseSplitsOnlyWhereItPays) {
+  std::mt19937 rng(22);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int splits = 0, blocks = 0;
+  for (int n : {2, 4})
+    for (int m : {0, 2})
+      for (double sigma : {3.0, 40.0, 3000.0})
+        for (int t = 0; t < 150; ++t, ++blocks) {
+          const SplitParams p = params(n, m);
+          const auto b = block_of(p, [&](double, double, double) {
+            return uint16_t(std::clamp(std::lround(32768.0 + sigma * g(rng)), 0L, 65535L));
+          });
+          const SplitResult r = construct_intensity_split(b, p);
+          expect_error_rule(p, b, r);
+          splits += r.voxel.is_uniform() ? 0 : 1;
+        }
+  // Noise below the threshold never splits; the rest may, but only by the rule above.
+  EXPECT_LT(splits, blocks);
+}
+
+TEST(StabilityPrimitive, ErrorChoiceOneVoxelFeatureIsReproducedExactly) {
+  for (int n : {2, 4})
+    for (int m : {0, 1, 2})
+      for (uint16_t hi : {uint16_t(200), uint16_t(65535)}) {
+        const SplitParams p = params(n, m);
+        // One voxel (the central block's corner sample) of `hi` in 10.
+        const auto b = block_of(p, [&](double x, double y, double z) {
+          return uint16_t(x > 0 && x < 1 && y > 0 && y < 1 && z > 0 && z < 1 ? hi : 10);
+        });
+        const SplitResult r = construct_intensity_split(b, p);
+        ASSERT_EQ(r.outcome, SplitOutcome::kSplit) << n << " " << m;
+        expect_error_rule(p, b, r);
+        expect_reproduces(p, b, r);  // F = hi, B = 10, the plane cuts that one sample off
+      }
+}
+
+TEST(StabilityPrimitive, ErrorChoiceExtremeValuesSplitExactlyWithoutOverflow) {
+  for (int n : {2, 4})
+    for (int m : {0, 2}) {
+      const SplitParams p = params(n, m);
+      // 0 and 65535 on either side of an oblique plane through the block: the fit along the
+      // barycentre normal need not separate every sample (F or B may be a mean), but it must
+      // follow the rule, in range, without overflow.
+      const auto b = block_of(p, [&](double x, double y, double z) {
+        return uint16_t(x + 0.5 * y - 0.3 * z > 0.5 * n ? 65535 : 0);
+      });
+      const SplitResult r = construct_intensity_split(b, p);
+      ASSERT_EQ(r.outcome, SplitOutcome::kSplit) << n << " " << m;
+      expect_error_rule(p, b, r);
+      EXPECT_GT(r.voxel.front, 32767);
+      EXPECT_LT(r.voxel.back, 32768);
+      // Along an axis the fit is exact.
+      const auto a = block_of(p, [&](double x, double, double) { return uint16_t(x > 0.5 * n ? 65535 : 0); });
+      const SplitResult ra = construct_intensity_split(a, p);
+      ASSERT_EQ(ra.outcome, SplitOutcome::kSplit) << n << " " << m;
+      EXPECT_EQ(ra.voxel.front, 65535);
+      EXPECT_EQ(ra.voxel.back, 0);
+      EXPECT_EQ(own_error(p, a, ra.voxel), 0) << n << " " << m;
+    }
+}
+
+TEST(StabilityPrimitive, ErrorChoicePartialVolumeEdgePlacesThePlaneInTheGap) {
+  // A sharp edge at x = 2.25 of a 4-wide split voxel, box-filtered: samples at 0.5 and 1.5 are
+  // 0, the one at 2.5 is 75 % of 150 (112), the one at 3.5 is 150. The cut goes between 1.5
+  // and 2.5, and the plane sits where 0 → 112 crosses (F + B) / 2: nearer the true edge than
+  // the middle of the gap (2.0).
+  SplitParams p = params(4, 0);
+  const auto b = block_of(p, [](double x, double, double) { return uint16_t(x < 2.0 ? 0 : (x < 3.0 ? 112 : 150)); });
+  const SplitResult r = construct_intensity_split(b, p);
+  ASSERT_EQ(r.outcome, SplitOutcome::kSplit);
+  EXPECT_EQ(r.voxel.front, 131);
+  EXPECT_EQ(r.voxel.back, 0);
+  ASSERT_NEAR(r.voxel.plane.nx, 1.0, 1e-6);
+  const double cut = 4.0 * (0.5 - double(r.voxel.plane.d));  // in voxels from the corner
+  EXPECT_GT(cut, 2.0);
+  EXPECT_LT(cut, 2.25);
+  expect_error_rule(p, b, r);
+  p.partial_volume = false;
+  const SplitResult mid = construct_intensity_split(b, p);
+  EXPECT_NEAR(4.0 * (0.5 - double(mid.voxel.plane.d)), 2.0, 1e-5);
+}
+
+TEST(StabilityPrimitive, ErrorChoiceIsIdenticalForAnyThreadCount) {
+  const SplitParams p = params(2, 2);
+  std::vector<std::vector<uint16_t>> blocks;
+  std::mt19937 rng(23);
+  for (int t = 0; t < 2000; ++t) {
+    const double a = double(rng() % 1000) / 500.0 - 1, c = double(rng() % 1000) / 500.0 - 1;
+    const double slope = double(rng() % 40);
+    blocks.push_back(block_of(p, [&](double x, double y, double z) {
+      return uint16_t((a * x + c * y + z > 1.0 ? 180 : 30) + slope * x + double(rng() % 9));
+    }));
+  }
+  auto run = [&](int threads) {
+    std::vector<SplitResult> out(blocks.size());
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t(0), blocks.size(), [&](std::size_t i) { out[i] = construct_intensity_split(blocks[i], p); });
+    });
+    return out;
+  };
+  const auto one = run(1), two = run(2);
+  for (std::size_t i = 0; i < one.size(); ++i) ASSERT_TRUE(same(one[i], two[i])) << i;
+}
+
+TEST(StabilityPrimitive, CoveredMeanValueIsABoxFilterOfTheSharpValue) {
+  // Half-space x > 0 of a split voxel: the whole voxel is half F, half B... with 27 lattice
+  // points that is 9 F-votes of 27 for the plane x = 0.5/3 (one lattice column).
+  const SplitVoxel v{65535, 0, Plane{1.0f, 0.0f, 0.0f, -1.0f / 6.0f}};
+  const float lo[3] = {-0.5f, -0.5f, -0.5f}, hi[3] = {0.5f, 0.5f, 0.5f};
+  EXPECT_EQ(covered_mean_value(v, lo, hi), uint16_t((2u * 9u * 65535u + 27u) / 54u));
+  EXPECT_EQ(covered_mean_value(SplitVoxel::uniform(65535), lo, hi), 65535);
+  EXPECT_EQ(dominant_value(v, lo, hi), 0);
 }
 
 TEST(StabilityPrimitive, DominantValueOnAPlaneThroughTheLatticeIsDecided) {

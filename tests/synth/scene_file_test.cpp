@@ -105,6 +105,33 @@ TEST(SceneFile, RoundTripsExactly) {
   }
 }
 
+TEST(SceneFile, SpacingAndGradientsRoundTrip) {
+  const Scene s = parse_scene(R"(
+[volume]
+dims = [16, 16, 8]
+kind = "intensity"
+type = "u16"
+spacing = [1.0, 1.0, 1.5]
+background_gradient = [2.0, 0.0, 1.0]
+[[shape]]
+type = "sphere"
+center = [8.0, 8.0, 6.0]
+radius = 4.0
+value = 2000
+gradient = [25.0, -10.0, 0.5]
+)",
+                              "ct.toml");
+  EXPECT_EQ(s.spacing, (Vec3{1.0, 1.0, 1.5}));
+  EXPECT_EQ(s.background_gradient, (Vec3{2.0, 0.0, 1.0}));
+  EXPECT_EQ(s.shapes.at(0).gradient, (Vec3{25.0, -10.0, 0.5}));
+  EXPECT_EQ(parse_scene(format_scene(s), "written.toml"), s);
+  EXPECT_NE(parse_error(std::string(kHeader) + "spacing = [1.0, -1.0, 1.0]\n").find("spacing"), std::string::npos);
+  EXPECT_NE(parse_error(std::string(kHeader) + "[[shape]]\ntype = \"sphere\"\ncenter = [1.0, 1.0, 1.0]\nradius = 1.0\n"
+                        "gradient = [1.0, 0.0, 0.0]\n")
+                .find("gradient"),
+            std::string::npos);  // label scene (the default kind)
+}
+
 TEST(SceneFile, WrittenFileDocumentsTheConvention) {
   Scene s;
   s.dims = {2, 2, 2};

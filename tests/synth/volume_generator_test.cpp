@@ -92,6 +92,49 @@ TEST(FillRows, MatchesSceneVoxelEverywhere) {
   }
 }
 
+// Anisotropic spacing and linear gradients (configs/synth/ct-soft.toml): the generator still
+// stores exactly Scene::voxel, and the samples sit at ((i+0.5)·sx, (j+0.5)·sy, (k+0.5)·sz).
+TEST(FillRows, SpacingAndGradientsMatchSceneVoxel) {
+  for (double smooth : {0.0, 1.5}) {
+    for (double noise : {0.0, 5.0}) {
+      Scene s = make_preset("intersecting", {31, 27, 13}, ValueKind::kIntensity, VoxelType::kU16);
+      s.spacing = {1.0, 1.25, 5.0};
+      s.smooth_width = smooth;
+      s.noise_sigma = noise;
+      s.background = 3000;
+      s.background_gradient = {10.0, -4.0, 2.5};
+      for (std::size_t n = 0; n < s.shapes.size(); ++n) s.shapes[n].gradient = {double(n) * 7.0, 3.0, -1.0};
+      s.validate("test");
+      const std::vector<std::byte> data = fill_all(s);
+      std::size_t n = 0;
+      for (int64_t k = 0; k < s.dims.z; ++k)
+        for (int64_t j = 0; j < s.dims.y; ++j)
+          for (int64_t i = 0; i < s.dims.x; ++i, ++n) {
+            const uint16_t v = static_cast<uint16_t>(std::to_integer<unsigned>(data[2 * n]) |
+                                                     (std::to_integer<unsigned>(data[2 * n + 1]) << 8));
+            ASSERT_EQ(v, s.voxel(i, j, k)) << smooth << " " << noise << " " << i << "," << j << "," << k;
+          }
+    }
+  }
+  // The background alone: value = background + gradient · (p − centre) at the sample point.
+  Scene b;
+  b.dims = {8, 8, 4};
+  b.kind = ValueKind::kIntensity;
+  b.type = VoxelType::kU16;
+  b.spacing = {1.0, 1.0, 5.0};
+  b.background = 1000;
+  b.background_gradient = {0.0, 0.0, 10.0};
+  EXPECT_EQ(b.voxel(0, 0, 0), 1000 + 10 * (2.5 - 10.0));
+  EXPECT_EQ(b.voxel(3, 5, 3), 1000 + 10 * (17.5 - 10.0));
+  // Labels take no gradient; spacing must be positive.
+  Scene l = b;
+  l.kind = ValueKind::kLabel;
+  l.background = 0;
+  EXPECT_THROW(l.validate("test"), InputError);
+  b.spacing = {1.0, 0.0, 1.0};
+  EXPECT_THROW(b.validate("test"), InputError);
+}
+
 TEST(FillRows, LabelPresetsUseEveryLabel) {
   for (const PresetInfo& p : presets()) {
     const Scene s = make_preset(p.name, {64, 64, 64}, ValueKind::kLabel);
