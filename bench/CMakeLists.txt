@@ -5,3 +5,7 @@ target_link_libraries(svx_primitive_bench PRIVATE svx_core benchmark::benchmark 
 # Single-process fixture builder for GPU benchmark machines without an MPI runtime.
 add_executable(svx_fixture_build fixture_build.cpp)
 target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_io CLI11::CLI11 TBB::tbb svx_warnings)
+
+# Per-block reconstruction error of the old and new intensity construction (docs/ACCURACY.md).
+add_executable(svx_block_errors block_error_study.cpp)
+target_link_libraries(svx_block_errors PRIVATE svx_io svx_core CLI11::CLI11 svx_warnings)

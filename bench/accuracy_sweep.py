@@ -535,6 +535,7 @@ def ct_figures(rows, outdir, command):
     # Build time and database bytes vs mean error ratio to trilinear(k − 1), per variant.
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     markers = "os^vDP*Xhd<>"
+    labelled = set()
     for j, inp in enumerate(inputs):
         for v, (tag, recon, name) in enumerate(CT_VARIANTS):
             if recon != "split":
@@ -546,7 +547,8 @@ def ct_figures(rows, outdir, command):
             ratio = math.exp(sum(math.log(a["rmse"] / b["rmse"]) for _, a, b in vs) / len(vs))
             for ax, x in zip(axes, (r["build_seconds"], r["db_stored_bytes"] / 1024)):
                 ax.scatter([x], [ratio], marker=markers[j % len(markers)], color=f"C{v}",
-                           label=f"{name}" if j == 0 else None, s=30)
+                           label=name if name not in labelled else None, s=30)
+                labelled.add(name)
                 if v in (0, 1):
                     ax.annotate(short(inp), (x, ratio), fontsize=6, xytext=(3, -6), textcoords="offset points")
     for ax, xl in zip(axes, ("build seconds (2 threads)", "records KiB")):
