@@ -161,18 +161,10 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
                 double(normal.nz) * (o.z[k] + 0.5);
       order[k] = uint8_t(i);
     }
-    // Insertion sort by projection, ties by index: at most 64 values, deterministic.
-    for (int i = 1; i < o.count; ++i) {
-      const uint8_t cur = order[std::size_t(i)];
-      int j = i;
-      while (j > 0 &&
-             (proj[order[std::size_t(j - 1)]] > proj[cur] ||
-              (proj[order[std::size_t(j - 1)]] == proj[cur] && order[std::size_t(j - 1)] > cur))) {
-        order[std::size_t(j)] = order[std::size_t(j - 1)];
-        --j;
-      }
-      order[std::size_t(j)] = cur;
-    }
+    // By projection, ties by index: a total order, so the result does not depend on the sort.
+    std::sort(order.begin(), order.begin() + o.count, [&](uint8_t l, uint8_t r) {
+      return proj[l] < proj[r] || (proj[l] == proj[r] && l < r);
+    });
     // Every cut between projections at least 2·eps apart: [0, c) is B (below), [c, n) is F.
     int64_t below_sum = 0, below_squares = 0;
     for (int c = 1; c < o.count; ++c) {
