@@ -30,12 +30,14 @@ struct Tally {
 // Σ (v − reconstruction)² over the N³ own samples with the encoded plane.
 double own_sse(const SplitParams& p, const std::vector<uint16_t>& block, const SplitVoxel& v) {
   const int n = p.block_width, m = p.overlap, e = p.samples_per_edge();
-  const SplitVoxel dec{v.front, v.back, v.is_uniform() ? Plane{} : decode_plane(encode_split_plane(v, p))};
+  const SplitVoxel dec{v.front, v.back,
+                       v.is_uniform() ? Plane{} : decode_plane(encode_split_plane(v, p))};
   double s = 0;
   for (int z = 0; z < n; ++z)
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const float q[3] = {(float(x) + 0.5f) / float(n) - 0.5f, (float(y) + 0.5f) / float(n) - 0.5f,
+        const float q[3] = {(float(x) + 0.5f) / float(n) - 0.5f,
+                            (float(y) + 0.5f) / float(n) - 0.5f,
                             (float(z) + 0.5f) / float(n) - 0.5f};
         const double d = double(dec.sharp_value(q[0], q[1], q[2])) -
                          double(block[std::size_t((x + m) + e * ((y + m) + e * (z + m)))]);
@@ -59,7 +61,8 @@ int main(int argc, char** argv) {
   try {
     const auto reader = open_volume(input);
     const VolumeInfo& info = reader->info();
-    if (info.type != VoxelType::kU8 && info.type != VoxelType::kU16) throw InputError(input + ": expected u8 or u16");
+    if (info.type != VoxelType::kU8 && info.type != VoxelType::kU16)
+      throw InputError(input + ": expected u8 or u16");
     const Index3 d = info.dims;
     const std::size_t bytes = info.type == VoxelType::kU16 ? 2 : 1;
     std::vector<std::byte> raw(std::size_t(d.product()) * bytes);
@@ -67,7 +70,8 @@ int main(int argc, char** argv) {
     auto at = [&](int64_t x, int64_t y, int64_t z) -> uint16_t {
       const std::size_t i = std::size_t(x + d.x * (y + d.y * z));
       if (bytes == 1) return uint16_t(std::to_integer<unsigned>(raw[i]));
-      return uint16_t(std::to_integer<unsigned>(raw[2 * i]) | std::to_integer<unsigned>(raw[2 * i + 1]) << 8);
+      return uint16_t(std::to_integer<unsigned>(raw[2 * i]) |
+                      std::to_integer<unsigned>(raw[2 * i + 1]) << 8);
     };
     SplitParams pn;
     pn.block_width = 2;
@@ -86,7 +90,8 @@ int main(int argc, char** argv) {
           uint16_t lo = 65535, hi = 0;
           for (int z = 0; z < e; ++z)
             for (int y = 0; y < e; ++y)
-              for (int x = 0; x < e; ++x) block[i++] = at(cx * 2 - m + x, cy * 2 - m + y, cz * 2 - m + z);
+              for (int x = 0; x < e; ++x)
+                block[i++] = at(cx * 2 - m + x, cy * 2 - m + y, cz * 2 - m + z);
           for (int z = 0; z < 2; ++z)
             for (int y = 0; y < 2; ++y)
               for (int x = 0; x < 2; ++x) {
@@ -94,11 +99,13 @@ int main(int argc, char** argv) {
                 lo = std::min(lo, v), hi = std::max(hi, v);
               }
           Tally& c = t[double(hi - lo) < 6 * noise ? 0 : 1];
-          const SplitResult o = construct_intensity_split(block, po), n = construct_intensity_split(block, pn);
+          const SplitResult o = construct_intensity_split(block, po),
+                            n = construct_intensity_split(block, pn);
           double mean = 0;
           for (int z = 0; z < 2; ++z)
             for (int y = 0; y < 2; ++y)
-              for (int x = 0; x < 2; ++x) mean += block[std::size_t((x + m) + e * ((y + m) + e * (z + m)))];
+              for (int x = 0; x < 2; ++x)
+                mean += block[std::size_t((x + m) + e * ((y + m) + e * (z + m)))];
           mean = std::floor(mean / 8 + 0.5);
           ++c.blocks;
           c.samples += 8;
@@ -108,15 +115,19 @@ int main(int argc, char** argv) {
           c.sse_new += own_sse(pn, block, n.voxel);
           c.sse_mean += own_sse(pn, block, SplitVoxel::uniform(uint16_t(mean)));
         }
-    std::printf("| blocks (own range vs 6σ = %g) | blocks | old split %% | new split %% | RMS old | RMS new | RMS uniform mean |\n|---|---|---|---|---|---|---|\n", 6 * noise);
+    std::printf(
+        "| blocks (own range vs 6σ = %g) | blocks | old split %% | new split %% | RMS old | RMS "
+        "new | RMS uniform mean |\n|---|---|---|---|---|---|---|\n",
+        6 * noise);
     const char* names[2] = {"flat / noise", "structure (gradients, edges)"};
     for (int k = 0; k < 2; ++k) {
       const Tally& c = t[k];
       if (c.blocks == 0) continue;
-      std::printf("| %s | %llu | %.1f | %.1f | %.1f | %.1f | %.1f |\n", names[k], (unsigned long long)c.blocks,
-                  100.0 * double(c.split_old) / double(c.blocks), 100.0 * double(c.split_new) / double(c.blocks),
-                  std::sqrt(c.sse_old / double(c.samples)), std::sqrt(c.sse_new / double(c.samples)),
-                  std::sqrt(c.sse_mean / double(c.samples)));
+      std::printf(
+          "| %s | %llu | %.1f | %.1f | %.1f | %.1f | %.1f |\n", names[k],
+          (unsigned long long)c.blocks, 100.0 * double(c.split_old) / double(c.blocks),
+          100.0 * double(c.split_new) / double(c.blocks), std::sqrt(c.sse_old / double(c.samples)),
+          std::sqrt(c.sse_new / double(c.samples)), std::sqrt(c.sse_mean / double(c.samples)));
     }
   } catch (const std::exception& x) {
     std::fprintf(stderr, "svx_block_errors: %s\n", x.what());
