@@ -9,3 +9,7 @@ target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_io CLI11::CLI11 TB
 # Box reads through the TIFF-stack and Zarr readers against raw (docs/INPUTS.md).
 add_executable(svx_reader_bench reader_bench.cpp)
 target_link_libraries(svx_reader_bench PRIVATE svx_io TIFF::TIFF PkgConfig::BLOSC CLI11::CLI11 fmt::fmt svx_warnings)
+
+# Per-block reconstruction error of the old and new intensity construction (docs/ACCURACY.md).
+add_executable(svx_block_errors block_error_study.cpp)
+target_link_libraries(svx_block_errors PRIVATE svx_io svx_core CLI11::CLI11 svx_warnings)
