@@ -31,7 +31,8 @@
 #include "io/database_reader.h"
 #include "io/database_writer.h"
 #include "merge/database_metadata.h"
-#include "merge/octree_builder.h"
+#include "merge/build_driver.h"
+#include "pipeline/loopback_transport.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
 #include "render/scene_file.h"
@@ -97,12 +98,14 @@ Built build(const VolumeReader& reader, const BuildConfig& config, const fs::pat
   Built b;
   b.db = out;
   const auto t0 = Clock::now();
-  {
-    DatabaseWriter w(out, make_database_header(reader.info(), config), true);
-    b.report = build_octree(reader, config, w);
-    w.put_metadata(make_database_metadata(config, b.report, reader.info().path));
-    w.commit();
-  }
+  BuildRun run;
+  run.input = reader.info().path;
+  run.output = out;
+  run.overwrite = true;
+  run.restart = true;
+  LoopbackHub hub(1);
+  LoopbackTransport transport(hub, 0);
+  b.report = run_build(reader, config, run, transport);
   b.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return b;
 }

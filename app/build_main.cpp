@@ -1,6 +1,6 @@
 // `svx-build`: volume → split-voxel octree database, on any number of MPI ranks (or none: it
-// also runs without mpirun). Each rank builds its z-slab's work units (pipeline/level_builds.h),
-// exchanging overlap halos with its neighbours; rank 0 then builds the top levels, assembles the
+// also runs without mpirun). The build driver (merge/build_driver.h) runs the levels from the
+// leaves up, every rank claiming work units from a shared queue; rank 0 then assembles the
 // database and commits it atomically. Every unit is checkpointed in "<output>.work/": rerunning
 // the same command after a crash resumes. A TOML job file (--config) gives defaults; flags
 // override it.
@@ -21,14 +21,11 @@
 #include <optional>
 
 #include "core/error.h"
-#include "io/database_writer.h"
-#include "io/volume_reader.h"
 #include "app/progress_bar.h"
-#include "merge/database_metadata.h"
+#include "merge/build_driver.h"
+#include "pipeline/build_input.h"
 #include "pipeline/build_job.h"
-#include "pipeline/mpi_session.h"
-#include "merge/merge_levels.h"
-#include "merge/octree_builder.h"
+#include "pipeline/mpi_transport.h"
 
 namespace {
 
@@ -122,15 +119,8 @@ svx::BuildJob make_job(const Overrides& o) {
   return job;
 }
 
-double peak_rss_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
-}
-
-nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::path& output, int ranks,
-                            const std::vector<double>& rank_rss_mib, uint64_t memory_limit,
-                            uint64_t units_built, uint64_t units_resumed) {
+nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::path& output,
+                            uint64_t memory_limit) {
   uint64_t cells = 0, split = 0, bricks = 0;
   for (const auto& l : r.levels) {
     cells += l.cells;
@@ -138,21 +128,50 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
     bricks += l.stored_bricks;
   }
   const auto& leaf = r.levels.back();
+  nlohmann::json rss = nlohmann::json::array(), busy = nlohmann::json::array(),
+                 read = nlohmann::json::array(), storage = nlohmann::json::array(),
+                 own = nlohmann::json::array(), ratio = nlohmann::json::array(),
+                 built = nlohmann::json::array();
+  uint64_t built_units = 0, resumed_units = 0;
+  double busiest = 0, least_busy = 1e300;
+  for (const svx::RankReport& k : r.ranks) {
+    rss.push_back(k.peak_rss_mib);
+    busy.push_back(k.busy_seconds);
+    read.push_back(k.input_read_bytes);
+    storage.push_back(k.input_storage_bytes);
+    own.push_back(k.own_input_bytes);
+    ratio.push_back(k.own_input_bytes ? double(k.input_read_bytes) / double(k.own_input_bytes) : 0.0);
+    built.push_back(k.units_built);
+    built_units += k.units_built;
+    resumed_units += k.units_skipped;
+    busiest = std::max(busiest, k.busy_seconds);
+    least_busy = std::min(least_busy, k.busy_seconds);
+  }
   return {{"output", output.string()},
-          {"ranks", ranks},
+          {"ranks", r.ranks.size()},
           {"seconds", r.seconds},
           {"voxels", r.voxels},
           {"mvoxels_per_second", double(r.voxels) / r.seconds / 1e6},
           {"input_bytes", r.input_bytes},
-          {"output_bytes", std::filesystem::file_size(output)},
+          {"output_bytes", r.output_bytes},
           {"depth_count", r.levels.size()},
           {"stored_bricks", bricks},
           {"leaf_split_fraction", leaf.cells ? double(leaf.split_cells) / double(leaf.cells) : 0.0},
           {"split_fraction", cells ? double(split) / double(cells) : 0.0},
           {"memory_limit_mib", double(memory_limit) / 1048576.0},
-          {"peak_rss_mib", rank_rss_mib},
-          {"units_built", units_built},
-          {"units_resumed", units_resumed}};
+          {"peak_rss_mib", rss},
+          {"units_built", built_units},
+          {"units_resumed", resumed_units},
+          {"rank_units_built", built},
+          {"rank_balance", busiest > 0 ? least_busy / busiest : 1.0},
+          {"input_read_bytes", read},
+          {"input_storage_bytes", storage},
+          {"own_input_bytes", own},
+          {"input_read_ratio", ratio},
+          {"work_files", r.work_files},
+          {"work_bytes", r.work_bytes},
+          {"phase_seconds",
+           {{"levels", r.level_seconds}, {"rank_busy", busy}, {"assembly", r.assembly_seconds}}}};
 }
 
 // Fault injection for the checkpoint tests: SIGKILL this process after it committed N units.
@@ -161,151 +180,56 @@ uint64_t kill_after_units() {
   return v ? std::strtoull(v, nullptr, 10) : 0;
 }
 
-int run(const Overrides& o, const svx::MpiSession& mpi) {
-  const auto start = std::chrono::steady_clock::now();
-  const bool root = mpi.rank() == 0;
+int run(const Overrides& o, svx::Transport& transport) {
+  const bool root = transport.root();
   const svx::BuildJob job = make_job(o);
   std::optional<tbb::global_control> threads;
   if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
   const std::string& limit_text = o.memory_limit.empty() ? job.memory_limit : o.memory_limit;
   const uint64_t memory_limit = limit_text.empty() ? 0 : parse_bytes(limit_text);
-
-  const auto reader = svx::open_volume(job.input, job.open_options);
+  const auto reader = svx::open_build_input(job.input, job.open_options);
   const svx::VolumeInfo& info = reader->info();
-  const svx::DatabaseHeader header = svx::make_database_header(info, job.config);
-  const svx::BuildPlan plan(svx::make_plan_inputs(info, job.config, mpi.size(), memory_limit));
-  const svx::WorkDirectory work(job.output.string() + ".work");
-  const svx::BuildContext context{plan, job.config, header,
-                                  svx::ValueMapping::for_type(info.type, job.config.f32_range, job.config.f32_bits)};
 
-  // Rank 0 checks the output and the checkpoints; everyone learns the verdict.
-  std::string problem;
-  std::size_t found_units = 0;
-  if (root) {
-    try {
-      if (!o.overwrite && std::filesystem::exists(job.output)) {
-        throw svx::IoError(svx::describe(job.output.string(), "database already exists (--overwrite to replace it)"));
-      }
-      if (job.output.has_parent_path()) std::filesystem::create_directories(job.output.parent_path());
-      found_units = work.prepare(svx::build_fingerprint(job.input, info, job.config, plan), o.restart);
-    } catch (const std::exception& e) {
-      problem = e.what();
+  svx::BuildRun build;
+  build.input = job.input;
+  build.output = job.output;
+  build.memory_limit = memory_limit;
+  build.overwrite = o.overwrite;
+  build.restart = o.restart;
+  build.merge_only = o.merge_only;
+  build.keep_work = o.keep_work;
+  std::optional<svx::app::ProgressBar> bar;
+  build.on_start = [&](const svx::BuildPlan& plan, std::size_t found_units) {
+    if (!o.quiet) {
+      std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, %lld-node units%s\n",
+                   job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
+                   (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(),
+                   transport.size(), transport.size() == 1 ? "" : "s", (long long)plan.tile_width(),
+                   found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
     }
-  }
-  problem = mpi.broadcast(problem);
-  if (!problem.empty()) {
-    if (root) throw svx::InputError(problem);
-    return 1;
-  }
-  if (root && !o.quiet) {
-    std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, slab depth %d, %lld-node units%s\n",
-                 job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
-                 (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(), mpi.size(),
-                 mpi.size() == 1 ? "" : "s", plan.slab_depth(), (long long)plan.tile_width(),
-                 found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
-  }
-
-  svx::ProgressChannel channel(mpi);
-  svx::app::ProgressBar bar(plan.total_work(), root && !o.quiet, isatty(STDERR_FILENO) != 0);
-  uint64_t done = 0, resumed = 0, built_units = 0, resumed_units = 0;
+    bar.emplace(plan.total_work(), !o.quiet, isatty(STDERR_FILENO) != 0);
+  };
+  build.progress = [&](uint64_t done, uint64_t resumed, uint64_t) {
+    if (bar) bar->update(done, resumed);
+  };
+  uint64_t built_units = 0;
   const uint64_t kill_after = kill_after_units();
-  auto absorb = [&] {  // work reported by the other ranks
-    const auto [other_done, other_resumed] = channel.drain();
-    done += other_done;
-    resumed += other_resumed;
+  build.after_unit = [&](const svx::WorkUnit&, bool skipped) {
+    if (!skipped && kill_after && ++built_units == kill_after) std::raise(SIGKILL);
   };
-  const svx::UnitCallback on_unit = [&](const svx::WorkUnit& unit, bool skipped) {
-    const uint64_t w = plan.unit_work(unit);
-    (skipped ? resumed_units : built_units) += 1;
-    if (!skipped && kill_after && built_units == kill_after) std::raise(SIGKILL);
-    if (root) {
-      done += w;
-      resumed += skipped ? w : 0;
-      absorb();
-      bar.update(done, resumed);
-    } else {
-      channel.report(w, skipped ? w : 0);
-    }
-  };
-
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-  const auto rank_start = Clock::now();
-  svx::MpiHaloExchange exchange(mpi);
-  if (!o.merge_only) {
-    svx::build_rank_levels(*reader, context, work, mpi.rank(), &exchange, on_unit);
-  } else if (root) {
-    for (const svx::WorkUnit& u : plan.merge_units(plan.layout().leaf_depth())) {
-      if (!work.has_unit(u)) {
-        throw svx::InputError(svx::describe(work.unit_path(u).string(),
-                                            "leaf unit missing: run the build (or resume it) before --merge-only"));
-      }
-    }
-  }
-  const double rank_seconds = since(rank_start);  // this rank's own work, before waiting
-  const auto barrier = [&] {
-    mpi.barrier([&] {
-      if (root) {
-        absorb();
-        bar.update(done, resumed);
-      }
-    });
-  };
-  barrier();
-  const double rank_phase_seconds = since(rank_start);
-  // The levels above the slabs, shared out over the ranks (merge/merge_levels.h).
-  const auto merge_start = Clock::now();
-  if (!o.merge_only) svx::build_merge_levels(context, work, on_unit, mpi.rank(), barrier);
-  const std::vector<double> rank_busy = mpi.gather(rank_seconds);
-  const std::vector<double> rank_rss = mpi.gather(peak_rss_mib());
-  // The job's unit counts: every rank's, not only rank 0's.
-  const std::vector<double> rank_built = mpi.gather(double(built_units));
-  const std::vector<double> rank_resumed = mpi.gather(double(resumed_units));
+  svx::BuildReport report = svx::run_build(*reader, job.config, build, transport);
   if (!root) return 0;
-  built_units = 0;
-  resumed_units = 0;
-  for (double b : rank_built) built_units += uint64_t(b);
-  for (double r : rank_resumed) resumed_units += uint64_t(r);
+  if (bar) bar->finish();
 
-  if (o.merge_only) {
-    // Rebuilds nothing that is committed; builds the inner units a partial run left out.
-    svx::build_rank_levels(*reader, context, work, 0, nullptr, on_unit);
-    svx::build_merge_levels(context, work, on_unit);
-  }
-  bar.finish();
-  const double merge_seconds = since(merge_start);
-  const auto assembly_start = Clock::now();
-  svx::DatabaseWriter database(job.output, header, o.overwrite);
-  svx::AssemblyReport assembled = svx::assemble_database(context, work, database);
-  svx::BuildReport report;
-  report.layout = plan.layout();
-  report.header = header;
-  report.levels = std::move(assembled.levels);
-  report.histogram = std::move(assembled.histogram);
-  report.voxels = uint64_t(info.dims.product());
-  report.input_bytes = report.voxels * svx::voxel_type_size(info.type);
-  database.put_metadata(svx::make_database_metadata(job.config, report, job.input));
-  database.commit();
-  const double assembly_seconds = since(assembly_start);
-  if (!o.keep_work) work.remove();
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  std::vector<double> rss = rank_rss;
-  rss[0] = peak_rss_mib();  // rank 0 also merged
-  nlohmann::json summary =
-      summary_json(report, job.output, mpi.size(), rss, memory_limit, built_units, resumed_units);
-  summary["phase_seconds"] = {{"rank_phase", rank_phase_seconds},
-                              {"rank_busy", rank_busy},
-                              {"merge_levels", merge_seconds},
-                              {"assembly", assembly_seconds}};
+  nlohmann::json summary = summary_json(report, job.output, memory_limit);
   if (!o.quiet) {
     std::printf("svx-build: wrote %s: %zu levels, %llu bricks, %.1f%% split voxels at the leaves, "
                 "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s, peak RSS %.0f MiB (rank 0)\n",
                 job.output.c_str(), report.levels.size(),
                 (unsigned long long)summary["stored_bricks"].get<uint64_t>(),
                 100.0 * summary["leaf_split_fraction"].get<double>(), double(report.input_bytes) / 1e6,
-                double(summary["output_bytes"].get<uint64_t>()) / 1e6, report.seconds,
-                summary["mvoxels_per_second"].get<double>(), rss[0]);
+                double(report.output_bytes) / 1e6, report.seconds,
+                summary["mvoxels_per_second"].get<double>(), report.ranks[0].peak_rss_mib);
   }
   if (!o.summary_json.empty()) {
     std::ofstream out(o.summary_json);
@@ -373,7 +297,10 @@ int main(int argc, char** argv) {
   };
   try {
     app.parse(argc, argv);
-    return run(o, *mpi);
+    svx::MpiTransport transport(*mpi);
+    return run(o, transport);
+  } catch (const svx::BuildRefused&) {
+    return 1;  // the root reports why
   } catch (const CLI::ParseError& e) {
     return mpi->rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
   } catch (const svx::Error& e) {

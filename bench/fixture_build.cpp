@@ -1,5 +1,5 @@
-// svx_fixture_build: the single-process build (pipeline/octree_builder.h, the library entry point
-// that svx-build's one-rank run also goes through) without MPI, for benchmark machines that
+// svx_fixture_build: the single-process build (merge/build_driver.h, the driver svx-build also
+// runs, here on the loopback transport) without MPI, for benchmark machines that
 // have a GPU but no MPI runtime (bench/render_gpu.sh). Not a user tool: users run svx-build.
 //
 //   svx_fixture_build INPUT -o OUT.svxdb [--kind label|intensity] [--reconstruction split|nearest|linear]
@@ -12,9 +12,9 @@
 #include <optional>
 
 #include "core/error.h"
-#include "io/database_writer.h"
-#include "merge/database_metadata.h"
-#include "merge/octree_builder.h"
+#include "merge/build_driver.h"
+#include "pipeline/build_input.h"
+#include "pipeline/loopback_transport.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"single-process split-voxel build for benchmark fixtures"};
@@ -34,12 +34,15 @@ int main(int argc, char** argv) {
     config.reconstruction = reconstruction == "linear"    ? svx::Reconstruction::kLinear
                             : reconstruction == "nearest" ? svx::Reconstruction::kNearest
                                                           : svx::Reconstruction::kSplit;
-    const auto reader = svx::open_volume(input);
-    svx::DatabaseWriter db(output, svx::make_database_header(reader->info(), config), true);
-    const svx::BuildReport report = svx::build_octree(*reader, config, db, {}, output + ".work");
-    db.put_metadata(svx::make_database_metadata(config, report, input));
-    db.commit();
-    std::filesystem::remove_all(output + ".work");
+    const auto reader = svx::open_build_input(input);
+    svx::BuildRun run;
+    run.input = input;
+    run.output = output;
+    run.overwrite = true;
+    run.restart = true;
+    svx::LoopbackHub hub(1);
+    svx::LoopbackTransport transport(hub, 0);
+    const svx::BuildReport report = svx::run_build(*reader, config, run, transport);
     std::printf("svx_fixture_build: %s: %.2f s, %.1f Mvoxel/s\n", output.c_str(), report.seconds,
                 double(report.voxels) / report.seconds / 1e6);
   } catch (const svx::Error& e) {

@@ -12,7 +12,7 @@ AssemblyReport assemble_database(const BuildContext& c, const WorkDirectory& wor
   for (int depth = 0; depth <= layout.leaf_depth(); ++depth) {
     LevelReport& level = report.levels[std::size_t(depth)];
     level.depth = depth;
-    for (const WorkUnit& unit : c.plan.merge_units(depth)) {
+    for (const WorkUnit& unit : c.plan.units(depth)) {
       const UnitFile file = work.load_unit(unit);
       for (const UnitRecord& rec : file.records) {
         database.put_record(rec.key, rec.kind, rec.bytes);

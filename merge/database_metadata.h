@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/build_config.h"
-#include "merge/octree_builder.h"
+#include "merge/build_driver.h"
 
 namespace svx {
 

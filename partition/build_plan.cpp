@@ -14,51 +14,22 @@ std::string to_string(const WorkUnit& u) {
 
 BuildPlan::BuildPlan(const PlanInputs& inputs)
     : inputs_(inputs), layout_(inputs.dims, inputs.block_width, inputs.brick_size) {
-  if (inputs.ranks < 1) throw InputError(fmt::format("{} ranks: expected at least 1", inputs.ranks));
-  halo_cells_ = inputs.inner_overlap == 0 ? 0 : ceil_div(2 * inputs.inner_overlap, inputs.block_width);
-
-  // Slab depth: the coarsest depth whose layers can be shared out with every rank's load
-  // (leaf layers, clipped to the volume) within 5 % of the mean; failing that the most balanced
-  // depth. Coarse slabs leave few levels to the merge (which has fewer ranks busy at each level
-  // up); balanced ones keep ranks busy.
-  const int leaf = layout_.leaf_depth();
-  const int64_t leaf_layers = layout_.node_counts(leaf).z;
-  double best_imbalance = 1e300;
-  int64_t best_idle = int64_t(inputs.ranks);
-  for (int d = 0; d <= leaf; ++d) {
-    const int64_t layers = layout_.node_counts(d).z;
-    const int64_t span = int64_t(1) << (leaf - d);  // leaf layers per layer of depth d
-    auto load_before = [&](int64_t layer) { return std::min(leaf_layers, layer * span); };
-    std::vector<int64_t> begin(std::size_t(inputs.ranks) + 1, 0);
-    if (layers < inputs.ranks) {
-      // More ranks than layers: one layer each for the first ranks, the rest idle.
-      for (int r = 0; r <= inputs.ranks; ++r) begin[std::size_t(r)] = std::min<int64_t>(r, layers);
-    } else {
-      // Cut where the cumulative load crosses r/P of the total, keeping every slab non-empty.
-      for (int r = 1; r < inputs.ranks; ++r) {
-        const double target = double(leaf_layers) * r / inputs.ranks;
-        int64_t cut = begin[std::size_t(r) - 1] + 1;
-        while (cut < layers - (inputs.ranks - r) && double(load_before(cut)) + 0.5 * double(span) < target) ++cut;
-        begin[std::size_t(r)] = cut;
-      }
-      begin[std::size_t(inputs.ranks)] = layers;
+  // Sizes svx cannot address are refused before any work: voxel coordinates are kept below 2^31
+  // (node keys store 32-bit node coordinates, docs/FORMAT.md §2, and the plan indexes voxels
+  // with 64-bit products of them), and the voxel count must fit 63 bits.
+  constexpr int64_t kMaxEdge = int64_t(1) << 31;
+  for (int64_t e : {inputs.dims.x, inputs.dims.y, inputs.dims.z}) {
+    if (e < 1 || e >= kMaxEdge) {
+      throw InputError(fmt::format("volume {}×{}×{}: every dimension must lie in 1..{} (svx's "
+                                   "31-bit limit on voxel coordinates)",
+                                   inputs.dims.x, inputs.dims.y, inputs.dims.z, kMaxEdge - 1));
     }
-    int64_t heaviest = 0;
-    for (int r = 0; r < inputs.ranks; ++r) {
-      heaviest = std::max(heaviest, load_before(begin[std::size_t(r) + 1]) - load_before(begin[std::size_t(r)]));
-    }
-    // Heaviest slab against a perfect share; ties go to fewer idle ranks, then to the coarser
-    // depth (fewer levels left to the merge).
-    const double imbalance = double(heaviest) * double(inputs.ranks) / double(leaf_layers);
-    const int64_t idle = std::max<int64_t>(0, inputs.ranks - layers);
-    if (imbalance < best_imbalance - 1e-9 || (imbalance < best_imbalance + 1e-9 && idle < best_idle)) {
-      best_imbalance = imbalance;
-      best_idle = idle;
-      slab_depth_ = d;
-      slab_begin_ = begin;
-    }
-    if (idle == 0 && imbalance <= 1.05) break;
   }
+  if (double(inputs.dims.x) * double(inputs.dims.y) * double(inputs.dims.z) > 9.2e18) {
+    throw InputError(fmt::format("volume {}×{}×{}: more than 2^63 voxels, the plan's limit",
+                                 inputs.dims.x, inputs.dims.y, inputs.dims.z));
+  }
+  halo_cells_ = inputs.inner_overlap == 0 ? 0 : ceil_div(2 * inputs.inner_overlap, inputs.block_width);
 
   // Widest tile (in nodes) whose every unit fits the limit.
   int64_t widest = 1;
@@ -95,24 +66,6 @@ BuildPlan::BuildPlan(const PlanInputs& inputs)
   }
 }
 
-std::pair<int64_t, int64_t> BuildPlan::rank_layers(int rank, int depth) const {
-  const int64_t scale = int64_t(1) << (depth - slab_depth_);
-  const int64_t layers = layout_.node_counts(depth).z;
-  const int64_t begin = std::min(layers, slab_begin_[std::size_t(rank)] * scale);
-  const int64_t end = std::min(layers, slab_begin_[std::size_t(rank) + 1] * scale);
-  return {begin, end};
-}
-
-bool BuildPlan::rank_is_idle(int rank) const {
-  return slab_begin_[std::size_t(rank)] == slab_begin_[std::size_t(rank) + 1];
-}
-
-int BuildPlan::layer_owner(int depth, int64_t z) const {
-  const int64_t zk = z >> (depth - slab_depth_);
-  const auto it = std::upper_bound(slab_begin_.begin(), slab_begin_.end(), zk);
-  return int(it - slab_begin_.begin()) - 1;
-}
-
 std::vector<WorkUnit> BuildPlan::units(int depth, int64_t z_begin, int64_t z_end) const {
   const Index3 n = layout_.node_counts(depth);
   std::vector<WorkUnit> out;
@@ -126,22 +79,7 @@ std::vector<WorkUnit> BuildPlan::units(int depth, int64_t z_begin, int64_t z_end
   return out;
 }
 
-std::vector<WorkUnit> BuildPlan::rank_units(int rank, int depth) const {
-  const auto [begin, end] = rank_layers(rank, depth);
-  return units(depth, begin, end);
-}
-
-std::pair<int64_t, int64_t> BuildPlan::merge_layers(int rank, int depth) const {
-  // Layer z's first depth-k layer is z·2^(k−depth): rank r's are those with
-  // slab_begin[r] ≤ z·2^(k−depth) < slab_begin[r + 1].
-  const int64_t scale = int64_t(1) << (slab_depth_ - depth);
-  const int64_t layers = layout_.node_counts(depth).z;
-  const int64_t begin = std::min(layers, ceil_div(slab_begin_[std::size_t(rank)], scale));
-  const int64_t end = std::min(layers, ceil_div(slab_begin_[std::size_t(rank) + 1], scale));
-  return {begin, end};
-}
-
-std::vector<WorkUnit> BuildPlan::merge_units(int depth) const {
+std::vector<WorkUnit> BuildPlan::units(int depth) const {
   return units(depth, 0, layout_.node_counts(depth).z);
 }
 

@@ -1,22 +1,17 @@
 #pragma once
-// The deterministic plan of a build (DESIGN §3) as pure functions: which ranks build which
-// z-slabs, the work units, the overlap halo, and the memory a unit needs.
+// The deterministic plan of a build as pure functions: the work units of every depth, the
+// overlap halo, and the memory a unit needs.
 //
-//   * Slabs are aligned to subtrees: the slab depth k is the coarsest depth whose z-layers of
-//     nodes can be shared out among the ranks with every rank's load within 5 % of the mean
-//     (0 for one rank). Rank r owns a contiguous run of depth-k layers and therefore every node
-//     below them; depths k..D−1 are built on the ranks, depths k−1..0 by the merge.
-//   * The merge is a tree reduction over the ranks: a layer above depth k is built by the rank
-//     that owns the first depth-k layer below it, reading its children from the shared work
-//     directory; each level up has about half as many busy ranks.
 //   * A work unit is a row of nodes at one depth: (depth, z, y, x_begin..x_end), at most
 //     `tile_width` nodes wide, chosen so that one unit fits the memory limit. Units are the grain
-//     of checkpointing: each is committed as one file.
+//     of checkpointing (each is committed as one file) and of balancing: the ranks of a build
+//     claim them one by one from a shared queue (pipeline/unit_queue.h), level by level from the
+//     leaves up, so each rank gets an equal share of the *work*, whatever the content.
 //   * Inner nodes of the split reconstruction read `halo_cells` cell layers of their children
-//     across a slab boundary: the neighbour ranks exchange those layers.
+//     beyond their own children; those come from the committed units every rank shares.
 //
-// Nothing here depends on the rank count except which rank owns what, so every unit's content
-// is the same for any rank count.
+// Nothing here depends on the rank count, so every unit's content is the same for any rank
+// count, and a build resumes on another rank count.
 
 #include <cstdint>
 #include <string>
@@ -46,38 +41,26 @@ struct PlanInputs {
   int inner_overlap = 0;  // M of inner levels (0 for the grid baselines)
   int brick_size = 32;   // S (G for the grid baselines)
   int value_bytes = 1;   // source voxel size, for the input buffer
-  int ranks = 1;
   uint64_t memory_limit = 0;  // bytes per rank for unit buffers; 0 = no limit (whole rows)
 };
 
 class BuildPlan {
  public:
   // Throws InputError when even a one-node-wide unit does not fit the memory limit (the message
-  // gives the minimum).
+  // gives the minimum), or when the volume exceeds what the plan and the format can address
+  // (the message names the limit).
   explicit BuildPlan(const PlanInputs& inputs);
 
   const OctreeLayout& layout() const { return layout_; }
   const PlanInputs& inputs() const { return inputs_; }
-  int ranks() const { return inputs_.ranks; }
-  int slab_depth() const { return slab_depth_; }
   int64_t tile_width() const { return tile_width_; }
   // Child cell layers an inner node reads past its own children on each side: ⌈2M / N⌉ with
   // the inner levels' M.
   int64_t halo_cells() const { return halo_cells_; }
 
-  // Node z-layers [begin, end) of `depth` (≥ slab depth) that `rank` builds; empty for idle ranks.
-  std::pair<int64_t, int64_t> rank_layers(int rank, int depth) const;
-  bool rank_is_idle(int rank) const;
-  // The rank that builds z-layer `z` of `depth` (≥ slab depth).
-  int layer_owner(int depth, int64_t z) const;
-
   // Units of `depth` in z-layers [z_begin, z_end), in key order (z, y, x).
   std::vector<WorkUnit> units(int depth, int64_t z_begin, int64_t z_end) const;
-  std::vector<WorkUnit> rank_units(int rank, int depth) const;
-  std::vector<WorkUnit> merge_units(int depth) const;  // every unit of `depth`
-  // Node z-layers [begin, end) of `depth` (< slab depth) that `rank` builds in the merge: those
-  // whose first depth-k layer below is the rank's. They tile the depth in rank order.
-  std::pair<int64_t, int64_t> merge_layers(int rank, int depth) const;
+  std::vector<WorkUnit> units(int depth) const;  // every unit of `depth`, in key order
 
   // Bytes one unit of `depth` needs for its buffers (input box or child window, samples,
   // built bricks), with `tile` nodes per unit.
@@ -89,10 +72,8 @@ class BuildPlan {
  private:
   PlanInputs inputs_;
   OctreeLayout layout_;
-  int slab_depth_ = 0;
   int64_t tile_width_ = 1;
   int64_t halo_cells_ = 0;
-  std::vector<int64_t> slab_begin_;  // per rank, depth-k layer where its slab starts (+ end)
 };
 
 }  // namespace svx

@@ -7,7 +7,7 @@ add_library(svx_pipeline STATIC ${SVX_PIPELINE_SOURCES})
 target_link_libraries(svx_pipeline PUBLIC svx_partition svx_io TBB::tbb nlohmann_json::nlohmann_json
   PRIVATE svx_warnings tomlplusplus::tomlplusplus)
 
-add_library(svx_pipeline_mpi STATIC mpi_session.cpp)
+add_library(svx_pipeline_mpi STATIC mpi_transport.cpp)
 target_link_libraries(svx_pipeline_mpi PUBLIC svx_pipeline MPI::MPI_C PRIVATE svx_warnings)
 # The C API from C++: keep the deprecated MPI C++ bindings out.
 target_compile_definitions(svx_pipeline_mpi PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

@@ -11,7 +11,7 @@ namespace svx {
 DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config) {
   config.validate();
   const ValueMapping mapping = ValueMapping::for_type(info.type, config.f32_range, config.f32_bits);
-  const PlanInputs p = make_plan_inputs(info, config, 1, 0);
+  const PlanInputs p = make_plan_inputs(info, config, 0);
   const OctreeLayout layout(info.dims, p.block_width, p.brick_size);
   DatabaseHeader h;
   h.dims = info.dims;
@@ -30,12 +30,11 @@ DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& c
   return h;
 }
 
-PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config, int ranks,
+PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config,
                             uint64_t memory_limit) {
   PlanInputs p;
   p.dims = info.dims;
   p.value_bytes = int(voxel_type_size(info.type));
-  p.ranks = ranks;
   p.memory_limit = memory_limit;
   if (config.reconstruction == Reconstruction::kSplit) {
     p.block_width = config.split.block_width;

@@ -14,8 +14,8 @@ namespace svx {
 
 // The header a build of a volume with `config` writes (value width, mapping, layout fields).
 DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config);
-// The plan's inputs for a build of `info` with `config` on `ranks` ranks.
-PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config, int ranks,
+// The plan's inputs for a build of `info` with `config` (any rank count).
+PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config,
                             uint64_t memory_limit);
 // Everything a resumed build must share with the interrupted one (WorkDirectory::prepare).
 nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& info,

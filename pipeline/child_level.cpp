@@ -13,13 +13,8 @@
 namespace svx {
 
 ChildLevel::ChildLevel(const BuildPlan& plan, const DatabaseHeader& header,
-                       const WorkDirectory& work, int depth, int64_t own_begin, int64_t own_end)
-    : plan_(plan), header_(header), work_(work), depth_(depth), own_begin_(own_begin), own_end_(own_end) {}
-
-void ChildLevel::set_halos(HaloSlab below, HaloSlab above) {
-  below_ = std::move(below);
-  above_ = std::move(above);
-}
+                       const WorkDirectory& work, int depth)
+    : plan_(plan), header_(header), work_(work), depth_(depth) {}
 
 void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
   const UnitFile file = work_.load_unit(unit);
@@ -50,8 +45,8 @@ void ChildLevel::prepare_for(const WorkUnit& parent) {
   const int64_t x_hi = std::min(n.x - 1, 2 * parent.x_end - 1 + reach);
   const int64_t y_lo = std::max<int64_t>(0, 2 * parent.y - reach);
   const int64_t y_hi = std::min(n.y - 1, 2 * parent.y + 1 + reach);
-  const int64_t z_lo = std::max({int64_t(0), 2 * parent.z - reach, own_begin_});
-  const int64_t z_hi = std::min({n.z - 1, 2 * parent.z + 1 + reach, own_end_ - 1});
+  const int64_t z_lo = std::max<int64_t>(0, 2 * parent.z - reach);
+  const int64_t z_hi = std::min(n.z - 1, 2 * parent.z + 1 + reach);
   std::erase_if(nodes_, [&](const auto& e) {
     const NodeKey& k = e.first;
     return int64_t(k.x) < x_lo || int64_t(k.x) > x_hi || int64_t(k.y) < y_lo ||
@@ -82,12 +77,6 @@ const ChildLevel::Node& ChildLevel::node(int64_t x, int64_t y, int64_t z) const 
 
 SplitVoxel ChildLevel::split_cell(int64_t x, int64_t y, int64_t z) const {
   const int64_t s = plan_.layout().brick_size();
-  const int64_t layer = z / s;
-  if (layer < own_begin_ || layer >= own_end_) {
-    const HaloSlab& h = layer < own_begin_ ? below_ : above_;
-    if (!h.holds(z)) throw Error("internal: halo cell layer " + std::to_string(z) + " missing");
-    return h.cell(x, y, z);
-  }
   const Node& n = node(x, y, z);
   if (!n.split) return SplitVoxel::uniform(n.constant);
   return n.split->voxel(n.split->index(int(x % s), int(y % s), int(z % s)));
@@ -135,13 +124,9 @@ void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, 
         const AxisSample& ax = xs[std::size_t(x)];
         if (ax.cell != cached_cell) {
           cached_cell = ax.cell;
-          if (az.cell / s >= children.own_begin() && az.cell / s < children.own_end()) {
-            const ChildLevel::Node& n = children.node(ax.cell, ay.cell, az.cell);
-            v = n.split ? n.split->voxel(n.split->index(int(ax.cell % s), int(ay.cell % s), int(az.cell % s)))
-                        : SplitVoxel::uniform(n.constant);
-          } else {
-            v = children.split_cell(ax.cell, ay.cell, az.cell);  // from a halo slab
-          }
+          const ChildLevel::Node& n = children.node(ax.cell, ay.cell, az.cell);
+          v = n.split ? n.split->voxel(n.split->index(int(ax.cell % s), int(ay.cell % s), int(az.cell % s)))
+                      : SplitVoxel::uniform(n.constant);
         }
         const float lo[3] = {ax.lo, ay.lo, az.lo}, hi[3] = {ax.hi, ay.hi, az.hi};
         samples.at(x, y, z) = dominant_value(v, lo, hi);

@@ -1,8 +1,8 @@
 #pragma once
 // The finished nodes of one depth, as the level above reads them: the split voxel (or grid
-// value) of any cell. Node data comes from committed work units (decoded on demand, only the
-// nodes around the parent unit being built), cells across a slab boundary from halo slabs
-// received from the neighbour ranks.
+// value) of any cell. Node data comes from the committed work units in the work directory that
+// every rank shares (decoded on demand, only the nodes around the parent unit being built),
+// whichever rank built them, so inner levels need no halo exchange between ranks.
 
 #include <cstdint>
 #include <map>
@@ -14,23 +14,18 @@
 #include "core/split_brick.h"
 #include "io/database_header.h"
 #include "partition/build_plan.h"
-#include "pipeline/halo_slab.h"
+#include "core/split_voxel.h"
 #include "pipeline/work_directory.h"
 
 namespace svx {
 
 class ChildLevel {
  public:
-  // `depth` is the child depth; node layers [own_begin, own_end) of it are read from `work`,
-  // cells of other layers must come from a halo slab.
+  // `depth` is the child depth; every unit of it must be committed in `work`.
   ChildLevel(const BuildPlan& plan, const DatabaseHeader& header, const WorkDirectory& work,
-             int depth, int64_t own_begin, int64_t own_end);
+             int depth);
 
   int depth() const { return depth_; }
-  // Node layers read from committed units; other layers come from the halo slabs.
-  int64_t own_begin() const { return own_begin_; }
-  int64_t own_end() const { return own_end_; }
-  void set_halos(HaloSlab below, HaloSlab above);
   // Makes the children (and their overlap neighbours) of parent unit `parent` resident and
   // drops what it does not need.
   void prepare_for(const WorkUnit& parent);
@@ -58,8 +53,6 @@ class ChildLevel {
   const DatabaseHeader& header_;
   const WorkDirectory& work_;
   int depth_;
-  int64_t own_begin_, own_end_;
-  HaloSlab below_, above_;
   std::map<NodeKey, Node> nodes_;
 };
 

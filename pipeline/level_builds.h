@@ -1,13 +1,13 @@
 #pragma once
-// The rank phase of a build (the merge phase is merge/merge_levels.h): one rank's slab — its
-// leaf units, then its inner levels down to the slab depth, exchanging overlap halos with the
-// neighbour ranks per level. A unit whose file exists is skipped, so running the phase again
-// after a crash redoes only the units that were in flight.
+// One level of a build on one rank: the units of a depth, claimed one by one from the level's
+// UnitQueue (pipeline/unit_queue.h) that every rank of the build draws from. Leaf units read
+// their input box, inner units their children's committed units (pipeline/child_level.h). A
+// claimed unit whose file exists is skipped, so running a level again after a crash redoes only
+// the units that were in flight. The build driver (merge/build_driver.h) runs the levels from
+// the leaves up with a barrier after each: the next level then finds every child committed.
 
 #include <cstdint>
 #include <functional>
-#include <utility>
-#include <vector>
 
 #include "io/volume_reader.h"
 #include "pipeline/unit_builder.h"
@@ -15,31 +15,19 @@
 
 namespace svx {
 
-// Halo transport between neighbour ranks (MPI in svx-build; none in a single process).
-class HaloExchange {
- public:
-  virtual ~HaloExchange() = default;
-  // Sends to the rank below (lower z) and above; returns what they sent (empty without one).
-  virtual std::pair<std::vector<uint8_t>, std::vector<uint8_t>> exchange(
-      const std::vector<uint8_t>& to_below, const std::vector<uint8_t>& to_above, bool has_below,
-      bool has_above) = 0;
-};
-
-// Called after each unit: done (built now) or found committed (skipped).
+// Called after each unit: built now, or found committed (skipped).
 using UnitCallback = std::function<void(const WorkUnit& unit, bool skipped)>;
 
-// Builds each unit not yet committed, commits it, and reports every unit to `on_unit`.
-template <typename Build>
-void run_units(const std::vector<WorkUnit>& units, const WorkDirectory& work,
-               const UnitCallback& on_unit, Build build) {
-  for (const WorkUnit& unit : units) {
-    const bool skipped = work.has_unit(unit);
-    if (!skipped) work.commit_unit(build(unit));
-    if (on_unit) on_unit(unit, skipped);
-  }
-}
+// What one rank did in the levels it ran.
+struct RankWork {
+  double busy_seconds = 0;  // building units (reading, constructing, committing), not waiting
+  uint64_t units_built = 0;
+  uint64_t units_skipped = 0;
+  uint64_t own_input_bytes = 0;  // leaf units built: voxels of their own boxes (no halo) × size
+};
 
-void build_rank_levels(const VolumeReader& reader, const BuildContext& context,
-                       const WorkDirectory& work, int rank, HaloExchange* exchange,
-                       const UnitCallback& on_unit);
+// Builds the units of `depth` that this rank claims, until the level's queue is exhausted.
+void build_level(const VolumeReader& reader, const BuildContext& context, const WorkDirectory& work,
+                 int depth, const UnitCallback& on_unit, RankWork& stats);
+
 }  // namespace svx

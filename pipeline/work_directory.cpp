@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "io/durable_file.h"
+#include "pipeline/unit_queue.h"
 
 namespace svx {
 namespace fs = std::filesystem;
@@ -36,6 +37,11 @@ UnitFile WorkDirectory::load_unit(const WorkUnit& unit) const {
 std::size_t WorkDirectory::prepare(const nlohmann::json& fingerprint, bool restart) const {
   const fs::path plan = root_ / "plan.json";
   std::error_code ec;
+  // The level queues start afresh on every run (a resumed one skips what is committed).
+  fs::remove_all(UnitQueue::folder(root_), ec);
+  if (ec) throw IoError(describe_errno(root_.string(), "cannot reset the unit queues", ec.value()));
+  fs::create_directories(UnitQueue::folder(root_), ec);
+  if (ec) throw IoError(describe_errno(root_.string(), "cannot create the unit queues", ec.value()));
   if (fs::exists(plan)) {
     const std::vector<uint8_t> bytes = read_whole_file(plan);
     nlohmann::json existing;

@@ -4,6 +4,7 @@
 //
 //   plan.json              what the build is (input, parameters, plan): a resumed build must match
 //   units/d<depth>/<unit>.unit   one committed work unit each (pipeline/unit_file.h)
+//   queue/d<depth>         the level's unit counter the ranks claim from (pipeline/unit_queue.h)
 //
 // The journal is the set of unit files: a unit is done exactly when its file exists, because it
 // is only ever renamed into place complete.

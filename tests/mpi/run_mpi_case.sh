@@ -89,9 +89,9 @@ synth() {
 DIMS=72,60,96
 
 # ---------------------------------------------------------------------------------------------
-# 72×60×128 at S = 8: node layers per depth 1, 2, 4, 8 for N = 2 (1, 2, 4 for N = 4): 2 ranks
-# share depth 1 evenly, so they build depths 2 and 1 exchanging halos (slabs are balanced:
-# partition/build_plan.h); 3 ranks balance best at the leaves.
+# 72×60×128 at S = 8: node layers per depth 1, 2, 4, 8 for N = 2 (1, 2, 4 for N = 4); the ranks
+# claim the units of every level from the shared queue (pipeline/unit_queue.h), so inner nodes
+# read children other ranks built.
 IDENTICAL_DIMS=72,60,128
 
 identical() {
@@ -101,7 +101,8 @@ identical() {
   local flags=(--kind "$kind" --brick-size 8)
   local previous=""
   for nm in "$@"; do
-    # N:M[:inner M]; the inner levels' M defaults to M here, so the ranks exchange halos.
+    # N:M[:inner M]; the inner levels' M defaults to M here, so inner nodes read their
+    # children's neighbours.
     local n m mi
     IFS=: read -r n m mi <<<"$nm"
     mi=${mi:-$m}
@@ -111,7 +112,7 @@ identical() {
     expect_ok "one-$id"
     run "two-$id" "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two-$id.svxdb"
     expect_ok "two-$id"
-    expect_log "two-$id" "on 2 ranks, slab depth 1"
+    expect_log "two-$id" "on 2 ranks, "
     local a b
     a=$(crc "$T/one-$id.svxdb") || exit 1
     b=$(crc "$T/two-$id.svxdb") || exit 1
@@ -128,7 +129,7 @@ identical() {
   ref=$(crc "$T/one-$n-$m-${mi:-$m}.svxdb") || exit 1
   run three "${MPI3[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/three.svxdb"
   expect_ok three
-  expect_log three "on 3 ranks, slab depth 3"
+  expect_log three "on 3 ranks, "
   [ "$(crc "$T/three.svxdb")" = "$ref" ] || fail "3 ranks differ from 1 rank"
   run two-t1 "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --threads 1 -o "$T/two-t1.svxdb"
   expect_ok two-t1
@@ -339,8 +340,8 @@ case_merge_only() {
   ref=$(crc "$T/m.svxdb") || exit 1
   [ -d "$T/m.svxdb.work/units/d3" ] || fail "--keep-work removed the work directory"
 
-  # As after the rank phase: no database, no merge levels (depth 0 is above the slab depth 1);
-  # also one inner unit of a rank level missing, which --merge-only rebuilds.
+  # As after an interrupted build: no database, no root level (depth 0), and one inner unit of
+  # depth 2 missing: --merge-only rebuilds both from the committed leaves.
   rm -f "$T/m.svxdb"
   local merge inner
   merge=$(find "$T/m.svxdb.work/units/d0" -name '*.unit' | wc -l)

@@ -21,7 +21,7 @@ using svx::testing::write_u8_volume;
 nlohmann::json fingerprint_of(const fs::path& path, const VolumeOpenOptions& options) {
   const auto reader = open_volume(path.string(), options);
   BuildConfig config;
-  const BuildPlan plan(make_plan_inputs(reader->info(), config, 1, 0));
+  const BuildPlan plan(make_plan_inputs(reader->info(), config, 0));
   return build_fingerprint(path.string(), reader->info(), config, plan);
 }
 

@@ -25,10 +25,11 @@
 #include "io/database_reader.h"
 #include "io/database_writer.h"
 #include "merge/database_assembly.h"
-#include "merge/merge_levels.h"
+#include "merge/build_driver.h"
 #include "merge/octree_builder.h"
 #include "partition/octree_layout.h"
 #include "pipeline/level_builds.h"
+#include "pipeline/loopback_transport.h"
 
 namespace svx {
 namespace {
@@ -320,86 +321,39 @@ TEST_F(StabilityBuild, IntensityBuildIsThreadIndependent) {
   }
 }
 
-// Halo transport between ranks that are threads of this process (the harness of
-// tests/pipeline/level_builds_test.cpp, reduced to what this case needs).
-class Hub {
- public:
-  class Endpoint final : public HaloExchange {
-   public:
-    Endpoint(Hub& hub, int rank) : hub_(hub), rank_(rank) {}
-    std::pair<std::vector<uint8_t>, std::vector<uint8_t>> exchange(const std::vector<uint8_t>& down,
-                                                                   const std::vector<uint8_t>& up, bool below,
-                                                                   bool above) override {
-      std::unique_lock lock(hub_.mutex_);
-      hub_.posts_[{rank_, round_}] = {down, up};
-      hub_.changed_.notify_all();
-      hub_.changed_.wait(lock, [&] {
-        return (!below || hub_.posts_.count({rank_ - 1, round_})) && (!above || hub_.posts_.count({rank_ + 1, round_}));
-      });
-      std::pair<std::vector<uint8_t>, std::vector<uint8_t>> got;
-      if (below) got.first = hub_.posts_[{rank_ - 1, round_}].second;
-      if (above) got.second = hub_.posts_[{rank_ + 1, round_}].first;
-      ++round_;
-      return got;
-    }
-
-   private:
-    Hub& hub_;
-    int rank_;
-    int round_ = 0;
-  };
-
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::map<std::pair<int, int>, std::pair<std::vector<uint8_t>, std::vector<uint8_t>>> posts_;
-};
-
-uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks, const fs::path& dir) {
-  const BuildPlan plan(make_plan_inputs(reader.info(), c, ranks, 0));
-  const DatabaseHeader header = make_database_header(reader.info(), c);
-  const BuildContext context{plan, c, header, ValueMapping::for_type(reader.info().type, c.f32_range, c.f32_bits)};
-  const WorkDirectory work(dir / "work");
-  work.prepare(build_fingerprint("v", reader.info(), c, plan), true);
-  Hub hub;
-  std::barrier sync(ranks);
-  std::vector<std::string> errors(static_cast<std::size_t>(ranks));
-  std::vector<std::thread> threads;
-  // Every thread runs both phases as svx-build's ranks do: its slab, then its share of the merge
-  // levels, with a barrier after the slabs and after each merge level.
-  for (int r = 0; r < ranks; ++r)
-    threads.emplace_back([&, r] {
-      Hub::Endpoint e(hub, r);
-      try {
-        build_rank_levels(reader, context, work, r, &e, {});
-        sync.arrive_and_wait();
-        build_merge_levels(context, work, {}, r, [&] { sync.arrive_and_wait(); });
-      } catch (const std::exception& x) {
-        errors[std::size_t(r)] = x.what();
-        sync.arrive_and_drop();  // the others must not wait for this thread
-      }
-    });
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors) EXPECT_EQ(e, "");
+// The build driver with `ranks` ranks as threads on the loopback transport, as svx-build's MPI
+// ranks run it. Returns the content CRC; `units_built` gets every rank's count.
+uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks, const fs::path& dir,
+                     uint64_t& units_built) {
   const fs::path out = dir / "ranks.svxdb";
-  {
-    DatabaseWriter w(out, header, true);
-    assemble_database(context, work, w);
-    w.commit();
-  }
-  work.remove();
+  run_loopback_ranks(ranks, [&](Transport& transport) {
+    BuildRun run;
+    run.input = "v";
+    run.output = out;
+    run.overwrite = true;
+    run.restart = true;
+    // The root assembles into a writer of its own: no metadata, the content of build().
+    std::optional<DatabaseWriter> writer;
+    if (transport.root()) writer.emplace(out, make_database_header(reader.info(), c), true);
+    const BuildReport report = run_build(reader, c, run, transport, writer ? &*writer : nullptr);
+    if (transport.root()) {
+      writer->commit();
+      units_built = 0;
+      for (const RankReport& r : report.ranks) units_built += r.units_built;
+    }
+  });
   return crc(out);
 }
 
 TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
-  // Extremes and slivers across slab boundaries: 0/255 values, a one-voxel plane at z = 48,
-  // a constant region, on 1 and 3 ranks.
+  // Extremes and slivers: 0/255 values, a one-voxel plane at z = 48, a constant region, on 1 and
+  // 3 ranks claiming units from the shared queue.
   const auto r = raw_volume<uint8_t>(dir_ / "r.raw", {24, 20, 96}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
     if (z == 48) return uint8_t(255);
     if (x < 6) return uint8_t(0);
     return uint8_t(x + 2 * y > 30 ? 255 : 0);
   });
-  // Inner M = 0 (the default: no halo exchange) and 2 (halos cross every slab boundary).
+  // Inner M = 0 (the default) and 2 (inner nodes read their children's neighbours).
   for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
     for (int inner : {0, 2}) {
       BuildConfig c = config(kind);
@@ -407,17 +361,13 @@ TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
       const Db one = build(*r, c, dir_ / "one.svxdb");
       fs::remove_all(dir_ / "three");
       fs::create_directories(dir_ / "three");
-      EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three"), crc(one.path)) << value_kind_name(kind) << " inner M " << inner;
-      // The merge has a layer for a rank other than 0 (its children partly another rank's).
-      const BuildPlan plan(make_plan_inputs(r->info(), c, 3, 0));
-      bool shared = false;
-      for (int d = 0; d < plan.slab_depth(); ++d) {
-        for (int rank = 1; rank < 3; ++rank) {
-          const auto [b, e] = plan.merge_layers(rank, d);
-          shared |= b < e;
-        }
-      }
-      EXPECT_TRUE(shared) << "slab depth " << plan.slab_depth();
+      uint64_t built = 0;
+      EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three", built), crc(one.path)) << value_kind_name(kind) << " inner M " << inner;
+      // Every unit of every level was built exactly once, by one of the ranks.
+      const BuildPlan plan(make_plan_inputs(r->info(), c, 0));
+      uint64_t units = 0;
+      for (int d = 0; d <= plan.layout().leaf_depth(); ++d) units += plan.units(d).size();
+      EXPECT_EQ(built, units);
     }
   }
 }

@@ -1,0 +1,186 @@
+#include "merge/build_driver.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "core/error.h"
+#include "merge/database_metadata.h"
+
+namespace svx {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
+}
+
+// This process's read counters (/proc/self/io): {rchar, read_bytes}; zeros where unavailable.
+std::pair<uint64_t, uint64_t> io_counters() {
+  std::ifstream in("/proc/self/io");
+  std::string key;
+  uint64_t value = 0, rchar = 0, read_bytes = 0;
+  while (in >> key >> value) {
+    if (key == "rchar:") rchar = value;
+    if (key == "read_bytes:") read_bytes = value;
+  }
+  return {rchar, read_bytes};
+}
+
+// Every file under `root` and their bytes.
+std::pair<uint64_t, uint64_t> tree_size(const fs::path& root) {
+  uint64_t files = 0, bytes = 0;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (it->is_regular_file(ec)) {
+      ++files;
+      bytes += it->file_size(ec);
+    }
+  }
+  return {files, bytes};
+}
+
+}  // namespace
+
+BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, const BuildRun& run,
+                      Transport& transport, DatabaseWriter* external) {
+  const auto start = Clock::now();
+  const bool root = transport.root();
+  config.validate();
+  const VolumeInfo& info = reader.info();
+  const DatabaseHeader header = make_database_header(info, config);
+  const BuildPlan plan(make_plan_inputs(info, config, run.memory_limit));
+  const WorkDirectory work(run.work_root.empty() ? fs::path(run.output.string() + ".work")
+                                                 : run.work_root);
+  const BuildContext context{plan, config, header,
+                             ValueMapping::for_type(info.type, config.f32_range, config.f32_bits)};
+  const int leaf = plan.layout().leaf_depth();
+
+  // The root checks the output and the checkpoints; every rank learns the verdict.
+  std::string problem;
+  std::size_t found_units = 0;
+  if (root) {
+    try {
+      if (external == nullptr) {
+        if (!run.overwrite && fs::exists(run.output)) {
+          throw IoError(
+              describe(run.output.string(), "database already exists (--overwrite to replace it)"));
+        }
+        if (run.output.has_parent_path()) fs::create_directories(run.output.parent_path());
+      }
+      found_units = work.prepare(build_fingerprint(run.input, info, config, plan), run.restart);
+      if (run.merge_only) {
+        for (const WorkUnit& u : plan.units(leaf)) {
+          if (!work.has_unit(u)) {
+            throw InputError(
+                describe(work.unit_path(u).string(),
+                         "leaf unit missing: run the build (or resume it) before --merge-only"));
+          }
+        }
+      }
+    } catch (const std::exception& e) {
+      problem = e.what();
+    }
+  }
+  problem = transport.broadcast(problem);
+  if (!problem.empty()) {
+    if (root) throw InputError(problem);
+    throw BuildRefused(problem);
+  }
+  if (root && run.on_start) run.on_start(plan, found_units);
+
+  // Progress: the root counts its own units and drains what the others report.
+  const uint64_t total = plan.total_work();
+  uint64_t done = 0, resumed = 0;
+  auto absorb = [&] {
+    const auto [other_done, other_resumed] = transport.drain_progress();
+    done += other_done;
+    resumed += other_resumed;
+    if (run.progress) run.progress(done, resumed, total);
+  };
+  const UnitCallback on_unit = [&](const WorkUnit& unit, bool skipped) {
+    const uint64_t w = plan.unit_work(unit);
+    if (root) {
+      done += w;
+      resumed += skipped ? w : 0;
+      absorb();
+    } else {
+      transport.report_progress(w, skipped ? w : 0);
+    }
+    if (run.after_unit) run.after_unit(unit, skipped);
+  };
+  const auto poll = [&] {
+    if (root) absorb();
+  };
+
+  // The levels, from the leaves up; a barrier after each so the next finds every child.
+  const auto levels_start = Clock::now();
+  RankWork mine;
+  uint64_t read_bytes = 0, storage_bytes = 0;
+  for (int depth = leaf; depth >= 0; --depth) {
+    if (run.merge_only && depth == leaf) continue;
+    const auto before = io_counters();
+    build_level(reader, context, work, depth, on_unit, mine);
+    if (depth == leaf) {
+      const auto after = io_counters();
+      read_bytes = after.first - before.first;
+      storage_bytes = after.second - before.second;
+    }
+    transport.barrier(poll);
+  }
+  const double level_seconds = since(levels_start);
+
+  // Every rank's share, on the root.
+  const std::vector<double> busy = transport.gather(mine.busy_seconds);
+  const std::vector<double> rss = transport.gather(peak_rss_mib());
+  const std::vector<double> built = transport.gather(double(mine.units_built));
+  const std::vector<double> skipped = transport.gather(double(mine.units_skipped));
+  const std::vector<double> read = transport.gather(double(read_bytes));
+  const std::vector<double> storage = transport.gather(double(storage_bytes));
+  const std::vector<double> own = transport.gather(double(mine.own_input_bytes));
+
+  BuildReport report;
+  report.layout = plan.layout();
+  report.header = header;
+  report.voxels = uint64_t(info.dims.product());
+  report.input_bytes = report.voxels * voxel_type_size(info.type);
+  if (!root) return report;
+  report.resumed_units_found = found_units;
+  report.level_seconds = level_seconds;
+  for (std::size_t r = 0; r < busy.size(); ++r) {
+    report.ranks.push_back({busy[r], rss[r], uint64_t(built[r]), uint64_t(skipped[r]),
+                            uint64_t(read[r]), uint64_t(storage[r]), uint64_t(own[r])});
+  }
+  std::tie(report.work_files, report.work_bytes) = tree_size(work.root());
+
+  // The assembly: every unit's records, in key order, into the one database.
+  const auto assembly_start = Clock::now();
+  std::optional<DatabaseWriter> own_database;
+  if (external == nullptr) own_database.emplace(run.output, header, run.overwrite);
+  DatabaseWriter& database = external ? *external : *own_database;
+  AssemblyReport assembled = assemble_database(context, work, database);
+  report.levels = std::move(assembled.levels);
+  report.histogram = std::move(assembled.histogram);
+  if (own_database) {
+    own_database->put_metadata(make_database_metadata(config, report, run.input));
+    own_database->commit();
+    report.output_bytes = fs::file_size(run.output);
+  }
+  report.assembly_seconds = since(assembly_start);
+  report.ranks[0].peak_rss_mib = peak_rss_mib();  // the root also assembled
+  if (!run.keep_work) work.remove();
+  report.seconds = since(start);
+  return report;
+}
+
+}  // namespace svx

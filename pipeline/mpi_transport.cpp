@@ -1,0 +1,115 @@
+#include "pipeline/mpi_transport.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "core/error.h"
+
+namespace svx {
+namespace {
+
+constexpr int kProgressTag = 12;
+
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) {
+    char text[MPI_MAX_ERROR_STRING];
+    int length = 0;
+    MPI_Error_string(rc, text, &length);
+    throw MpiError(std::string(what) + ": " + std::string(text, std::size_t(length)));
+  }
+}
+
+}  // namespace
+
+MpiSession::MpiSession(int& argc, char**& argv) {
+  int provided = 0;
+  // TBB threads never call MPI: only the main thread does.
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+    throw MpiError("MPI_Init_thread failed");
+  }
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+MpiSession::~MpiSession() {
+  MPI_Finalize();
+}
+
+std::string MpiTransport::broadcast(const std::string& from_root) {
+  uint64_t size = from_root.size();
+  check(MPI_Bcast(&size, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "broadcast");
+  std::string text = rank() == 0 ? from_root : std::string(size, '\0');
+  if (size > 0) check(MPI_Bcast(text.data(), int(size), MPI_CHAR, 0, MPI_COMM_WORLD), "broadcast");
+  return text;
+}
+
+std::vector<double> MpiTransport::gather(double value) {
+  std::vector<double> all(rank() == 0 ? std::size_t(size()) : 0);
+  check(MPI_Gather(&value, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD), "gather");
+  return all;
+}
+
+void MpiTransport::barrier(const std::function<void()>& poll) {
+  MPI_Request request;
+  check(MPI_Ibarrier(MPI_COMM_WORLD, &request), "barrier");
+  int done = 0;
+  while (true) {
+    check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "barrier");
+    if (poll) poll();
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void MpiSession::abort(int code) const {
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::abort();
+}
+
+struct MpiTransport::Pending {
+  uint64_t work[2] = {0, 0};  // done, of which resumed
+  MPI_Request request = MPI_REQUEST_NULL;
+};
+
+MpiTransport::~MpiTransport() {
+  for (Pending* p : pending_) {
+    MPI_Wait(&p->request, MPI_STATUS_IGNORE);
+    delete p;
+  }
+}
+
+void MpiTransport::report_progress(uint64_t work, uint64_t resumed) {
+  // Finished sends release their buffers first.
+  std::erase_if(pending_, [](Pending* p) {
+    int done = 0;
+    MPI_Test(&p->request, &done, MPI_STATUS_IGNORE);
+    if (done) delete p;
+    return done != 0;
+  });
+  auto* p = new Pending{{work, resumed}, MPI_REQUEST_NULL};
+  check(MPI_Isend(p->work, 2, MPI_UINT64_T, 0, kProgressTag, MPI_COMM_WORLD, &p->request),
+        "progress");
+  pending_.push_back(p);
+}
+
+std::pair<uint64_t, uint64_t> MpiTransport::drain_progress() {
+  std::pair<uint64_t, uint64_t> total{0, 0};
+  while (true) {
+    int flag = 0;
+    MPI_Status status;
+    check(MPI_Iprobe(MPI_ANY_SOURCE, kProgressTag, MPI_COMM_WORLD, &flag, &status), "progress");
+    if (!flag) return total;
+    uint64_t work[2] = {0, 0};
+    check(MPI_Recv(work, 2, MPI_UINT64_T, status.MPI_SOURCE, kProgressTag, MPI_COMM_WORLD,
+                   MPI_STATUS_IGNORE),
+          "progress");
+    total.first += work[0];
+    total.second += work[1];
+  }
+}
+
+}  // namespace svx

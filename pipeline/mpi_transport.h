@@ -1,0 +1,52 @@
+#pragma once
+// svx-build's use of MPI, in one place: start-up (also without mpirun: MPI's singleton start)
+// and the Transport (pipeline/transport.h) between the processes of the job: collectives for the
+// plan and the summary, barriers, progress messages to rank 0. The build itself never calls MPI.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pipeline/transport.h"
+
+namespace svx {
+
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  [[noreturn]] void abort(int code) const;
+
+ private:
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+class MpiTransport final : public Transport {
+ public:
+  explicit MpiTransport(const MpiSession& session) : session_(session) {}
+  ~MpiTransport() override;
+  MpiTransport(const MpiTransport&) = delete;
+  MpiTransport& operator=(const MpiTransport&) = delete;
+
+  int rank() const override { return session_.rank(); }
+  int size() const override { return session_.size(); }
+  std::string broadcast(const std::string& from_root) override;
+  std::vector<double> gather(double value) override;
+  void barrier(const std::function<void()>& poll) override;
+  void report_progress(uint64_t work, uint64_t resumed) override;
+  std::pair<uint64_t, uint64_t> drain_progress() override;
+
+ private:
+  const MpiSession& session_;
+  struct Pending;
+  std::vector<Pending*> pending_;  // progress sends not yet completed
+};
+
+}  // namespace svx

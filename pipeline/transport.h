@@ -1,0 +1,37 @@
+#pragma once
+// What the ranks of one build say to each other, and nothing else: the build driver
+// (merge/build_driver.h) runs the same phases against any Transport. MpiTransport
+// (pipeline/mpi_transport.h) carries it between the processes of an MPI job; LoopbackTransport
+// (pipeline/loopback_transport.h) between threads of one process (one rank, or several for
+// tests). Every call but report_progress is collective: every rank makes it, in the same order.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace svx {
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  bool root() const { return rank() == 0; }
+
+  // Root's string to everyone (e.g. an error found while preparing the work directory).
+  virtual std::string broadcast(const std::string& from_root) = 0;
+  // Every rank's value, on the root (empty elsewhere).
+  virtual std::vector<double> gather(double value) = 0;
+  // Waits for every rank, calling `poll` meanwhile (the root drains progress messages).
+  virtual void barrier(const std::function<void()>& poll) = 0;
+
+  // Work done on this rank (non-root ranks), of which `resumed` was found already committed.
+  virtual void report_progress(uint64_t work, uint64_t resumed) = 0;
+  // Root: {work, resumed} the other ranks reported since the last call.
+  virtual std::pair<uint64_t, uint64_t> drain_progress() = 0;
+};
+
+}  // namespace svx
