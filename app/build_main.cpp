@@ -255,7 +255,10 @@ int main(int argc, char** argv) {
   }
   CLI::App app{"svx-build: build a split-voxel octree database from a volume"};
   Overrides o;
-  app.add_option("input", o.input, "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset)");
+  app.add_option("input", o.input,
+                 "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset), or a synthetic "
+                 "scene evaluated on the fly: synth:SCENE.toml or "
+                 "synth:preset=NAME:dims=N|XxYxZ[:kind=label|intensity][:type=u8|u16]");
   app.add_option("-c,--config", o.config, "TOML build job (configs/*.toml); flags override it")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output", o.output, "output database (.svxdb)");

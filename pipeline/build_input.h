@@ -1,5 +1,8 @@
 #pragma once
-// The input of a build, by name: a volume file (io/volume_reader.h open_volume).
+// The input of a build, by name: a volume file (io/volume_reader.h open_volume), or a synthetic
+// scene evaluated on the fly, "synth:SCENE.toml" or "synth:preset=NAME:dims=N[:kind=K][:type=T]"
+// (synth/scene_volume_reader.h). The dispatch lives here, above both io/ and synth/, so neither
+// of them includes the other's dispatch.
 
 #include <memory>
 #include <string>

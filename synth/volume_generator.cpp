@@ -51,10 +51,13 @@ void store(std::byte* out, int64_t i, uint16_t sample) {
   std::memcpy(out + i * static_cast<int64_t>(sizeof(T)), &v, sizeof(T));
 }
 
-template <class T>
-void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std::byte* out) {
-  const int64_t nx = scene.dims.x;
-  const int64_t ny = scene.dims.y;
+// Fills `row_count` rows of voxels [x0, x1), row r being voxel row (y, z) = row_at(r), x fastest;
+// the rows lie in z-planes [z_first, z_last]. Every voxel is the same pure function of the
+// scene and its index whatever the box, so a box holds exactly the bytes of the whole volume.
+template <class T, class RowAt>
+void fill_typed(const Scene& scene, int64_t x0, int64_t x1, int64_t row_count, int64_t z_first,
+                int64_t z_last, RowAt row_at, std::byte* out) {
+  const int64_t nx = x1 - x0;
   const uint16_t max = scene.max_value();
   const bool smooth = scene.smooth();
   const bool noisy = scene.noisy();
@@ -62,8 +65,8 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
   const double margin = smooth ? scene.smooth_width : 0.0;
 
   // Cull by z for the whole range once; rows then test y and their x-extent.
-  const double z_lo = static_cast<double>(row_begin / ny);
-  const double z_hi = static_cast<double>((row_end - 1) / ny + 1);
+  const double z_lo = static_cast<double>(z_first);
+  const double z_hi = static_cast<double>(z_last + 1);
   std::vector<ActiveShape> active;
   for (const SceneShape& s : scene.shapes) {
     Aabb box = bounds(s.shape);
@@ -75,7 +78,7 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
   const uint16_t background = quantize(scene.background, max);
 
   tbb::parallel_for(
-      tbb::blocked_range<int64_t>(row_begin, row_end),
+      tbb::blocked_range<int64_t>(0, row_count),
       [&](const tbb::blocked_range<int64_t>& rows) {
         std::vector<double> values;  // per-task scratch row for the intensity paths
         std::vector<uint16_t> samples;
@@ -85,10 +88,9 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
           values.resize(static_cast<std::size_t>(nx));
         }
         for (int64_t row = rows.begin(); row != rows.end(); ++row) {
-          const int64_t j = row % ny;
-          const int64_t k = row / ny;
+          const auto [j, k] = row_at(row);
           const Vec3 row_point = voxel_center(0, j, k);
-          std::byte* row_out = out + (row - row_begin) * nx * static_cast<int64_t>(sizeof(T));
+          std::byte* row_out = out + row * nx * static_cast<int64_t>(sizeof(T));
           if (sharp_exact) {
             std::fill(samples.begin(), samples.end(), background);
           } else {
@@ -101,13 +103,15 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
             }
             const auto extent = x_extent(*a.shape, row_point.y, row_point.z, margin);
             if (!extent) continue;
-            const auto [i0, i1] = index_range(*extent, nx);
+            auto [i0, i1] = index_range(*extent, scene.dims.x);
+            i0 = std::max(i0, x0);
+            i1 = std::min(i1, x1);
             // Dispatch on the shape type once per row so the per-voxel test is inlined.
             std::visit(
                 [&](const auto& shape) {
                   for (int64_t i = i0; i < i1; ++i) {
                     const Vec3 p = voxel_center(i, j, k);
-                    const auto u = static_cast<std::size_t>(i);
+                    const auto u = static_cast<std::size_t>(i - x0);
                     if (smooth) {
                       const double c =
                           smooth_coverage(signed_distance(shape, p), scene.smooth_width);
@@ -123,8 +127,8 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
                 },
                 *a.shape);
           }
-          for (int64_t i = 0; i < nx; ++i) {
-            const auto u = static_cast<std::size_t>(i);
+          for (int64_t i = x0; i < x1; ++i) {
+            const auto u = static_cast<std::size_t>(i - x0);
             uint16_t sample;
             if (sharp_exact) {
               sample = samples[u];
@@ -133,7 +137,7 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
               if (noisy) v += scene.noise_sigma * gaussian_noise(scene.seed, i, j, k);
               sample = quantize(v, max);
             }
-            store<T>(row_out, i, sample);
+            store<T>(row_out, i - x0, sample);
           }
         }
       });
@@ -239,10 +243,38 @@ void fill_rows(const Scene& scene, int64_t row_begin, int64_t row_end, std::span
                     row_begin, row_end, out.size(), scene.dims.x, scene.dims.y, scene.dims.z));
   }
   if (row_begin == row_end) return;
+  const int64_t ny = scene.dims.y;
+  const auto row_at = [&](int64_t r) {
+    return std::pair<int64_t, int64_t>{(row_begin + r) % ny, (row_begin + r) / ny};
+  };
+  const int64_t rows = row_end - row_begin, z_first = row_begin / ny, z_last = (row_end - 1) / ny;
   if (sample == 2) {
-    fill_rows_typed<uint16_t>(scene, row_begin, row_end, out.data());
+    fill_typed<uint16_t>(scene, 0, scene.dims.x, rows, z_first, z_last, row_at, out.data());
   } else {
-    fill_rows_typed<uint8_t>(scene, row_begin, row_end, out.data());
+    fill_typed<uint8_t>(scene, 0, scene.dims.x, rows, z_first, z_last, row_at, out.data());
+  }
+}
+
+void fill_box(const Scene& scene, const Box3& box, std::span<std::byte> out) {
+  const std::size_t sample = scene.type == VoxelType::kU16 ? 2 : 1;
+  if (!Box3{{0, 0, 0}, scene.dims}.contains(box) || box.empty() ||
+      out.size() != static_cast<std::size_t>(box.volume()) * sample) {
+    throw std::invalid_argument(fmt::format(
+        "fill_box: box [{}, {}) x [{}, {}) x [{}, {}) and {} bytes do not fit a {}x{}x{} volume",
+        box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z, out.size(), scene.dims.x,
+        scene.dims.y, scene.dims.z));
+  }
+  const int64_t ny = box.hi.y - box.lo.y;
+  const auto row_at = [&](int64_t r) {
+    return std::pair<int64_t, int64_t>{box.lo.y + r % ny, box.lo.z + r / ny};
+  };
+  const int64_t rows = ny * (box.hi.z - box.lo.z);
+  if (sample == 2) {
+    fill_typed<uint16_t>(scene, box.lo.x, box.hi.x, rows, box.lo.z, box.hi.z - 1, row_at,
+                         out.data());
+  } else {
+    fill_typed<uint8_t>(scene, box.lo.x, box.hi.x, rows, box.lo.z, box.hi.z - 1, row_at,
+                        out.data());
   }
 }
 

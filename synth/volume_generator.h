@@ -54,4 +54,9 @@ GenerateResult generate_volume(const Scene& scene, const std::string& nhdr_path,
 // (row_end - row_begin) * dims.x * sample size. Runs in the calling TBB arena.
 void fill_rows(const Scene& scene, int64_t row_begin, int64_t row_end, std::span<std::byte> out);
 
+// Fills `box` (inside the volume, not empty) into `out` (x fastest, then y, then z) as
+// little-endian samples of scene.type: exactly the bytes generate_volume writes for those
+// voxels. out.size() must be box.volume() * sample size. Runs in the calling TBB arena.
+void fill_box(const Scene& scene, const Box3& box, std::span<std::byte> out);
+
 }  // namespace svx::synth
