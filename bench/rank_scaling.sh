@@ -8,7 +8,10 @@
 #
 #   bench/rank_scaling.sh    env: RANKS ("1 2 4 8 16"), THREADS (1), LABEL_DIMS (1024),
 #                            INTENSITY_DIMS (640), BIN (build/app), OUT (out/rank-scaling),
-#                            WORK (/tmp/svx-rank-scaling)
+#                            WORK (/tmp/svx-rank-scaling),
+#                            SCENE (intersecting | skewed: every shape in the lowest 30 % of z,
+#                            bench/skewed_scene.py), INPUT (file: an NRRD written by svx synth |
+#                            synth: the same scene evaluated on the fly, no input file)
 # On a lent machine without Open MPI: scripts/package-device.sh --mpi here, then
 #   source device/mpi/env.sh && BIN=device/app bash bench/rank_scaling.sh
 set -euo pipefail
@@ -20,6 +23,10 @@ INTENSITY_DIMS=${INTENSITY_DIMS:-640}
 BIN=$(cd "${BIN:-$ROOT/build/app}" && pwd)
 OUT=${OUT:-$ROOT/out/rank-scaling}
 WORK=${WORK:-/tmp/svx-rank-scaling}
+SCENE=${SCENE:-intersecting}
+INPUT=${INPUT:-file}
+[[ $SCENE == intersecting || $SCENE == skewed ]] || { echo "rank_scaling: SCENE must be intersecting or skewed" >&2; exit 2; }
+[[ $INPUT == file || $INPUT == synth ]] || { echo "rank_scaling: INPUT must be file or synth" >&2; exit 2; }
 mkdir -p "$OUT" "$WORK"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 RESULTS=$OUT/results.jsonl
@@ -29,8 +36,19 @@ cores=$(nproc)
 for kind in label intensity; do
   dims=$LABEL_DIMS
   [[ $kind == intensity ]] && dims=$INTENSITY_DIMS
-  vol=$WORK/$kind-$dims.nhdr
-  [[ -f $vol ]] || "$BIN/svx" synth --preset intersecting --dims "$dims" --kind "$kind" -o "$vol" >/dev/null
+  if [[ $SCENE == skewed ]]; then
+    scene=$WORK/skewed-$kind-$dims.toml
+    python3 "$ROOT/bench/skewed_scene.py" "$dims" "$kind" "$scene"
+    synth_args=("$scene")
+    vol=synth:$scene
+  else
+    synth_args=(--preset intersecting --dims "$dims" --kind "$kind")
+    vol=synth:preset=intersecting:dims=$dims:kind=$kind:type=u8
+  fi
+  if [[ $INPUT == file ]]; then
+    vol=$WORK/$SCENE-$kind-$dims.nhdr
+    [[ -f $vol ]] || "$BIN/svx" synth "${synth_args[@]}" -o "$vol" >/dev/null
+  fi
   for r in $RANKS; do
     oversubscribe=()
     ((r * THREADS > cores)) && oversubscribe=(--oversubscribe)
@@ -46,17 +64,19 @@ for kind in label intensity; do
     t1=$(date +%s.%N)
     crc=$("$BIN/svx" info "$db" --verify --json |
       python3 -c 'import json,sys; print(json.load(sys.stdin)["verify"]["content_crc"])')
-    python3 - "$kind" "$dims" "$r" "$THREADS" "$t0" "$t1" "$WORK/$kind-$r.json" "$crc" >>"$RESULTS" <<'PY'
+    python3 - "$kind" "$dims" "$r" "$THREADS" "$t0" "$t1" "$WORK/$kind-$r.json" "$crc" "$SCENE" "$INPUT" >>"$RESULTS" <<'PY'
 import json, sys
-kind, dims, ranks, threads, t0, t1, summary, crc = sys.argv[1:]
+kind, dims, ranks, threads, t0, t1, summary, crc, scene, source = sys.argv[1:]
 s = json.load(open(summary))
 voxels = int(dims) ** 3
 ph = s["phase_seconds"]
-print(json.dumps({"kind": kind, "dims": int(dims), "ranks": int(ranks), "threads": int(threads),
+print(json.dumps({"kind": kind, "scene": scene, "input": source, "dims": int(dims),
+                  "ranks": int(ranks), "threads": int(threads),
                   "wall_seconds": float(t1) - float(t0), "seconds": s["seconds"],
                   "mvoxels_per_s": voxels / s["seconds"] / 1e6,
-                  "rank_phase": ph["rank_phase"], "rank_busy": ph["rank_busy"],
-                  "merge": ph["merge_levels"] + ph["assembly"],
+                  "levels": ph["levels"], "rank_busy": ph["rank_busy"],
+                  "rank_balance": s["rank_balance"], "assembly": ph["assembly"],
+                  "input_read_ratio": s["input_read_ratio"],
                   "peak_rss_mib": max(s["peak_rss_mib"]), "output_bytes": s["output_bytes"],
                   "content_crc": crc}))
 PY
@@ -70,10 +90,10 @@ import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 print(f"{sys.argv[2]} cores; mpirun -np R svx-build --threads T. seconds: the build as svx-build "
       "reports it (MPI start-up excluded; wall: the whole mpirun); busy: the least and most busy "
-      "rank in the slab phase; merge: the levels above the slabs (shared out over the ranks) and "
-      "the assembly (rank 0)\n")
-print("| kind | volume | ranks × threads | seconds | wall | Mvoxel/s | speed-up | efficiency | busy min–max s | merge s | peak RSS MiB | content CRC |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+      "rank (building units, not waiting); balance: least / most busy; assembly: rank 0 writing "
+      "the database\n")
+print("| kind | scene | input | volume | ranks × threads | seconds | wall | Mvoxel/s | speed-up | efficiency | busy min–max s | balance | assembly s | peak RSS MiB | content CRC |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for kind in ("label", "intensity"):
     rs = [r for r in rows if r["kind"] == kind]
     if not rs:
@@ -82,9 +102,10 @@ for kind in ("label", "intensity"):
     for r in rs:
         up = base["seconds"] / r["seconds"]
         eff = up * base["ranks"] / r["ranks"]
-        print(f"| {kind} | {r['dims']}³ | {r['ranks']} × {r['threads']} | {r['seconds']:.2f} | "
-              f"{r['wall_seconds']:.2f} | {r['mvoxels_per_s']:.1f} | {up:.2f}× | {eff:.0%} | "
-              f"{min(r['rank_busy']):.2f}–{max(r['rank_busy']):.2f} | {r['merge']:.2f} | "
+        print(f"| {kind} | {r['scene']} | {r['input']} | {r['dims']}³ | {r['ranks']} × {r['threads']} | "
+              f"{r['seconds']:.2f} | {r['wall_seconds']:.2f} | {r['mvoxels_per_s']:.1f} | {up:.2f}× | "
+              f"{eff:.0%} | {min(r['rank_busy']):.2f}–{max(r['rank_busy']):.2f} | "
+              f"{r['rank_balance']:.0%} | {r['assembly']:.2f} | "
               f"{r['peak_rss_mib']:.0f} | {r['content_crc']} |")
     crcs = {r["content_crc"] for r in rs}
     print(f"\n{kind}: {'one content CRC for every rank count' if len(crcs) == 1 else 'CONTENT CRCs DIFFER: ' + ', '.join(sorted(crcs))}\n")
