@@ -43,7 +43,8 @@ Scene preset_scene(const std::string& spec) {
   for (const std::string& part : split(spec, ':')) {
     const std::size_t eq = part.find('=');
     const std::string key = part.substr(0, eq);
-    if (eq == std::string::npos || (key != "preset" && key != "dims" && key != "kind" && key != "type")) {
+    if (eq == std::string::npos ||
+        (key != "preset" && key != "dims" && key != "kind" && key != "type")) {
       throw InputError(fmt::format(
           "synth:{}: '{}': expected key=value with key preset, dims, kind or type", spec, part));
     }
@@ -52,19 +53,24 @@ Scene preset_scene(const std::string& spec) {
     }
   }
   if (!keys.contains("dims")) {
-    throw InputError(fmt::format("synth:{}: 'dims' missing: a preset needs its size, e.g. :dims=1024", spec));
+    throw InputError(
+        fmt::format("synth:{}: 'dims' missing: a preset needs its size, e.g. :dims=1024", spec));
   }
   std::vector<std::string> edges = split(keys["dims"], 'x');
   if (edges.size() != 1 && edges.size() != 3) {
-    throw InputError(fmt::format("synth:{}: 'dims' = \"{}\": expected one or three sizes", spec, keys["dims"]));
+    throw InputError(
+        fmt::format("synth:{}: 'dims' = \"{}\": expected one or three sizes", spec, keys["dims"]));
   }
   const int64_t x = parse_edge(spec, edges[0]);
-  const Index3 dims = edges.size() == 1 ? Index3{x, x, x}
-                                        : Index3{x, parse_edge(spec, edges[1]), parse_edge(spec, edges[2])};
+  const Index3 dims = edges.size() == 1
+                          ? Index3{x, x, x}
+                          : Index3{x, parse_edge(spec, edges[1]), parse_edge(spec, edges[2])};
   const std::string kind_text = keys.contains("kind") ? keys["kind"] : "label";
   const std::string type_text = keys.contains("type") ? keys["type"] : "u8";
   const auto kind = parse_value_kind(kind_text);
-  if (!kind) throw InputError(fmt::format("synth:{}: 'kind' = \"{}\": expected label or intensity", spec, kind_text));
+  if (!kind)
+    throw InputError(
+        fmt::format("synth:{}: 'kind' = \"{}\": expected label or intensity", spec, kind_text));
   const auto type = parse_voxel_type(type_text);
   if (!type || (*type != VoxelType::kU8 && *type != VoxelType::kU16)) {
     throw InputError(fmt::format("synth:{}: 'type' = \"{}\": expected u8 or u16", spec, type_text));
@@ -78,7 +84,8 @@ Scene preset_scene(const std::string& spec) {
 
 }  // namespace
 
-SceneVolumeReader::SceneVolumeReader(Scene scene, std::string source, std::vector<std::string> files)
+SceneVolumeReader::SceneVolumeReader(Scene scene, std::string source,
+                                     std::vector<std::string> files)
     : scene_(std::move(scene)) {
   scene_.validate(source);
   info_.path = std::move(source);
@@ -91,10 +98,11 @@ SceneVolumeReader::SceneVolumeReader(Scene scene, std::string source, std::vecto
 
 void SceneVolumeReader::read_box(const Box3& box, std::span<std::byte> dst) const {
   if (!Box3{{0, 0, 0}, scene_.dims}.contains(box) || box.empty()) {
-    throw InputError(describe(info_.path, fmt::format("box [{}, {}) x [{}, {}) x [{}, {}) is outside the "
-                                                      "{}x{}x{} volume",
-                                                      box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z,
-                                                      box.hi.z, scene_.dims.x, scene_.dims.y, scene_.dims.z)));
+    throw InputError(
+        describe(info_.path, fmt::format("box [{}, {}) x [{}, {}) x [{}, {}) is outside the "
+                                         "{}x{}x{} volume",
+                                         box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z,
+                                         scene_.dims.x, scene_.dims.y, scene_.dims.z)));
   }
   fill_box(scene_, box, dst);
   if constexpr (std::endian::native == std::endian::big) {
@@ -106,12 +114,15 @@ void SceneVolumeReader::read_box(const Box3& box, std::span<std::byte> dst) cons
 
 std::unique_ptr<SceneVolumeReader> open_scene_volume(const std::string& spec) {
   if (spec.starts_with("preset=")) {
-    return std::make_unique<SceneVolumeReader>(preset_scene(spec), "synth:" + spec, std::vector<std::string>{});
+    return std::make_unique<SceneVolumeReader>(preset_scene(spec), "synth:" + spec,
+                                               std::vector<std::string>{});
   }
   if (spec.empty()) {
-    throw InputError("synth:: expected a scene file (synth:SCENE.toml) or a preset (synth:preset=NAME:dims=N)");
+    throw InputError(
+        "synth:: expected a scene file (synth:SCENE.toml) or a preset (synth:preset=NAME:dims=N)");
   }
-  return std::make_unique<SceneVolumeReader>(load_scene(spec), spec, std::vector<std::string>{spec});
+  return std::make_unique<SceneVolumeReader>(load_scene(spec), spec,
+                                             std::vector<std::string>{spec});
 }
 
 }  // namespace svx::synth

@@ -40,13 +40,15 @@ TEST(BuildInput, SynthInputBuildsTheDatabaseOfTheGeneratedVolume) {
     const auto& scene = dynamic_cast<const synth::SceneVolumeReader&>(*procedural).scene();
     synth::GenerateOptions options;
     options.sync = false;
-    const synth::GenerateResult file = synth::generate_volume(scene, (dir / "v.nhdr").string(), options);
+    const synth::GenerateResult file =
+        synth::generate_volume(scene, (dir / "v.nhdr").string(), options);
     const auto written = open_build_input(file.nhdr_path);
     EXPECT_EQ(written->info().format, "nrrd");
     BuildConfig config;
     config.value_kind = scene.kind;
     config.brick_size = 8;
-    EXPECT_EQ(build_crc(*procedural, config, dir / "a.svxdb"), build_crc(*written, config, dir / "b.svxdb"));
+    EXPECT_EQ(build_crc(*procedural, config, dir / "a.svxdb"),
+              build_crc(*written, config, dir / "b.svxdb"));
   }
   EXPECT_THROW(open_build_input("synth:preset=sphere"), InputError);
   fs::remove_all(dir);

@@ -40,16 +40,17 @@ class SceneVolumeReaderTest : public ::testing::Test {
     options.sync = false;
     const GenerateResult generated = generate_volume(reader.scene(), nhdr, options);
     std::ifstream in(generated.raw_path, std::ios::binary);
-    const std::vector<char> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<char> file((std::istreambuf_iterator<char>(in)),
+                                 std::istreambuf_iterator<char>());
     const Index3 d = reader.info().dims;
     const std::size_t sample = reader.info().type == VoxelType::kU16 ? 2 : 1;
     ASSERT_EQ(file.size(), std::size_t(d.product()) * sample);
     const Box3 boxes[] = {
-        {{0, 0, 0}, d},                                      // the whole volume
-        {{3, 5, 2}, {d.x - 4, d.y - 1, d.z - 3}},            // an interior box
+        {{0, 0, 0}, d},                                                          // the whole volume
+        {{3, 5, 2}, {d.x - 4, d.y - 1, d.z - 3}},                                // an interior box
         {{d.x / 2, d.y / 3, d.z / 2}, {d.x / 2 + 1, d.y / 3 + 1, d.z / 2 + 1}},  // one voxel
-        {{0, d.y - 1, 0}, {d.x, d.y, d.z}},                  // the last row of every plane
-        {{d.x - 7, 0, d.z / 3}, {d.x, d.y, d.z / 3 + 2}},    // the volume's +x face
+        {{0, d.y - 1, 0}, {d.x, d.y, d.z}},                // the last row of every plane
+        {{d.x - 7, 0, d.z / 3}, {d.x, d.y, d.z / 3 + 2}},  // the volume's +x face
     };
     uint64_t nonzero = 0;
     for (const Box3& box : boxes) {
@@ -58,15 +59,19 @@ class SceneVolumeReaderTest : public ::testing::Test {
       std::size_t at = 0, mismatches = 0;
       for (int64_t z = box.lo.z; z < box.hi.z; ++z) {
         for (int64_t y = box.lo.y; y < box.hi.y; ++y) {
-          const std::size_t row = (std::size_t(z) * std::size_t(d.y) + std::size_t(y)) * std::size_t(d.x);
+          const std::size_t row =
+              (std::size_t(z) * std::size_t(d.y) + std::size_t(y)) * std::size_t(d.x);
           const std::size_t bytes = std::size_t(box.size().x) * sample;
-          mismatches += std::memcmp(got.data() + at, file.data() + (row + std::size_t(box.lo.x)) * sample, bytes) != 0;
+          mismatches +=
+              std::memcmp(got.data() + at, file.data() + (row + std::size_t(box.lo.x)) * sample,
+                          bytes) != 0;
           for (std::size_t i = 0; i < bytes; ++i) nonzero += got[at + i] != std::byte{0};
           at += bytes;
         }
       }
-      EXPECT_EQ(mismatches, 0u) << "rows of box [" << box.lo.x << "," << box.hi.x << ")x[" << box.lo.y << ","
-                                << box.hi.y << ")x[" << box.lo.z << "," << box.hi.z << ") differ";
+      EXPECT_EQ(mismatches, 0u) << "rows of box [" << box.lo.x << "," << box.hi.x << ")x["
+                                << box.lo.y << "," << box.hi.y << ")x[" << box.lo.z << ","
+                                << box.hi.z << ") differ";
     }
     EXPECT_GT(nonzero, 0u) << "the scene has content (otherwise equality proves little)";
   }
@@ -81,7 +86,8 @@ TEST_F(SceneVolumeReaderTest, PresetBoxesAreTheBytesSvxSynthWrites) {
   EXPECT_EQ(labels->info().format, "synth");
   EXPECT_EQ(labels->scene().kind, ValueKind::kLabel);
   expect_boxes_match(*labels);
-  const auto intensities = open_scene_volume("preset=nested-spheres:dims=33:kind=intensity:type=u16");
+  const auto intensities =
+      open_scene_volume("preset=nested-spheres:dims=33:kind=intensity:type=u16");
   EXPECT_EQ(intensities->info().dims, (Index3{33, 33, 33}));
   EXPECT_EQ(intensities->info().type, VoxelType::kU16);
   expect_boxes_match(*intensities);
@@ -135,7 +141,8 @@ TEST_F(SceneVolumeReaderTest, BadSpecsNameTheKey) {
   EXPECT_NE(message("preset=nonesuch:dims=8").find("'preset'"), std::string::npos);
   EXPECT_NE(message("preset=nonesuch:dims=8").find("nonesuch"), std::string::npos);
   const std::string bad = (dir_ / "bad.toml").string();
-  std::ofstream(bad) << "[volume]\ndims = [8, 8, 8]\n\n[[shape]]\ntype = \"sphere\"\ncenter = [4, 4, 4]\nradius = -1\n";
+  std::ofstream(bad) << "[volume]\ndims = [8, 8, 8]\n\n[[shape]]\ntype = \"sphere\"\ncenter = [4, "
+                        "4, 4]\nradius = -1\n";
   const std::string what = message(bad);
   EXPECT_NE(what.find(bad), std::string::npos) << what;
   EXPECT_NE(what.find("radius"), std::string::npos) << what;
