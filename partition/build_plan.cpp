@@ -96,7 +96,10 @@ uint64_t BuildPlan::unit_memory(int depth, int64_t tile) const {
   constexpr uint64_t kThreads = 4;  // bounded by TBB's arena; scratch per worker
   if (leaf) {
     const uint64_t box = (uint64_t(tile) * span + 2 * m) * (span + 2 * m) * (span + 2 * m);
-    return box * (2 + uint64_t(inputs_.value_bytes)) + built + kThreads * samples_per_thread;
+    // Plus the input of two rows read as one box (pipeline/box_cache_reader.h).
+    const uint64_t pair = (uint64_t(tile) * span + 2 * m) * (2 * span + 2 * m) * (span + 2 * m);
+    return box * (2 + uint64_t(inputs_.value_bytes)) + pair * uint64_t(inputs_.value_bytes) + built +
+           kThreads * samples_per_thread;
   }
   // Child window: (2·tile + 2) × 4 × 4 child bricks around the unit, decoded.
   const uint64_t window = (2 * uint64_t(tile) + 2) * 4 * 4 * brick_bytes;

@@ -62,8 +62,9 @@ class BuildPlan {
   std::vector<WorkUnit> units(int depth, int64_t z_begin, int64_t z_end) const;
   std::vector<WorkUnit> units(int depth) const;  // every unit of `depth`, in key order
 
-  // Bytes one unit of `depth` needs for its buffers (input box or child window, samples,
-  // built bricks), with `tile` nodes per unit.
+  // Bytes one unit of `depth` needs for its buffers (input box — at the leaves also the box
+  // of two rows read together — or child window, samples, built bricks), with `tile` nodes per
+  // unit.
   uint64_t unit_memory(int depth, int64_t tile) const;
   // Work done by a unit, in grid samples (N³ per cell): the progress and rate unit.
   uint64_t unit_work(const WorkUnit& unit) const;

@@ -3,9 +3,34 @@
 #include <chrono>
 #include <optional>
 
+#include "pipeline/box_cache_reader.h"
 #include "pipeline/unit_queue.h"
 
 namespace svx {
+namespace {
+
+// The claimable items of a level: one unit each, except at the leaves, where the units of rows
+// y and y + 1 (y even) of one layer and x tile go together, to read their input as one box.
+std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int depth, bool leaf,
+                                                   const std::vector<WorkUnit>& units) {
+  std::vector<std::vector<std::size_t>> groups;
+  const Index3 n = plan.layout().node_counts(depth);
+  const std::size_t tiles = std::size_t((n.x + plan.tile_width() - 1) / plan.tile_width());
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    if (!leaf) {
+      groups.push_back({i});
+    } else if (units[i].y % 2 == 0) {
+      if (units[i].y + 1 < n.y) {
+        groups.push_back({i, i + tiles});  // units come in (z, y, x) order
+      } else {
+        groups.push_back({i});
+      }
+    }
+  }
+  return groups;
+}
+
+}  // namespace
 
 void build_level(const VolumeReader& reader, const BuildContext& c, const WorkDirectory& work,
                  int depth, const UnitCallback& on_unit, RankWork& stats) {
@@ -14,31 +39,44 @@ void build_level(const VolumeReader& reader, const BuildContext& c, const WorkDi
   const OctreeLayout& layout = plan.layout();
   const bool leaf = depth == layout.leaf_depth();
   const std::vector<WorkUnit> units = plan.units(depth);
+  const std::vector<std::vector<std::size_t>> groups = claim_groups(plan, depth, leaf, units);
   UnitQueue queue(work.root(), depth);
   std::optional<ChildLevel> children;  // made on the first inner unit this rank builds
-  for (uint64_t i = queue.claim(); i < units.size(); i = queue.claim()) {
-    const WorkUnit& unit = units[std::size_t(i)];
+  std::optional<BoxCacheReader> cache;
+  if (leaf) cache.emplace(reader);
+  for (uint64_t g = queue.claim(); g < groups.size(); g = queue.claim()) {
     const auto start = Clock::now();
-    const bool skipped = work.has_unit(unit);
-    if (!skipped) {
-      if (leaf) {
-        work.commit_unit(build_leaf_unit(reader, c, unit));
-        const int64_t w = layout.node_width(depth);
-        const Box3 own = intersect(Box3{{unit.x_begin * w, unit.y * w, unit.z * w},
-                                        {unit.x_end * w, (unit.y + 1) * w, (unit.z + 1) * w}},
-                                   Box3{{0, 0, 0}, layout.dims()});
-        stats.own_input_bytes += uint64_t(own.volume()) * voxel_type_size(reader.info().type);
-      } else {
-        if (!children) children.emplace(plan, c.header, work, depth + 1);
-        children->prepare_for(unit);
-        work.commit_unit(build_inner_unit(*children, c, unit));
-      }
-      ++stats.units_built;
-    } else {
-      ++stats.units_skipped;
+    std::vector<bool> skipped;
+    for (std::size_t i : groups[std::size_t(g)]) skipped.push_back(work.has_unit(units[i]));
+    if (leaf && groups[std::size_t(g)].size() == 2 && !skipped[0] && !skipped[1]) {
+      const Box3 a = leaf_input_box(c, units[groups[std::size_t(g)][0]]);
+      const Box3 b = leaf_input_box(c, units[groups[std::size_t(g)][1]]);
+      cache->load(Box3{a.lo, b.hi});  // b lies above a in y, same x and z range
     }
-    stats.busy_seconds += std::chrono::duration<double>(Clock::now() - start).count();
-    if (on_unit) on_unit(unit, skipped);
+    for (std::size_t k = 0; k < groups[std::size_t(g)].size(); ++k) {
+      const WorkUnit& unit = units[groups[std::size_t(g)][k]];
+      if (!skipped[k]) {
+        if (leaf) {
+          work.commit_unit(build_leaf_unit(*cache, c, unit));
+          const int64_t w = layout.node_width(depth);
+          const Box3 own = intersect(Box3{{unit.x_begin * w, unit.y * w, unit.z * w},
+                                          {unit.x_end * w, (unit.y + 1) * w, (unit.z + 1) * w}},
+                                     Box3{{0, 0, 0}, layout.dims()});
+          stats.own_input_bytes += uint64_t(own.volume()) * voxel_type_size(reader.info().type);
+        } else {
+          if (!children) children.emplace(plan, c.header, work, depth + 1);
+          children->prepare_for(unit);
+          work.commit_unit(build_inner_unit(*children, c, unit));
+        }
+        ++stats.units_built;
+      } else {
+        ++stats.units_skipped;
+      }
+      if (k + 1 == groups[std::size_t(g)].size()) {
+        stats.busy_seconds += std::chrono::duration<double>(Clock::now() - start).count();
+      }
+      if (on_unit) on_unit(unit, skipped[k]);
+    }
   }
 }
 

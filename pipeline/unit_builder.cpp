@@ -96,14 +96,21 @@ void with_scratch(Scratch& scratch, int brick_size, const SplitParams& params, F
 
 }  // namespace
 
+Box3 leaf_input_box(const BuildContext& c, const WorkUnit& unit) {
+  const OctreeLayout& layout = c.plan.layout();
+  const int64_t w = layout.node_width(unit.depth);
+  const int64_t m = is_split(c) ? c.config.split.overlap : 0;
+  return intersect(Box3{{unit.x_begin * w - m, unit.y * w - m, unit.z * w - m},
+                        {unit.x_end * w + m, (unit.y + 1) * w + m, (unit.z + 1) * w + m}},
+                   Box3{{0, 0, 0}, layout.dims()});
+}
+
 UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, const WorkUnit& unit) {
   const OctreeLayout& layout = c.plan.layout();
   const Index3 dims = layout.dims();
   const int64_t w = layout.node_width(unit.depth);
   const int64_t m = is_split(c) ? c.config.split.overlap : 0;
-  const Box3 box = intersect(Box3{{unit.x_begin * w - m, unit.y * w - m, unit.z * w - m},
-                                  {unit.x_end * w + m, (unit.y + 1) * w + m, (unit.z + 1) * w + m}},
-                             Box3{{0, 0, 0}, dims});
+  const Box3 box = leaf_input_box(c, unit);
   // Reused across units: a fresh multi-megabyte buffer per unit costs page faults and zeroing.
   thread_local std::vector<uint16_t> sample_buffer;
   thread_local std::vector<std::byte> raw_buffer;
