@@ -10,7 +10,7 @@
 #
 #   bench/scale_run.sh SIZES [KINDS]    e.g. bench/scale_run.sh "512 1024 2048"
 #                                             bench/scale_run.sh 4096 label
-#   env: RANKS (16), THREADS (1), LIMIT (per rank, 2G), BIN (build/app), OUT (out/scale-run),
+#   env: RANKS (16), THREADS (1), LIMIT (per rank, 512M), BIN (build/app), OUT (out/scale-run),
 #        WORK (scratch on the disk under test: out/scale-work), DD_MIB (2048), CALL_S (570: a
 #        build still running then is stopped — its committed units stay — and the next call of
 #        the same command resumes it; the seconds of every attempt add up)
@@ -24,7 +24,7 @@ SIZES=${1:?usage: bench/scale_run.sh SIZES [KINDS]}
 KINDS=${2:-label intensity}
 RANKS=${RANKS:-16}
 THREADS=${THREADS:-1}
-LIMIT=${LIMIT:-2G}
+LIMIT=${LIMIT:-512M}
 BIN=$(cd "${BIN:-$ROOT/build/app}" && pwd)
 OUT=${OUT:-$ROOT/out/scale-run}
 WORK=${WORK:-$ROOT/out/scale-work}
@@ -55,7 +55,7 @@ for size in $SIZES; do
     fi
     t0=$(date +%s.%N)
     set +e
-    timeout -s KILL "$left" mpirun -np "$RANKS" "${oversubscribe[@]}" --bind-to none -x LD_LIBRARY_PATH \
+    timeout -k 15 "$left" mpirun -np "$RANKS" "${oversubscribe[@]}" --bind-to none -x LD_LIBRARY_PATH \
       "$BIN/svx-build" "synth:preset=intersecting:dims=$size:kind=$kind:type=u8" --kind "$kind" \
       -o "$db" --overwrite -q --threads "$THREADS" --memory-limit "$LIMIT" \
       --summary-json "$WORK/$id.json" >>"$OUT/log.txt" 2>&1
