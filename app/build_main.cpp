@@ -1,6 +1,6 @@
 // `svx-build`: volume → split-voxel octree database, on any number of MPI ranks (or none: it
-// also runs without mpirun). Each rank builds its z-slab's work units (pipeline/level_builds.h),
-// exchanging overlap halos with its neighbours; rank 0 then builds the top levels, assembles the
+// also runs without mpirun). The build driver (merge/build_driver.h) runs the levels from the
+// leaves up, every rank claiming work units from a shared queue; rank 0 then assembles the
 // database and commits it atomically. Every unit is checkpointed in "<output>.work/": rerunning
 // the same command after a crash resumes. A TOML job file (--config) gives defaults; flags
 // override it.
@@ -21,15 +21,12 @@
 #include <optional>
 
 #include "core/error.h"
-#include "io/database_writer.h"
 #include "io/value_kind_guess.h"
-#include "io/volume_reader.h"
 #include "app/progress_bar.h"
-#include "merge/database_metadata.h"
+#include "merge/build_driver.h"
+#include "pipeline/build_input.h"
 #include "pipeline/build_job.h"
-#include "pipeline/mpi_session.h"
-#include "merge/merge_levels.h"
-#include "merge/octree_builder.h"
+#include "pipeline/mpi_transport.h"
 
 namespace {
 
@@ -127,15 +124,8 @@ svx::BuildJob make_job(const Overrides& o) {
   return job;
 }
 
-double peak_rss_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
-}
-
-nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::path& output, int ranks,
-                            const std::vector<double>& rank_rss_mib, uint64_t memory_limit,
-                            uint64_t units_built, uint64_t units_resumed) {
+nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::path& output,
+                            uint64_t memory_limit) {
   uint64_t cells = 0, split = 0, bricks = 0;
   for (const auto& l : r.levels) {
     cells += l.cells;
@@ -143,21 +133,50 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
     bricks += l.stored_bricks;
   }
   const auto& leaf = r.levels.back();
+  nlohmann::json rss = nlohmann::json::array(), busy = nlohmann::json::array(),
+                 read = nlohmann::json::array(), storage = nlohmann::json::array(),
+                 own = nlohmann::json::array(), ratio = nlohmann::json::array(),
+                 built = nlohmann::json::array();
+  uint64_t built_units = 0, resumed_units = 0;
+  double busiest = 0, least_busy = 1e300;
+  for (const svx::RankReport& k : r.ranks) {
+    rss.push_back(k.peak_rss_mib);
+    busy.push_back(k.busy_seconds);
+    read.push_back(k.input_read_bytes);
+    storage.push_back(k.input_storage_bytes);
+    own.push_back(k.own_input_bytes);
+    ratio.push_back(k.own_input_bytes ? double(k.input_read_bytes) / double(k.own_input_bytes) : 0.0);
+    built.push_back(k.units_built);
+    built_units += k.units_built;
+    resumed_units += k.units_skipped;
+    busiest = std::max(busiest, k.busy_seconds);
+    least_busy = std::min(least_busy, k.busy_seconds);
+  }
   return {{"output", output.string()},
-          {"ranks", ranks},
+          {"ranks", r.ranks.size()},
           {"seconds", r.seconds},
           {"voxels", r.voxels},
           {"mvoxels_per_second", double(r.voxels) / r.seconds / 1e6},
           {"input_bytes", r.input_bytes},
-          {"output_bytes", std::filesystem::file_size(output)},
+          {"output_bytes", r.output_bytes},
           {"depth_count", r.levels.size()},
           {"stored_bricks", bricks},
           {"leaf_split_fraction", leaf.cells ? double(leaf.split_cells) / double(leaf.cells) : 0.0},
           {"split_fraction", cells ? double(split) / double(cells) : 0.0},
           {"memory_limit_mib", double(memory_limit) / 1048576.0},
-          {"peak_rss_mib", rank_rss_mib},
-          {"units_built", units_built},
-          {"units_resumed", units_resumed}};
+          {"peak_rss_mib", rss},
+          {"units_built", built_units},
+          {"units_resumed", resumed_units},
+          {"rank_units_built", built},
+          {"rank_balance", busiest > 0 ? least_busy / busiest : 1.0},
+          {"input_read_bytes", read},
+          {"input_storage_bytes", storage},
+          {"own_input_bytes", own},
+          {"input_read_ratio", ratio},
+          {"work_files", r.work_files},
+          {"work_bytes", r.work_bytes},
+          {"phase_seconds",
+           {{"levels", r.level_seconds}, {"rank_busy", busy}, {"assembly", r.assembly_seconds}}}};
 }
 
 // Fault injection for the checkpoint tests: SIGKILL this process after it committed N units.
@@ -166,20 +185,13 @@ uint64_t kill_after_units() {
   return v ? std::strtoull(v, nullptr, 10) : 0;
 }
 
-// An error every rank knows of: each exits normally (rank 0 prints it), without MPI_Abort.
-struct AgreedError : svx::InputError {
-  using svx::InputError::InputError;
-};
-
-// What every rank sets up before any work: the job, its input, the plan.
+// What every rank sets up before any work: the job, its input and the kind of its values.
 struct Setup {
-  Setup(const Overrides& o, int ranks)
+  explicit Setup(const Overrides& o)
       : job(make_job(o)),
         memory_limit(bytes_or_zero(o.memory_limit.empty() ? job.memory_limit : o.memory_limit)),
-        reader(svx::open_volume(job.input, job.open_options)),
-        kind_reason(resolve_kind(o, job, *reader)),
-        header(svx::make_database_header(reader->info(), job.config)),
-        plan(svx::make_plan_inputs(reader->info(), job.config, ranks, memory_limit)) {}
+        reader(svx::open_build_input(job.input, job.open_options)),
+        kind_reason(resolve_kind(o, job, *reader)) {}
   static uint64_t bytes_or_zero(const std::string& text) {
     return text.empty() ? 0 : parse_bytes(text);
   }
@@ -196,194 +208,101 @@ struct Setup {
   uint64_t memory_limit;
   std::unique_ptr<svx::VolumeReader> reader;
   std::string kind_reason;
-  svx::DatabaseHeader header;
-  svx::BuildPlan plan;
 };
 
 // A set-up error (missing input, bad option) is the same on every rank: they agree on it (rank
-// 0's, else the first failing rank's) and all throw AgreedError, so that the job ends with one
+// 0's, else the first failing rank's) and all throw BuildRefused, so that the job ends with one
 // line, not with MPI_Abort's screen of text. A rank with a different error prints its own.
-void agree_on_setup_error(const svx::MpiSession& mpi, const std::string& mine) {
-  const std::vector<double> failed = mpi.gather(mine.empty() ? -1.0 : double(mpi.rank()));
+void agree_on_setup_error(svx::Transport& transport, const std::string& mine) {
+  const std::vector<double> failed = transport.gather(mine.empty() ? -1.0 : double(transport.rank()));
   std::string verdict;
-  if (mpi.rank() == 0) {
+  if (transport.root()) {
     verdict = mine;
     for (std::size_t r = 0; r < failed.size() && verdict.empty(); ++r) {
       if (failed[r] >= 0) verdict = fmt::format("rank {} could not start (its error is above)", r);
     }
   }
-  verdict = mpi.broadcast(verdict);
+  verdict = transport.broadcast(verdict);
   if (verdict.empty()) return;
-  if (mpi.rank() != 0 && !mine.empty() && mine != verdict) {
-    std::fprintf(stderr, "svx-build: rank %d: error: %s\n", mpi.rank(), mine.c_str());
+  if (!transport.root() && !mine.empty() && mine != verdict) {
+    std::fprintf(stderr, "svx-build: rank %d: error: %s\n", transport.rank(), mine.c_str());
     std::fflush(stderr);
   }
-  throw AgreedError(verdict);
+  throw svx::BuildRefused(verdict);
 }
 
-int run(const Overrides& o, const svx::MpiSession& mpi) {
-  const auto start = std::chrono::steady_clock::now();
-  const bool root = mpi.rank() == 0;
+int run(const Overrides& o, svx::Transport& transport) {
+  const bool root = transport.root();
   std::unique_ptr<Setup> setup;
   std::string setup_error;
   try {
-    setup = std::make_unique<Setup>(o, mpi.size());
+    setup = std::make_unique<Setup>(o);
   } catch (const svx::Error& e) {
     setup_error = e.what();
   }
-  agree_on_setup_error(mpi, setup_error);
+  agree_on_setup_error(transport, setup_error);
   const svx::BuildJob& job = setup->job;
   std::optional<tbb::global_control> threads;
   if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
   const uint64_t memory_limit = setup->memory_limit;
-  svx::VolumeReader* reader = setup->reader.get();
+  const svx::VolumeReader* reader = setup->reader.get();
   const svx::VolumeInfo& info = reader->info();
-  const svx::DatabaseHeader& header = setup->header;
-  const svx::BuildPlan& plan = setup->plan;
-  const std::string& kind_reason = setup->kind_reason;
-  const svx::WorkDirectory work(job.output.string() + ".work");
-  const svx::BuildContext context{plan, job.config, header,
-                                  svx::ValueMapping::for_kind(info.type, job.config.value_kind, job.config.f32_range, job.config.f32_bits)};
 
-  // Rank 0 checks the output and the checkpoints; everyone learns the verdict.
-  std::string problem;
-  std::size_t found_units = 0;
-  if (root) {
-    try {
-      if (!o.overwrite && std::filesystem::exists(job.output)) {
-        throw svx::IoError(svx::describe(job.output.string(), "database already exists (--overwrite to replace it)"));
-      }
-      if (job.output.has_parent_path()) std::filesystem::create_directories(job.output.parent_path());
-      found_units = work.prepare(svx::build_fingerprint(job.input, info, job.config, plan), o.restart);
-    } catch (const std::exception& e) {
-      problem = e.what();
+  svx::BuildRun build;
+  build.input = job.input;
+  build.output = job.output;
+  build.memory_limit = memory_limit;
+  build.overwrite = o.overwrite;
+  build.restart = o.restart;
+  build.merge_only = o.merge_only;
+  build.keep_work = o.keep_work;
+  build.leaves_only = o.no_merge;
+  std::optional<svx::app::ProgressBar> bar;
+  build.on_start = [&](const svx::BuildPlan& plan, std::size_t found_units) {
+    if (!o.quiet) {
+      std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, %lld-node units%s\n",
+                   job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
+                   (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(),
+                   transport.size(), transport.size() == 1 ? "" : "s", (long long)plan.tile_width(),
+                   found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
+      std::fprintf(stderr, "svx-build: value kind %s (%s)\n",
+                   std::string(svx::value_kind_name(job.config.value_kind)).c_str(),
+                   setup->kind_reason.c_str());
     }
-  }
-  problem = mpi.broadcast(problem);
-  if (!problem.empty()) throw AgreedError(problem);
-  if (root && !o.quiet) {
-    std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, slab depth %d, %lld-node units%s\n",
-                 job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
-                 (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(), mpi.size(),
-                 mpi.size() == 1 ? "" : "s", plan.slab_depth(), (long long)plan.tile_width(),
-                 found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
-    std::fprintf(stderr, "svx-build: value kind %s (%s)\n",
-                 std::string(svx::value_kind_name(job.config.value_kind)).c_str(), kind_reason.c_str());
-  }
-
-  svx::ProgressChannel channel(mpi);
-  svx::app::ProgressBar bar(plan.total_work(), root && !o.quiet, isatty(STDERR_FILENO) != 0);
-  uint64_t done = 0, resumed = 0, built_units = 0, resumed_units = 0;
+    bar.emplace(plan.total_work(), !o.quiet, isatty(STDERR_FILENO) != 0);
+  };
+  build.progress = [&](uint64_t done, uint64_t resumed, uint64_t) {
+    if (bar) bar->update(done, resumed);
+  };
+  uint64_t built_units = 0;
   const uint64_t kill_after = kill_after_units();
-  auto absorb = [&] {  // work reported by the other ranks
-    const auto [other_done, other_resumed] = channel.drain();
-    done += other_done;
-    resumed += other_resumed;
+  build.after_unit = [&](const svx::WorkUnit&, bool skipped) {
+    if (!skipped && kill_after && ++built_units == kill_after) std::raise(SIGKILL);
   };
-  const svx::UnitCallback on_unit = [&](const svx::WorkUnit& unit, bool skipped) {
-    const uint64_t w = plan.unit_work(unit);
-    (skipped ? resumed_units : built_units) += 1;
-    if (!skipped && kill_after && built_units == kill_after) std::raise(SIGKILL);
-    if (root) {
-      done += w;
-      resumed += skipped ? w : 0;
-      absorb();
-      bar.update(done, resumed);
-    } else {
-      channel.report(w, skipped ? w : 0);
-    }
-  };
+  svx::BuildReport report = svx::run_build(*reader, job.config, build, transport);
+  if (!root) return 0;
+  if (bar) bar->finish();
 
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-  const auto rank_start = Clock::now();
-  svx::MpiHaloExchange exchange(mpi);
-  if (!o.merge_only) {
-    svx::build_rank_levels(*reader, context, work, mpi.rank(), &exchange, on_unit);
-  } else if (root) {
-    for (const svx::WorkUnit& u : plan.merge_units(plan.layout().leaf_depth())) {
-      if (!work.has_unit(u)) {
-        throw svx::InputError(svx::describe(work.unit_path(u).string(),
-                                            "leaf unit missing: run the build (or resume it) before --merge-only"));
-      }
-    }
-  }
-  const double rank_seconds = since(rank_start);  // this rank's own work, before waiting
-  const auto barrier = [&] {
-    mpi.barrier([&] {
-      if (root) {
-        absorb();
-        bar.update(done, resumed);
-      }
-    });
-  };
-  barrier();
-  const double rank_phase_seconds = since(rank_start);
-  if (o.no_merge) {  // the slab units stay committed for a later --merge-only (or a resume)
-    const std::vector<double> rank_built = mpi.gather(double(built_units));
-    if (root && !o.quiet) {
+  if (o.no_merge) {  // the leaf units stay committed for a later --merge-only (or a resume)
+    if (!o.quiet) {
       uint64_t built = 0;
-      for (double b : rank_built) built += uint64_t(b);
+      for (const svx::RankReport& r : report.ranks) built += r.units_built;
       std::fprintf(stderr,
-                   "svx-build: stopped before the merge (--no-merge): %llu units built, in %s\n",
-                   (unsigned long long)built, work.root().c_str());
+                   "svx-build: stopped before the levels above the leaves (--no-merge): %llu units "
+                   "built, in %s.work\n",
+                   (unsigned long long)built, job.output.c_str());
     }
     return 0;
   }
-  // The levels above the slabs, shared out over the ranks (merge/merge_levels.h).
-  const auto merge_start = Clock::now();
-  if (!o.merge_only) svx::build_merge_levels(context, work, on_unit, mpi.rank(), barrier);
-  const std::vector<double> rank_busy = mpi.gather(rank_seconds);
-  const std::vector<double> rank_rss = mpi.gather(peak_rss_mib());
-  // The job's unit counts: every rank's, not only rank 0's.
-  const std::vector<double> rank_built = mpi.gather(double(built_units));
-  const std::vector<double> rank_resumed = mpi.gather(double(resumed_units));
-  if (!root) return 0;
-  built_units = 0;
-  resumed_units = 0;
-  for (double b : rank_built) built_units += uint64_t(b);
-  for (double r : rank_resumed) resumed_units += uint64_t(r);
-
-  if (o.merge_only) {
-    // Rebuilds nothing that is committed; builds the inner units a partial run left out.
-    svx::build_rank_levels(*reader, context, work, 0, nullptr, on_unit);
-    svx::build_merge_levels(context, work, on_unit);
-  }
-  bar.finish();
-  const double merge_seconds = since(merge_start);
-  const auto assembly_start = Clock::now();
-  svx::DatabaseWriter database(job.output, header, o.overwrite);
-  svx::AssemblyReport assembled = svx::assemble_database(context, work, database);
-  svx::BuildReport report;
-  report.layout = plan.layout();
-  report.header = header;
-  report.levels = std::move(assembled.levels);
-  report.histogram = std::move(assembled.histogram);
-  report.label_counts = std::move(assembled.label_counts);
-  report.voxels = uint64_t(info.dims.product());
-  report.input_bytes = report.voxels * svx::voxel_type_size(info.type);
-  database.put_metadata(svx::make_database_metadata(job.config, report, job.input));
-  database.commit();
-  const double assembly_seconds = since(assembly_start);
-  if (!o.keep_work) work.remove();
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  std::vector<double> rss = rank_rss;
-  rss[0] = peak_rss_mib();  // rank 0 also merged
-  nlohmann::json summary =
-      summary_json(report, job.output, mpi.size(), rss, memory_limit, built_units, resumed_units);
-  summary["phase_seconds"] = {{"rank_phase", rank_phase_seconds},
-                              {"rank_busy", rank_busy},
-                              {"merge_levels", merge_seconds},
-                              {"assembly", assembly_seconds}};
+  nlohmann::json summary = summary_json(report, job.output, memory_limit);
   if (!o.quiet) {
     std::printf("svx-build: wrote %s: %zu levels, %llu bricks, %.1f%% split voxels at the leaves, "
                 "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s, peak RSS %.0f MiB (rank 0)\n",
                 job.output.c_str(), report.levels.size(),
                 (unsigned long long)summary["stored_bricks"].get<uint64_t>(),
                 100.0 * summary["leaf_split_fraction"].get<double>(), double(report.input_bytes) / 1e6,
-                double(summary["output_bytes"].get<uint64_t>()) / 1e6, report.seconds,
-                summary["mvoxels_per_second"].get<double>(), rss[0]);
+                double(report.output_bytes) / 1e6, report.seconds,
+                summary["mvoxels_per_second"].get<double>(), report.ranks[0].peak_rss_mib);
   }
   if (!o.summary_json.empty()) {
     std::ofstream out(o.summary_json);
@@ -409,7 +328,10 @@ int main(int argc, char** argv) {
   }
   CLI::App app{"svx-build: build a split-voxel octree database from a volume"};
   Overrides o;
-  app.add_option("input", o.input, "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset)");
+  app.add_option("input", o.input,
+                 "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset), or a synthetic "
+                 "scene evaluated on the fly: synth:SCENE.toml or "
+                 "synth:preset=NAME:dims=N|XxYxZ[:kind=label|intensity][:type=u8|u16]");
   app.add_option("-c,--config", o.config, "TOML build job (configs/*.toml); flags override it")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output", o.output, "output database (.svxdb)");
@@ -437,7 +359,7 @@ int main(int argc, char** argv) {
   app.add_flag("--restart", o.restart, "discard the checkpoints of a different earlier build");
   app.add_flag("--merge-only", o.merge_only, "only the merge: top levels and the database from committed units");
   app.add_flag("--no-merge", o.no_merge,
-               "stop after the ranks' slab units: no merge, no database (then --merge-only)")
+               "stop after the leaf units: no inner levels, no database (then --merge-only)")
       ->excludes("--merge-only");
   app.add_flag("--keep-work", o.keep_work, "keep <output>.work/ after the database is committed");
   app.add_flag("--overwrite", o.overwrite, "replace an existing output database");
@@ -454,12 +376,13 @@ int main(int argc, char** argv) {
   };
   try {
     app.parse(argc, argv);
-    return run(o, *mpi);
-  } catch (const CLI::ParseError& e) {
-    return mpi->rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
-  } catch (const AgreedError& e) {  // every rank has it: no MPI_Abort
+    svx::MpiTransport transport(*mpi);
+    return run(o, transport);
+  } catch (const svx::BuildRefused& e) {  // every rank has it: no MPI_Abort, rank 0 says why
     if (mpi->rank() == 0) std::fprintf(stderr, "svx-build: error: %s\n", e.what());
     return 1;
+  } catch (const CLI::ParseError& e) {
+    return mpi->rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
   } catch (const svx::Error& e) {
     return fail(e.what());
   } catch (const std::filesystem::filesystem_error& e) {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "merge/octree_builder.h"
+#include "merge/build_driver.h"
 #include "pipeline/build_config.h"
 
 namespace svx {
