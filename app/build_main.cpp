@@ -288,8 +288,8 @@ int run(const Overrides& o, svx::Transport& transport) {
       uint64_t built = 0;
       for (const svx::RankReport& r : report.ranks) built += r.units_built;
       std::fprintf(stderr,
-                   "svx-build: stopped before the levels above the leaves (--no-merge): %llu units "
-                   "built, in %s.work\n",
+                   "svx-build: stopped before the merge (--no-merge): %llu units built (the leaf "
+                   "level), in %s.work\n",
                    (unsigned long long)built, job.output.c_str());
     }
     return 0;
