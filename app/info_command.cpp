@@ -123,6 +123,7 @@ int database_info(const InfoOptions& o) {
 int volume_info(const InfoOptions& o) {
   const auto reader = open_volume(o.path, o.open);
   const VolumeInfo& v = reader->info();
+  for (const std::string& w : v.warnings) std::fprintf(stderr, "svx: warning: %s\n", w.c_str());
   nlohmann::json j = {{"path", v.path},
                       {"format", v.format},
                       {"dims", {v.dims.x, v.dims.y, v.dims.z}},
@@ -159,7 +160,11 @@ int volume_info(const InfoOptions& o) {
         for (uint16_t s : samples) add(mapping.offset + mapping.scale * s);
       }
     }
-    j["stats"] = {{"min", lo}, {"max", hi}, {"mean", counted ? sum / double(counted) : 0.0},
+    reader->verify();  // compressed data: the check values, now that every byte was decoded
+    // No value but NaN: no minimum, maximum or mean (null in JSON), not ±inf.
+    j["stats"] = {{"min", counted ? nlohmann::json(lo) : nlohmann::json()},
+                  {"max", counted ? nlohmann::json(hi) : nlohmann::json()},
+                  {"mean", counted ? nlohmann::json(sum / double(counted)) : nlohmann::json()},
                   {"nan_voxels", nan}};
   }
   if (o.json) {
@@ -172,9 +177,15 @@ int volume_info(const InfoOptions& o) {
   std::printf("  type     %s, %s-endian\n", std::string(voxel_type_name(v.type)).c_str(),
               v.byte_order == ByteOrder::kBig ? "big" : "little");
   std::printf("  spacing  %g × %g × %g\n", v.spacing[0], v.spacing[1], v.spacing[2]);
-  if (o.stats) {
-    std::printf("  values   min %g, max %g, mean %.3f\n", j["stats"]["min"].get<double>(),
-                j["stats"]["max"].get<double>(), j["stats"]["mean"].get<double>());
+  if (o.stats && j["stats"]["min"].is_null()) {
+    std::printf("  values   none: all %llu voxels are NaN\n",
+                (unsigned long long)j["stats"]["nan_voxels"].get<uint64_t>());
+  } else if (o.stats) {
+    std::printf("  values   min %g, max %g, mean %.3f%s\n", j["stats"]["min"].get<double>(),
+                j["stats"]["max"].get<double>(), j["stats"]["mean"].get<double>(),
+                j["stats"]["nan_voxels"].get<uint64_t>()
+                    ? fmt::format(", {} NaN voxels", j["stats"]["nan_voxels"].get<uint64_t>()).c_str()
+                    : "");
   }
   return 0;
 }

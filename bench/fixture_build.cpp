@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(output + ".work");
     std::printf("svx_fixture_build: %s: %.2f s, %.1f Mvoxel/s\n", output.c_str(), report.seconds,
                 double(report.voxels) / report.seconds / 1e6);
-  } catch (const svx::Error& e) {
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "svx_fixture_build: error: %s\n", e.what());
     return 1;
   }

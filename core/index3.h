@@ -18,7 +18,13 @@ struct Index3 {
   SVX_HOST_DEVICE constexpr int64_t& operator[](int axis) {
     return axis == 0 ? x : (axis == 1 ? y : z);
   }
-  SVX_HOST_DEVICE constexpr int64_t product() const { return x * y * z; }
+  // The voxel count. Computed in unsigned arithmetic, so a product past 2^63 wraps instead of
+  // being undefined behaviour; dimensions from a file are checked before they get here
+  // (io/volume_limits.h: checked_volume_bytes), where such a product is refused.
+  SVX_HOST_DEVICE constexpr int64_t product() const {
+    return static_cast<int64_t>(static_cast<uint64_t>(x) * static_cast<uint64_t>(y) *
+                                static_cast<uint64_t>(z));
+  }
   friend constexpr bool operator==(const Index3&, const Index3&) = default;
 };
 

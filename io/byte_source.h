@@ -17,6 +17,12 @@ class ByteSource {
   virtual void read_at(uint64_t offset, std::span<std::byte> dst) const = 0;
   // The file the bytes come from, for messages.
   virtual const std::string& path() const = 0;
+  // An upper bound on the bytes the source can deliver (a file's size; for compressed data, what
+  // its compressed bytes can at most expand to), to refuse headers that claim more.
+  virtual uint64_t max_size() const { return ~uint64_t{0}; }
+  // Checks whatever integrity data the source holds (compressed streams: their check values);
+  // throws InputError naming the file when they do not match. A no-op for plain files.
+  virtual void verify() const {}
 };
 
 // A file opened once and read with pread, which needs no lock: any number of threads may read
@@ -31,6 +37,7 @@ class FileByteSource final : public ByteSource {
   void read_at(uint64_t offset, std::span<std::byte> dst) const override;
   const std::string& path() const override { return path_; }
   uint64_t size() const { return size_; }  // at open time
+  uint64_t max_size() const override { return size_; }
   int fd() const { return fd_; }
 
  private:

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/byte_order.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -43,6 +44,19 @@ DenseVolumeReader::DenseVolumeReader(VolumeInfo info, std::shared_ptr<const Byte
                                      uint64_t data_offset)
     : source_(std::move(source)), data_offset_(data_offset) {
   info_ = std::move(info);
+  // Every format reader has checked its header already; this is the last line of defence, for
+  // the sizes together: no box read may reach past what the source can hold.
+  const uint64_t bytes = checked_volume_bytes(info_.path, info_.dims, info_.type);
+  check_bytes_available(source_->path(), data_offset_, bytes, source_->max_size(),
+                        info_.compressed ? "the compressed data can expand to at most"
+                                         : "file has");
+}
+
+void DenseVolumeReader::verify() const {
+  source_->verify();
+  const uint64_t bytes = checked_volume_bytes(info_.path, info_.dims, info_.type);
+  check_bytes_available(source_->path(), data_offset_, bytes, source_->max_size(),
+                        "the compressed data decode to");
 }
 
 void DenseVolumeReader::read_box(const Box3& box, std::span<std::byte> dst) const {

@@ -15,6 +15,8 @@ namespace svx {
 class DenseVolumeReader final : public VolumeReader {
  public:
   // info.dims, info.type and info.byte_order describe the array at data_offset in source.
+  // Throws InputError when the dimensions are out of limits (io/volume_limits.h) or the source
+  // cannot hold the array.
   DenseVolumeReader(VolumeInfo info, std::shared_ptr<const ByteSource> source,
                     uint64_t data_offset);
 
@@ -23,6 +25,9 @@ class DenseVolumeReader final : public VolumeReader {
   // copied out row by row, so small boxes cost few system calls and compressed sources are
   // always read forward within a box.
   void read_box(const Box3& box, std::span<std::byte> dst) const override;
+  // The source's check values (compressed data: decoded once, end to end) and that the data
+  // really hold the whole array.
+  void verify() const override;
 
   uint64_t data_offset() const { return data_offset_; }
 

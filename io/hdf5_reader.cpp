@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "io/dense_volume_reader.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -174,7 +175,44 @@ class Hdf5Reader final : public VolumeReader {
         H5Tget_order(type.get()) == H5T_ORDER_BE ? ByteOrder::kBig : ByteOrder::kLittle;
     Handle plist(H5Dget_create_plist(dataset_.get()), H5Pclose);
     info_.compressed = plist.valid() && H5Pget_nfilters(plist.get()) > 0;
+    const uint64_t data_bytes = checked_volume_bytes(where, info_.dims, info_.type);
+    check_storage(where, plist, data_bytes);
     read_spacing(where);
+  }
+
+  // What the file really holds for the dataset: contiguous data must all be stored inside the
+  // file; chunked data must have storage allocated, and no more voxels than its stored bytes
+  // can expand to (a ratio only a filter can reach).
+  void check_storage(const std::string& where, const Handle& plist, uint64_t data_bytes) const {
+    const H5D_layout_t layout = plist.valid() ? H5Pget_layout(plist.get()) : H5D_LAYOUT_ERROR;
+    const uint64_t stored = H5Dget_storage_size(dataset_.get());
+    hsize_t file_size = 0;
+    if (H5Fget_filesize(file_.get(), &file_size) < 0) file_size = 0;
+    if (layout == H5D_CONTIGUOUS) {
+      const haddr_t address = H5Dget_offset(dataset_.get());
+      if (address == HADDR_UNDEF || stored < data_bytes) {
+        throw InputError(describe(
+            where, fmt::format("the contiguous dataset stores {} bytes, expected {}: no data were "
+                               "written (or the file is damaged)",
+                               stored, data_bytes)));
+      }
+      check_bytes_available(where, address, data_bytes, file_size, "the file has");
+    } else if (layout == H5D_CHUNKED) {
+      if (stored == 0) {
+        throw InputError(describe(where, "the chunked dataset stores no data (no chunk written)"));
+      }
+      if (stored > file_size) {
+        throw InputError(describe(
+            where, fmt::format("the dataset claims {} stored bytes in a file of {} bytes", stored,
+                               file_size)));
+      }
+      if (!info_.compressed && stored < data_bytes) {
+        throw InputError(describe(
+            where, fmt::format("the unfiltered chunked dataset stores {} bytes, expected at least "
+                               "{}: chunks are missing",
+                               stored, data_bytes)));
+      }
+    }
   }
 
   void read_spacing(const std::string& where) {
@@ -190,10 +228,8 @@ class Hdf5Reader final : public VolumeReader {
         throw InputError(describe(where, fmt::format("attribute '{}' is not numeric", name)));
       }
       if (std::string_view(name) == "element_size_um") std::swap(v[0], v[2]);  // z,y,x -> x,y,z
-      for (int i = 0; i < 3; ++i) {
-        const double sp = std::abs(v[i]);
-        info_.spacing[i] = (std::isfinite(sp) && sp > 0) ? sp : 1.0;
-      }
+      info_.spacing =
+          checked_spacing(where, fmt::format("attribute '{}'", name), v, info_.warnings);
       return;
     }
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -46,6 +47,8 @@ struct InflateIndex::Impl {
   bool cursor_valid = false;  // strm is positioned at cursor_out and may continue
   bool raw = false;           // decoder restored from a checkpoint: trailers are ours to skip
   bool ended = false;         // the last member has been decoded
+  bool from_start = false;    // the decoder has run from byte 0 without a restart
+  bool verified = false;      // a pass from byte 0 reached the end: every check value matched
   uint64_t cursor_out = 0;    // uncompressed bytes before the decoder's next output byte
   uint64_t in_next = 0;       // relative offset of the next compressed byte to load
   std::vector<unsigned char> input = std::vector<unsigned char>(kInputChunk);
@@ -95,6 +98,7 @@ struct InflateIndex::Impl {
     reset(kAutoDetectWindowBits);
     raw = false;
     ended = false;
+    from_start = true;
     cursor_out = 0;
     cursor_valid = true;
   }
@@ -117,6 +121,7 @@ struct InflateIndex::Impl {
     }
     raw = true;
     ended = false;
+    from_start = false;  // what came before the checkpoint is not covered by this pass's checks
     cursor_out = cp.out;
     cursor_valid = true;
   }
@@ -180,6 +185,9 @@ struct InflateIndex::Impl {
     }
     ended = true;
     total_size = cursor_out;
+    // zlib itself compared each member's CRC-32 and ISIZE (gzip) or Adler-32 (zlib) when it
+    // decoded the member from its header; a pass from byte 0 did so for every member.
+    if (from_start) verified = true;
   }
 
   // Decodes the next n bytes into dst (or discards them when dst is null). Returns the count,
@@ -316,6 +324,31 @@ bool InflateIndex::is_gzip() const {
 std::optional<uint64_t> InflateIndex::uncompressed_size() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->total_size;
+}
+
+uint64_t InflateIndex::max_size() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->total_size ? *impl_->total_size : max_inflated_bytes(impl_->range_length);
+}
+
+void InflateIndex::verify() const {
+  std::lock_guard lock(impl_->mutex);
+  Impl& s = *impl_;
+  if (s.verified) return;
+  // Continue the live pass if it runs from byte 0, else start one: checkpoints past the last one
+  // are recorded on the way, so the pass also completes the index.
+  if (!(s.cursor_valid && s.from_start && !s.ended)) s.start_at_beginning();
+  try {
+    while (!s.ended) s.produce(nullptr, s.discard.size(), /*stop_at_end=*/true);
+  } catch (...) {
+    s.cursor_valid = false;
+    throw;
+  }
+}
+
+bool InflateIndex::verified() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->verified;
 }
 
 uint64_t InflateIndex::scan_to_end() const {

@@ -21,9 +21,12 @@
 // concatenated gzip members (pigz, cat a.gz b.gz) are read as one stream. Trailing bytes after
 // the last member that do not start a new gzip member are ignored, as gzip does.
 // Corruption is detected where it breaks the deflate structure, or by the member's check value
-// (CRC-32 / Adler-32) when decoding from the start of a member reaches its end; bytes decoded
-// from a checkpoint, or before the end is reached, cannot be verified (the check covers whole
-// members), so a random read of damaged data may return garbage without an error.
+// (CRC-32 and ISIZE / Adler-32) when decoding from the start of a member reaches its end; bytes
+// decoded from a checkpoint, or before the end is reached, cannot be verified (the check covers
+// whole members), so a random read of damaged data may return garbage without an error. verify()
+// closes that gap: one pass from byte 0 to the end of the last member, every check value compared
+// and a missing trailer (a truncated file) refused; a reader calls it once (svx-build does, per
+// build) and every later read is of verified data.
 //
 // Thread-safe: one mutex serialises reads (there is one decoder); callers that need parallel
 // decompression open several InflateIndex objects.
@@ -63,6 +66,13 @@ class InflateIndex final : public ByteSource {
   void read(uint64_t uncompressed_offset, std::span<std::byte> dst) const;
   void read_at(uint64_t offset, std::span<std::byte> dst) const override { read(offset, dst); }
   const std::string& path() const override;
+  // The uncompressed size once known, else the most the compressed bytes can expand to.
+  uint64_t max_size() const override;
+  // Decodes from byte 0 to the end (once: later calls return at once), comparing every member's
+  // check value; throws InputError naming the file and the compressed byte offset on a mismatch,
+  // corrupt data or a stream that ends before its trailer. Indexes the data on the way.
+  void verify() const override;
+  bool verified() const;
 
   bool is_gzip() const;  // false: zlib
   // The uncompressed size, once a read has reached the end of the stream.

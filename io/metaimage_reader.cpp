@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/volume_limits.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
 #include "io/header_text.h"
@@ -98,9 +99,6 @@ std::unique_ptr<VolumeReader> open_metaimage_volume(const std::string& path) {
   info.format = "metaimage";
   const auto dims = parse_ints(required("DimSize"), 3, path, "DimSize");
   info.dims = {dims[0], dims[1], dims[2]};
-  if (info.dims.x <= 0 || info.dims.y <= 0 || info.dims.z <= 0) {
-    throw InputError(describe(path, "DimSize: all sizes must be positive"));
-  }
   const std::string type = required("ElementType");
   if (type == "MET_UCHAR") {
     info.type = VoxelType::kU8;
@@ -119,11 +117,9 @@ std::unique_ptr<VolumeReader> open_metaimage_volume(const std::string& path) {
   if (!spacing) spacing = field("ElementSize");
   if (spacing) {
     const auto v = parse_doubles(*spacing, 3, path, "ElementSpacing");
-    for (int i = 0; i < 3; ++i) {
-      const double s = std::abs(v[i]);
-      info.spacing[i] = (std::isfinite(s) && s > 0) ? s : 1.0;
-    }
+    info.spacing = checked_spacing(path, "ElementSpacing", {v[0], v[1], v[2]}, info.warnings);
   }
+  const uint64_t data_bytes = checked_volume_bytes(describe(path, "DimSize"), info.dims, info.type);
   std::optional<std::string> msb = field("BinaryDataByteOrderMSB");
   if (!msb) msb = field("ElementByteOrderMSB");
   if (!msb) msb = field("ByteOrderMSB");
@@ -159,8 +155,6 @@ std::unique_ptr<VolumeReader> open_metaimage_volume(const std::string& path) {
   }
   info.data_files = {data_file->path()};
 
-  const uint64_t data_bytes =
-      static_cast<uint64_t>(info.dims.product()) * voxel_type_size(info.type);
   if (compressed) {
     if (header_size == -1) {
       throw InputError(describe(path, "HeaderSize = -1 is not supported with compressed data"));

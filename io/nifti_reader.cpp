@@ -11,6 +11,7 @@
 #include "io/dense_volume_reader.h"
 #include "io/header_text.h"
 #include "io/inflate_index.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -103,11 +104,6 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
   info.path = path;
   info.format = "nifti";
   info.dims = {h.dim[1], h.dim[2], h.dim[3]};
-  if (info.dims.x <= 0 || info.dims.y <= 0 || info.dims.z <= 0) {
-    throw InputError(describe_at(
-        path, 40,
-        fmt::format("dims {}x{}x{} must be positive", info.dims.x, info.dims.y, info.dims.z)));
-  }
   switch (h.datatype) {
     case 2:
       info.type = VoxelType::kU8;
@@ -132,10 +128,19 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
     throw InputError(describe_at(
         path, 72, fmt::format("bitpix {} does not match datatype {}", h.bitpix, h.datatype)));
   }
+  const uint64_t data_bytes = checked_volume_bytes(describe_at(path, 40, "dim"), info.dims,
+                                                   info.type);
   info.byte_order = h.byte_order;
-  for (int i = 0; i < 3; ++i) {
-    const double s = std::abs(static_cast<double>(h.pixdim[i + 1]));
-    info.spacing[i] = (std::isfinite(s) && s > 0) ? s : 1.0;
+  info.spacing = checked_spacing(
+      path, "pixdim",
+      {static_cast<double>(h.pixdim[1]), static_cast<double>(h.pixdim[2]),
+       static_cast<double>(h.pixdim[3])},
+      info.warnings);
+  if (!std::isfinite(h.scl_slope) || !std::isfinite(h.scl_inter)) {
+    throw InputError(describe_at(
+        path, 112,
+        fmt::format("scl_slope {} / scl_inter {}: expected finite numbers", h.scl_slope,
+                    h.scl_inter)));
   }
   info.compressed = gz;
 
@@ -144,8 +149,6 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
         describe_at(path, 108, fmt::format("vox_offset {} must be at least 348", h.vox_offset)));
   }
   const auto offset = static_cast<uint64_t>(h.vox_offset);
-  const uint64_t data_bytes =
-      static_cast<uint64_t>(info.dims.product()) * voxel_type_size(info.type);
   if (!gz && file->size() < offset + data_bytes) {
     throw InputError(
         describe(path, fmt::format("file has {} bytes, expected {} ({} bytes of "

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/volume_limits.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
 #include "io/header_text.h"
@@ -185,9 +186,8 @@ std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
   info.type = parse_type(required("type"), path);
   const auto sizes = parse_ints(required("sizes"), 3, path, "sizes");
   info.dims = {sizes[0], sizes[1], sizes[2]};
-  if (info.dims.x <= 0 || info.dims.y <= 0 || info.dims.z <= 0) {
-    throw InputError(describe(path, "field 'sizes': all sizes must be positive"));
-  }
+  const uint64_t data_bytes = checked_volume_bytes(describe(path, "field 'sizes'"), info.dims,
+                                                   info.type);
 
   const std::string encoding = lower(required("encoding"));
   bool gzip = false;
@@ -221,11 +221,9 @@ std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
   } else if (auto d = field("space directions")) {
     info.spacing = parse_space_directions(*d, path);
   }
-  for (double& s : info.spacing) {
-    // NRRD writes "nan" for unknown spacing; treat unknown as unit spacing.
-    if (!std::isfinite(s) || s == 0.0) s = 1.0;
-    s = std::abs(s);
-  }
+  // NRRD writes "nan" for an unknown spacing: unit spacing, with a warning.
+  info.spacing = checked_spacing(path, "spacings", info.spacing, info.warnings,
+                                 /*nan_means_unknown=*/true);
 
   // Where the data are: this file after the header, or a detached data file.
   std::shared_ptr<FileByteSource> data_file = header_file;
@@ -259,8 +257,6 @@ std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
   info.data_files = {data_file->path()};
   base = skip_lines(*data_file, base, line_skip);
 
-  const uint64_t data_bytes =
-      static_cast<uint64_t>(info.dims.product()) * voxel_type_size(info.type);
   if (gzip) {
     if (byte_skip == -1) {
       throw InputError(describe(path, "'byte skip: -1' is not supported with gzip encoding"));

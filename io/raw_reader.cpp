@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -128,14 +129,13 @@ std::unique_ptr<VolumeReader> open_raw_volume(const std::string& path,
     layout.header_bytes = options.header_bytes;
     if (options.spacing) layout.spacing = *options.spacing;
   }
-  if (layout.dims.x <= 0 || layout.dims.y <= 0 || layout.dims.z <= 0) {
-    throw InputError(describe(path, fmt::format("dims {}x{}x{} must all be positive", layout.dims.x,
-                                                layout.dims.y, layout.dims.z)));
-  }
+  const uint64_t data_bytes = checked_volume_bytes(path, layout.dims, layout.type);
+  std::vector<std::string> warnings;
+  layout.spacing = checked_spacing(path, "spacing", layout.spacing, warnings);
 
   auto source = std::make_shared<FileByteSource>(path);
-  const uint64_t expected = layout.header_bytes + static_cast<uint64_t>(layout.dims.product()) *
-                                                      voxel_type_size(layout.type);
+  check_bytes_available(path, layout.header_bytes, data_bytes, source->size(), "file has");
+  const uint64_t expected = layout.header_bytes + data_bytes;
   if (source->size() != expected) {
     throw InputError(describe(
         path, fmt::format("file has {} bytes, expected {} ({} header bytes + {}x{}x{} {} voxels)",
@@ -151,6 +151,7 @@ std::unique_ptr<VolumeReader> open_raw_volume(const std::string& path,
   info.byte_order = layout.byte_order;
   info.spacing = layout.spacing;
   info.compressed = false;
+  info.warnings = std::move(warnings);
   return std::make_unique<DenseVolumeReader>(std::move(info), std::move(source),
                                              layout.header_bytes);
 }

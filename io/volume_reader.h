@@ -28,6 +28,9 @@ struct VolumeInfo {
   // Every file the voxels are read from: `path` itself, or the data file a detached header
   // (NRRD "data file", MetaImage ElementDataFile) names. A resumed build checks these.
   std::vector<std::string> data_files;
+  // What the header said that svx does not take as written (a spacing of 0 replaced by 1, ...):
+  // the programs print each as a warning.
+  std::vector<std::string> warnings;
 };
 
 class VolumeReader {
@@ -41,6 +44,12 @@ class VolumeReader {
   // Safe to call from several threads. Throws InputError for a box outside the volume or data
   // missing from the file, IoError when the system fails to read.
   virtual void read_box(const Box3& box, std::span<std::byte> dst) const = 0;
+
+  // Reads every check value the file holds (gzip CRC-32 and ISIZE, zlib Adler-32) by decoding
+  // all its compressed data once, and that the data hold the whole volume. Throws InputError
+  // naming the file on a mismatch or truncation. A no-op for uncompressed inputs. svx-build
+  // calls it once per build, since box reads decode only what they need.
+  virtual void verify() const {}
 
  protected:
   VolumeInfo info_;
