@@ -103,6 +103,8 @@ int run(const Options& o) {
                           {"cache_bytes", scene.cache_bytes},
                           {"frames", nlohmann::json::array()}};
   std::vector<Rgba> image;
+  uint64_t broken_frames = 0;
+  std::optional<BrokenBrick> first_broken;
   for (int f = 0; f < scene.frames; ++f) {
     fs.camera = scene_camera(scene, f, h);
     for (int r = 0; r < std::max(1, o.repeat); ++r) {
@@ -112,6 +114,18 @@ int run(const Options& o) {
       if (f == 0 && r == 0)
         j["since_open_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start).count();
       stats["frames"].push_back(j);
+      // A corrupt or missing record is never a silent wrong image: named here, exit status 1.
+      for (const BrokenBrick& b : s.broken_bricks) {
+        std::cerr << fmt::format("svx-render: error: {}: frame {}: {}\n", scene.database.string(), f, describe(b));
+      }
+      if (s.broken > s.broken_bricks.size()) {
+        std::cerr << fmt::format("svx-render: error: {}: frame {}: {} more broken bricks\n", scene.database.string(),
+                                 f, s.broken - s.broken_bricks.size());
+      }
+      if (s.broken > 0) {
+        ++broken_frames;
+        if (!first_broken) first_broken = s.broken_bricks.front();
+      }
       std::cerr << fmt::format("frame {} ({}): {:.1f} ms, cut {} bricks{}, {} uploaded, {} DDA steps\n", f, r,
                                s.seconds * 1e3, s.cut.brick_leaves, s.cut.budget_limited ? " (budget-limited)" : "",
                                s.bricks_uploaded, s.dda_steps);
@@ -128,6 +142,13 @@ int run(const Options& o) {
     std::ofstream out(o.stats_output);
     out << stats.dump(2) << "\n";
     if (!out) throw svx::IoError(o.stats_output + ": cannot write stats");
+  }
+  if (broken_frames > 0) {
+    std::cerr << fmt::format("svx-render: error: {}: {} of {} frames drew bricks whose record is corrupt or "
+                             "missing (first: {}); the images are not the database's rendering\n",
+                             scene.database.string(), broken_frames, stats["frames"].size(),
+                             describe(*first_broken));
+    return 1;
   }
   return 0;
 }

@@ -66,8 +66,8 @@ void BrickLoader::run() {
     LoadedBrick b;
     b.key = key;
     uint64_t bytes = 0;
-    // A corrupt record must not kill the thread; it is reported as missing (the renderer
-    // then draws the node empty and says so in its stats).
+    // A corrupt record must not kill the thread; it is reported with its error (the renderer
+    // draws a stand-in and says so in its stats, svx-render fails).
     try {
       if (split_) {
         b.split = reader_.split_brick(key);
@@ -76,15 +76,18 @@ void BrickLoader::run() {
         b.grid = reader_.grid_brick(key);
         if (b.grid) bytes = b.grid->count() * ((reader_.header().value_bits + 7) / 8);
       }
-    } catch (const std::exception&) {
+      if (b.missing()) b.error = "no brick record";
+    } catch (const std::exception& e) {
       b.split.reset();
       b.grid.reset();
+      b.error = e.what();
+      if (b.error.empty()) b.error = "unreadable record";
     }
     {
       std::lock_guard lock(mutex_);
       --in_flight_;
       if (b.missing()) {
-        ++counters_.missing;
+        ++(b.error == "no brick record" ? counters_.missing : counters_.errors);
       } else {
         ++counters_.loaded;
         counters_.bytes += bytes;

@@ -14,6 +14,7 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 #include <unordered_set>
 #include <vector>
@@ -29,7 +30,10 @@ struct LoadedBrick {
   NodeKey key;
   std::optional<SplitBrick> split;  // split databases
   std::optional<GridBrick> grid;    // grid (nearest/linear) databases
-  bool missing() const { return !split && !grid; }  // no record: the database lacks it
+  // Why the brick could not be loaded: the record's error (checksum, decoding, ...) or "no brick
+  // record" when the database lacks it; empty when loaded.
+  std::string error;
+  bool missing() const { return !split && !grid; }  // absent or unreadable
 };
 
 struct LoaderCounters {
@@ -37,6 +41,7 @@ struct LoaderCounters {
   uint64_t loaded = 0;     // bricks read and decoded
   uint64_t bytes = 0;      // decoded brick bytes (the on-disk layout, docs/FORMAT.md §4)
   uint64_t missing = 0;    // keys without a brick record
+  uint64_t errors = 0;     // keys whose record is corrupt (checksum, decoding)
 };
 
 class BrickLoader {

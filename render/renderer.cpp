@@ -86,7 +86,7 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
   uint64_t uploaded = 0;
   for (LoadedBrick& b : bricks) {
     if (b.missing()) {
-      absent_.insert(b.key);
+      absent_.emplace(b.key, b.error.empty() ? std::string("no brick record") : b.error);
       continue;
     }
     if (only != nullptr && only->count(b.key) == 0) continue;
@@ -149,8 +149,26 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
     for (uint32_t i : leaves) {
       CutNode& n = cut.nodes[i];
       const NodeKey k = key_of(n);
-      if (absent_.count(k) != 0) {
+      if (const auto broken = absent_.find(k); broken != absent_.end()) {
+        // Its record is missing or corrupt: the nearest resident ancestor's brick stands in.
+        BrokenBrick b{k, broken->second, std::nullopt};
         n.kind = kEmpty;
+        for (NodeKey a = k; a.depth > 0;) {
+          a = a.parent();
+          if (const auto slot = cache_.find(a)) {
+            cache_.touch(*slot, frame_);
+            n.kind = kBrick;
+            n.value = *slot;
+            n.brick_depth = a.depth;
+            n.bx = a.x;
+            n.by = a.y;
+            n.bz = a.z;
+            b.stand_in = a;
+            break;
+          }
+        }
+        ++stats.broken;
+        if (stats.broken_bricks.size() < kMaxBrokenListed) stats.broken_bricks.push_back(std::move(b));
         continue;
       }
       if (const auto slot = cache_.find(k)) {
@@ -219,7 +237,9 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
     }
     loader_->request(keys);
     stats.complete = wanted.empty();
+    stats.settled = wanted.empty();
   }
+  if (stats.broken > 0) stats.complete = false;
   stats.upload_seconds = upload_seconds_;
 
   FrameView view;
@@ -250,6 +270,24 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   return stats;
 }
 
+std::string describe(const BrokenBrick& b) {
+  auto key = [](const NodeKey& k) { return fmt::format("d{} ({}, {}, {})", k.depth, k.x, k.y, k.z); };
+  return fmt::format("brick {}: {}; drawn {}", key(b.key), b.reason,
+                     b.stand_in ? "from its ancestor " + key(*b.stand_in) : std::string("empty"));
+}
+
+namespace {
+nlohmann::json broken_json(const std::vector<BrokenBrick>& bricks) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const BrokenBrick& b : bricks) {
+    nlohmann::json j = {{"key", {b.key.depth, b.key.x, b.key.y, b.key.z}}, {"reason", b.reason}};
+    if (b.stand_in) j["stand_in"] = {b.stand_in->depth, b.stand_in->x, b.stand_in->y, b.stand_in->z};
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+}  // namespace
+
 nlohmann::json to_json(const FrameStats& s) {
   return {
       {"frame", s.frame},
@@ -272,11 +310,15 @@ nlohmann::json to_json(const FrameStats& s) {
       {"stand_ins", s.stand_ins},
       {"holes", s.holes},
       {"complete", s.complete},
+      {"settled", s.settled},
+      {"broken", s.broken},
+      {"broken_bricks", broken_json(s.broken_bricks)},
       {"loader",
        {{"requested", s.loader.requested},
         {"loaded", s.loader.loaded},
         {"bytes_read", s.loader.bytes},
-        {"missing", s.loader.missing}}},
+        {"missing", s.loader.missing},
+        {"errors", s.loader.errors}}},
       {"rays", s.rays},
       {"dda_steps", s.dda_steps},
       {"leaves_entered", s.leaves_entered},

@@ -12,6 +12,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -48,6 +51,17 @@ struct FrameSettings {
   bool count_steps = true;  // per-ray counters (DDA steps) for the stats
 };
 
+// A brick of the cut that could not be drawn from its own record.
+struct BrokenBrick {
+  NodeKey key;
+  std::string reason;                  // the record's error, or "no brick record"
+  std::optional<NodeKey> stand_in;     // the ancestor whose brick was drawn instead
+};
+inline constexpr std::size_t kMaxBrokenListed = 16;
+
+// "brick d3 (1, 2, 0): <reason>; drawn from its ancestor d2 (0, 1, 0)" (or "; drawn empty").
+std::string describe(const BrokenBrick& b);
+
 struct FrameStats {
   uint64_t frame = 0;
   double seconds = 0.0;         // the whole frame
@@ -63,6 +77,13 @@ struct FrameStats {
   uint64_t stand_ins = 0;        // brick leaves drawn from an ancestor (progressive)
   uint64_t holes = 0;            // brick leaves with nothing resident to draw (progressive)
   bool complete = true;          // every brick of the cut was drawn from its own brick
+  // Nothing of the cut is still loading: complete, or what lacks is a broken record (which no
+  // later frame will load: the viewer stops refining).
+  bool settled = true;
+  // Brick leaves of the cut whose record is missing or corrupt (drawn from a resident
+  // ancestor's brick when there is one, else empty): complete is false when there are any.
+  uint64_t broken = 0;
+  std::vector<BrokenBrick> broken_bricks;  // the first kMaxBrokenListed of them
   LoaderCounters loader;         // totals since the renderer opened the database
   uint64_t rays = 0;
   uint64_t dda_steps = 0;
@@ -112,7 +133,8 @@ class Renderer {
   BrickCache cache_;
   std::unique_ptr<BrickLoader> loader_;
   TransferTable table_;
-  std::unordered_set<NodeKey, NodeKeyHash> absent_;  // keys the loader found no record for
+  // Keys the loader could not load, with the reason: never requested again.
+  std::unordered_map<NodeKey, std::string, NodeKeyHash> absent_;
   uint64_t frame_ = 0;
   double upload_seconds_ = 0.0;
 };

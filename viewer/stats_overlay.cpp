@@ -26,10 +26,16 @@ void draw_stats_overlay(const OverlayInfo& o) {
                 s.cache_slots,
                 s.cache_slots > 0 ? 100.0 * double(s.bricks_resident) / double(s.cache_slots) : 0.0,
                 o.loader_pending, static_cast<unsigned long long>(s.loader.loaded));
-    ImGui::Text("%s: %llu stand-ins, %llu holes%s", s.complete ? "final" : "refining",
+    ImGui::Text("%s: %llu stand-ins, %llu holes%s", s.settled ? "final" : "refining",
                 static_cast<unsigned long long>(s.stand_ins),
                 static_cast<unsigned long long>(s.holes), o.blending ? ", blending" : "");
     ImGui::Text("present: %s", o.presentation);
+    if (s.broken > 0) {
+      // A corrupt or missing brick record: said on screen, never a silently wrong image.
+      ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "%llu broken brick record%s, e.g. %s",
+                         static_cast<unsigned long long>(s.broken), s.broken == 1 ? "" : "s",
+                         s.broken_bricks.empty() ? "?" : render::describe(s.broken_bricks.front()).c_str());
+    }
   }
   ImGui::End();
 }

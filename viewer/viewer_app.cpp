@@ -362,7 +362,7 @@ bool ViewerApp::settled(double now) const {
 }
 
 bool ViewerApp::final_frame(double now) const {
-  return settled(now) && last_.complete && session_->loader_pending() == 0;
+  return settled(now) && last_.settled && session_->loader_pending() == 0;
 }
 
 void ViewerApp::maybe_render(double now) {
@@ -374,9 +374,9 @@ void ViewerApp::maybe_render(double now) {
   const int w = std::max(1, int(std::lround(float(fb_w) * scale)));
   const int h = std::max(1, int(std::lround(float(fb_h) * scale)));
   const render::LoaderCounters lc = session_->current().loader_counters();
-  const uint64_t loader_done = lc.loaded + lc.missing;
+  const uint64_t loader_done = lc.loaded + lc.missing + lc.errors;
   const bool streaming =
-      !last_.complete && (loader_done != loader_done_at_render_ || session_->loader_pending() == 0);
+      !last_.settled && (loader_done != loader_done_at_render_ || session_->loader_pending() == 0);
   const bool resized = w != last_width_ || h != last_height_;
   if (!dirty_ && !resized && !streaming && presenter_->has_frame()) return;
 
@@ -396,14 +396,14 @@ void ViewerApp::maybe_render(double now) {
     last_ = render_shown(settings, w, h);
   }
   const render::LoaderCounters after = session_->current().loader_counters();
-  loader_done_at_render_ = after.loaded + after.missing;
+  loader_done_at_render_ = after.loaded + after.missing + after.errors;
   // Fade in refinements of an unchanged view (bricks arrived, or full resolution after a
   // move); camera moves and edits show at once.
   // (The frame on screen being incomplete means this one is a refinement of it, even when its
   // bricks were uploaded by an earlier render.)
   const bool refined = !presented_complete_ || last_.bricks_uploaded > 0 || resized;
   const bool blend = presenter_->has_frame() && !view_changed_ && !dirty_ && refined;
-  presented_complete_ = last_.complete;
+  presented_complete_ = last_.settled;
   if (interop_) {
     presenter_->upload_buffer(interop_->gl_buffer(), w, h, blend, now);
   } else {
@@ -476,7 +476,7 @@ void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h,
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(kCoarseWaitMs);
   for (;;) {
     last_ = session_->render(quick, coarse_image_);
-    if (last_.complete || std::chrono::steady_clock::now() > give_up) break;
+    if (last_.settled || std::chrono::steady_clock::now() > give_up) break;
     while (session_->loader_pending() > 0 && std::chrono::steady_clock::now() < give_up)
       std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
@@ -781,7 +781,7 @@ void ViewerApp::run() {
     step_script(now);
     if (quit_) break;
     // Sleep in the event wait while nothing changes; poll while frames are due.
-    const bool busy = dirty_ || moving(now) || presenter_->blending(now) || !last_.complete ||
+    const bool busy = dirty_ || moving(now) || presenter_->blending(now) || !last_.settled ||
                       pc_ < script_.size();
     if (busy) {
       glfwPollEvents();
