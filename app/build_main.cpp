@@ -22,10 +22,13 @@
 
 #include "core/error.h"
 #include "io/database_writer.h"
+#include "io/raw_reader.h"
 #include "io/volume_reader.h"
 #include "app/progress_bar.h"
 #include "merge/database_metadata.h"
 #include "pipeline/build_job.h"
+#include "pipeline/build_lock.h"
+#include "pipeline/output_guard.h"
 #include "pipeline/mpi_session.h"
 #include "merge/merge_levels.h"
 #include "merge/octree_builder.h"
@@ -181,15 +184,35 @@ int run(const Overrides& o, const svx::MpiSession& mpi) {
   // Rank 0 checks the output and the checkpoints; everyone learns the verdict.
   std::string problem;
   std::size_t found_units = 0;
+  std::optional<svx::BuildLock> lock;  // rank 0 holds it until the database is committed
+  std::vector<std::string> notes = info.warnings;
   if (root) {
     try {
+      std::vector<std::string> inputs{info.path};
+      inputs.insert(inputs.end(), info.data_files.begin(), info.data_files.end());
+      if (info.format == "raw") inputs.push_back(svx::raw_sidecar_path(info.path));
+      svx::check_output_path(job.output, inputs);
+      if (job.output.has_parent_path()) std::filesystem::create_directories(job.output.parent_path());
+      lock.emplace(svx::build_output_paths(job.output)[2]);
+      if (!lock->replaced_stale_holder().empty()) {
+        notes.push_back(lock->path().string() + ": took over the stale lock of a build that is gone (" +
+                        lock->replaced_stale_holder() + ")");
+      }
+      if (work.remove_if_finished(job.output)) {
+        notes.push_back(work.root().string() + ": removed the leftovers of the build that wrote " +
+                        job.output.string());
+      }
       if (!o.overwrite && std::filesystem::exists(job.output)) {
         throw svx::IoError(svx::describe(job.output.string(), "database already exists (--overwrite to replace it)"));
       }
-      if (job.output.has_parent_path()) std::filesystem::create_directories(job.output.parent_path());
-      found_units = work.prepare(svx::build_fingerprint(job.input, info, job.config, plan), o.restart);
+      reader->verify();  // compressed input: every check value, once per build, before any work
+      found_units = work.prepare(svx::build_fingerprint(job.input, info, job.config, plan), o.restart,
+                                 o.overwrite, &notes);
     } catch (const std::exception& e) {
       problem = e.what();
+    }
+    if (!o.quiet) {
+      for (const std::string& n : notes) std::fprintf(stderr, "svx-build: warning: %s\n", n.c_str());
     }
   }
   problem = mpi.broadcast(problem);
@@ -379,6 +402,11 @@ int main(int argc, char** argv) {
   } catch (const svx::Error& e) {
     return fail(e.what());
   } catch (const std::filesystem::filesystem_error& e) {
+    return fail(e.what());
+  } catch (const std::bad_alloc&) {
+    return fail("out of memory (std::bad_alloc): the volume or the plan needs more memory than "
+                "this machine gives (try --memory-limit or more ranks)");
+  } catch (const std::exception& e) {
     return fail(e.what());
   }
 }

@@ -33,7 +33,8 @@ UnitFile WorkDirectory::load_unit(const WorkUnit& unit) const {
   return u;
 }
 
-std::size_t WorkDirectory::prepare(const nlohmann::json& fingerprint, bool restart) const {
+std::size_t WorkDirectory::prepare(const nlohmann::json& fingerprint, bool restart,
+                                   bool discard_other_build, std::vector<std::string>* notes) const {
   const fs::path plan = root_ / "plan.json";
   std::error_code ec;
   if (fs::exists(plan)) {
@@ -44,28 +45,25 @@ std::size_t WorkDirectory::prepare(const nlohmann::json& fingerprint, bool resta
     } catch (const nlohmann::json::exception& e) {
       throw FormatError(describe(plan.string(), std::string("unreadable: ") + e.what()));
     }
-    if (existing != fingerprint && !restart) {
+    if (existing != fingerprint && !restart && !discard_other_build) {
       std::string changed;
       for (const auto& [key, value] : fingerprint.items()) {
         if (!existing.contains(key) || existing[key] != value) {
-          changed += fmt::format("\n  {}: was {}, now {}", key,
+          changed += fmt::format("{}{}: was {}, now {}", changed.empty() ? "" : "; ", key,
                                  existing.contains(key) ? existing[key].dump() : "absent", value.dump());
         }
       }
       throw InputError(describe(
           root_.string(),
-          "holds the checkpoints of a different build; changed:" + changed +
-              "\nrerun the original command to resume it, or add --restart to discard it"));
+          "holds the checkpoints of a different build (changed: " + changed +
+              "): rerun the original command to resume it, or add --restart (or --overwrite) to "
+              "discard it"));
     }
-    if (existing == fingerprint && !restart) {
-      std::size_t units = 0;
-      if (fs::exists(root_ / "units")) {
-        for (const auto& e : fs::recursive_directory_iterator(root_ / "units")) {
-          units += e.path().extension() == ".unit" ? 1 : 0;
-        }
-      }
-      return units;
-    }
+    if (existing == fingerprint && !restart) return check_units(notes);
+    fs::remove_all(root_ / "units", ec);
+    if (ec) throw IoError(describe_errno(root_.string(), "cannot discard old checkpoints", ec.value()));
+  } else if (fs::exists(root_ / "units")) {
+    // Units without the plan they belong to: not resumable.
     fs::remove_all(root_ / "units", ec);
     if (ec) throw IoError(describe_errno(root_.string(), "cannot discard old checkpoints", ec.value()));
   }
@@ -74,6 +72,48 @@ std::size_t WorkDirectory::prepare(const nlohmann::json& fingerprint, bool resta
   const std::string text = fingerprint.dump(2) + "\n";
   write_file_atomically(plan, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
   return 0;
+}
+
+std::size_t WorkDirectory::check_units(std::vector<std::string>* notes) const {
+  std::size_t units = 0;
+  if (!fs::exists(root_ / "units")) return 0;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(root_ / "units")) {
+    if (e.path().extension() == ".unit") files.push_back(e.path());
+  }
+  for (const fs::path& path : files) {
+    std::string damage;
+    try {
+      const UnitFile u = parse_unit(read_whole_file(path), path.string());
+      if (unit_path(u.unit) != path) damage = describe(path.string(), "holds " + to_string(u.unit));
+    } catch (const Error& e) {
+      damage = e.what();
+    }
+    if (damage.empty()) {
+      ++units;
+      continue;
+    }
+    std::error_code ec;
+    fs::remove(path, ec);
+    if (ec) throw IoError(describe_errno(path.string(), "cannot remove the damaged unit", ec.value()));
+    if (notes) notes->push_back(damage + ": removed, it will be built again");
+  }
+  return units;
+}
+
+bool WorkDirectory::remove_if_finished(const fs::path& output) const {
+  std::error_code ec;
+  if (!fs::exists(root_, ec) || !fs::is_regular_file(output, ec)) return false;
+  const fs::path plan = root_ / "plan.json";
+  if (fs::exists(plan, ec)) {
+    const auto plan_time = fs::last_write_time(plan, ec);
+    if (ec) return false;
+    const auto output_time = fs::last_write_time(output, ec);
+    if (ec || plan_time > output_time) return false;
+  }
+  fs::remove_all(root_, ec);
+  if (ec) throw IoError(describe_errno(root_.string(), "cannot remove a finished build's leftovers", ec.value()));
+  return true;
 }
 
 void WorkDirectory::remove() const {

@@ -10,6 +10,8 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "partition/build_plan.h"
 #include "pipeline/unit_file.h"
@@ -29,13 +31,26 @@ class WorkDirectory {
 
   // Creates the directory for a build described by `fingerprint`, or checks that an existing
   // one belongs to the same build: a different one is refused (InputError listing the keys that
-  // changed) unless `restart`, which discards its units. Returns the number of committed units
-  // found (0 for a fresh build).
-  std::size_t prepare(const nlohmann::json& fingerprint, bool restart) const;
+  // changed) unless `restart` (which discards its units, also those of the same build) or
+  // `discard_other_build` (--overwrite: discards a different build's units, resumes the same
+  // build's). Units left without a plan.json (a directory half removed) are discarded. On a
+  // resume every unit file is read once: a damaged one (checksum, truncation, wrong unit) is
+  // removed, so that it is built again, and named in `notes`. Returns the number of intact
+  // committed units found (0 for a fresh build). The caller holds the build lock.
+  std::size_t prepare(const nlohmann::json& fingerprint, bool restart,
+                      bool discard_other_build = false,
+                      std::vector<std::string>* notes = nullptr) const;
+  // The leftovers of a build that finished: when `output` exists and this directory has no
+  // plan.json or one no newer than the output (the database was committed after the plan, so
+  // it is the database this directory built), removes the directory and returns true. A work
+  // directory newer than the output (an interrupted --overwrite rebuild) is kept.
+  bool remove_if_finished(const std::filesystem::path& output) const;
   // After the database is committed.
   void remove() const;
 
  private:
+  std::size_t check_units(std::vector<std::string>* notes) const;
+
   std::filesystem::path root_;
 };
 

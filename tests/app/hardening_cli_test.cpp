@@ -1,0 +1,160 @@
+// Bad input and misuse through the programs themselves (issue 14): each a non-zero exit with a
+// one-line message naming the file and the problem, and no damage to the input or to another
+// build's work.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult run(const std::string& command) {
+  CommandResult r{-1, {}};
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) r.output += buffer.data();
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kBin = std::string(SVX_BINARY_DIR) + "/app/";
+const std::string kData = SVX_TEST_DATA_DIR;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("svx-harden-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<char> read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_all(const fs::path& p, const std::vector<char>& bytes) {
+  std::ofstream(p, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+// One line: the message, no stack of errors.
+void expect_one_line(const CommandResult& r) {
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+TEST(Hardening, OutputEqualToTheInputIsRefusedAndTheInputKept) {
+  const fs::path dir = temp_dir("alias");
+  fs::copy_file(kData + "/bonsai.nii.gz", dir / "x.nii.gz");
+  const auto before = read_all(dir / "x.nii.gz");
+  for (const std::string& out : {std::string("x.nii.gz"), std::string("./x.nii.gz")}) {
+    const CommandResult r = run("cd " + dir.string() + " && " + kBin + "svx-build x.nii.gz -q -o " +
+                                out + " --overwrite");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("is the input file"), std::string::npos) << r.output;
+    expect_one_line(r);
+  }
+  EXPECT_EQ(read_all(dir / "x.nii.gz"), before);
+}
+
+TEST(Hardening, OutputThatIsADirectoryIsRefusedUpFront) {
+  const fs::path dir = temp_dir("dir-out");
+  fs::create_directories(dir / "out.svxdb");
+  const CommandResult r =
+      run(kBin + "svx-build " + kData + "/bonsai.nii.gz -q -o " + (dir / "out.svxdb").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("is a directory"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.svxdb.work"));
+}
+
+TEST(Hardening, ASecondBuildOntoTheSameOutputIsToldAnotherBuildIsWriting) {
+  const fs::path dir = temp_dir("lock");
+  const std::string out = (dir / "o.svxdb").string();
+  // flock(1) holds the lock as a running build would.
+  const CommandResult r =
+      run("flock " + out + ".lock " + kBin + "svx-build " + kData + "/bonsai.nii.gz -q -o " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("another build is writing"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o.svxdb.work"));
+  // Free again: the build runs.
+  EXPECT_EQ(run(kBin + "svx-build " + kData + "/bonsai.nii.gz -q -o " + out).exit_code, 0);
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+}
+
+TEST(Hardening, CorruptOrTruncatedGzipInputFailsTheBuildNamingTheFile) {
+  const fs::path dir = temp_dir("gzip");
+  const auto good = read_all(kData + "/bonsai.nii.gz");
+  auto flipped = good;
+  flipped[flipped.size() - 6] ^= 0x01;  // the CRC-32 of the trailer
+  write_all(dir / "crc.nii.gz", flipped);
+  write_all(dir / "cut.nii.gz", std::vector<char>(good.begin(), good.end() - 3));
+  for (const char* name : {"crc.nii.gz", "cut.nii.gz"}) {
+    const fs::path in = dir / name;
+    const CommandResult r =
+        run(kBin + "svx-build " + in.string() + " -q -o " + (dir / "o.svxdb").string());
+    EXPECT_EQ(r.exit_code, 1) << name;
+    EXPECT_NE(r.output.find(in.string()), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "o.svxdb"));
+    expect_one_line(r);
+  }
+}
+
+TEST(Hardening, StatsOfAnAllNanVolumeSayThereAreNoValues) {
+  const fs::path dir = temp_dir("nan");
+  std::vector<float> nan(4 * 4 * 4, std::nanf(""));
+  std::ofstream(dir / "n.raw", std::ios::binary)
+      .write(reinterpret_cast<const char*>(nan.data()), std::streamsize(nan.size() * 4));
+  std::ofstream(dir / "n.raw.toml") << "dims = [4, 4, 4]\ntype = \"f32\"\n";
+  const CommandResult r = run(kBin + "svx info " + (dir / "n.raw").string() + " --stats --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_TRUE(j["stats"]["min"].is_null());
+  EXPECT_TRUE(j["stats"]["max"].is_null());
+  EXPECT_EQ(j["stats"]["nan_voxels"], 64);
+  const CommandResult text = run(kBin + "svx info " + (dir / "n.raw").string() + " --stats");
+  EXPECT_NE(text.output.find("all 64 voxels are NaN"), std::string::npos) << text.output;
+  EXPECT_EQ(text.output.find("inf"), std::string::npos) << text.output;
+}
+
+TEST(Hardening, AFailedBuildsCheckpointsDoNotBlockAnOverwriteOfAnotherInput) {
+  const fs::path dir = temp_dir("stale");
+  const std::string out = (dir / "o.svxdb").string();
+  // A build that failed mid-decode: its checkpoint directory stays.
+  const auto good = read_all(kData + "/bonsai.nii.gz");
+  write_all(dir / "cut.nii.gz", std::vector<char>(good.begin(), good.end() - 3));
+  EXPECT_EQ(run(kBin + "svx-build " + (dir / "cut.nii.gz").string() + " -q -o " + out).exit_code,
+            1);
+  fs::create_directories(out + ".work/units");
+  std::ofstream(out + ".work/plan.json") << "{\"input\": \"another\"}\n";
+  const CommandResult r =
+      run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q --overwrite -o " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(run(kBin + "svx info " + out + " --verify").exit_code, 0);
+  EXPECT_FALSE(fs::exists(out + ".work"));
+  // A finished build's leftovers (a kill right after the final rename): cleaned on the rerun.
+  fs::create_directories(out + ".work/units/d1");
+  const CommandResult again =
+      run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -o " + out);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.output.find("already exists"), std::string::npos) << again.output;
+  EXPECT_FALSE(fs::exists(out + ".work"));
+}
+
+}  // namespace
