@@ -134,7 +134,10 @@ std::unique_ptr<VolumeReader> open_raw_volume(const std::string& path,
   layout.spacing = checked_spacing(path, "spacing", layout.spacing, warnings);
 
   auto source = std::make_shared<FileByteSource>(path);
-  check_bytes_available(path, layout.header_bytes, data_bytes, source->size(), "file has");
+  if (layout.header_bytes > ~uint64_t{0} - data_bytes) {
+    throw InputError(describe(path, fmt::format("header_bytes {} is beyond any file size",
+                                                layout.header_bytes)));
+  }
   const uint64_t expected = layout.header_bytes + data_bytes;
   if (source->size() != expected) {
     throw InputError(describe(

@@ -77,7 +77,7 @@ TEST(BadInput, DimensionsBeyondLimitsOrTheFile) {
   o.dims = Index3{std::numeric_limits<int64_t>::max(), 2, 1};
   SVX_EXPECT_THROW_WITH(open_volume(r, o), InputError, r, "limit");
   o.dims = Index3{1 << 20, 1 << 20, 2};  // 2^41 voxels: in limits, far beyond the 64 bytes
-  SVX_EXPECT_THROW_WITH(open_volume(r, o), InputError, r, "file has 64 bytes");
+  SVX_EXPECT_THROW_WITH(open_volume(r, o), InputError, r, "file has 64 bytes, expected 4398046511104");
 }
 
 TEST(BadInput, CompressedDataCannotClaimMoreThanTheyExpandTo) {
