@@ -107,8 +107,15 @@ BuildLock::BuildLock(std::filesystem::path lock_path) : path_(std::move(lock_pat
     }
     stale_ = previous;
     const std::string text = lock_holder_text() + "\n";
-    if (::ftruncate(fd_, 0) != 0 ||
-        ::pwrite(fd_, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size())) {
+    bool written = ::ftruncate(fd_, 0) == 0;
+    for (std::size_t done = 0; written && done < text.size();) {  // a write may be short
+      const ssize_t n = ::pwrite(fd_, text.data() + done, text.size() - done,
+                                 static_cast<off_t>(done));
+      if (n < 0 && errno == EINTR) continue;
+      written = n > 0;
+      if (written) done += static_cast<std::size_t>(n);
+    }
+    if (!written) {
       const int err = errno;
       ::close(fd_);
       fd_ = -1;

@@ -40,6 +40,17 @@ svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
 # The CLI tests run the programs themselves.
 add_dependencies(svx_app_tests svx svx-build)
 
+# Fault injection on the writer paths (tests/fault): an LD_PRELOAD shim fails write, fsync or
+# rename (ENOSPC, EIO) or shortens writes; svx-build must fail cleanly and resume to the same
+# content.
+add_library(svx_fault_shim SHARED fault/fault_shim.c)
+target_link_libraries(svx_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME fault.writer_paths
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault/run_fault_cases.sh ${PROJECT_BINARY_DIR}/app
+                 $<TARGET_FILE:svx_fault_shim>)
+set_tests_properties(fault.writer_paths PROPERTIES LABELS fault TIMEOUT 600)
+add_dependencies(svx_app_tests svx_fault_shim)
+
 if(SVX_HAVE_CUDA)
   add_subdirectory(cuda)
 endif()
