@@ -109,8 +109,8 @@ BuildLock::BuildLock(std::filesystem::path lock_path) : path_(std::move(lock_pat
     const std::string text = lock_holder_text() + "\n";
     bool written = ::ftruncate(fd_, 0) == 0;
     for (std::size_t done = 0; written && done < text.size();) {  // a write may be short
-      const ssize_t n = ::pwrite(fd_, text.data() + done, text.size() - done,
-                                 static_cast<off_t>(done));
+      const ssize_t n =
+          ::pwrite(fd_, text.data() + done, text.size() - done, static_cast<off_t>(done));
       if (n < 0 && errno == EINTR) continue;
       written = n > 0;
       if (written) done += static_cast<std::size_t>(n);

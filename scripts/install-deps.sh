@@ -16,6 +16,7 @@ packages=(
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
   libegl-dev                            # EGL headers: the headless CUDA-OpenGL interop test
+  clang libclang-rt-14-dev              # libFuzzer + ASan/UBSan: the fuzz and sanitizer build (scripts/fuzz.sh)
 )
 
 sudo_cmd=()

@@ -101,7 +101,9 @@ void fill_rows_typed(const Scene& scene, int64_t row_begin, int64_t row_end, std
             }
             const auto extent = x_extent(*a.shape, row_point.y, row_point.z, margin);
             if (!extent) continue;
-            const auto [i0, i1] = index_range(*extent, nx);
+            // Not a structured binding: clang 14 (the fuzz build) cannot capture one.
+            const auto range = index_range(*extent, nx);
+            const int64_t i0 = range.first, i1 = range.second;
             // Dispatch on the shape type once per row so the per-voxel test is inlined.
             std::visit(
                 [&](const auto& shape) {

@@ -1,0 +1,18 @@
+# libFuzzer targets, one per parser of untrusted bytes (docs/RELIABILITY.md). Clang only:
+# scripts/fuzz.sh configures them into build-fuzz/ with every library compiled
+# -fsanitize=fuzzer-no-link,address,undefined, so the main build stays gcc.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SVX_BUILD_FUZZERS needs clang (libFuzzer): use scripts/fuzz.sh")
+endif()
+set(SVX_FUZZ_SECONDS 15 CACHE STRING "seconds each target runs under ctest -L fuzz")
+set(SVX_FUZZ_TARGETS nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml)
+foreach(name ${SVX_FUZZ_TARGETS})
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE svx_render svx_synth svx_pipeline svx_io svx_hdf5)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  add_test(NAME fuzz.${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_${name}>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${SVX_FUZZ_SECONDS})
+  math(EXPR timeout "${SVX_FUZZ_SECONDS} * 4 + 60")
+  set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${timeout})
+endforeach()

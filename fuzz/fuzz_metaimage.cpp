@@ -1,0 +1,8 @@
+// MetaImage header (and attached raw or zlib data, ElementDataFile = LOCAL) from the fuzzer's
+// bytes.
+#include "fuzz_support.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  svx::fuzz::fuzz_volume_file(svx::fuzz::write_scratch("v.mha", data, size));
+  return 0;
+}

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Runs one libFuzzer target for a bounded time on a scratch copy of its committed seed corpus
+# (the seeds stay as committed). Fails on any crash, sanitizer report, leak, timeout (a hang:
+# one input over 10 s) or out-of-memory input, leaving the reproducer in the scratch directory.
+# Usage: run_fuzzer.sh BINARY SEED_DIR SECONDS [extra libFuzzer flags]
+set -euo pipefail
+binary=$1 seeds=$2 seconds=$3
+shift 3
+work=$(mktemp -d "${TMPDIR:-/tmp}/svx-fuzz-$(basename "$binary").XXXXXX")
+mkdir -p "$work/corpus"
+cp -r "$seeds"/. "$work/corpus/" 2>/dev/null || true
+cd "$work"
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export TMPDIR=$work
+status=0
+"$binary" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+  -print_final_stats=1 "$@" corpus > log.txt 2>&1 || status=$?
+grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+.*DONE" log.txt || true
+if [ "$status" -ne 0 ]; then
+  tail -60 log.txt
+  echo "run_fuzzer: $(basename "$binary") FAILED (status $status); reproducer and log in $work"
+  exit 1
+fi
+rm -rf "$work"

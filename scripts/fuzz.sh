@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The fuzz and sanitizer build: clang with libFuzzer, AddressSanitizer and UndefinedBehavior-
+# Sanitizer on every svx library, in ./build-fuzz (the main ./build stays gcc). Builds the fuzz
+# targets (fuzz/), the core, io, pipeline, render and app test suites (and the programs the app
+# tests run), then runs the tests given as
+# ctest arguments, by default `-L fuzz` (each target SVX_FUZZ_SECONDS, default 15 s).
+#   scripts/fuzz.sh                      # build, then ctest -L fuzz
+#   scripts/fuzz.sh -L 'io|pipeline'     # build, then the sanitized unit tests of those labels
+# Extra CMake options in SVX_FUZZ_CMAKE_ARGS (e.g. -DSVX_FUZZ_SECONDS=600).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
+flags="$flags -fno-omit-frame-pointer -g -O1"
+# shellcheck disable=SC2086
+cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DSVX_WITH_CUDA=OFF -DSVX_BUILD_VIEWER=OFF -DSVX_BUILD_BENCH=OFF -DSVX_BUILD_FUZZERS=ON \
+  ${SVX_FUZZ_CMAKE_ARGS:-} > build-fuzz.configure.log
+targets=()
+for t in nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml; do targets+=("fuzz_$t"); done
+targets+=(svx_io_tests svx_pipeline_tests svx_render_tests svx_core_tests svx_app_tests svx svx-build)
+cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+if [ $# -eq 0 ]; then set -- -L fuzz; fi
+ctest --test-dir build-fuzz --output-on-failure -j "$(nproc)" "$@"
