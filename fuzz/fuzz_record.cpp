@@ -1,6 +1,7 @@
 // Database records: the header, node summary, split and grid brick and metadata decoders, on
 // the bytes as they are and resealed (a valid CRC, so the payload decoders past it are reached).
 // The first byte picks the brick size and value width of the database header bricks decode under.
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "fuzz_support.h"
