@@ -12,6 +12,15 @@ cp -r "$seeds"/. "$work/corpus/" 2>/dev/null || true
 cd "$work"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$(cd "$(dirname "$0")/.." && pwd)/scripts/lsan.supp}
+# libhdf5 itself asks malloc for sizes read from a damaged file (up to terabytes) and handles a
+# NULL return as an error, which is what malloc gives it in production: let ASan return NULL
+# there too, and keep libFuzzer's malloc limit out of the way, for that target only.
+case $(basename "$binary") in
+  fuzz_hdf5)
+    ASAN_OPTIONS="$ASAN_OPTIONS:allocator_may_return_null=1"
+    set -- -malloc_limit_mb=1048576 "$@"
+    ;;
+esac
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export TMPDIR=$work
 status=0

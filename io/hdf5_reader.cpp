@@ -197,6 +197,14 @@ class Hdf5Reader final : public VolumeReader {
                                stored, data_bytes)));
       }
       check_bytes_available(where, address, data_bytes, file_size, "the file has");
+    } else if (layout == H5D_COMPACT) {
+      // The data live in the object header; libhdf5 reads past a short one (found by
+      // fuzz/fuzz_hdf5: a heap overflow in H5Dread), so the size is checked here.
+      if (stored < data_bytes) {
+        throw InputError(describe(
+            where, fmt::format("the compact dataset stores {} bytes, expected {}", stored,
+                               data_bytes)));
+      }
     } else if (layout == H5D_CHUNKED) {
       if (stored == 0) {
         throw InputError(describe(where, "the chunked dataset stores no data (no chunk written)"));

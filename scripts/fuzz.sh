@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The fuzz and sanitizer build: clang with libFuzzer, AddressSanitizer and UndefinedBehavior-
 # Sanitizer on every svx library, in ./build-fuzz (the main ./build stays gcc). Builds the fuzz
-# targets (fuzz/), the core, io, pipeline, render and app test suites (and the programs the app
-# tests run), then runs the tests given as
-# ctest arguments, by default `-L fuzz` (each target SVX_FUZZ_SECONDS, default 15 s).
-#   scripts/fuzz.sh                      # build, then ctest -L fuzz
-#   scripts/fuzz.sh -L 'io|pipeline'     # build, then the sanitized unit tests of those labels
+# targets (fuzz/) and, with SVX_SANITIZE_TESTS=1, the core, io, pipeline, render and app test
+# suites (and the programs the app tests run); then runs the tests given as ctest arguments, by
+# default `-L fuzz` (each target SVX_FUZZ_SECONDS, default 15 s; fuzz_hdf5 is labelled known-libhdf5).
+#   scripts/fuzz.sh                                          # build, then every fuzz target
+#   SVX_SANITIZE_TESTS=1 scripts/fuzz.sh -L 'io|pipeline'    # the sanitized suites of those labels
 # Extra CMake options in SVX_FUZZ_CMAKE_ARGS (e.g. -DSVX_FUZZ_SECONDS=600).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +20,10 @@ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   ${SVX_FUZZ_CMAKE_ARGS:-} > build-fuzz.configure.log
 targets=()
 for t in nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml; do targets+=("fuzz_$t"); done
-targets+=(svx_io_tests svx_pipeline_tests svx_render_tests svx_core_tests svx_app_tests svx svx-build)
+# The sanitized test suites only when asked (they double the build): SVX_SANITIZE_TESTS=1.
+if [ "${SVX_SANITIZE_TESTS:-0}" = 1 ]; then
+  targets+=(svx_io_tests svx_pipeline_tests svx_render_tests svx_core_tests svx_app_tests svx svx-build)
+fi
 cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp}
