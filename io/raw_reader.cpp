@@ -30,7 +30,11 @@ std::array<T, 3> toml_triple(const std::string& sidecar, const toml::table& tabl
   }
   std::array<T, 3> out{};
   for (std::size_t i = 0; i < 3; ++i) {
-    const std::optional<T> v = (*arr)[i].value<T>();
+    // Integers from integer nodes only: toml++ converts a float node to an integer without a
+    // range check (undefined behaviour for 1e300, found by fuzz/fuzz_raw).
+    const std::optional<T> v = std::is_integral_v<T> && !(*arr)[i].is_integer()
+                                   ? std::nullopt
+                                   : (*arr)[i].value<T>();
     if (!v) {
       throw InputError(
           describe(sidecar, fmt::format("'{}' element {} is not a {}", key, i,
@@ -85,7 +89,9 @@ RawLayout read_sidecar(const std::string& sidecar) {
     }
   }
   if (table.contains("header_bytes")) {
-    const std::optional<int64_t> h = table["header_bytes"].value<int64_t>();
+    const std::optional<int64_t> h = table["header_bytes"].is_integer()
+                                         ? table["header_bytes"].value<int64_t>()
+                                         : std::nullopt;
     if (!h || *h < 0) {
       throw InputError(describe(sidecar, "header_bytes must be a non-negative integer"));
     }

@@ -17,7 +17,10 @@ std::string where(const std::filesystem::path& file, const toml::node& node) {
 template <typename T>
 T required(const std::filesystem::path& file, const toml::node& node, const char* key,
            const char* expected) {
-  if (auto v = node.value<T>()) return *v;
+  // Integers from integer nodes only: toml++ converts a float node to an integer without a
+  // range check (undefined behaviour, found by fuzz/fuzz_raw in the same pattern).
+  const bool kind_ok = !std::is_integral_v<T> || std::is_same_v<T, bool> || node.is_integer();
+  if (auto v = kind_ok ? node.value<T>() : std::nullopt) return *v;
   throw InputError(fmt::format("{}: '{}' must be {}", where(file, node), key, expected));
 }
 

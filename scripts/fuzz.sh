@@ -17,7 +17,7 @@ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DSVX_WITH_CUDA=OFF -DSVX_BUILD_VIEWER=OFF -DSVX_BUILD_BENCH=OFF -DSVX_BUILD_FUZZERS=ON \
-  ${SVX_FUZZ_CMAKE_ARGS:-} > build-fuzz.configure.log
+  ${SVX_FUZZ_CMAKE_ARGS:-} > build-fuzz-configure.log.tmp && mv build-fuzz-configure.log.tmp build-fuzz/configure.log
 targets=()
 for t in nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml; do targets+=("fuzz_$t"); done
 # The sanitized test suites only when asked (they double the build): SVX_SANITIZE_TESTS=1.

@@ -77,7 +77,8 @@ TEST(BadInput, DimensionsBeyondLimitsOrTheFile) {
   o.dims = Index3{std::numeric_limits<int64_t>::max(), 2, 1};
   SVX_EXPECT_THROW_WITH(open_volume(r, o), InputError, r, "limit");
   o.dims = Index3{1 << 20, 1 << 20, 2};  // 2^41 voxels: in limits, far beyond the 64 bytes
-  SVX_EXPECT_THROW_WITH(open_volume(r, o), InputError, r, "file has 64 bytes, expected 4398046511104");
+  SVX_EXPECT_THROW_WITH(open_volume(r, o), InputError, r,
+                        "file has 64 bytes, expected 4398046511104");
 }
 
 TEST(BadInput, CompressedDataCannotClaimMoreThanTheyExpandTo) {
@@ -167,6 +168,9 @@ TEST(BadInput, SpacingAndScaling) {
   test::write_file(r, body);
   test::write_file(r + ".toml", "dims = [4, 4, 4]\ntype = \"u8\"\nspacing = [1.0, nan, 1.0]\n");
   SVX_EXPECT_THROW_WITH(open_volume(r), InputError, r, "y spacing is nan");
+  // A float where an integer belongs: refused, never converted (toml++ would overflow).
+  test::write_file(r + ".toml", "dims = [4.0, 4.0, 1e300]\ntype = \"u8\"\n");
+  SVX_EXPECT_THROW_WITH(open_volume(r), InputError, r + ".toml", "'dims' element 0");
 }
 
 // A NIfTI-1 header with the given pixdim and scl_slope.
