@@ -257,6 +257,9 @@ int run(const Overrides& o, svx::Transport& transport) {
   build.merge_only = o.merge_only;
   build.keep_work = o.keep_work;
   build.leaves_only = o.no_merge;
+  build.on_warning = [&](const std::string& note) {
+    if (!o.quiet) std::fprintf(stderr, "svx-build: warning: %s\n", note.c_str());
+  };
   std::optional<svx::app::ProgressBar> bar;
   build.on_start = [&](const svx::BuildPlan& plan, std::size_t found_units) {
     if (!o.quiet) {
@@ -386,6 +389,11 @@ int main(int argc, char** argv) {
   } catch (const svx::Error& e) {
     return fail(e.what());
   } catch (const std::filesystem::filesystem_error& e) {
+    return fail(e.what());
+  } catch (const std::bad_alloc&) {
+    return fail("out of memory (std::bad_alloc): the volume or the plan needs more memory than "
+                "this machine gives (try --memory-limit or more ranks)");
+  } catch (const std::exception& e) {
     return fail(e.what());
   }
 }

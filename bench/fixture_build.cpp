@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     const svx::BuildReport report = svx::run_build(*reader, config, run, transport);
     std::printf("svx_fixture_build: %s: %.2f s, %.1f Mvoxel/s\n", output.c_str(), report.seconds,
                 double(report.voxels) / report.seconds / 1e6);
-  } catch (const svx::Error& e) {
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "svx_fixture_build: error: %s\n", e.what());
     return 1;
   }

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/database_format.h"
+#include "io/durable_file.h"
 #include "io/record_codec.h"
 
 namespace svx::dbformat {
@@ -248,9 +249,11 @@ void BdbFile::write_file_id() const {
   // The magic is in the host's byte order (Berkeley DB swaps on open when it differs).
   uint32_t value = 0;
   std::memcpy(&value, magic, 4);
-  if (ok && value == kBtreeMagic)
-    ok = ::pwrite(fd, id, sizeof id, kMetaUidOffset) == ssize_t(sizeof id);
-  const int saved = errno;
+  int saved = ok ? 0 : errno;
+  if (ok && value == kBtreeMagic) {
+    saved = write_all_at(fd, id, kMetaUidOffset);
+    ok = saved == 0;
+  }
   ::close(fd);
   if (!ok) throw IoError(describe_errno(path_, "cannot write the file id", saved));
 }

@@ -29,6 +29,18 @@ void sync_file(const std::filesystem::path& path) {
   if (rc != 0) throw IoError(describe_errno(path.string(), "fsync failed", err));
 }
 
+int write_all_at(int fd, std::span<const uint8_t> bytes, uint64_t offset) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::pwrite(fd, bytes.data() + done, bytes.size() - done, off_t(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return errno;
+    if (n == 0) return EIO;
+    done += std::size_t(n);
+  }
+  return 0;
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -38,15 +50,7 @@ void write_file_atomically(const std::filesystem::path& path, std::span<const ui
     ::unlink(tmp.c_str());
     throw IoError(describe_errno(tmp.string(), what, err));
   };
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("cannot write", errno);
-    }
-    done += std::size_t(n);
-  }
+  if (const int err = write_all_at(fd, bytes, 0)) fail("cannot write", err);
   if (::fsync(fd) != 0) fail("cannot sync", errno);
   if (::close(fd) != 0) {
     const int err = errno;

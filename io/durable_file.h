@@ -18,5 +18,8 @@ std::vector<uint8_t> read_whole_file(const std::filesystem::path& path);
 void sync_directory(const std::filesystem::path& directory);
 // fsync of a file by name (its data and metadata).
 void sync_file(const std::filesystem::path& path);
+// Writes all of `bytes` at `offset` of an open file, looping over short writes and EINTR.
+// Returns 0, or the errno of the failure (EIO for a write that makes no progress).
+int write_all_at(int fd, std::span<const uint8_t> bytes, uint64_t offset);
 
 }  // namespace svx

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -29,7 +30,11 @@ std::array<T, 3> toml_triple(const std::string& sidecar, const toml::table& tabl
   }
   std::array<T, 3> out{};
   for (std::size_t i = 0; i < 3; ++i) {
-    const std::optional<T> v = (*arr)[i].value<T>();
+    // Integers from integer nodes only: toml++ converts a float node to an integer without a
+    // range check (undefined behaviour for 1e300, found by fuzz/fuzz_raw).
+    const std::optional<T> v = std::is_integral_v<T> && !(*arr)[i].is_integer()
+                                   ? std::nullopt
+                                   : (*arr)[i].value<T>();
     if (!v) {
       throw InputError(
           describe(sidecar, fmt::format("'{}' element {} is not a {}", key, i,
@@ -84,7 +89,9 @@ RawLayout read_sidecar(const std::string& sidecar) {
     }
   }
   if (table.contains("header_bytes")) {
-    const std::optional<int64_t> h = table["header_bytes"].value<int64_t>();
+    const std::optional<int64_t> h = table["header_bytes"].is_integer()
+                                         ? table["header_bytes"].value<int64_t>()
+                                         : std::nullopt;
     if (!h || *h < 0) {
       throw InputError(describe(sidecar, "header_bytes must be a non-negative integer"));
     }
@@ -128,14 +135,16 @@ std::unique_ptr<VolumeReader> open_raw_volume(const std::string& path,
     layout.header_bytes = options.header_bytes;
     if (options.spacing) layout.spacing = *options.spacing;
   }
-  if (layout.dims.x <= 0 || layout.dims.y <= 0 || layout.dims.z <= 0) {
-    throw InputError(describe(path, fmt::format("dims {}x{}x{} must all be positive", layout.dims.x,
-                                                layout.dims.y, layout.dims.z)));
-  }
+  const uint64_t data_bytes = checked_volume_bytes(path, layout.dims, layout.type);
+  std::vector<std::string> warnings;
+  layout.spacing = checked_spacing(path, "spacing", layout.spacing, warnings);
 
   auto source = std::make_shared<FileByteSource>(path);
-  const uint64_t expected = layout.header_bytes + static_cast<uint64_t>(layout.dims.product()) *
-                                                      voxel_type_size(layout.type);
+  if (layout.header_bytes > ~uint64_t{0} - data_bytes) {
+    throw InputError(describe(path, fmt::format("header_bytes {} is beyond any file size",
+                                                layout.header_bytes)));
+  }
+  const uint64_t expected = layout.header_bytes + data_bytes;
   if (source->size() != expected) {
     throw InputError(describe(
         path, fmt::format("file has {} bytes, expected {} ({} header bytes + {}x{}x{} {} voxels)",
@@ -151,6 +160,7 @@ std::unique_ptr<VolumeReader> open_raw_volume(const std::string& path,
   info.byte_order = layout.byte_order;
   info.spacing = layout.spacing;
   info.compressed = false;
+  info.warnings = std::move(warnings);
   return std::make_unique<DenseVolumeReader>(std::move(info), std::move(source),
                                              layout.header_bytes);
 }

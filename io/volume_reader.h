@@ -34,6 +34,9 @@ struct VolumeInfo {
   // What the reader found, for `svx info`: ("slices", "120 from 120 files"), ("chunk grid",
   // "4 x 4 x 2 chunks of 64^3"), ("series", UID), ... in the order to show them.
   std::vector<std::pair<std::string, std::string>> details;
+  // What the header said that svx does not take as written (a spacing of 0 replaced by 1, ...):
+  // the programs print each as a warning.
+  std::vector<std::string> warnings;
 };
 
 class VolumeReader {
@@ -47,6 +50,12 @@ class VolumeReader {
   // Safe to call from several threads. Throws InputError for a box outside the volume or data
   // missing from the file, IoError when the system fails to read.
   virtual void read_box(const Box3& box, std::span<std::byte> dst) const = 0;
+
+  // Reads every check value the file holds (gzip CRC-32 and ISIZE, zlib Adler-32) by decoding
+  // all its compressed data once, and that the data hold the whole volume. Throws InputError
+  // naming the file on a mismatch or truncation. A no-op for uncompressed inputs. svx-build
+  // calls it once per build, since box reads decode only what they need.
+  virtual void verify() const {}
 
  protected:
   VolumeInfo info_;

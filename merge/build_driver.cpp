@@ -6,7 +6,10 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "io/raw_reader.h"
 #include "merge/database_metadata.h"
+#include "pipeline/build_lock.h"
+#include "pipeline/output_guard.h"
 
 namespace svx {
 namespace {
@@ -70,16 +73,35 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   // The root checks the output and the checkpoints; every rank learns the verdict.
   std::string problem;
   std::size_t found_units = 0;
+  std::optional<BuildLock> lock;  // the root holds it until the database is committed
+  std::vector<std::string> notes = info.warnings;
   if (root) {
     try {
       if (external == nullptr) {
+        // Never an input (or its data file, its sidecar) as the output or its work files.
+        std::vector<std::string> inputs{info.path};
+        inputs.insert(inputs.end(), info.data_files.begin(), info.data_files.end());
+        if (info.format == "raw") inputs.push_back(raw_sidecar_path(info.path));
+        check_output_path(run.output, inputs);
+        if (run.output.has_parent_path()) fs::create_directories(run.output.parent_path());
+        lock.emplace(build_output_paths(run.output)[2]);
+        if (!lock->replaced_stale_holder().empty()) {
+          notes.push_back(lock->path().string() +
+                          ": took over the stale lock of a build that is gone (" +
+                          lock->replaced_stale_holder() + ")");
+        }
+        if (work.remove_if_finished(run.output)) {
+          notes.push_back(work.root().string() + ": removed the leftovers of the build that wrote " +
+                          run.output.string());
+        }
         if (!run.overwrite && fs::exists(run.output)) {
           throw IoError(
               describe(run.output.string(), "database already exists (--overwrite to replace it)"));
         }
-        if (run.output.has_parent_path()) fs::create_directories(run.output.parent_path());
       }
-      found_units = work.prepare(build_fingerprint(run.input, info, config, plan), run.restart);
+      reader.verify();  // compressed input: every check value, once per build, before any work
+      found_units = work.prepare(build_fingerprint(run.input, info, config, plan), run.restart,
+                                 run.overwrite, &notes);
       if (run.merge_only) {
         for (const WorkUnit& u : plan.units(leaf)) {
           if (!work.has_unit(u)) {
@@ -91,6 +113,9 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
       }
     } catch (const std::exception& e) {
       problem = e.what();
+    }
+    if (run.on_warning) {
+      for (const std::string& n : notes) run.on_warning(n);
     }
   }
   problem = transport.broadcast(problem);

@@ -68,6 +68,9 @@ struct BuildRun {
   std::function<void(uint64_t, uint64_t, uint64_t)> progress;
   // Root: once the work directory is ready, with the committed units found there.
   std::function<void(const BuildPlan&, std::size_t)> on_start;
+  // Root: what the input's header or the work directory needed that was not as written (a
+  // spacing replaced, a stale lock taken over, leftovers removed), one line each.
+  std::function<void(const std::string&)> on_warning;
   // Every rank: after each unit it built or skipped.
   UnitCallback after_unit;
 };

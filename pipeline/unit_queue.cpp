@@ -8,6 +8,7 @@
 #include <cerrno>
 
 #include "core/error.h"
+#include "io/durable_file.h"
 
 namespace svx {
 
@@ -36,8 +37,14 @@ uint64_t UnitQueue::claim() {
     ~Unlock() { ::flock(fd, LOCK_UN); }
   } unlock{fd_};
   unsigned char bytes[8] = {};
-  const ssize_t got = ::pread(fd_, bytes, sizeof bytes, 0);
-  if (got < 0) throw IoError(describe_errno(path_.string(), "cannot read the unit queue", errno));
+  size_t got = 0;  // read and write loop: either may return fewer bytes than asked
+  while (got < sizeof bytes) {
+    const ssize_t n = ::pread(fd_, bytes + got, sizeof bytes - got, off_t(got));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw IoError(describe_errno(path_.string(), "cannot read the unit queue", errno));
+    if (n == 0) break;
+    got += size_t(n);
+  }
   uint64_t next = 0;
   if (got == sizeof bytes) {
     for (int i = 0; i < 8; ++i) next |= uint64_t(bytes[i]) << (8 * i);
@@ -45,9 +52,8 @@ uint64_t UnitQueue::claim() {
     throw FormatError(describe(path_.string(), "damaged unit queue (expected 8 bytes)"));
   }
   for (int i = 0; i < 8; ++i) bytes[i] = (unsigned char)((next + 1) >> (8 * i));
-  if (::pwrite(fd_, bytes, sizeof bytes, 0) != ssize_t(sizeof bytes)) {
-    throw IoError(describe_errno(path_.string(), "cannot advance the unit queue", errno));
-  }
+  if (const int err = write_all_at(fd_, bytes, 0))
+    throw IoError(describe_errno(path_.string(), "cannot advance the unit queue", err));
   return next;
 }
 

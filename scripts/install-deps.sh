@@ -23,6 +23,7 @@ packages=(
   libegl-dev libegl-mesa0               # EGL headers, Mesa's EGL: svx-view --headless and its test, the interop test
   pybind11-dev python3-dev python3-numpy  # the Python module svx (python/)
   python3-pytest python3-tifffile python3-zarr python3-matplotlib  # its tests and docs/python_example.py
+  clang libclang-rt-14-dev              # libFuzzer + ASan/UBSan: the fuzz and sanitizer build (scripts/fuzz.sh)
 )
 
 # --bench: also what bench/ scripts compare against (not needed to build or test):

@@ -113,11 +113,11 @@ void fill_typed(const Scene& scene, int64_t x0, int64_t x1, int64_t row_count, i
             }
             const auto extent = x_extent(*a.shape, row_point.y, row_point.z, margin);
             if (!extent) continue;
-            // index_range works on voxel-centre coordinates i + 0.5.
+            // index_range works on voxel-centre coordinates i + 0.5. Not a structured binding:
+            // clang 14 (the fuzz build) cannot capture one.
             const Interval iv = unit ? *extent : Interval{extent->lo / sp.x, extent->hi / sp.x};
-            auto [i0, i1] = index_range(iv, scene.dims.x);
-            i0 = std::max(i0, x0);
-            i1 = std::min(i1, x1);
+            const auto range = index_range(iv, scene.dims.x);
+            const int64_t i0 = std::max(range.first, x0), i1 = std::min(range.second, x1);
             const SceneShape& shape_entry = *a.entry;
             // Dispatch on the shape type once per row so the per-voxel test is inlined.
             std::visit(
