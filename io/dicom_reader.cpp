@@ -177,7 +177,11 @@ std::pair<std::string, std::string> split_dicom_spec(const std::string& spec) {
 }
 
 std::unique_ptr<VolumeReader> open_dicom_volume(const std::string& spec) {
-  const auto [folder, wanted] = split_dicom_spec(spec);
+  // Named variables, not a structured binding: the lambdas below capture them (clang 14, the
+  // fuzz build's compiler, cannot capture structured bindings).
+  const auto folder_and_uid = split_dicom_spec(spec);
+  const std::string& folder = folder_and_uid.first;
+  const std::string& wanted = folder_and_uid.second;
   std::vector<std::string> files;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(folder, ec)) {

@@ -290,7 +290,8 @@ TEST(SplitConstruction, SingleOutlierVoxelIsAbsorbedOrSplitFinitely) {
 TEST(SplitConstruction, ExtremeValuesSplitCleanly) {
   const SplitParams p = params(2, 2);
   const std::pair<uint16_t, uint16_t> pairs[] = {{0, 255}, {0, 65535}, {65534, 65535}, {255, 65535}};
-  for (auto [lo, hi] : pairs) {
+  for (const auto& pair : pairs) {
+    const uint16_t lo = pair.first, hi = pair.second;  // captured below: no structured binding
     const auto block = make_block(p, [&](double, double y, double) { return y > 1 ? hi : lo; });
     const SplitResult l = construct_label_split(block, p);
     EXPECT_EQ(l.outcome, SplitOutcome::kSplit);
