@@ -33,6 +33,7 @@ include(SvxWarnings)
 # so the data flow is readable from the includes.
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(db)
 add_subdirectory(partition)
 add_subdirectory(pipeline)
 add_subdirectory(merge)

@@ -10,9 +10,9 @@
 //   svx-accuracy volume data/bonsai.nii.gz --kind intensity --recon split,nearest,linear ...
 //       reference = the full-resolution nearest render (leaf level of the nearest pyramid)
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -29,11 +29,11 @@
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
 #include "core/error.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "io/value_kind_guess.h"
-#include "merge/database_metadata.h"
 #include "merge/build_driver.h"
+#include "merge/database_metadata.h"
 #include "pipeline/loopback_transport.h"
 #include "render/image_io.h"
 #include "render/renderer.h"

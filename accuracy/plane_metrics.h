@@ -25,7 +25,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "synth/scene.h"
 
 namespace svx::accuracy {

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "app/commands.h"
-#include "io/database_format.h"
-#include "io/database_reader.h"
-#include "io/record_codec.h"
+#include "db/database_format.h"
+#include "db/database_reader.h"
+#include "db/record_codec.h"
 
 namespace svx::app {
 namespace {

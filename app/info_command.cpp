@@ -7,15 +7,15 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "app/commands.h"
 #include "core/error.h"
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "io/value_mapping.h"
 #include "io/volume_reader.h"
 #include "partition/octree_layout.h"

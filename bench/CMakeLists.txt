@@ -4,7 +4,7 @@ target_link_libraries(svx_primitive_bench PRIVATE svx_core benchmark::benchmark 
 
 # Single-process fixture builder for GPU benchmark machines without an MPI runtime.
 add_executable(svx_fixture_build fixture_build.cpp)
-target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_io CLI11::CLI11 TBB::tbb svx_warnings)
+target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_io svx_db CLI11::CLI11 TBB::tbb svx_warnings)
 
 # Box reads through the TIFF-stack and Zarr readers against raw (docs/INPUTS.md).
 add_executable(svx_reader_bench reader_bench.cpp)

@@ -8,7 +8,7 @@ set(SVX_FUZZ_SECONDS 15 CACHE STRING "seconds each target runs under ctest -L fu
 set(SVX_FUZZ_TARGETS nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml)
 foreach(name ${SVX_FUZZ_TARGETS})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
-  target_link_libraries(fuzz_${name} PRIVATE svx_render svx_synth svx_pipeline svx_io svx_hdf5)
+  target_link_libraries(fuzz_${name} PRIVATE svx_render svx_synth svx_pipeline svx_io svx_db svx_hdf5)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_test(NAME fuzz.${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_${name}>

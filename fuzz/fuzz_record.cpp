@@ -4,10 +4,10 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "db/database_header.h"
+#include "db/database_payload.h"
+#include "db/record_codec.h"
 #include "fuzz_support.h"
-#include "io/database_header.h"
-#include "io/database_payload.h"
-#include "io/record_codec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   if (size < 1) return 0;

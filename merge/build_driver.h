@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "io/database_writer.h"
+#include "db/database_writer.h"
 #include "io/volume_reader.h"
 #include "merge/database_assembly.h"
 #include "partition/octree_layout.h"

@@ -1,6 +1,6 @@
 #include "merge/database_assembly.h"
 
-#include "io/record_bytes.h"
+#include "db/record_bytes.h"
 
 namespace svx {
 

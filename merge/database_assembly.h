@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/database_writer.h"
+#include "db/database_writer.h"
 #include "pipeline/unit_builder.h"
 #include "pipeline/work_directory.h"
 

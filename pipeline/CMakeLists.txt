@@ -4,7 +4,7 @@
 file(GLOB SVX_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER SVX_PIPELINE_SOURCES EXCLUDE REGEX "/mpi_[^/]*\\.cpp$")
 add_library(svx_pipeline STATIC ${SVX_PIPELINE_SOURCES})
-target_link_libraries(svx_pipeline PUBLIC svx_partition svx_io svx_synth TBB::tbb nlohmann_json::nlohmann_json
+target_link_libraries(svx_pipeline PUBLIC svx_partition svx_io svx_db svx_synth TBB::tbb nlohmann_json::nlohmann_json
   PRIVATE svx_warnings tomlplusplus::tomlplusplus)
 
 add_library(svx_pipeline_mpi STATIC mpi_transport.cpp)

@@ -8,7 +8,7 @@
 
 #include "core/split_construction.h"
 #include "core/voxel_type.h"
-#include "io/database_header.h"
+#include "db/database_header.h"
 
 namespace svx {
 

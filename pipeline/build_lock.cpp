@@ -12,8 +12,8 @@
 #include <ctime>
 #include <sstream>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/durable_file.h"
 
 namespace svx {
 namespace {

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "io/database_header.h"
+#include "db/database_header.h"
 #include "io/volume_reader.h"
 #include "partition/build_plan.h"
 #include "pipeline/build_config.h"

@@ -7,7 +7,7 @@
 
 #include "core/dominant_value.h"
 #include "core/error.h"
-#include "io/record_bytes.h"
+#include "db/record_bytes.h"
 #include "pipeline/brick_samples.h"
 
 namespace svx {

@@ -10,11 +10,11 @@
 
 #include "core/node_key.h"
 #include "core/node_summary.h"
-#include "core/split_construction.h"
 #include "core/split_brick.h"
-#include "io/database_header.h"
-#include "partition/build_plan.h"
+#include "core/split_construction.h"
 #include "core/split_voxel.h"
+#include "db/database_header.h"
+#include "partition/build_plan.h"
 #include "pipeline/work_directory.h"
 
 namespace svx {

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "core/voxel_type.h"
-#include "io/database_header.h"
+#include "db/database_header.h"
 
 namespace svx {
 

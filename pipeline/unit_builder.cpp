@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <optional>
 
-#include "io/record_bytes.h"
+#include "db/record_bytes.h"
 #include "pipeline/brick_samples.h"
 #include "pipeline/brick_summary.h"
 #include "pipeline/grid_reduce.h"

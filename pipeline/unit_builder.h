@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/database_header.h"
+#include "db/database_header.h"
 #include "io/value_mapping.h"
 #include "io/volume_reader.h"
 #include "partition/build_plan.h"

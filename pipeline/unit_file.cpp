@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "core/error.h"
-#include "io/record_codec.h"
+#include "db/record_codec.h"
 
 namespace svx {
 namespace {

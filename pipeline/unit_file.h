@@ -2,7 +2,7 @@
 // A committed work unit (partition/build_plan.h): the brick and node-summary records of one row
 // of nodes, exactly as the database will store them, plus the unit's share of the value
 // histogram. One file per unit is the build's checkpoint: written atomically
-// (io/durable_file.h), so a unit file that exists is complete and a crash redoes only the units
+// (core/durable_file.h), so a unit file that exists is complete and a crash redoes only the units
 // that were in flight. Layout (little-endian), docs/FORMAT.md §11:
 //
 //   "SVXU"  u16 version (2)  u16 reserved
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/node_key.h"
-#include "io/record_bytes.h"
+#include "db/record_bytes.h"
 #include "partition/build_plan.h"
 
 namespace svx {

@@ -7,8 +7,8 @@
 
 #include <cerrno>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/durable_file.h"
 
 namespace svx {
 

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/durable_file.h"
 #include "pipeline/unit_queue.h"
 
 namespace svx {

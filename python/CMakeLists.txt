@@ -8,13 +8,13 @@ find_package(pybind11 CONFIG QUIET)
 svx_require(pybind11_FOUND "pybind11" "pybind11-dev")
 
 # The libraries go into a shared object: compile them position-independent.
-set_target_properties(svx_core svx_io svx_partition svx_pipeline svx_merge svx_render
+set_target_properties(svx_core svx_io svx_db svx_partition svx_pipeline svx_merge svx_render
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 pybind11_add_module(svx_python MODULE NO_EXTRAS level_sampler.cpp svx_module.cpp)
 set_target_properties(svx_python PROPERTIES OUTPUT_NAME svx
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(svx_python PRIVATE svx_render svx_merge svx_pipeline svx_io svx_core
+target_link_libraries(svx_python PRIVATE svx_render svx_merge svx_pipeline svx_io svx_db svx_core
                       TBB::tbb fmt::fmt nlohmann_json::nlohmann_json svx_warnings)
 
 if(SVX_BUILD_TESTS)

@@ -16,7 +16,7 @@
 #include <span>
 
 #include "core/index3.h"
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "partition/octree_layout.h"
 
 namespace svx::python {

@@ -14,8 +14,8 @@
 #include <optional>
 
 #include "core/error.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "io/volume_reader.h"
 #include "merge/database_metadata.h"
 #include "merge/octree_builder.h"

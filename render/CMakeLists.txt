@@ -5,7 +5,7 @@ set(SVX_RENDER_SOURCES
   renderer.cpp scene_file.cpp transfer_function.cpp)
 add_library(svx_render STATIC ${SVX_RENDER_SOURCES})
 target_link_libraries(svx_render
-  PUBLIC svx_io svx_core TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC svx_db svx_core TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PNG::PNG tomlplusplus::tomlplusplus fmt::fmt svx_warnings)
 
 if(SVX_HAVE_CUDA)

@@ -21,7 +21,7 @@
 
 #include "core/node_key.h"
 #include "core/split_brick.h"
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "render/summary_store.h"
 
 namespace svx::render {

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/node_key.h"
-#include "io/database_header.h"
+#include "db/database_header.h"
 #include "render/camera.h"
 #include "render/cut_index.h"
 #include "render/frame_view.h"

@@ -12,15 +12,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
-
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "render/brick_cache.h"
 #include "render/brick_loader.h"
 #include "render/lod_cut.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "io/database_header.h"
+#include "db/database_header.h"
 #include "render/camera.h"
 #include "render/effects.h"
 #include "render/frame_view.h"

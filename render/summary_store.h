@@ -9,7 +9,7 @@
 
 #include "core/node_key.h"
 #include "core/node_summary.h"
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 
 namespace svx::render {
 

@@ -15,13 +15,15 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 STAGES = {
     "core": set(),
     "io": {"core"},
+    "db": {"core"},
     "partition": {"core"},
     "synth": {"core", "io"},
-    "pipeline": {"core", "io", "partition", "synth"},
-    "merge": {"core", "io", "partition", "pipeline", "synth"},
-    "render": {"core", "io"},
-    "viewer": {"core", "io", "render"},
-    "accuracy": {"core", "io", "partition", "pipeline", "merge", "render", "synth"},
+    "pipeline": {"core", "io", "db", "partition", "synth"},
+    "merge": {"core", "io", "db", "partition", "pipeline", "synth"},
+    # The renderer reads the database only: never the volume readers (and their libraries).
+    "render": {"core", "db"},
+    "viewer": {"core", "db", "render"},
+    "accuracy": {"core", "io", "db", "partition", "pipeline", "merge", "render", "synth"},
 }
 TOOLS = {"app", "bench", "fuzz", "python"}
 ANY = set(STAGES) | TOOLS

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The fuzz and sanitizer build: clang with libFuzzer, AddressSanitizer and UndefinedBehavior-
 # Sanitizer on every svx library, in ./build-fuzz (the main ./build stays gcc). Builds the fuzz
-# targets (fuzz/) and, with SVX_SANITIZE_TESTS=1, the core, io, pipeline, render and app test
+# targets (fuzz/) and, with SVX_SANITIZE_TESTS=1, the core, io, db, pipeline, render and app test
 # suites (and the programs the app tests run); then runs the tests given as ctest arguments, by
 # default `-L fuzz` (each target SVX_FUZZ_SECONDS, default 15 s; fuzz_hdf5 is labelled known-libhdf5).
 #   scripts/fuzz.sh                                          # build, then every fuzz target
@@ -22,7 +22,7 @@ targets=()
 for t in nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml; do targets+=("fuzz_$t"); done
 # The sanitized test suites only when asked (they double the build): SVX_SANITIZE_TESTS=1.
 if [ "${SVX_SANITIZE_TESTS:-0}" = 1 ]; then
-  targets+=(svx_io_tests svx_pipeline_tests svx_render_tests svx_core_tests svx_app_tests svx svx-build)
+  targets+=(svx_io_tests svx_db_tests svx_pipeline_tests svx_render_tests svx_core_tests svx_app_tests svx svx-build)
 fi
 cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}

@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
-#include "merge/database_metadata.h"
 #include "../pipeline/test_volume.h"
+#include "core/error.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
+#include "merge/database_metadata.h"
 
 namespace svx {
 namespace {

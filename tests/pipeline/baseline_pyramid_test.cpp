@@ -12,8 +12,8 @@
 #include <cmath>
 #include <map>
 
-#include "io/database_reader.h"
-#include "io/database_writer.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "merge/octree_builder.h"
 #include "test_volume.h"
 

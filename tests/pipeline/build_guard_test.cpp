@@ -12,8 +12,8 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/durable_file.h"
 #include "pipeline/build_lock.h"
 #include "pipeline/output_guard.h"
 #include "pipeline/unit_file.h"

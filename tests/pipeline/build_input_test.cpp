@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "merge/octree_builder.h"
 #include "synth/scene_volume_reader.h"
 #include "synth/volume_generator.h"

@@ -1,5 +1,5 @@
 // The build driver (merge/build_driver.h) in one process: the database content (its content
-// CRC, io/database_reader.h) must not depend on how the work is cut up — narrow memory-limited
+// CRC, db/database_reader.h) must not depend on how the work is cut up — narrow memory-limited
 // tiles or whole rows, one rank or several ranks claiming units (threads on the loopback
 // transport here, MPI in svx-build) — and a build interrupted after some units resumes to the
 // same content.
@@ -10,8 +10,8 @@
 
 #include <optional>
 
-#include "io/database_reader.h"
-#include "io/database_writer.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "merge/build_driver.h"
 #include "merge/octree_builder.h"
 #include "pipeline/loopback_transport.h"

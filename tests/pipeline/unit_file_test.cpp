@@ -10,8 +10,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/durable_file.h"
 #include "pipeline/work_directory.h"
 #include "test_volume.h"
 

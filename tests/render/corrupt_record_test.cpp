@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "render/renderer.h"
+#include "tests/db/database_test_support.h"
 #include "tests/support/render_databases.h"
-#include "tests/io/database_test_support.h"
 
 namespace svx::render {
 namespace {

@@ -15,8 +15,8 @@
 #include <set>
 
 #include "core/split_voxel.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "io/value_kind_guess.h"
 #include "io/volume_reader.h"
 #include "merge/database_metadata.h"

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "render/summary_store.h"
 #include "render/transfer_function.h"
 #include "tests/support/render_databases.h"

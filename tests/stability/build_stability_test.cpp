@@ -22,15 +22,15 @@
 #include <optional>
 #include <thread>
 
-#include "io/database_reader.h"
-#include "io/database_writer.h"
-#include "merge/database_assembly.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
 #include "merge/build_driver.h"
+#include "merge/database_assembly.h"
 #include "merge/octree_builder.h"
 #include "partition/octree_layout.h"
 #include "pipeline/level_builds.h"
-#include "synth/volume_generator.h"
 #include "pipeline/loopback_transport.h"
+#include "synth/volume_generator.h"
 
 namespace svx {
 namespace {

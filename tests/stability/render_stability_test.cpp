@@ -26,7 +26,7 @@
 
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
-#include "io/database_reader.h"
+#include "db/database_reader.h"
 #include "render/renderer.h"
 #include "tests/support/render_databases.h"
 

@@ -6,9 +6,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
-#include <array>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -16,10 +16,10 @@
 #include "accuracy/analytic_render.h"
 #include "accuracy/image_metrics.h"
 #include "core/node_summary.h"
-#include "io/database_writer.h"
+#include "db/database_writer.h"
 #include "io/volume_reader.h"
-#include "partition/octree_layout.h"
 #include "merge/octree_builder.h"
+#include "partition/octree_layout.h"
 #include "render/camera.h"
 #include "render/vec_math.h"
 #include "synth/scene.h"

@@ -1,6 +1,6 @@
 #pragma once
 // The byte layout of an octree database, as constants (docs/FORMAT.md is the prose version;
-// tests/io/database_format_test.cpp checks the two agree). Everything a reader or writer needs
+// tests/db/database_format_test.cpp checks the two agree). Everything a reader or writer needs
 // to know about tags, magics, sizes and offsets lives here, so no other file holds a bare
 // offset or version number.
 

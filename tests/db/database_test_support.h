@@ -17,9 +17,9 @@
 
 #include "core/node_key.h"
 #include "core/split_brick.h"
-#include "io/database_bdb.h"
-#include "io/database_format.h"
-#include "io/database_header.h"
+#include "db/database_bdb.h"
+#include "db/database_format.h"
+#include "db/database_header.h"
 
 namespace svx::test {
 

@@ -1,8 +1,8 @@
-#include "io/record_bytes.h"
+#include "db/record_bytes.h"
 
-#include "io/database_format.h"
-#include "io/database_payload.h"
-#include "io/record_codec.h"
+#include "db/database_format.h"
+#include "db/database_payload.h"
+#include "db/record_codec.h"
 
 namespace svx {
 

@@ -10,9 +10,9 @@
 #include <filesystem>
 
 #include "core/error.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
-#include "tests/io/database_test_support.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
+#include "tests/db/database_test_support.h"
 
 namespace svx {
 namespace {

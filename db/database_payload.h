@@ -14,7 +14,7 @@
 #include "core/error.h"
 #include "core/node_summary.h"
 #include "core/split_brick.h"
-#include "io/database_header.h"
+#include "db/database_header.h"
 
 namespace svx::dbformat {
 

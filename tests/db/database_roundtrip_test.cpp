@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "io/database_reader.h"
-#include "io/database_writer.h"
-#include "io/record_codec.h"
-#include "tests/io/database_test_support.h"
+#include "db/database_reader.h"
+#include "db/database_writer.h"
+#include "db/record_codec.h"
+#include "tests/db/database_test_support.h"
 
 namespace svx {
 namespace {

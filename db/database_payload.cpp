@@ -2,15 +2,15 @@
 // structure-of-arrays order on disk, so encoding is a straight copy per array and LZO sees
 // long runs of similar bytes (all plane codes together, then all fronts, then all backs).
 
-#include "io/database_payload.h"
+#include "db/database_payload.h"
 
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "io/database_format.h"
-#include "io/record_codec.h"
+#include "db/database_format.h"
+#include "db/record_codec.h"
 
 namespace svx::dbformat {
 

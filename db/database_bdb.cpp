@@ -1,4 +1,4 @@
-#include "io/database_bdb.h"
+#include "db/database_bdb.h"
 
 #include <db_cxx.h>
 #include <fcntl.h>
@@ -10,10 +10,10 @@
 #include <cstring>
 #include <mutex>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/database_format.h"
-#include "io/durable_file.h"
-#include "io/record_codec.h"
+#include "db/database_format.h"
+#include "db/record_codec.h"
 
 namespace svx::dbformat {
 

@@ -1,4 +1,4 @@
-#include "io/record_codec.h"
+#include "db/record_codec.h"
 
 #include <fmt/format.h>
 #include <lzo/lzo1x.h>

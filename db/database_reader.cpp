@@ -1,16 +1,15 @@
-#include "io/database_reader.h"
-
-#include <cstring>
+#include "db/database_reader.h"
 
 #include <fmt/format.h>
 
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "io/database_bdb.h"
-#include "io/database_format.h"
-#include "io/database_payload.h"
-#include "io/record_codec.h"
+#include "db/database_bdb.h"
+#include "db/database_format.h"
+#include "db/database_payload.h"
+#include "db/record_codec.h"
 
 namespace svx {
 

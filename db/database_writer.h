@@ -5,16 +5,15 @@
 
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <span>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "core/node_key.h"
 #include "core/node_summary.h"
 #include "core/split_brick.h"
-#include "io/database_header.h"
-#include "io/record_bytes.h"
+#include "db/database_header.h"
+#include "db/record_bytes.h"
 
 namespace svx {
 
@@ -34,7 +33,7 @@ class DatabaseWriter {
   void put_split_brick(const NodeKey& key, const SplitBrick& brick);
   void put_grid_brick(const NodeKey& key, const GridBrick& brick);
   void put_node(const NodeKey& key, const NodeSummary& summary);
-  // A record already encoded by io/record_bytes.h (a build checkpoint); checked, then stored as is.
+  // A record already encoded by db/record_bytes.h (a build checkpoint); checked, then stored as is.
   void put_record(const NodeKey& key, RecordKind kind, std::span<const uint8_t> record);
   // Build parameters, value histogram, default transfer function (UTF-8 JSON).
   void put_metadata(const nlohmann::json& metadata);

@@ -1,8 +1,8 @@
 // The header record's payload (docs/FORMAT.md §6): DatabaseHeader field by field, little-endian,
-// at the offsets of io/database_format.h. Never a memcpy of the struct: its padding and the
+// at the offsets of db/database_format.h. Never a memcpy of the struct: its padding and the
 // host's byte order must not leak into the file.
 
-#include "io/database_header.h"
+#include "db/database_header.h"
 
 #include <fmt/format.h>
 
@@ -10,8 +10,8 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "io/database_format.h"
-#include "io/database_payload.h"
+#include "db/database_format.h"
+#include "db/database_payload.h"
 
 namespace svx {
 

@@ -8,17 +8,16 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
-
 #include "core/node_key.h"
 #include "core/node_summary.h"
 #include "core/split_brick.h"
-#include "io/database_header.h"
+#include "db/database_header.h"
 
 namespace svx {
 

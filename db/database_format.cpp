@@ -1,4 +1,4 @@
-#include "io/database_format.h"
+#include "db/database_format.h"
 
 #include <fmt/format.h>
 

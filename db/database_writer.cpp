@@ -1,4 +1,4 @@
-#include "io/database_writer.h"
+#include "db/database_writer.h"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -9,13 +9,13 @@
 #include <nlohmann/json.hpp>
 #include <system_error>
 
+#include "core/durable_file.h"
 #include "core/error.h"
-#include "io/database_bdb.h"
-#include "io/database_format.h"
-#include "io/database_payload.h"
-#include "io/durable_file.h"
-#include "io/record_bytes.h"
-#include "io/record_codec.h"
+#include "db/database_bdb.h"
+#include "db/database_format.h"
+#include "db/database_payload.h"
+#include "db/record_bytes.h"
+#include "db/record_codec.h"
 
 namespace svx {
 

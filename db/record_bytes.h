@@ -9,7 +9,7 @@
 
 #include "core/node_summary.h"
 #include "core/split_brick.h"
-#include "io/database_header.h"
+#include "db/database_header.h"
 
 namespace svx {
 

@@ -1,16 +1,16 @@
 // docs/FORMAT.md and the code agree: every size and offset the spec states is checked here
 // against bytes the encoders actually produce.
 
-#include "io/database_format.h"
+#include "db/database_format.h"
 
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cstring>
 
-#include "io/database_payload.h"
-#include "io/record_codec.h"
-#include "tests/io/database_test_support.h"
+#include "db/database_payload.h"
+#include "db/record_codec.h"
+#include "tests/db/database_test_support.h"
 
 namespace svx {
 namespace {

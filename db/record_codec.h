@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "io/database_format.h"
+#include "db/database_format.h"
 
 namespace svx::dbformat {
 
