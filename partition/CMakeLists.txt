@@ -1,4 +1,3 @@
 # Deterministic build plans as pure functions: brick grid, levels, slabs. No MPI, no I/O.
-file(GLOB SVX_PARTITION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(svx_partition STATIC ${SVX_PARTITION_SOURCES})
+add_library(svx_partition STATIC build_plan.cpp octree_layout.cpp)
 target_link_libraries(svx_partition PUBLIC svx_core PRIVATE svx_warnings)

@@ -1,9 +1,11 @@
 # Builds split-voxel bricks in work units: leaves from the input volume, inner levels from their
-# children, checkpointed in a work directory. mpi_*.cpp is svx-build's MPI glue, kept in its own
-# library so nothing else links MPI.
-file(GLOB SVX_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER SVX_PIPELINE_SOURCES EXCLUDE REGEX "/mpi_[^/]*\\.cpp$")
-add_library(svx_pipeline STATIC ${SVX_PIPELINE_SOURCES})
+# children, checkpointed in a work directory. mpi_transport.cpp is svx-build's MPI glue, kept in
+# its own library so nothing else links MPI.
+add_library(svx_pipeline STATIC
+  box_cache_reader.cpp brick_samples.cpp brick_summary.cpp build_config.cpp build_input.cpp
+  build_job.cpp build_lock.cpp build_setup.cpp child_level.cpp level_builds.cpp
+  loopback_transport.cpp output_guard.cpp unit_builder.cpp unit_file.cpp unit_queue.cpp
+  work_directory.cpp)
 target_link_libraries(svx_pipeline PUBLIC svx_partition svx_io svx_db svx_synth TBB::tbb nlohmann_json::nlohmann_json
   PRIVATE svx_warnings tomlplusplus::tomlplusplus)
 

@@ -5,13 +5,14 @@ include(GoogleTest)
 # Real volumes shipped in data/ (see data/README.md for provenance).
 set(SVX_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
 
+# svx_add_test_suite(<target> <folder> SOURCES <files of tests/<folder>> LIBS <libraries>):
+# the sources are listed, as every folder's CMakeLists.txt lists its own (no globs; CTest
+# style.source_lists checks that no source file is left out).
 function(svx_add_test_suite name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
-  if(NOT sources)
-    return()
-  endif()
-  add_executable(${name} ${sources})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main svx_warnings)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "SOURCES;LIBS")
+  list(TRANSFORM arg_SOURCES PREPEND ${folder}/)
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE ${arg_LIBS} GTest::gtest_main svx_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SVX_TEST_DATA_DIR="${SVX_TEST_DATA_DIR}"
@@ -19,15 +20,38 @@ function(svx_add_test_suite name folder)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
-svx_add_test_suite(svx_core_tests core svx_core)
-svx_add_test_suite(svx_db_tests db svx_db)
-svx_add_test_suite(svx_io_tests io svx_io svx_hdf5 ZLIB::ZLIB TIFF::TIFF PkgConfig::BLOSC svx_gdcm)
-svx_add_test_suite(svx_partition_tests partition svx_partition)
-svx_add_test_suite(svx_pipeline_tests pipeline svx_merge svx_pipeline svx_io svx_db)
-svx_add_test_suite(svx_merge_tests merge svx_merge svx_io svx_db)
-svx_add_test_suite(svx_synth_tests synth svx_synth)
+svx_add_test_suite(svx_core_tests core
+  SOURCES plane_codec_test.cpp split_construction_test.cpp two_means_test.cpp
+  LIBS svx_core)
+svx_add_test_suite(svx_db_tests db
+  SOURCES database_atomicity_test.cpp database_concurrency_test.cpp database_corruption_test.cpp
+          database_format_test.cpp database_roundtrip_test.cpp
+  LIBS svx_db)
+svx_add_test_suite(svx_io_tests io
+  SOURCES bad_input_test.cpp byte_order_test.cpp dicom_reader_test.cpp hdf5_reader_test.cpp
+          inflate_index_test.cpp metaimage_reader_test.cpp nifti_reader_test.cpp
+          nrrd_reader_test.cpp raw_reader_test.cpp real_volumes_test.cpp tiff_reader_test.cpp
+          value_mapping_test.cpp volume_reader_test.cpp zarr_reader_test.cpp
+  LIBS svx_io svx_hdf5 ZLIB::ZLIB TIFF::TIFF PkgConfig::BLOSC svx_gdcm)
+svx_add_test_suite(svx_partition_tests partition
+  SOURCES build_plan_test.cpp octree_layout_test.cpp
+  LIBS svx_partition)
+svx_add_test_suite(svx_pipeline_tests pipeline
+  SOURCES baseline_pyramid_test.cpp build_fingerprint_test.cpp build_guard_test.cpp
+          build_input_test.cpp build_job_test.cpp level_builds_test.cpp unit_file_test.cpp
+  LIBS svx_merge svx_pipeline svx_io svx_db)
+svx_add_test_suite(svx_merge_tests merge
+  SOURCES octree_builder_test.cpp
+  LIBS svx_merge svx_io svx_db)
+svx_add_test_suite(svx_synth_tests synth
+  SOURCES scene_file_test.cpp scene_test.cpp scene_volume_reader_test.cpp shape_test.cpp
+          volume_generator_test.cpp
+  LIBS svx_synth)
 if(TARGET svx_render)
-  svx_add_test_suite(svx_render_tests render svx_accuracy svx_render svx_merge svx_synth)
+  svx_add_test_suite(svx_render_tests render
+    SOURCES brick_cache_test.cpp corrupt_record_test.cpp device_layout_test.cpp
+            label_volume_test.cpp lod_cut_test.cpp ray_caster_test.cpp streaming_test.cpp
+    LIBS svx_accuracy svx_render svx_merge svx_synth)
 endif()
 if(TARGET svx-view)
   add_subdirectory(viewer)  # the viewer under Xvfb (tests/viewer/CMakeLists.txt)
@@ -36,10 +60,16 @@ endif()
 # the render cases' CUDA instances skip where there is no device (bench/gpu_stability.sh runs
 # them on a GPU machine).
 if(TARGET svx_accuracy)
-  svx_add_test_suite(svx_accuracy_tests accuracy svx_accuracy)
-  svx_add_test_suite(svx_stability_tests stability svx_accuracy svx_render svx_merge svx_pipeline svx_synth svx_io svx_db)
+  svx_add_test_suite(svx_accuracy_tests accuracy
+    SOURCES image_metrics_test.cpp
+    LIBS svx_accuracy)
+  svx_add_test_suite(svx_stability_tests stability
+    SOURCES build_stability_test.cpp primitive_stability_test.cpp render_stability_test.cpp
+    LIBS svx_accuracy svx_render svx_merge svx_pipeline svx_synth svx_io svx_db)
 endif()
-svx_add_test_suite(svx_app_tests app nlohmann_json::nlohmann_json)
+svx_add_test_suite(svx_app_tests app
+  SOURCES cli_test.cpp hardening_cli_test.cpp label_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
 # The CLI tests run the programs themselves (and write their inputs with the header-only
 # tests/render/label_tiles.h).
 add_dependencies(svx_app_tests svx svx-build)
@@ -94,4 +124,8 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME style.include_rule
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
   set_tests_properties(style.include_rule PROPERTIES LABELS style)
+  # Every source file named in a CMakeLists.txt (no globs): a file left out is not built.
+  add_test(NAME style.source_lists
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-sources.py)
+  set_tests_properties(style.source_lists PROPERTIES LABELS style)
 endif()
