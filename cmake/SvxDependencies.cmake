@@ -67,7 +67,6 @@ svx_require(PNG_FOUND "libpng" "libpng-dev")
 find_package(fmt CONFIG QUIET)
 svx_require(fmt_FOUND "fmt" "libfmt-dev")
 
-
 find_package(CLI11 CONFIG QUIET)
 svx_require(CLI11_FOUND "CLI11" "libcli11-dev")
 
@@ -78,8 +77,10 @@ find_package(tomlplusplus CONFIG QUIET)
 svx_require(tomlplusplus_FOUND "toml++" "libtomlplusplus-dev")
 
 if(SVX_BUILD_TESTS)
+  # No test uses GoogleMock: libgtest-dev's GTestConfig.cmake includes libgmock-dev's targets
+  # only when they are installed (OPTIONAL), so libgmock-dev is not needed.
   find_package(GTest CONFIG QUIET)
-  svx_require(GTest_FOUND "GoogleTest" "libgtest-dev libgmock-dev")
+  svx_require(GTest_FOUND "GoogleTest" "libgtest-dev")
 endif()
 if(SVX_BUILD_BENCH)
   find_package(benchmark CONFIG QUIET)

@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config git python3
+  build-essential cmake ninja-build pkg-config python3
   libopenmpi-dev openmpi-bin            # MPI (distributed build)
   slurmctld slurmd slurm-client munge   # the tests' one-node Slurm cluster (slurm/*.sbatch)
   libhdf5-dev                           # HDF5 input
@@ -15,9 +15,9 @@ packages=(
   liblzo2-dev                           # brick compression
   libdb++-dev                           # Berkeley DB C++ API (the octree database)
   libtbb-dev                            # oneTBB (threads in the build and the CPU renderer)
-  zlib1g-dev libpng-dev                 # gzip/zlib inputs, PNG output
+  zlib1g-dev libpng-dev                 # gzip/zlib inputs and the CRC-32 of records, PNG output
   libfmt-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev
   libglfw3-dev libimgui-dev libstb-dev libgl-dev  # the viewer svx-view (window, UI, OpenGL)
   libgl1-mesa-dri libglx-mesa0 xvfb xauth xdotool  # its tests: software OpenGL in a virtual X server, real input events
   libegl-dev libegl-mesa0               # EGL headers, Mesa's EGL: svx-view --headless and its test, the interop test
