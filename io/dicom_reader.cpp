@@ -211,10 +211,11 @@ std::unique_ptr<VolumeReader> open_dicom_volume(const std::string& spec) {
                               "ImagePositionPatient in this folder (nor TIFF slices, nor "
                               "a Zarr array)"));
   }
-  auto list_series = [&] {
+  // An init-capture: clang 14 cannot capture a structured binding (folder) by [&].
+  auto list_series = [&, &dir = folder] {
     std::string s;
     for (const auto& [uid, fs_] : series) {
-      s += fmt::format("\n  {}:{}  ({} slices, \"{}\")", folder, uid, fs_.size(),
+      s += fmt::format("\n  {}:{}  ({} slices, \"{}\")", dir, uid, fs_.size(),
                        trimmed(scanner.GetValue(fs_.front().c_str(), kSeriesDescription)));
     }
     return s;
