@@ -93,7 +93,10 @@ void fill_typed(const Scene& scene, int64_t x0, int64_t x1, int64_t row_count, i
           values.resize(static_cast<std::size_t>(nx));
         }
         for (int64_t row = rows.begin(); row != rows.end(); ++row) {
-          const auto [j, k] = row_at(row);
+          // Not a structured binding: the shape lambda below uses j and k, and clang 14 (the
+          // fuzz build) cannot capture a binding.
+          const auto row_jk = row_at(row);
+          const int64_t j = row_jk.first, k = row_jk.second;
           const Vec3 row_point = scene.sample_point(0, j, k);
           std::byte* row_out = out + row * nx * static_cast<int64_t>(sizeof(T));
           if (sharp_exact) {
