@@ -93,7 +93,8 @@ void fill_typed(const Scene& scene, int64_t x0, int64_t x1, int64_t row_count, i
           values.resize(static_cast<std::size_t>(nx));
         }
         for (int64_t row = rows.begin(); row != rows.end(); ++row) {
-          // Not a structured binding: the lambdas below capture j and k (clang 14 cannot).
+          // Not a structured binding: the shape lambda below uses j and k, and clang 14 (the
+          // fuzz build) cannot capture a binding.
           const auto row_jk = row_at(row);
           const int64_t j = row_jk.first, k = row_jk.second;
           const Vec3 row_point = scene.sample_point(0, j, k);
