@@ -10,9 +10,9 @@
 //   svx-accuracy volume data/bonsai.nii.gz --kind intensity --recon split,nearest,linear ...
 //       reference = the full-resolution nearest render (leaf level of the nearest pyramid)
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -29,15 +29,17 @@
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
 #include "core/error.h"
+#include "core/exit_codes.h"
 #include "io/database_reader.h"
 #include "io/database_writer.h"
 #include "io/value_kind_guess.h"
-#include "merge/database_metadata.h"
 #include "merge/build_driver.h"
+#include "merge/database_metadata.h"
 #include "pipeline/loopback_transport.h"
 #include "render/image_io.h"
+#include "render/render_names.h"
 #include "render/renderer.h"
-#include "render/scene_file.h"
+#include "render/transfer_resolve.h"
 #include "synth/volume_generator.h"
 
 namespace {
@@ -82,15 +84,7 @@ struct Options {
 };
 
 Reconstruction parse_recon(const std::string& s) {
-  if (s == "split") return Reconstruction::kSplit;
-  if (s == "nearest") return Reconstruction::kNearest;
-  if (s == "linear") return Reconstruction::kLinear;
-  throw InputError("--recon " + s + ": expected split, nearest or linear");
-}
-
-render::Mode mode_for(Reconstruction r) {
-  return r == Reconstruction::kSplit ? render::Mode::kSplit
-                                     : (r == Reconstruction::kNearest ? render::Mode::kNearest : render::Mode::kTrilinear);
+  return parse_reconstruction(s, "--recon");
 }
 
 struct Built {
@@ -129,11 +123,11 @@ Frame render_frame(render::Renderer& r, const render::CameraView& cam, render::M
   render::FrameSettings fs;
   fs.camera = cam;
   fs.params.mode = mode;
-  fs.pixel_tolerance = tol;
-  fs.max_depth = max_depth;
+  fs.cut.pixel_tolerance = tol;
+  fs.cut.max_depth = max_depth;
   fs.effects = effects;
   fs.count_steps = false;
-  fs.refine_constant = g_refine_constant;
+  fs.cut.refine_constant = g_refine_constant;
   Frame f;
   f.stats = r.render(fs, f.image);
   std::vector<double> t, k;
@@ -177,9 +171,11 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon, c
                        const render::CameraView& cam, const std::vector<Rgba>& reference, bool labels,
                        const synth::Scene* scene) {
   render::Renderer r(b.db, {});
-  r.set_transfer_function(tf);
   const DatabaseHeader& h = r.header();
-  const render::Mode mode = mode_for(recon);
+  render::check_transfer_kind(tf, h.value_kind, "svx-accuracy: the study's transfer function",
+                              b.db);
+  r.set_transfer_function(tf);
+  const render::Mode mode = render::mode_for(recon);
   const DatabaseStats st = r.database().scan();
   nlohmann::json j;
   j["recon"] = std::string(reconstruction_name(recon));
@@ -358,15 +354,13 @@ void run_scene(const Options& o) {
 void run_volume(const Options& o) {
   const auto reader = open_volume(o.input);
   ValueKind kind;
-  if (o.kind == "auto") {
+  if (const auto given = parse_value_kind_or_auto(o.kind, "--kind")) {
+    kind = *given;
+  } else {
     const ValueKindGuess guess = guess_value_kind(*reader);
     kind = guess.kind;
-    std::cerr << fmt::format("svx-accuracy: {}: value kind {} (guessed: {}; --kind overrides)\n", o.input,
-                             value_kind_name(kind), guess.reason);
-  } else {
-    const auto parsed = parse_value_kind(o.kind);
-    if (!parsed) throw InputError("--kind " + o.kind + ": expected label, intensity or auto");
-    kind = *parsed;
+    std::cerr << fmt::format("svx-accuracy: {}: value kind {} (guessed: {}; --kind overrides)\n",
+                             o.input, value_kind_name(kind), guess.reason);
   }
   const VolumeInfo& info = reader->info();
   const fs::path dir = fs::path(o.work) / fs::path(o.input).stem().stem();
@@ -474,12 +468,9 @@ int main(int argc, char** argv) {
   // "shading+specular" on the command line (commas separate the sets).
   for (std::string& e : o.effects) std::replace(e.begin(), e.end(), '+', ',');
   g_refine_constant = o.refine_constant;
-  try {
+  return svx::exit_code::run_guarded("svx-accuracy", [&] {
     if (*sc) run_scene(o);
     if (*vc) run_volume(o);
-  } catch (const std::exception& e) {
-    std::cerr << "svx-accuracy: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return svx::exit_code::kOk;
+  });
 }

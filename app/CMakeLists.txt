@@ -9,12 +9,12 @@ target_link_libraries(svx-build PRIVATE svx_merge svx_pipeline_mpi svx_io CLI11:
 # No MPI: it links the renderer and the database reader only.
 if(TARGET svx_render)
   add_executable(svx-render render_main.cpp)
-  target_link_libraries(svx-render PRIVATE svx_render CLI11::CLI11 fmt::fmt svx_warnings)
+  target_link_libraries(svx-render PRIVATE svx_render svx_render_flags CLI11::CLI11 fmt::fmt svx_warnings)
 endif()
 
 # The interactive viewer (viewer/, docs/VIEWER.md): window, live transfer-function editor,
 # camera modes, scripted interactions.
 if(TARGET svx_viewer)
   add_executable(svx-view view_main.cpp)
-  target_link_libraries(svx-view PRIVATE svx_viewer CLI11::CLI11 svx_warnings)
+  target_link_libraries(svx-view PRIVATE svx_viewer svx_render_flags CLI11::CLI11 svx_warnings)
 endif()

@@ -11,18 +11,19 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
-#include <csignal>
-#include <cstdlib>
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "core/error.h"
-#include "io/value_kind_guess.h"
 #include "app/progress_bar.h"
+#include "core/error.h"
+#include "core/exit_codes.h"
+#include "io/value_kind_guess.h"
 #include "merge/build_driver.h"
 #include "pipeline/build_input.h"
 #include "pipeline/build_job.h"
@@ -74,22 +75,11 @@ svx::BuildJob make_job(const Overrides& o) {
   if (o.kind == "auto") {
     job.value_kind_given = false;
   } else if (!o.kind.empty()) {
-    const auto kind = svx::parse_value_kind(o.kind);
-    if (!kind) throw svx::InputError("--kind " + o.kind + ": expected label, intensity or auto");
-    c.value_kind = *kind;
+    c.value_kind = *svx::parse_value_kind_or_auto(o.kind, "--kind");
     job.value_kind_given = true;
   }
-  if (!o.reconstruction.empty()) {
-    if (o.reconstruction == "split") {
-      c.reconstruction = svx::Reconstruction::kSplit;
-    } else if (o.reconstruction == "nearest") {
-      c.reconstruction = svx::Reconstruction::kNearest;
-    } else if (o.reconstruction == "linear") {
-      c.reconstruction = svx::Reconstruction::kLinear;
-    } else {
-      throw svx::InputError("--reconstruction " + o.reconstruction + ": expected split, nearest or linear");
-    }
-  }
+  if (!o.reconstruction.empty())
+    c.reconstruction = svx::parse_reconstruction(o.reconstruction, "--reconstruction");
   if (!o.solver.empty()) {
     if (o.solver != "lloyd" && o.solver != "exact") {
       throw svx::InputError("--solver " + o.solver + ": expected lloyd or exact");
@@ -327,7 +317,7 @@ int main(int argc, char** argv) {
     mpi.emplace(argc, argv);
   } catch (const svx::Error& e) {
     std::fprintf(stderr, "svx-build: error: %s\n", e.what());
-    return 1;
+    return svx::exit_code::kError;
   }
   CLI::App app{"svx-build: build a split-voxel octree database from a volume"};
   Overrides o;
@@ -368,14 +358,15 @@ int main(int argc, char** argv) {
   app.add_flag("--overwrite", o.overwrite, "replace an existing output database");
   app.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
   // An error on one rank of several ends the job (MPI_Abort); committed units stay for a resume.
-  auto fail = [&](const char* what) {
+  auto fail = [&](const char* what, int code = svx::exit_code::kError) {
+    const char* kind = code == svx::exit_code::kInternal ? "internal error" : "error";
     if (mpi->size() > 1) {
-      std::fprintf(stderr, "svx-build: rank %d: error: %s\n", mpi->rank(), what);
+      std::fprintf(stderr, "svx-build: rank %d: %s: %s\n", mpi->rank(), kind, what);
       std::fflush(stderr);
-      mpi->abort(1);
+      mpi->abort(code);
     }
-    std::fprintf(stderr, "svx-build: error: %s\n", what);
-    return 1;
+    std::fprintf(stderr, "svx-build: %s: %s\n", kind, what);
+    return code;
   };
   try {
     app.parse(argc, argv);
@@ -383,9 +374,11 @@ int main(int argc, char** argv) {
     return run(o, transport);
   } catch (const svx::BuildRefused& e) {  // every rank has it: no MPI_Abort, rank 0 says why
     if (mpi->rank() == 0) std::fprintf(stderr, "svx-build: error: %s\n", e.what());
-    return 1;
+    return svx::exit_code::kError;
   } catch (const CLI::ParseError& e) {
-    return mpi->rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
+    return mpi->rank() == 0
+               ? app.exit(e)
+               : (e.get_exit_code() == 0 ? svx::exit_code::kOk : svx::exit_code::kUsageOtherRank);
   } catch (const svx::Error& e) {
     return fail(e.what());
   } catch (const std::filesystem::filesystem_error& e) {
@@ -394,6 +387,6 @@ int main(int argc, char** argv) {
     return fail("out of memory (std::bad_alloc): the volume or the plan needs more memory than "
                 "this machine gives (try --memory-limit or more ranks)");
   } catch (const std::exception& e) {
-    return fail(e.what());
+    return fail(e.what(), svx::exit_code::kInternal);
   }
 }

@@ -16,6 +16,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/exit_codes.h"
 
 // Replaces this process with the sibling program for `svx build|render|view ARGS…`.
 int run_sibling(const std::string& program, int argc, char** argv) {
@@ -27,7 +28,7 @@ int run_sibling(const std::string& program, int argc, char** argv) {
   args.push_back(nullptr);
   ::execv(sibling.c_str(), args.data());
   std::fprintf(stderr, "svx: error: cannot run %s: %s\n", sibling.c_str(), std::strerror(errno));
-  return 1;
+  return svx::exit_code::kError;
 }
 
 int main(int argc, char** argv) {
@@ -49,10 +50,16 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const svx::Error& e) {
     std::fprintf(stderr, "svx: error: %s\n", e.what());
-    return 1;
+    return svx::exit_code::kError;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "svx: error: %s\n", e.what());
+    return svx::exit_code::kError;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "svx: error: out of memory (std::bad_alloc)\n");
+    return svx::exit_code::kError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "svx: internal error: %s\n", e.what());
-    return 3;
+    return svx::exit_code::kInternal;
   }
-  return 0;
+  return svx::exit_code::kOk;
 }

@@ -7,35 +7,21 @@
 #include <iostream>
 
 #include "core/error.h"
+#include "core/exit_codes.h"
 #include "viewer/viewer_app.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"svx-view: interactive viewer of an svx octree database (docs/VIEWER.md)"};
   svx::viewer::ViewerOptions o;
-  app.add_option("scene", o.scene,
-                 "scene file (configs/scenes/*.toml): database, camera, transfer function, …");
-  app.add_option("-d,--database", o.database, "database (.svxdb); overrides the scene's");
+  add_render_flags(app, o.render, svx::render::FlagProgram::kView);
   app.add_option("--linear", o.linear,
                  "companion linear grid pyramid of the same volume (trilinear mode)");
   app.add_option("--nearest", o.nearest,
                  "companion nearest grid pyramid of the same volume (nearest mode)");
-  app.add_option("--backend", o.backend, "cpu (TBB) or cuda")
-      ->check(CLI::IsMember({"cpu", "cuda"}));
-  app.add_option("--reconstruction", o.reconstruction, "auto, split, nearest or linear at start");
-  app.add_option("--effects", o.effects, "comma list: shading,specular,fog,boundary (or none)");
-  app.add_option("--tf", o.transfer_function,
-                 "transfer-function file to start with (.json or .toml)");
   app.add_option("--script", o.script, "replay interactions from FILE (docs/VIEWER.md)");
   app.add_option("--frame-log", o.frame_log,
                  "write every rendered frame's stats (JSON array) at exit");
   app.add_option("--screenshot-dir", o.screenshot_dir, "folder of F12 / P screenshots");
-  app.add_option("--width", o.width, "window width (pixels)");
-  app.add_option("--height", o.height, "window height (pixels)");
-  app.add_option("--tolerance", o.tolerance, "LOD pixel tolerance at start");
-  app.add_option("--level", o.level,
-                 "draw exactly octree depth K (0 = root, as `svx info` lists them) instead of the LOD cut");
-  app.add_option("--cache-mb", o.cache_mb, "brick cache budget in MiB (per database)");
-  app.add_option("--loader-threads", o.loader_threads, "brick loader threads (0: automatic, half the cores up to 4)");
   app.add_option("--motion-scale", o.motion_scale,
                  "frame size factor while the camera moves (0.125..1)")
       ->check(CLI::Range(0.125f, 1.0f));
@@ -49,10 +35,5 @@ int main(int argc, char** argv) {
                "no window: an EGL context (the CUDA device's where there is one) drawing into a "
                "framebuffer object of the window size; needs --script and ends with it");
   CLI11_PARSE(app, argc, argv);
-  try {
-    return svx::viewer::run_viewer(o);
-  } catch (const std::exception& e) {
-    std::cerr << "svx-view: " << e.what() << "\n";
-    return 1;
-  }
+  return svx::exit_code::run_guarded("svx-view", [&] { return svx::viewer::run_viewer(o); });
 }

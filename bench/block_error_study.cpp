@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/exit_codes.h"
 #include "core/plane_codec.h"
 #include "core/split_construction.h"
 #include "io/volume_reader.h"
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
   app.add_option("-M", m, "overlap of the leaves");
   app.add_option("--threshold", threshold, "separation threshold");
   CLI11_PARSE(app, argc, argv);
-  try {
+  return svx::exit_code::run_guarded("svx_block_errors", [&] {
     const auto reader = open_volume(input);
     const VolumeInfo& info = reader->info();
     if (info.type != VoxelType::kU8 && info.type != VoxelType::kU16)
@@ -129,9 +130,6 @@ int main(int argc, char** argv) {
           100.0 * double(c.split_new) / double(c.blocks), std::sqrt(c.sse_old / double(c.samples)),
           std::sqrt(c.sse_new / double(c.samples)), std::sqrt(c.sse_mean / double(c.samples)));
     }
-  } catch (const std::exception& x) {
-    std::fprintf(stderr, "svx_block_errors: %s\n", x.what());
-    return 1;
-  }
-  return 0;
+    return svx::exit_code::kOk;
+  });
 }

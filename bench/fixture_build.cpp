@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/exit_codes.h"
 #include "merge/build_driver.h"
 #include "pipeline/build_input.h"
 #include "pipeline/loopback_transport.h"
@@ -31,14 +32,13 @@ int main(int argc, char** argv) {
   app.add_option("--construction", construction, "intensities: error or threshold")
       ->check(CLI::IsMember({"error", "threshold"}));
   CLI11_PARSE(app, argc, argv);
-  try {
+  return svx::exit_code::run_guarded("svx_fixture_build", [&] {
     std::optional<tbb::global_control> limit;
-    if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    if (threads > 0)
+      limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     svx::BuildConfig config;
-    config.value_kind = svx::parse_value_kind(kind).value_or(svx::ValueKind::kLabel);
-    config.reconstruction = reconstruction == "linear"    ? svx::Reconstruction::kLinear
-                            : reconstruction == "nearest" ? svx::Reconstruction::kNearest
-                                                          : svx::Reconstruction::kSplit;
+    config.value_kind = svx::parse_value_kind(kind, "--kind");
+    config.reconstruction = svx::parse_reconstruction(reconstruction, "--reconstruction");
     if (construction == "threshold") {
       config.split.choice = config.split.inner_choice = svx::SplitChoice::kThreshold;
       config.split.inner_resample = svx::InnerResample::kDominant;
@@ -54,9 +54,6 @@ int main(int argc, char** argv) {
     const svx::BuildReport report = svx::run_build(*reader, config, run, transport);
     std::printf("svx_fixture_build: %s: %.2f s, %.1f Mvoxel/s\n", output.c_str(), report.seconds,
                 double(report.voxels) / report.seconds / 1e6);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "svx_fixture_build: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return svx::exit_code::kOk;
+  });
 }

@@ -12,9 +12,9 @@
 #include <filesystem>
 #include <memory>
 
-#include "render/renderer.h"
-#include "render/scene_file.h"
 #include "merge/octree_builder.h"
+#include "render/render_names.h"
+#include "render/renderer.h"
 #include "synth/presets.h"
 #include "synth/volume_generator.h"
 
@@ -53,7 +53,7 @@ struct Fixture {
       tf.labels.push_back({l, {colours[l - 1][0], colours[l - 1][1], colours[l - 1][2]}, 0.15f, true});
     renderer->set_transfer_function(tf);
     settings.camera = make_camera({-110, -90, 230}, {64, 64, 64}, {0, 0, 1}, 35, 320, 240);
-    settings.pixel_tolerance = 1.0f;
+    settings.cut.pixel_tolerance = 1.0f;
     settings.count_steps = false;
     std::vector<Rgba> img;
     renderer->render(settings, img);  // brings every brick of the cut in

@@ -30,6 +30,13 @@ class IoError : public Error {
   using Error::Error;
 };
 
+// What the program needs is not on this machine: a CUDA device, a display or an OpenGL context
+// (render::DeviceError, viewer::DisplayError). Exit code 3 (core/exit_codes.h).
+class UnavailableError : public Error {
+ public:
+  using Error::Error;
+};
+
 // An MPI call failed or ranks disagree.
 class MpiError : public Error {
  public:

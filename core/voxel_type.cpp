@@ -1,5 +1,7 @@
 #include "core/voxel_type.h"
 
+#include "core/enum_names.h"
+
 namespace svx {
 
 std::optional<VoxelType> parse_voxel_type(std::string_view name) {
@@ -9,10 +11,20 @@ std::optional<VoxelType> parse_voxel_type(std::string_view name) {
   return std::nullopt;
 }
 
-std::optional<ValueKind> parse_value_kind(std::string_view name) {
-  if (name == "label" || name == "labels") return ValueKind::kLabel;
-  if (name == "intensity" || name == "intensities") return ValueKind::kIntensity;
-  return std::nullopt;
+namespace {
+constexpr EnumName<ValueKind> kValueKindNames[] = {{"label", ValueKind::kLabel},
+                                                   {"labels", ValueKind::kLabel},
+                                                   {"intensity", ValueKind::kIntensity},
+                                                   {"intensities", ValueKind::kIntensity}};
+}  // namespace
+
+ValueKind parse_value_kind(std::string_view name, std::string_view what) {
+  return parse_enum(kValueKindNames, name, what, "label or intensity");
+}
+
+std::optional<ValueKind> parse_value_kind_or_auto(std::string_view name, std::string_view what) {
+  if (name.empty() || name == "auto") return std::nullopt;
+  return parse_enum(kValueKindNames, name, what, "label, intensity or auto");
 }
 
 }  // namespace svx

@@ -48,7 +48,11 @@ enum class ValueKind : uint8_t {
 constexpr std::string_view value_kind_name(ValueKind kind) {
   return kind == ValueKind::kLabel ? "label" : "intensity";
 }
-std::optional<ValueKind> parse_value_kind(std::string_view name);
+// "label" (or "labels") / "intensity" (or "intensities"); InputError naming `what` (the flag or
+// key, e.g. "--kind") and the accepted names otherwise.
+ValueKind parse_value_kind(std::string_view name, std::string_view what);
+// As parse_value_kind, and "auto" (or empty): nullopt, the kind to be guessed from the input.
+std::optional<ValueKind> parse_value_kind_or_auto(std::string_view name, std::string_view what);
 
 enum class ByteOrder : uint8_t {
   kLittle = 0,

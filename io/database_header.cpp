@@ -9,22 +9,27 @@
 #include <bit>
 #include <cmath>
 
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "io/database_format.h"
 #include "io/database_payload.h"
 
 namespace svx {
 
+namespace {
+constexpr EnumName<Reconstruction> kReconstructionNames[] = {
+    {"split", Reconstruction::kSplit},
+    {"nearest", Reconstruction::kNearest},
+    {"linear", Reconstruction::kLinear},
+    {"trilinear", Reconstruction::kLinear}};
+}  // namespace
+
 std::string_view reconstruction_name(Reconstruction r) {
-  switch (r) {
-    case Reconstruction::kSplit:
-      return "split";
-    case Reconstruction::kNearest:
-      return "nearest";
-    case Reconstruction::kLinear:
-      return "linear";
-  }
-  return "unknown";
+  return enum_name(kReconstructionNames, r);
+}
+
+Reconstruction parse_reconstruction(std::string_view name, std::string_view what) {
+  return parse_enum(kReconstructionNames, name, what, "split, nearest or linear (or trilinear)");
 }
 
 namespace dbformat {

@@ -18,7 +18,11 @@ enum class Reconstruction : uint8_t {
   kNearest = 2,  // GridBrick records, parent = median (intensities) / mode (labels) of 8 children
   kLinear = 3,   // GridBrick records, parent = average of 8 children
 };
+// The canonical names split, nearest, linear (what databases, `svx info` and svx-build print).
 std::string_view reconstruction_name(Reconstruction r);
+// split, nearest, linear (or trilinear, the render mode's spelling of linear); InputError naming
+// `what` (the flag or key, e.g. "--reconstruction") and the accepted names otherwise.
+Reconstruction parse_reconstruction(std::string_view name, std::string_view what);
 
 struct DatabaseHeader {
   uint16_t format_major = 0;  // set by the writer (docs/FORMAT.md), checked by the reader

@@ -64,14 +64,12 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     SplitParams& p = c.split;
     std::string kind, solver;
     optional_value(path, *b, "kind", "\"label\", \"intensity\" or \"auto\"", kind);
-    if (!kind.empty() && kind != "auto") {
-      const auto parsed = parse_value_kind(kind);
-      if (!parsed) {
-        throw InputError(fmt::format("{}: 'kind' = \"{}\": expected \"label\", \"intensity\" or \"auto\"",
-                                     where(path, *b->get("kind")), kind));
+    if (!kind.empty()) {
+      if (const auto parsed =
+              parse_value_kind_or_auto(kind, where(path, *b->get("kind")) + ": 'kind' =")) {
+        c.value_kind = *parsed;
+        job.value_kind_given = true;
       }
-      c.value_kind = *parsed;
-      job.value_kind_given = true;
     }
     int64_t n = p.block_width, m = p.overlap, mi = c.inner_overlap, s = c.brick_size, it = p.max_iterations;
     optional_value(path, *b, "block_width", "an integer", n);
@@ -90,14 +88,9 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     optional_value(path, *b, "memory_limit", "a size string such as \"2G\"", job.memory_limit);
     std::string reconstruction;
     optional_value(path, *b, "reconstruction", "\"split\", \"nearest\" or \"linear\"", reconstruction);
-    if (reconstruction == "nearest") {
-      c.reconstruction = Reconstruction::kNearest;
-    } else if (reconstruction == "linear") {
-      c.reconstruction = Reconstruction::kLinear;
-    } else if (!reconstruction.empty() && reconstruction != "split") {
-      throw InputError(fmt::format("{}: 'reconstruction' = \"{}\": expected split, nearest or linear",
-                                   where(path, *b->get("reconstruction")), reconstruction));
-    }
+    if (!reconstruction.empty())
+      c.reconstruction = parse_reconstruction(
+          reconstruction, where(path, *b->get("reconstruction")) + ": 'reconstruction' =");
     if (solver == "exact") {
       p.solver = TwoMeansSolver::kExact;
     } else if (!solver.empty() && solver != "lloyd") {

@@ -21,8 +21,10 @@
 #include "merge/octree_builder.h"
 #include "pipeline/build_setup.h"
 #include "python/level_sampler.h"
+#include "render/render_names.h"
 #include "render/renderer.h"
-#include "render/scene_file.h"
+#include "render/settings_file.h"
+#include "render/transfer_resolve.h"
 
 namespace py = pybind11;
 
@@ -233,21 +235,10 @@ py::dict build(const std::string& input, const std::string& output, const py::kw
   BuildConfig c;
   if (auto v = take("kind"); !v.is_none()) {
     const std::string k = v.cast<std::string>();
-    const auto kind = parse_value_kind(k);
-    if (!kind) throw InputError("--kind " + k + ": expected label or intensity");
-    c.value_kind = *kind;
+    c.value_kind = parse_value_kind(k, "--kind");
   }
   if (auto v = take("reconstruction"); !v.is_none()) {
-    const std::string r = v.cast<std::string>();
-    if (r == "split") {
-      c.reconstruction = Reconstruction::kSplit;
-    } else if (r == "nearest") {
-      c.reconstruction = Reconstruction::kNearest;
-    } else if (r == "linear") {
-      c.reconstruction = Reconstruction::kLinear;
-    } else {
-      throw InputError("--reconstruction " + r + ": expected split, nearest or linear");
-    }
+    c.reconstruction = parse_reconstruction(v.cast<std::string>(), "--reconstruction");
   }
   if (auto v = take("solver"); !v.is_none()) {
     const std::string s = v.cast<std::string>();
@@ -335,58 +326,37 @@ render::CameraKey camera_from(const py::dict& d) {
 py::array render_frame(const Database& db, const py::object& scene_path, const py::object& camera,
                        const py::object& transfer_function, std::optional<int> width,
                        std::optional<int> height, const std::string& backend) {
-  render::SceneSpec scene;
-  if (!scene_path.is_none()) scene = render::load_scene(scene_path.cast<std::string>());
-  scene.database = db.path();
-  if (width) scene.width = *width;
-  if (height) scene.height = *height;
-  if (!camera.is_none()) scene.keyframes = {camera_from(camera.cast<py::dict>())};
-  if (scene.keyframes.empty()) {
-    render::CameraKey orbit;
-    orbit.orbit = true;
-    scene.keyframes = {orbit};
-  }
-  if (scene.width <= 0 || scene.height <= 0) throw InputError("width and height must be positive");
-  render::RendererOptions ro;
-  ro.cache_bytes = scene.cache_bytes;
-  if (backend == "cuda") {
-    ro.backend = render::BackendKind::kCuda;
-  } else if (backend != "cpu") {
-    throw InputError("--backend must be cpu or cuda");
-  }
-  std::optional<render::TransferFunction> tf = scene.transfer;
+  render::RenderSettings settings;
+  if (!scene_path.is_none()) settings = render::load_settings_file(scene_path.cast<std::string>());
+  settings.database = db.path();
+  if (width) settings.image.width = *width;
+  if (height) settings.image.height = *height;
+  if (!camera.is_none()) settings.camera.keyframes = {camera_from(camera.cast<py::dict>())};
+  const render::ImageSettings& image = settings.image;
+  if (image.width <= 0 || image.height <= 0) throw InputError("width and height must be positive");
+  settings.renderer.backend = render::parse_backend(backend, "--backend");
   if (!transfer_function.is_none()) {
-    tf = render::TransferFunction::from_json(to_json(transfer_function), "transfer_function");
+    settings.transfer.file.clear();
+    settings.transfer.inline_tf =
+        render::TransferFunction::from_json(to_json(transfer_function), "transfer_function");
+    settings.transfer.inline_file = "transfer_function argument";
   }
-  std::vector<render::Rgba> image;
+  std::vector<render::Rgba> pixels;
   {
     py::gil_scoped_release release;
-    render::Renderer renderer(scene.database, ro);
-    if (!tf) {
-      const nlohmann::json meta = renderer.database().metadata();
-      if (!meta.contains("transfer_function")) {
-        throw InputError(scene.database.string() +
-                         ": the scene gives no transfer function and the database metadata has "
-                         "none");
-      }
-      const std::string where = scene.database.string() + ": metadata transfer_function";
-      tf = render::TransferFunction::from_json(meta["transfer_function"], where.c_str());
-    }
-    renderer.set_transfer_function(*tf);
-    render::FrameSettings fs;
-    fs.params.mode = scene.mode.value_or(renderer.default_mode());
-    fs.params.opacity_cutoff = scene.opacity_cutoff;
-    fs.params.step_cells = scene.step_cells;
-    fs.params.lighting = scene.lighting;
-    fs.effects = scene.effects;
-    fs.pixel_tolerance = scene.pixel_tolerance;
+    render::Renderer renderer(settings.database, settings.renderer);
+    const DatabaseHeader& h = renderer.header();
+    renderer.set_transfer_function(render::resolve_transfer_function(
+        settings.transfer, h, renderer.database().metadata(), settings.database));
+    render::FrameSettings fs =
+        render::frame_settings(settings.draw, render::path_camera(settings, 0, h),
+                               renderer.default_mode(), h, "render.level");
     fs.wait_complete = true;
-    fs.camera = render::scene_camera(scene, 0, renderer.header());
-    renderer.render(fs, image);
+    renderer.render(fs, pixels);
   }
-  py::array_t<float> out({py::ssize_t(scene.height), py::ssize_t(scene.width), py::ssize_t(4)});
+  py::array_t<float> out({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(4)});
   float* p = out.mutable_data();
-  for (const render::Rgba& c : image) {
+  for (const render::Rgba& c : pixels) {
     *p++ = c.r;
     *p++ = c.g;
     *p++ = c.b;

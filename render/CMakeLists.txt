@@ -2,11 +2,16 @@
 # the TBB CPU backend and, when nvcc exists, the CUDA backend. No MPI.
 set(SVX_RENDER_SOURCES
   brick_cache.cpp brick_loader.cpp camera.cpp cpu_backend.cpp image_io.cpp lod_cut.cpp
-  renderer.cpp scene_file.cpp transfer_function.cpp)
+  render_names.cpp render_settings.cpp renderer.cpp settings_file.cpp transfer_function.cpp
+  transfer_resolve.cpp)
 add_library(svx_render STATIC ${SVX_RENDER_SOURCES})
 target_link_libraries(svx_render
   PUBLIC svx_io svx_core TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PNG::PNG tomlplusplus::tomlplusplus fmt::fmt svx_warnings)
+
+# The flags svx-render, svx-view and svx-accuracy share (render/render_flags.h), over CLI11.
+add_library(svx_render_flags STATIC render_flags.cpp)
+target_link_libraries(svx_render_flags PUBLIC svx_render PRIVATE CLI11::CLI11 fmt::fmt svx_warnings)
 
 if(SVX_HAVE_CUDA)
   # Device translation units are C++17 (see core/host_device.h); the launch wrapper passes

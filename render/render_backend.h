@@ -18,9 +18,9 @@
 namespace svx::render {
 
 // A backend that cannot run here (built without CUDA, no device, device out of memory).
-class DeviceError : public Error {
+class DeviceError : public UnavailableError {
  public:
-  using Error::Error;
+  using UnavailableError::UnavailableError;
 };
 
 enum class BackendKind { kCpu, kCuda };

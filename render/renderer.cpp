@@ -1,14 +1,14 @@
 #include "render/renderer.h"
 
-#include <algorithm>
-#include <thread>
-
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "core/error.h"
+#include "render/render_names.h"
 
 namespace svx::render {
 namespace {
@@ -67,12 +67,7 @@ Renderer::Renderer(const std::filesystem::path& database, const RendererOptions&
 Renderer::~Renderer() { loader_.reset(); }
 
 Mode Renderer::default_mode() const {
-  switch (header().reconstruction) {
-    case Reconstruction::kSplit: return Mode::kSplit;
-    case Reconstruction::kNearest: return Mode::kNearest;
-    case Reconstruction::kLinear: return Mode::kTrilinear;
-  }
-  return Mode::kSplit;
+  return mode_for(header().reconstruction);
 }
 
 void Renderer::set_transfer_function(const TransferFunction& tf) {
@@ -133,12 +128,8 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
                                  reader_->path().string(), reconstruction_name(header().reconstruction),
                                  grid_mode ? "nearest/trilinear" : "split"));
 
-  CutSettings cs;
-  cs.pixel_tolerance = settings.pixel_tolerance;
+  CutSettings cs = settings.cut;
   cs.max_bricks = cache_.slots();
-  cs.frustum_cull = settings.frustum_cull;
-  cs.max_depth = settings.max_depth;
-  cs.refine_constant = settings.refine_constant;
   if (settings.level) force_level(cs, *settings.level);
   LodCut cut = select_cut(summaries_, header(), settings.camera, table_, cs);
   stats.cut_seconds = cut.stats.seconds;

@@ -39,17 +39,19 @@ struct RendererOptions {
   int loader_threads = 0;
 };
 
+// One frame's input, usually made by frame_settings() from the settings chain
+// (render/render_settings.h); tests and svx-accuracy fill it directly.
 struct FrameSettings {
   CameraView camera;
   RenderParams params;  // mode must suit the database: split, or nearest/trilinear on grids
   uint32_t effects = 0;
-  float pixel_tolerance = 1.0f;
-  uint32_t max_depth = 0xFFFFFFFFu;  // cut refined no deeper (CutSettings::max_depth)
-  bool refine_constant = false;      // CutSettings::refine_constant
-  // Exactly this octree depth (force_level in render/lod_cut.h): overrides the three above.
+  // Pixel tolerance, depth limit, constant refinement, frustum culling; max_bricks is the
+  // renderer's (the cache's slot count).
+  CutSettings cut;
+  // Exactly this octree depth (force_level in render/lod_cut.h): overrides the cut's tolerance,
+  // depth limit and constant refinement.
   std::optional<uint32_t> level;
   bool wait_complete = true;
-  bool frustum_cull = true;
   bool count_steps = true;  // per-ray counters (DDA steps) for the stats
 };
 

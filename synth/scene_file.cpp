@@ -103,9 +103,11 @@ void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
   }
 
   if (const toml::node* n = t.get("kind")) {
-    const auto kind = parse_value_kind(r.string(*n, context, "kind"));
-    if (!kind) r.fail(n->source(), context, "'kind' must be \"label\" or \"intensity\"");
-    scene.kind = *kind;
+    try {
+      scene.kind = parse_value_kind(r.string(*n, context, "kind"), "'kind'");
+    } catch (const InputError& e) {
+      r.fail(n->source(), context, e.what());
+    }
   }
   if (const toml::node* n = t.get("type")) {
     const auto type = parse_voxel_type(r.string(*n, context, "type"));

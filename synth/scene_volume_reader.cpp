@@ -67,16 +67,13 @@ Scene preset_scene(const std::string& spec) {
                           : Index3{x, parse_edge(spec, edges[1]), parse_edge(spec, edges[2])};
   const std::string kind_text = keys.contains("kind") ? keys["kind"] : "label";
   const std::string type_text = keys.contains("type") ? keys["type"] : "u8";
-  const auto kind = parse_value_kind(kind_text);
-  if (!kind)
-    throw InputError(
-        fmt::format("synth:{}: 'kind' = \"{}\": expected label or intensity", spec, kind_text));
+  const ValueKind kind = parse_value_kind(kind_text, fmt::format("synth:{}: 'kind' =", spec));
   const auto type = parse_voxel_type(type_text);
   if (!type || (*type != VoxelType::kU8 && *type != VoxelType::kU16)) {
     throw InputError(fmt::format("synth:{}: 'type' = \"{}\": expected u8 or u16", spec, type_text));
   }
   try {
-    return make_preset(keys["preset"], dims, *kind, *type);
+    return make_preset(keys["preset"], dims, kind, *type);
   } catch (const InputError& e) {
     throw InputError(fmt::format("synth:{}: 'preset': {}", spec, e.what()));
   }

@@ -41,7 +41,7 @@ add_library(svx_viewer STATIC
   gl_framebuffer.cpp)
 target_include_directories(svx_viewer SYSTEM PRIVATE ${SVX_EGL_INCLUDE_DIR})
 target_link_libraries(svx_viewer
-  PUBLIC svx_viewer_model
+  PUBLIC svx_viewer_model svx_render_flags
   PRIVATE svx_imgui glfw OpenGL::GL fmt::fmt svx_warnings ${CMAKE_DL_LIBS})
 # CUDA–OpenGL interop (cuda_gl_buffer.cpp): host API calls of the CUDA runtime, compiled by the
 # C++ compiler. Without nvcc the file builds a stub that always reports the path unavailable.

@@ -8,7 +8,7 @@ namespace {
 
 using render::Float3;
 
-// The same constant as render/scene_file.cpp, so an orbit resolves to the same eye.
+// The same constant as render/render_settings.cpp, so an orbit resolves to the same eye.
 constexpr float kPi = 3.14159265f;
 // Elevation stops short of the poles, where the view direction would be parallel to up.
 constexpr float kMaxElevation = 89.5f;

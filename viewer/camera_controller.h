@@ -11,7 +11,7 @@
 // No GL, no window: the app feeds it mouse and key deltas, the script feeds it numbers.
 
 #include "render/camera.h"
-#include "render/scene_file.h"
+#include "render/render_settings.h"
 #include "render/vec_math.h"
 
 namespace svx::viewer {

@@ -3,9 +3,10 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <optional>
 
 #include "render/effects.h"
-#include "render/scene_file.h"
+#include "render/render_names.h"
 
 namespace svx::viewer {
 
@@ -23,19 +24,23 @@ PanelResult draw_control_panel(ViewState& s, const std::vector<render::Mode>& av
     ImGui::SameLine();
     r.reset_camera = ImGui::Button("reset");
 
-    r.settings_changed |= ImGui::SliderFloat("tolerance (px)", &s.pixel_tolerance, 0.25f, 32.0f,
-                                             "%.2f", ImGuiSliderFlags_Logarithmic);
-    s.pixel_tolerance = std::max(s.pixel_tolerance, 0.01f);
-    r.settings_changed |= ImGui::SliderInt("level (-1: LOD)", &s.level, -1, s.depth_count - 1);
-    s.level = std::clamp(s.level, -1, s.depth_count - 1);
+    float& tolerance = s.draw.cut.pixel_tolerance;
+    r.settings_changed |= ImGui::SliderFloat("tolerance (px)", &tolerance, 0.25f, 32.0f, "%.2f",
+                                             ImGuiSliderFlags_Logarithmic);
+    tolerance = std::max(tolerance, 0.01f);
+    int level = s.draw.level.value_or(-1);
+    r.settings_changed |= ImGui::SliderInt("level (-1: LOD)", &level, -1, s.depth_count - 1);
+    level = std::clamp(level, -1, s.depth_count - 1);
+    s.draw.level = level < 0 ? std::nullopt : std::optional<int>(level);
 
-    if (ImGui::BeginCombo("reconstruction", render::mode_name(s.mode))) {
+    const render::Mode mode = s.mode();
+    if (ImGui::BeginCombo("reconstruction", render::mode_name(mode))) {
       for (render::Mode m :
            {render::Mode::kSplit, render::Mode::kNearest, render::Mode::kTrilinear}) {
         const bool can = std::find(available.begin(), available.end(), m) != available.end();
-        if (ImGui::Selectable(render::mode_name(m), m == s.mode,
+        if (ImGui::Selectable(render::mode_name(m), m == mode,
                               can ? 0 : ImGuiSelectableFlags_Disabled)) {
-          r.mode_requested = m != s.mode;
+          r.mode_requested = m != mode;
           r.requested_mode = m;
         }
       }
@@ -51,10 +56,10 @@ PanelResult draw_control_panel(ViewState& s, const std::vector<render::Mode>& av
                         {"fog", render::kFog},
                         {"boundary", render::kBoundary}};
     for (std::size_t i = 0; i < 4; ++i) {
-      bool on = (s.effects & bits[i].bit) != 0;
+      bool on = (s.draw.effects & bits[i].bit) != 0;
       if (i % 2 == 1) ImGui::SameLine(150);
       if (ImGui::Checkbox(bits[i].name, &on)) {
-        s.effects = on ? (s.effects | bits[i].bit) : (s.effects & ~bits[i].bit);
+        s.draw.effects = on ? (s.draw.effects | bits[i].bit) : (s.draw.effects & ~bits[i].bit);
         r.settings_changed = true;
       }
     }

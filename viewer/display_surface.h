@@ -18,9 +18,9 @@
 namespace svx::viewer {
 
 // No display or no OpenGL 3.3 context: the viewer cannot run here (exit 3).
-class DisplayError : public Error {
+class DisplayError : public UnavailableError {
  public:
-  using Error::Error;
+  using UnavailableError::UnavailableError;
 };
 
 // The keys with an action of their own (docs/VIEWER.md §Controls).

@@ -3,12 +3,13 @@
 #include <fmt/format.h>
 
 #include <cerrno>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "render/render_names.h"
 
 namespace svx::viewer {
 namespace {
@@ -143,8 +144,11 @@ void validate(const Parser& p, ScriptCommand& c) {
       if (c.text != "orbit" && c.text != "fly") p.fail("camera_mode must be orbit or fly");
       break;
     case CommandKind::kReconstruction:
-      if (c.text != "split" && c.text != "nearest" && c.text != "trilinear" && c.text != "linear")
-        p.fail("reconstruction must be split, nearest or trilinear");
+      try {
+        render::parse_mode(c.text, "reconstruction");
+      } catch (const InputError& e) {
+        p.fail(e.what());
+      }
       break;
     case CommandKind::kTfLabel:
     case CommandKind::kTfOpacity:

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "render/scene_file.h"
+#include "render/render_names.h"
 
 namespace svx::viewer {
 

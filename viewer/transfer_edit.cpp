@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "render/scene_file.h"
 
 namespace svx::viewer {
 
@@ -77,25 +76,6 @@ void set_label_opacity(TransferFunction& tf, uint32_t value, float opacity) {
 
 void set_label_visible(TransferFunction& tf, uint32_t value, bool visible) {
   label_entry(tf, value).visible = visible;
-}
-
-TransferFunction load_transfer_function(const std::filesystem::path& path) {
-  if (path.extension() == ".toml") {
-    const render::SceneSpec s = render::load_scene(path);
-    if (!s.transfer)
-      throw InputError(describe(path.string(), "holds no inline [transfer_function] table"));
-    return *s.transfer;
-  }
-  std::ifstream in(path);
-  if (!in) throw InputError(describe_errno(path.string(), "cannot open transfer function", errno));
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(describe(path.string(), std::string("not JSON: ") + e.what()));
-  }
-  if (j.is_object() && j.contains("transfer_function")) j = j["transfer_function"];
-  return TransferFunction::from_json(j, path.string().c_str());
 }
 
 namespace {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "render/transfer_function.h"
+#include "render/transfer_resolve.h"
 
 namespace svx::viewer {
 
@@ -38,9 +39,9 @@ void set_label_color(render::TransferFunction& tf, uint32_t value, Color color);
 void set_label_opacity(render::TransferFunction& tf, uint32_t value, float opacity);
 void set_label_visible(render::TransferFunction& tf, uint32_t value, bool visible);
 
-// Throws InputError naming the file. .toml: a scene file's [transfer_function] table;
-// anything else: JSON, either the function itself or an object holding `transfer_function`.
-render::TransferFunction load_transfer_function(const std::filesystem::path& path);
+// The one reader of transfer-function files (render/transfer_resolve.h): .toml, a scene file's
+// [transfer_function] table; anything else JSON. Throws InputError naming the file.
+using render::load_transfer_function;
 // .toml → a [transfer_function] table; anything else → JSON (TransferFunction::to_json).
 // Throws IoError.
 void save_transfer_function(const std::filesystem::path& path, const render::TransferFunction& tf);

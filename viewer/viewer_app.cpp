@@ -16,7 +16,10 @@
 #include <vector>
 
 #include "core/error.h"
-#include "render/scene_file.h"
+#include "core/exit_codes.h"
+#include "render/render_flags.h"
+#include "render/render_names.h"
+#include "render/transfer_resolve.h"
 #include "viewer/control_panel.h"
 #include "viewer/cuda_gl_buffer.h"
 #include "viewer/display_surface.h"
@@ -80,7 +83,7 @@ class ViewerApp {
   void capture(const fs::path& path, int fb_width, int fb_height);
 
   ViewerOptions opt_;
-  render::SceneSpec scene_;
+  render::RenderSettings settings_;  // the scene file and the flags, as at start
   std::unique_ptr<RenderSession> session_;
   CameraController camera_;
   ViewState state_;
@@ -136,38 +139,14 @@ class ViewerApp {
 ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
   if (o.headless && o.script.empty())
     throw InputError("--headless needs a --script (there is no input without a display)");
-  if (!o.scene.empty()) scene_ = render::load_scene(o.scene);
-  if (!o.database.empty()) scene_.database = o.database;
-  if (scene_.keyframes.empty()) {  // no scene file: the scene files' default orbit
-    render::CameraKey orbit;
-    orbit.orbit = true;
-    scene_.keyframes.push_back(orbit);
-  }
-  if (scene_.database.empty())
-    throw InputError("no database: give one in the scene file or with --database");
-  if (o.width) scene_.width = *o.width;
-  if (o.height) scene_.height = *o.height;
-  if (o.tolerance) scene_.pixel_tolerance = *o.tolerance;
-  if (o.level) scene_.level = *o.level;
-  if (o.cache_mb) scene_.cache_bytes = uint64_t(*o.cache_mb) << 20;
-  if (!o.effects.empty()) scene_.effects = render::parse_effects(o.effects);
-  if (!o.reconstruction.empty() && o.reconstruction != "auto") {
-    scene_.mode = render::parse_mode(o.reconstruction);
-    if (!scene_.mode) throw InputError("--reconstruction must be auto, split, nearest or linear");
-  }
+  settings_ = render::load_render_settings(o.render);      // the scene file, then the flags
   if (!o.script.empty()) script_ = load_script(o.script);  // a bad script fails before the window
 
   SessionOptions so;
-  so.database = scene_.database;
+  so.database = settings_.database;
   if (!o.linear.empty()) so.linear = o.linear;
   if (!o.nearest.empty()) so.nearest = o.nearest;
-  so.renderer.cache_bytes = scene_.cache_bytes;
-  so.renderer.loader_threads = o.loader_threads;
-  if (o.backend == "cuda") {
-    so.renderer.backend = render::BackendKind::kCuda;
-  } else if (o.backend != "cpu") {
-    throw InputError("--backend must be cpu or cuda");
-  }
+  so.renderer = settings_.renderer;
   session_ = std::make_unique<RenderSession>(so);
   for (Mode m : {Mode::kSplit, Mode::kNearest, Mode::kTrilinear})
     if (session_->has_mode(m)) modes_.push_back(m);
@@ -177,37 +156,22 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
                               float(double(h.dims.y) * h.spacing[1]),
                               float(double(h.dims.z) * h.spacing[2])};
   camera_ = CameraController(extent);
-  camera_.set_key(scene_.keyframes.front());
+  camera_.set_key(settings_.camera.keyframes.front());
 
   const nlohmann::json meta = session_->metadata();
-  if (!o.transfer_function.empty()) {
-    tf_ = load_transfer_function(o.transfer_function);
-  } else if (scene_.transfer) {
-    tf_ = *scene_.transfer;
-  } else if (meta.contains("transfer_function")) {
-    tf_ = render::TransferFunction::from_json(meta["transfer_function"],
-                                              (scene_.database.string() + ": metadata").c_str());
-  } else {
-    throw InputError(scene_.database.string() +
-                     ": no transfer function in the scene, the flags or the metadata");
-  }
-  if (tf_.kind != h.value_kind)
-    throw InputError("the transfer function is for " +
-                     std::string(tf_.kind == ValueKind::kLabel ? "label" : "intensity") +
-                     " data but the database holds the other kind");
+  tf_ = render::resolve_transfer_function(settings_.transfer, h, meta, settings_.database);
   session_->set_transfer_function(tf_);
   editor_ = std::make_unique<TfEditor>(histogram_from_metadata(meta), int(h.value_bits),
                                        "transfer_function.json");
 
-  state_.pixel_tolerance = scene_.pixel_tolerance;
+  state_.draw = settings_.draw;
   state_.depth_count = int(h.depth_count);
-  if (scene_.level) state_.level = int(render::checked_level(*scene_.level, h, "--level"));
-  state_.effects = scene_.effects;
+  if (state_.draw.level) render::checked_level(*state_.draw.level, h, "--level");
   state_.ui_visible = !o.hide_ui;
   state_.motion_scale = o.motion_scale;
-  set_mode(scene_.mode.value_or(session_->mode()));
+  set_mode(settings_.draw.mode.value_or(session_->mode()));
 
-  open_surface(scene_.width, scene_.height);
+  open_surface(settings_.image.width, settings_.image.height);
 }
 
 ViewerApp::~ViewerApp() {
@@ -235,8 +199,9 @@ void ViewerApp::open_surface(int width, int height) {
     events.key = [this](Key k) {
       if (!ImGui::GetIO().WantCaptureKeyboard) on_key(k);
     };
-    surface_ = open_glfw_window(width, height, "svx view: " + scene_.database.filename().string(),
-                                opt_.vsync, std::move(events));
+    surface_ =
+        open_glfw_window(width, height, "svx view: " + settings_.database.filename().string(),
+                         opt_.vsync, std::move(events));
   }
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -272,7 +237,7 @@ void ViewerApp::on_key(Key key) {
       state_.camera_mode = CameraMode::kFly;
       break;
     case Key::kResetCamera:
-      camera_.set_key(scene_.keyframes.front());
+      camera_.set_key(settings_.camera.keyframes.front());
       camera_changed(now);
       break;
   }
@@ -361,19 +326,13 @@ void ViewerApp::maybe_render(double now) {
   const bool resized = w != last_width_ || h != last_height_;
   if (!dirty_ && !resized && !streaming && presenter_->has_frame()) return;
 
-  render::FrameSettings settings;
-  settings.camera = camera_.view(w, h);
-  settings.params.opacity_cutoff = scene_.opacity_cutoff;
-  settings.params.step_cells = scene_.step_cells;
-  settings.params.lighting = scene_.lighting;
-  settings.effects = state_.effects;
-  settings.pixel_tolerance = state_.pixel_tolerance;
-  if (state_.level >= 0) settings.level = uint32_t(state_.level);
+  render::FrameSettings settings = render::frame_settings(
+      state_.draw, camera_.view(w, h), session_->mode(), session_->header(), "level");
   settings.wait_complete = false;  // progressive: a coarse cut at once, refined as bricks arrive
   settings.count_steps = false;
   last_ = render_shown(settings, w, h);
   if (last_.holes > 0) {
-    log_frame(now, w, h, reduced, false, false, settings.pixel_tolerance);
+    log_frame(now, w, h, reduced, false, false, settings.cut.pixel_tolerance);
     prefetch_coarse(settings, w, h, now, reduced);
     last_ = render_shown(settings, w, h);
   }
@@ -389,9 +348,9 @@ void ViewerApp::maybe_render(double now) {
   if (interop_) {
     presenter_->upload_buffer(interop_->gl_buffer(), w, h, blend, now);
   } else {
-    presenter_->upload(composite_rgba8(image_, scene_.background), w, h, blend, now);
+    presenter_->upload(composite_rgba8(image_, settings_.image.background), w, h, blend, now);
   }
-  log_frame(now, w, h, reduced, blend, true, settings.pixel_tolerance);
+  log_frame(now, w, h, reduced, blend, true, settings.cut.pixel_tolerance);
   ++frames_rendered_;
   last_width_ = w;
   last_height_ = h;
@@ -425,7 +384,8 @@ render::FrameStats ViewerApp::render_shown(const render::FrameSettings& settings
   if (interop_) {
     try {
       render::FrameStats stats;
-      const render::Float3 bg{scene_.background[0], scene_.background[1], scene_.background[2]};
+      const render::Float3 bg{settings_.image.background[0], settings_.image.background[1],
+                              settings_.image.background[2]};
       interop_->fill(w, h, bg, [&](const render::Rgba8Target& target) {
         stats = session_->render_rgba8(settings, target);
       });
@@ -454,7 +414,7 @@ void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h,
   render::FrameSettings quick = fine;
   const int qw = std::max(1, w / kCoarseDivisor), qh = std::max(1, h / kCoarseDivisor);
   quick.camera = camera_.view(qw, qh);
-  quick.pixel_tolerance = std::max(kCoarseTolerance, 2.0f * fine.pixel_tolerance);
+  quick.cut.pixel_tolerance = std::max(kCoarseTolerance, 2.0f * fine.cut.pixel_tolerance);
   quick.level.reset();  // a forced level is drawn by the fine frame; the stand-ins are coarse
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(kCoarseWaitMs);
   for (;;) {
@@ -463,7 +423,7 @@ void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h,
     while (session_->loader_pending() > 0 && std::chrono::steady_clock::now() < give_up)
       std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
-  log_frame(now, qw, qh, reduced, false, false, quick.pixel_tolerance);
+  log_frame(now, qw, qh, reduced, false, false, quick.cut.pixel_tolerance);
 }
 
 void ViewerApp::log_frame(double now, int w, int h, bool reduced, bool blend, bool presented,
@@ -495,7 +455,7 @@ void ViewerApp::apply_tf(const render::TransferFunction& tf) {
 
 void ViewerApp::set_mode(Mode m) {
   session_->set_mode(m);
-  state_.mode = m;
+  state_.draw.mode = m;
   dirty_ = true;
   view_changed_ = true;
 }
@@ -509,7 +469,7 @@ void ViewerApp::build_ui(double now) {
   info.frame_height = last_height_;
   info.reduced = last_reduced_;
   info.blending = presenter_->blending(now);
-  info.mode = render::mode_name(state_.mode);
+  info.mode = render::mode_name(state_.mode());
   info.presentation = presentation_.c_str();
   draw_stats_overlay(info);
   const PanelResult r = draw_control_panel(state_, modes_);
@@ -519,7 +479,7 @@ void ViewerApp::build_ui(double now) {
   }
   if (r.mode_requested) set_mode(r.requested_mode);
   if (r.reset_camera) {
-    camera_.set_key(scene_.keyframes.front());
+    camera_.set_key(settings_.camera.keyframes.front());
     camera_changed(now);
   }
   if (r.screenshot) key_screenshot_ = true;
@@ -558,7 +518,7 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
                           n.size() > 6 ? f(6) : camera_.fov());
       break;
     case CommandKind::kCameraReset:
-      camera_.set_key(scene_.keyframes.front());
+      camera_.set_key(settings_.camera.keyframes.front());
       break;
     case CommandKind::kOrbit:
       camera_.orbit(f(0), f(1));
@@ -627,7 +587,7 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
       save_transfer_function(c.text, tf_);
       return true;
     case CommandKind::kTolerance:
-      state_.pixel_tolerance = f(0);
+      state_.draw.cut.pixel_tolerance = f(0);
       dirty_ = view_changed_ = true;
       return true;
     case CommandKind::kLevel: {
@@ -635,22 +595,22 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
       if (level >= depths)
         script_fail(c, fmt::format("level {}: the database's levels are depths 0 (root) to {} "
                                    "(leaves)", level, depths - 1));
-      state_.level = level;
+      state_.draw.level = level < 0 ? std::nullopt : std::optional<int>(level);
       dirty_ = view_changed_ = true;
       return true;
     }
     case CommandKind::kReconstruction: {
-      const auto m = render::parse_mode(c.text);
-      if (!m || !session_->has_mode(*m))
+      const Mode m = render::parse_mode(c.text, "reconstruction");  // checked by load_script
+      if (!session_->has_mode(m))
         script_fail(
             c,
             fmt::format("no database of this session draws '{}' (start with --linear / --nearest)",
                         c.text));
-      set_mode(*m);
+      set_mode(m);
       return true;
     }
     case CommandKind::kEffects:
-      state_.effects = render::parse_effects(c.text);
+      state_.draw.effects = render::parse_effects(c.text);
       dirty_ = view_changed_ = true;
       return true;
     case CommandKind::kUi:
@@ -743,15 +703,15 @@ void ViewerApp::write_stats(const fs::path& path) const {
       {"frames_presented", frames_presented_},
       {"window", {ww, wh}},
       {"frame_size", {last_width_, last_height_}},
-      {"mode", render::mode_name(state_.mode)},
+      {"mode", render::mode_name(state_.mode())},
       {"presentation", presentation_},
       {"surface", surface_->description()},
       {"first_presented_s", first_presented_s_},
       {"first_final_s", first_final_s_},
       {"time_s", surface_->time()},  // the frame log's clock
-      {"effects", render::effects_name(state_.effects)},
-      {"pixel_tolerance", state_.pixel_tolerance},
-      {"level", state_.level},
+      {"effects", render::effects_name(state_.draw.effects)},
+      {"pixel_tolerance", state_.draw.cut.pixel_tolerance},
+      {"level", state_.draw.level.value_or(-1)},
       {"camera",
        {{"eye", vec_json(camera_.eye())},
         {"target", vec_json(camera_.target())},
@@ -851,17 +811,9 @@ void ViewerApp::run() {
 }  // namespace
 
 int run_viewer(const ViewerOptions& options) {
-  try {
-    ViewerApp app(options);
-    app.run();
-  } catch (const DisplayError& e) {
-    std::cerr << "svx-view: " << e.what() << "\n";
-    return 3;
-  } catch (const render::DeviceError& e) {
-    std::cerr << "svx-view: " << e.what() << "\n";
-    return 3;
-  }
-  return 0;
+  ViewerApp app(options);
+  app.run();
+  return exit_code::kOk;
 }
 
 }  // namespace svx::viewer

@@ -11,25 +11,19 @@
 #include <optional>
 #include <string>
 
+#include "render/render_flags.h"
+
 namespace svx::viewer {
 
 struct ViewerOptions {
-  std::string scene;     // scene file (configs/scenes/*.toml); flags override it
-  std::string database;  // overrides the scene's
-  std::string linear;    // companion linear grid pyramid (trilinear mode)
-  std::string nearest;   // companion nearest grid pyramid (nearest mode)
-  std::string backend = "cpu";
-  std::string reconstruction;  // auto (empty), split, nearest, linear
-  std::string effects;
-  std::string transfer_function;     // a transfer-function file to start with
+  // The scene file and the flags svx-render shares (render/render_flags.h): database, backend,
+  // reconstruction, effects, --tf, window size, tolerance, level, cache, loader threads.
+  render::RenderFlags render;
+  std::string linear;                // companion linear grid pyramid (trilinear mode)
+  std::string nearest;               // companion nearest grid pyramid (nearest mode)
   std::string script;                // interactions to replay (viewer/interaction_script.h)
   std::string frame_log;             // JSON array of every rendered frame, written at exit
   std::string screenshot_dir = ".";  // F12 / P screenshots
-  std::optional<int> width, height;
-  std::optional<float> tolerance;
-  std::optional<int> level;  // exactly this octree depth (render.level), else the LOD cut
-  std::optional<int64_t> cache_mb;
-  int loader_threads = 0;  // 0: automatic (render/renderer.h)
   bool hide_ui = false;
   float motion_scale = 0.5f;
   double blend_ms = 150.0;
@@ -41,10 +35,11 @@ struct ViewerOptions {
   bool headless = false;
 };
 
-// Runs the window until it is closed or the script quits (headless: until the script ends).
-// Returns the exit code: 0, or 3 when no window or headless context can be made (no display,
-// no EGL) or the backend cannot run. Throws svx::Error on bad
-// input (files, script) and render errors.
+// Runs the window until it is closed or the script quits (headless: until the script ends) and
+// returns exit_code::kOk. Throws DisplayError when no window or headless context can be made (no
+// display, no EGL), render::DeviceError when the backend cannot run (both UnavailableError:
+// exit code 3 through exit_code::run_guarded), other svx::Error on bad input (files, script)
+// and render errors.
 int run_viewer(const ViewerOptions& options);
 
 }  // namespace svx::viewer

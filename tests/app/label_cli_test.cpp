@@ -2,7 +2,8 @@
 // with gaps, tests/render/label_tiles.h) built without --kind (the kind is guessed and said),
 // its labels round-tripped exactly through `svx info --json`; two builds of it byte-identical
 // and `svx diff` agreeing; a different build named by its first differing record; unknown
-// --kind values refused; and `svx-render --level K` drawing exactly one level.
+// --kind values refused; `svx-render --level K` drawing exactly one level; and svx-render
+// refusing a transfer function for intensities on this label database (scene file or --tf).
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -144,6 +145,37 @@ TEST_F(LabelCli, RenderDrawsExactlyTheLevelAsked) {
   EXPECT_NE(bad.output.find("--level 2: the database's levels are depths 0 (root) to 1 (leaves)"),
             std::string::npos)
       << bad.output;
+}
+
+TEST_F(LabelCli, RenderRefusesATransferFunctionOfTheOtherKind) {
+  const std::string db = (dir_ / "a.svxdb").string();
+  ASSERT_EQ(run(kBin + "svx-build -q " + atlas_ + " -o " + db).exit_code, 0);
+  const fs::path scene = dir_ / "intensity.toml";
+  std::ofstream(scene) << "database = \"" << db << "\"\n"
+                       << "[transfer_function]\ntype = \"intensity\"\npoints = [\n"
+                       << "  { value = 0, color = [0, 0, 0], extinction = 0.0 },\n"
+                       << "  { value = 255, color = [1, 1, 1], extinction = 0.5 },\n]\n";
+  const std::string out = " --width 32 --height 24 -o " + (dir_ / "x.png").string();
+  const CommandResult from_scene = run(kBin + "svx-render " + scene.string() + out);
+  EXPECT_EQ(from_scene.exit_code, 1) << from_scene.output;
+  EXPECT_NE(from_scene.output.find(scene.string() +
+                                   ": [transfer_function]: a transfer function "
+                                   "for intensity data, but " +
+                                   db + " holds label data"),
+            std::string::npos)
+      << from_scene.output;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+  // The same table given with --tf: the file named.
+  const CommandResult from_flag =
+      run(kBin + "svx-render -d " + db + " --tf " + scene.string() + out);
+  EXPECT_EQ(from_flag.exit_code, 1) << from_flag.output;
+  EXPECT_NE(
+      from_flag.output.find(scene.string() + ": a transfer function for intensity data, but " + db +
+                            " holds label data"),
+      std::string::npos)
+      << from_flag.output;
+  // The database's own (metadata) transfer function still renders.
+  EXPECT_EQ(run(kBin + "svx-render -d " + db + out).exit_code, 0);
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ render::FrameSettings settings(int w, int h, float tolerance) {
   s.camera = render::make_camera({-50, -40, 100}, {32, 32, 32}, {0, 0, 1}, 40, w, h);
   s.params.mode = render::Mode::kSplit;
   s.effects = kAllEffects;
-  s.pixel_tolerance = tolerance;
+  s.cut.pixel_tolerance = tolerance;
   s.wait_complete = true;  // the cut's exact frame: the same on every render
   s.count_steps = false;
   return s;

@@ -17,7 +17,7 @@ using namespace svx::render::testing;
 FrameStats frame(Renderer& r, float tol, std::vector<Rgba>& img, bool wait) {
   FrameSettings fs;
   fs.camera = make_camera({-50, -40, 100}, {32, 32, 32}, {0, 0, 1}, 40, 64, 64);
-  fs.pixel_tolerance = tol;
+  fs.cut.pixel_tolerance = tol;
   fs.params.mode = r.default_mode();
   fs.wait_complete = wait;
   return r.render(fs, img);

@@ -20,7 +20,7 @@ std::vector<Rgba> render_frame(Renderer& r, const CameraView& cam, float tol, Mo
                                uint32_t effects = 0, FrameStats* stats = nullptr) {
   FrameSettings fs;
   fs.camera = cam;
-  fs.pixel_tolerance = tol;
+  fs.cut.pixel_tolerance = tol;
   fs.params.mode = mode;
   fs.effects = effects;
   std::vector<Rgba> img;

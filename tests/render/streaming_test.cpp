@@ -17,7 +17,7 @@ using namespace svx::render::testing;
 FrameStats frame(Renderer& r, const CameraView& cam, float tol, std::vector<Rgba>& img, bool wait = true) {
   FrameSettings fs;
   fs.camera = cam;
-  fs.pixel_tolerance = tol;
+  fs.cut.pixel_tolerance = tol;
   fs.params.mode = r.default_mode();
   fs.wait_complete = wait;
   return r.render(fs, img);

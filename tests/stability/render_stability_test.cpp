@@ -65,10 +65,10 @@ FrameSettings settings(const CameraView& cam, float tol, Mode mode, uint32_t eff
                        uint32_t max_depth = 0xFFFFFFFFu) {
   FrameSettings fs;
   fs.camera = cam;
-  fs.pixel_tolerance = tol;
+  fs.cut.pixel_tolerance = tol;
   fs.params.mode = mode;
   fs.effects = effects;
-  fs.max_depth = max_depth;
+  fs.cut.max_depth = max_depth;
   return fs;
 }
 
@@ -599,7 +599,7 @@ TEST_P(StabilityRender, ConstantInnerNodesWithDetailBelow) {
   FrameSettings fs = settings(cam, 0.05f, Mode::kSplit);
   FrameStats a;
   const auto keep = s.frame(fs, "default", 0, &a);
-  fs.refine_constant = true;
+  fs.cut.refine_constant = true;
   const auto refined = s.frame(fs, "refined");
   expect_sane(keep, "default");
   expect_sane(refined, "refined");

@@ -1,4 +1,4 @@
-// The viewer's camera against the scene files' camera (render/scene_file.cpp, written
+// The viewer's camera against the scene files' camera (render/render_settings.cpp, written
 // independently): the same orbit must give the same view bit for bit, so a viewer frame can
 // match svx-render's; and the interactions must move what they say and keep what they say.
 
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "render/scene_file.h"
+#include "render/render_settings.h"
 
 namespace {
 
@@ -37,17 +37,17 @@ float dist(Float3 a, Float3 b) {
 
 TEST(CameraController, OrbitKeyMatchesTheSceneFileCameraExactly) {
   const auto h = header_64();
-  svx::render::SceneSpec scene;
-  scene.width = 320;
-  scene.height = 200;
+  svx::render::RenderSettings settings;
+  settings.image.width = 320;
+  settings.image.height = 200;
   svx::render::CameraKey key;
   key.orbit = true;
   key.azimuth = 35.0f;
   key.elevation = 25.0f;
   key.distance = 1.3f;
   key.fov = 35.0f;
-  scene.keyframes = {key};
-  const auto expected = svx::render::scene_camera(scene, 0, h);
+  settings.camera.keyframes = {key};
+  const auto expected = svx::render::path_camera(settings, 0, h);
   CameraController c(extent_of(h));
   c.set_key(key);
   const auto v = c.view(320, 200);

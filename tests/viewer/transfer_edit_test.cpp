@@ -1,6 +1,6 @@
 // Transfer-function edits and files: points stay sorted, label opacity converts as the scene
 // files define it (τ = −ln(1 − o) over one world unit), and both file forms read back as the
-// renderer's own parsers (TransferFunction::from_json, load_scene) see them.
+// renderer's own parsers (TransferFunction::from_json, load_settings_file) see them.
 
 #include "viewer/transfer_edit.h"
 
@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "render/scene_file.h"
+#include "render/settings_file.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
@@ -102,10 +102,10 @@ TEST(TransferEdit, FilesRoundTripThroughTheRenderersParsers) {
       const TransferFunction back = load_transfer_function(dir / name);
       EXPECT_EQ(back.to_json(), tf.to_json()) << name;
     }
-    // The TOML form is a scene file's table: load_scene reads it as such.
-    const auto scene = svx::render::load_scene(dir / "tf.toml");
-    ASSERT_TRUE(scene.transfer.has_value());
-    EXPECT_EQ(scene.transfer->to_json(), tf.to_json());
+    // The TOML form is a scene file's table: load_settings_file reads it as such.
+    const auto settings = svx::render::load_settings_file(dir / "tf.toml");
+    ASSERT_TRUE(settings.transfer.inline_tf.has_value());
+    EXPECT_EQ(settings.transfer.inline_tf->to_json(), tf.to_json());
   }
   // A JSON object holding `transfer_function` (the metadata) loads too.
   {

@@ -1,0 +1,204 @@
+// The settings chain (render/render_settings.h): one default for each knob, the scene file over
+// the defaults, the flags over the file through the one applier svx-render and svx-view share
+// (render/render_flags.h), frame_settings(); and the one transfer-function resolver
+// (render/transfer_resolve.h), which refuses a transfer function of the other kind.
+
+#include <gtest/gtest.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "render/render_flags.h"
+#include "render/settings_file.h"
+#include "render/transfer_resolve.h"
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace svx::render;
+
+std::string error_of(auto&& f) {
+  try {
+    f();
+  } catch (const svx::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The flags as CLI11 parses them for `program args…`.
+RenderSettings settings_from(const std::vector<std::string>& args,
+                             FlagProgram program = FlagProgram::kRender) {
+  CLI::App app{"test"};
+  RenderFlags flags;
+  add_render_flags(app, flags, program);
+  std::vector<std::string> argv = args;
+  std::reverse(argv.begin(), argv.end());  // CLI11's vector form takes them last first
+  app.parse(argv);
+  return load_render_settings(flags);
+}
+
+TransferFunction label_tf() {
+  return TransferFunction::from_json(
+      nlohmann::json{{"type", "label"}, {"labels", {{{"value", 1}, {"color", {1, 0, 0}}}}}}, "t");
+}
+TransferFunction intensity_tf() {
+  return TransferFunction::from_json(
+      nlohmann::json{{"type", "intensity"}, {"points", {{{"value", 0}}, {{"value", 255}}}}}, "t");
+}
+
+svx::DatabaseHeader header(svx::ValueKind kind, uint8_t depths = 3) {
+  svx::DatabaseHeader h;
+  h.value_kind = kind;
+  h.depth_count = depths;
+  h.reconstruction = svx::Reconstruction::kSplit;
+  return h;
+}
+
+TEST(RenderSettings, OneDefaultForEachKnob) {
+  const RenderSettings s;
+  EXPECT_EQ(s.draw.cut.pixel_tolerance, CutSettings{}.pixel_tolerance);
+  EXPECT_EQ(FrameSettings{}.cut.pixel_tolerance, CutSettings{}.pixel_tolerance);
+  EXPECT_EQ(s.draw.cut.pixel_tolerance, 1.0f);
+  EXPECT_EQ(s.draw.params.step_cells, RenderParams{}.step_cells);
+  EXPECT_EQ(s.renderer.cache_bytes, RendererOptions{}.cache_bytes);
+  EXPECT_EQ(s.image.width, 800);
+  EXPECT_EQ(s.image.height, 600);
+  ASSERT_EQ(s.camera.keyframes.size(), 1u);
+  EXPECT_TRUE(s.camera.keyframes[0].orbit);
+  EXPECT_FALSE(s.draw.mode.has_value());
+  EXPECT_TRUE(s.draw.wait_complete);
+}
+
+TEST(RenderSettings, FlagsApplyOverTheSceneFile) {
+  const svx::testing::TempDir dir("render-settings");
+  const std::string scene = dir.file("s.toml");
+  std::ofstream(scene) << "database = \"from-file.svxdb\"\n"
+                       << "[image]\nwidth = 100\nheight = 50\n"
+                       << "[render]\npixel_tolerance = 2.0\nreconstruction = \"nearest\"\n"
+                       << "cache_mb = 16\nlevel = 1\n"
+                       << "[effects]\nshading = true\n";
+  const RenderSettings file = settings_from({scene});
+  EXPECT_EQ(file.database, "from-file.svxdb");
+  EXPECT_EQ(file.image.width, 100);
+  EXPECT_EQ(file.image.height, 50);
+  EXPECT_EQ(file.draw.cut.pixel_tolerance, 2.0f);
+  EXPECT_EQ(file.draw.mode, Mode::kNearest);
+  EXPECT_EQ(file.draw.level, 1);
+  EXPECT_EQ(file.draw.effects, parse_effects("shading"));
+  EXPECT_EQ(file.renderer.cache_bytes, uint64_t(16) << 20);
+
+  const RenderSettings flagged = settings_from(
+      {scene, "-d",         "flag.svxdb", "--width",          "64",        "--tolerance",
+       "0.5", "--effects",  "fog",        "--reconstruction", "trilinear", "--level",
+       "0",   "--cache-mb", "8",          "--loader-threads", "2",         "--backend",
+       "cpu", "--tf",       "tf.json"});
+  EXPECT_EQ(flagged.database, "flag.svxdb");
+  EXPECT_EQ(flagged.image.width, 64);
+  EXPECT_EQ(flagged.image.height, 50);  // the file's
+  EXPECT_EQ(flagged.draw.cut.pixel_tolerance, 0.5f);
+  EXPECT_EQ(flagged.draw.effects, parse_effects("fog"));
+  EXPECT_EQ(flagged.draw.mode, Mode::kTrilinear);
+  EXPECT_EQ(flagged.draw.level, 0);
+  EXPECT_EQ(flagged.renderer.cache_bytes, uint64_t(8) << 20);
+  EXPECT_EQ(flagged.renderer.loader_threads, 2);
+  EXPECT_EQ(flagged.renderer.backend, BackendKind::kCpu);
+  EXPECT_EQ(flagged.transfer.file, "tf.json");
+
+  // --reconstruction auto keeps the file's mode (as before the settings chain).
+  EXPECT_EQ(settings_from({scene, "--reconstruction", "auto"}).draw.mode, Mode::kNearest);
+  // The viewer registers the same flags.
+  EXPECT_EQ(settings_from({scene, "--tolerance", "3"}, FlagProgram::kView).draw.cut.pixel_tolerance,
+            3.0f);
+}
+
+TEST(RenderSettings, FlagErrorsNameTheFlag) {
+  EXPECT_EQ(error_of([] { settings_from({}); }),
+            "no database: give one in the scene file or with --database");
+  EXPECT_EQ(error_of([] {
+              settings_from({"-d", "a.svxdb", "--reconstruction", "cubic"});
+            }),
+            "--reconstruction cubic: expected auto, split, nearest or trilinear (or linear)");
+  EXPECT_NE(error_of([] {
+              settings_from({"-d", "a.svxdb", "--effects", "glow"});
+            }).find("unknown effect 'glow'"),
+            std::string::npos);
+  EXPECT_THROW(settings_from({"-d", "a.svxdb", "--backend", "gpu"}), CLI::ValidationError);
+}
+
+TEST(RenderSettings, FrameSettingsResolveModeAndCheckLevel) {
+  DrawSettings d;
+  d.effects = parse_effects("shading");
+  d.cut.pixel_tolerance = 2.5f;
+  const svx::DatabaseHeader h = header(svx::ValueKind::kLabel);
+  FrameSettings fs = frame_settings(d, CameraView{}, Mode::kNearest, h);
+  EXPECT_EQ(fs.params.mode, Mode::kNearest);  // auto: what the database holds
+  EXPECT_EQ(fs.cut.pixel_tolerance, 2.5f);
+  EXPECT_EQ(fs.effects, d.effects);
+  EXPECT_FALSE(fs.level.has_value());
+  d.mode = Mode::kSplit;
+  d.level = 2;
+  fs = frame_settings(d, CameraView{}, Mode::kNearest, h);
+  EXPECT_EQ(fs.params.mode, Mode::kSplit);
+  EXPECT_EQ(fs.level, 2u);
+  d.level = 3;
+  EXPECT_EQ(error_of([&] { frame_settings(d, CameraView{}, Mode::kNearest, h); }),
+            "--level 3: the database's levels are depths 0 (root) to 2 (leaves)");
+}
+
+TEST(TransferResolve, FirstGivenSourceWins) {
+  const svx::testing::TempDir dir("tf-resolve");
+  const fs::path file = dir.path() / "tf.json";
+  std::ofstream(file) << intensity_tf().to_json().dump();
+  const nlohmann::json meta = {{"transfer_function", intensity_tf().to_json()}};
+  const svx::DatabaseHeader h = header(svx::ValueKind::kIntensity);
+  TransferSource src;
+  EXPECT_EQ(resolve_transfer_function(src, h, meta, "db.svxdb").to_json(),
+            intensity_tf().to_json());
+  src.inline_tf = intensity_tf();
+  src.inline_tf->points[0].extinction = 0.25f;
+  src.inline_file = "s.toml";
+  EXPECT_EQ(resolve_transfer_function(src, h, meta, "db.svxdb").points[0].extinction, 0.25f);
+  src.file = file;
+  EXPECT_EQ(resolve_transfer_function(src, h, meta, "db.svxdb").points[0].extinction, 0.0f);
+  EXPECT_NE(error_of([&] {
+              resolve_transfer_function(TransferSource{}, h, nlohmann::json::object(), "db.svxdb");
+            }).find("db.svxdb: no transfer function"),
+            std::string::npos);
+}
+
+TEST(TransferResolve, RefusesTheOtherKindNamingFileAndKinds) {
+  const svx::testing::TempDir dir("tf-kind");
+  const fs::path file = dir.path() / "labels.json";
+  std::ofstream(file) << label_tf().to_json().dump();
+  TransferSource src;
+  src.file = file;
+  const svx::DatabaseHeader intensities = header(svx::ValueKind::kIntensity);
+  EXPECT_EQ(
+      error_of([&] {
+        resolve_transfer_function(src, intensities, nlohmann::json::object(), "i.svxdb");
+      }),
+      file.string() + ": a transfer function for label data, but i.svxdb holds intensity data");
+  TransferSource inl;
+  inl.inline_tf = intensity_tf();
+  inl.inline_file = "scene.toml";
+  EXPECT_EQ(error_of([&] {
+              resolve_transfer_function(inl, header(svx::ValueKind::kLabel),
+                                        nlohmann::json::object(), "l.svxdb");
+            }),
+            "scene.toml: [transfer_function]: a transfer function for intensity data, but "
+            "l.svxdb holds label data");
+  const nlohmann::json meta = {{"transfer_function", label_tf().to_json()}};
+  EXPECT_NE(error_of([&] {
+              resolve_transfer_function(TransferSource{}, intensities, meta, "i.svxdb");
+            }).find("i.svxdb: metadata transfer_function: a transfer function for label data"),
+            std::string::npos);
+}
+
+}  // namespace
