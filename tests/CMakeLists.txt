@@ -50,8 +50,9 @@ svx_add_test_suite(svx_synth_tests synth
 if(TARGET svx_render)
   svx_add_test_suite(svx_render_tests render
     SOURCES brick_cache_test.cpp corrupt_record_test.cpp device_layout_test.cpp
-            label_volume_test.cpp lod_cut_test.cpp ray_caster_test.cpp streaming_test.cpp
-    LIBS svx_accuracy svx_render svx_merge svx_synth)
+            label_volume_test.cpp lod_cut_test.cpp ray_caster_test.cpp render_names_test.cpp
+            render_settings_test.cpp streaming_test.cpp
+    LIBS svx_accuracy svx_render svx_render_flags svx_merge svx_synth CLI11::CLI11)
 endif()
 if(TARGET svx-view)
   add_subdirectory(viewer)  # the viewer under Xvfb (tests/viewer/CMakeLists.txt)
