@@ -19,6 +19,11 @@
 
 namespace svx {
 
+// The layout of the work directory itself, stored in plan.json as "work_layout" (docs/FORMAT.md
+// §11). 1: one file per unit, no "work_layout" key (svx before this key existed); 2: the same
+// files, the key written. A directory of any other layout is refused, never half-read.
+inline constexpr int kWorkLayoutVersion = 2;
+
 class WorkDirectory {
  public:
   explicit WorkDirectory(std::filesystem::path root);
@@ -34,7 +39,8 @@ class WorkDirectory {
   // one belongs to the same build: a different one is refused (InputError listing the keys that
   // changed) unless `restart` (which discards its units, also those of the same build) or
   // `discard_other_build` (--overwrite: discards a different build's units, resumes the same
-  // build's). Units left without a plan.json (a directory half removed) are discarded. On a
+  // build's). A directory of another layout (kWorkLayoutVersion) is refused the same way, naming
+  // the versions. Units left without a plan.json (a directory half removed) are discarded. On a
   // resume every unit file is read once: a damaged one (checksum, truncation, wrong unit) is
   // removed, so that it is built again, and named in `notes`. Returns the number of intact
   // committed units found (0 for a fresh build). The caller holds the build lock.

@@ -2,6 +2,7 @@
 // (pipeline/build_lock.h), the output path checks (pipeline/output_guard.h) and the work
 // directory's handling of damaged, orphaned and finished checkpoints (pipeline/work_directory.h).
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -144,6 +145,38 @@ TEST(WorkDirectoryRecovery, DamagedUnitsAreRemovedAndOrphansDiscarded) {
   fs::remove(work.root() / "plan.json");
   EXPECT_EQ(work.prepare(fp, false), 0u);
   EXPECT_FALSE(work.has_unit(units[1]));
+}
+
+// A work directory of an older layout (plan.json without "work_layout", as svx wrote it before
+// the key existed) or of a newer one is refused naming the directory, both versions and
+// --restart; its files are left as they were; --restart discards them.
+TEST(WorkDirectoryRecovery, AnotherLayoutIsRefusedNeverRead) {
+  const fs::path dir = fresh_temp_dir("old-layout");
+  const WorkDirectory work(dir / "out.svxdb.work");
+  const nlohmann::json fp = {{"input", "a"}};
+  ASSERT_EQ(work.prepare(fp, false), 0u);
+  const WorkUnit unit{2, 0, 0, 0, 2};
+  work.commit_unit(UnitFile{unit, {}, {}, {}});
+  for (const int version : {1, kWorkLayoutVersion + 1}) {
+    nlohmann::json old = fp;  // the same build otherwise
+    if (version != 1) old["work_layout"] = version;
+    const std::string text = old.dump(2) + "\n";
+    write_file_atomically(work.root() / "plan.json",
+                          std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+    const std::string what = error_of([&] { work.prepare(fp, false); });
+    EXPECT_NE(what.find(work.root().string()), std::string::npos) << what;
+    EXPECT_NE(what.find(fmt::format("layout version {}", version)), std::string::npos) << what;
+    EXPECT_NE(what.find(fmt::format("reads version {} only", kWorkLayoutVersion)),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find(version == 1 ? "older svx" : "newer svx"), std::string::npos) << what;
+    EXPECT_NE(what.find("--restart"), std::string::npos) << what;
+    EXPECT_TRUE(work.has_unit(unit)) << "a refused directory was touched";
+    EXPECT_EQ(read_whole_file(work.root() / "plan.json").size(), text.size());
+  }
+  EXPECT_EQ(work.prepare(fp, /*restart=*/true), 0u);
+  EXPECT_FALSE(work.has_unit(unit));
+  EXPECT_EQ(work.prepare(fp, false), 0u);  // the rewritten plan.json is of this layout
 }
 
 TEST(WorkDirectoryRecovery, AFinishedBuildsLeftoversAreRemovedAnInterruptedRebuildKept) {
