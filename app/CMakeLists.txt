@@ -1,6 +1,6 @@
 # Command-line programs, one source file per subcommand.
 add_executable(svx main.cpp synth_command.cpp info_command.cpp diff_command.cpp)
-target_link_libraries(svx PRIVATE svx_partition svx_io svx_synth CLI11::CLI11 svx_warnings)
+target_link_libraries(svx PRIVATE svx_pipeline svx_partition svx_io svx_synth CLI11::CLI11 svx_warnings)
 
 add_executable(svx-build build_main.cpp progress_bar.cpp)
 target_link_libraries(svx-build PRIVATE svx_merge svx_pipeline_mpi svx_io CLI11::CLI11 svx_warnings)

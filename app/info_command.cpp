@@ -1,15 +1,18 @@
 // `svx info PATH`: what a volume or a database holds. Databases (.svxdb) show the header, each
 // level's nodes, bricks, split-voxel fraction and bytes, and the metadata; --verify reads and
-// checks every record. Volumes show format, size, type and spacing; --stats reads every voxel.
+// checks every record. A build's work directory (<output>.work/) shows its layout, committed
+// units per depth, segments and what a resume would not take. Volumes show format, size, type and
+// spacing; --stats reads every voxel.
 
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -19,6 +22,7 @@
 #include "io/value_mapping.h"
 #include "io/volume_reader.h"
 #include "partition/octree_layout.h"
+#include "pipeline/work_directory.h"
 
 namespace svx::app {
 namespace {
@@ -32,6 +36,64 @@ struct InfoOptions {
   std::vector<int64_t> dims;
   std::string type;
 };
+
+// A work directory (pipeline/work_directory.h): read only, also while a build appends to it.
+int work_info(const InfoOptions& o) {
+  const WorkDirectory work(o.path);
+  const WorkInspection w = work.inspect();
+  std::map<int, uint64_t> per_depth;
+  for (const WorkInspection::Unit& u : w.units) ++per_depth[u.unit.depth];
+  if (o.json) {
+    nlohmann::json j = {{"path", o.path},
+                        {"work_layout", w.layout},
+                        {"readable", w.layout == kWorkLayoutVersion},
+                        {"committed_units", w.units.size()},
+                        {"duplicates", w.duplicates},
+                        {"damage", w.damage}};
+    nlohmann::json depths = nlohmann::json::object();
+    for (const auto& [depth, n] : per_depth) depths[std::to_string(depth)] = n;
+    j["units_per_depth"] = depths;
+    nlohmann::json segments = nlohmann::json::array();
+    for (const WorkInspection::Segment& s : w.segments) {
+      segments.push_back({{"file", s.file},
+                          {"rank", s.rank},
+                          {"attempt", s.attempt},
+                          {"bytes", s.bytes},
+                          {"valid_bytes", s.valid_bytes},
+                          {"records", s.records}});
+    }
+    j["segments"] = segments;
+    nlohmann::json units = nlohmann::json::array();
+    for (const WorkInspection::Unit& u : w.units) {
+      units.push_back({{"unit", unit_name(u.unit)},
+                       {"segment", w.segments[u.segment].file},
+                       {"offset", u.offset},
+                       {"length", u.length}});
+    }
+    j["units"] = units;
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s: build work directory, layout version %d", o.path.c_str(), w.layout);
+  if (w.layout != kWorkLayoutVersion) {
+    std::printf(" (this svx reads version %d only: not read; svx-build --restart discards it)\n",
+                kWorkLayoutVersion);
+    return 0;
+  }
+  std::printf("\n  committed units  %zu", w.units.size());
+  for (const auto& [depth, n] : per_depth)
+    std::printf("%sd%d: %llu", depth == per_depth.begin()->first ? " (" : ", ", depth,
+                (unsigned long long)n);
+  std::printf("%s\n", per_depth.empty() ? "" : ")");
+  uint64_t bytes = 0;
+  for (const WorkInspection::Segment& s : w.segments) bytes += s.bytes;
+  std::printf("  segments         %zu files, %llu bytes\n", w.segments.size(),
+              (unsigned long long)bytes);
+  if (w.duplicates)
+    std::printf("  duplicates       %llu records (ignored)\n", (unsigned long long)w.duplicates);
+  for (const std::string& d : w.damage) std::printf("  not taken        %s\n", d.c_str());
+  return 0;
+}
 
 int database_info(const InfoOptions& o) {
   const DatabaseReader db(o.path);
@@ -91,11 +153,15 @@ int database_info(const InfoOptions& o) {
                 std::string(value_kind_name(h.value_kind)).c_str(), h.spacing[0], h.spacing[1],
                 h.spacing[2]);
     if (h.reconstruction == Reconstruction::kSplit) {
-      std::printf("  construction  split, N = %u, M = %u (inner levels %u), S = %u, %u-bit values (%u bytes per split voxel)\n",
-                  h.block_width, h.overlap, h.inner_overlap, h.brick_size, h.value_bits, h.value_bits == 8 ? 6u : 8u);
+      std::printf(
+          "  construction  split, N = %u, M = %u (inner levels %u), S = %u, %u-bit values (%u "
+          "bytes per split voxel)\n",
+          h.block_width, h.overlap, h.inner_overlap, h.brick_size, h.value_bits,
+          h.value_bits == 8 ? 6u : 8u);
     } else {
       std::printf("  construction  %s pyramid, G = %u, %u-bit values\n",
-                  std::string(reconstruction_name(h.reconstruction)).c_str(), h.brick_size, h.value_bits);
+                  std::string(reconstruction_name(h.reconstruction)).c_str(), h.brick_size,
+                  h.value_bits);
     }
     if (meta.contains("build")) std::printf("  parameters    %s\n", meta["build"].dump().c_str());
     if (meta.contains("labels") && meta["labels"].contains("values")) {
@@ -118,22 +184,26 @@ int database_info(const InfoOptions& o) {
       const Level& l = levels[d];
       std::printf("  %-6zu %10llu %10llu %14llu %14llu %7.2f%%\n", d, (unsigned long long)l.nodes,
                   (unsigned long long)l.constant, (unsigned long long)l.cells,
-                  (unsigned long long)l.split, l.cells ? 100.0 * double(l.split) / double(l.cells) : 0.0);
+                  (unsigned long long)l.split,
+                  l.cells ? 100.0 * double(l.split) / double(l.cells) : 0.0);
     }
     if (o.verify) {
-      std::printf("  verify        %llu brick records, %llu node records, %.2f MB stored, "
-                  "%.2f MB uncompressed (%.1f×)\n",
-                  (unsigned long long)stats.brick_records, (unsigned long long)stats.node_records,
-                  double(stats.stored_bytes) / 1e6, double(stats.uncompressed_bytes) / 1e6,
-                  stats.stored_bytes ? double(stats.uncompressed_bytes) / double(stats.stored_bytes) : 0.0);
+      std::printf(
+          "  verify        %llu brick records, %llu node records, %.2f MB stored, "
+          "%.2f MB uncompressed (%.1f×)\n",
+          (unsigned long long)stats.brick_records, (unsigned long long)stats.node_records,
+          double(stats.stored_bytes) / 1e6, double(stats.uncompressed_bytes) / 1e6,
+          stats.stored_bytes ? double(stats.uncompressed_bytes) / double(stats.stored_bytes) : 0.0);
       std::printf("  content CRC   %08x (all records but the header)\n", stats.content_crc);
       for (const std::string& p : stats.problems) std::printf("  problem       %s\n", p.c_str());
-      std::printf("  verify        %s\n", stats.problems.empty() ? "every record is sound" : "FAILED");
+      std::printf("  verify        %s\n",
+                  stats.problems.empty() ? "every record is sound" : "FAILED");
     }
     // Equal content need not mean equal file bytes (Berkeley DB page layout: docs/FORMAT.md §2.1).
-    std::printf("  compare       svx diff %s OTHER (first differing record) or --verify's content "
-                "CRC; equal content has equal file bytes only when the same build wrote both\n",
-                o.path.c_str());
+    std::printf(
+        "  compare       svx diff %s OTHER (first differing record) or --verify's content "
+        "CRC; equal content has equal file bytes only when the same build wrote both\n",
+        o.path.c_str());
   }
   return stats.problems.empty() ? 0 : 1;
 }
@@ -190,7 +260,8 @@ int volume_info(const InfoOptions& o) {
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  std::printf("%s: %s volume%s\n", v.path.c_str(), v.format.c_str(), v.compressed ? " (compressed)" : "");
+  std::printf("%s: %s volume%s\n", v.path.c_str(), v.format.c_str(),
+              v.compressed ? " (compressed)" : "");
   std::printf("  dims     %lld × %lld × %lld (%lld voxels)\n", (long long)v.dims.x,
               (long long)v.dims.y, (long long)v.dims.z, (long long)v.dims.product());
   std::printf("  type     %s, %s-endian\n", std::string(voxel_type_name(v.type)).c_str(),
@@ -203,11 +274,12 @@ int volume_info(const InfoOptions& o) {
     std::printf("  values   none: all %llu voxels are NaN\n",
                 (unsigned long long)j["stats"]["nan_voxels"].get<uint64_t>());
   } else if (o.stats) {
-    std::printf("  values   min %g, max %g, mean %.3f%s\n", j["stats"]["min"].get<double>(),
-                j["stats"]["max"].get<double>(), j["stats"]["mean"].get<double>(),
-                j["stats"]["nan_voxels"].get<uint64_t>()
-                    ? fmt::format(", {} NaN voxels", j["stats"]["nan_voxels"].get<uint64_t>()).c_str()
-                    : "");
+    std::printf(
+        "  values   min %g, max %g, mean %.3f%s\n", j["stats"]["min"].get<double>(),
+        j["stats"]["max"].get<double>(), j["stats"]["mean"].get<double>(),
+        j["stats"]["nan_voxels"].get<uint64_t>()
+            ? fmt::format(", {} NaN voxels", j["stats"]["nan_voxels"].get<uint64_t>()).c_str()
+            : "");
   }
   return 0;
 }
@@ -216,8 +288,10 @@ int volume_info(const InfoOptions& o) {
 
 void register_info_command(CLI::App& app) {
   auto o = std::make_shared<InfoOptions>();
-  CLI::App* cmd = app.add_subcommand("info", "describe a volume or an octree database (.svxdb)");
-  cmd->add_option("path", o->path, "volume file or .svxdb database")->required();
+  CLI::App* cmd = app.add_subcommand(
+      "info", "describe a volume, an octree database (.svxdb) or a build's work directory");
+  cmd->add_option("path", o->path, "volume file, .svxdb database or <output>.work directory")
+      ->required();
   cmd->add_flag("--verify", o->verify, "database: read and check every record");
   cmd->add_flag("--stats", o->stats, "volume: read every voxel for min / max / mean");
   cmd->add_flag("--json", o->json, "print JSON");
@@ -231,7 +305,9 @@ void register_info_command(CLI::App& app) {
       if (!o->open.type) throw InputError("--type " + o->type + ": expected u8, u16, i16 or f32");
     }
     const bool database = std::filesystem::path(o->path).extension() == ".svxdb";
-    const int rc = database ? database_info(*o) : volume_info(*o);
+    const bool work = std::filesystem::is_directory(o->path) &&
+                      std::filesystem::exists(std::filesystem::path(o->path) / "plan.json");
+    const int rc = work ? work_info(*o) : database ? database_info(*o) : volume_info(*o);
     if (rc != 0) throw CLI::RuntimeError(rc);
   });
 }

@@ -22,7 +22,9 @@ p.add_argument("--fs-read-gbps", type=float, default=20.0, help="file system, ag
 p.add_argument("--assembly-mbps", type=float, default=300.0, help="rank 0 writing the database, MB/s")
 p.add_argument("--cores", type=int, default=32)
 p.add_argument("--brick-edge", type=int, default=64, help="voxels per leaf node edge (S·N)")
-p.add_argument("--tile", type=int, default=0, help="nodes per unit (0: whole rows)")
+p.add_argument("--tile", type=int, default=0, help="nodes per unit (0: whole rows); units, not files")
+p.add_argument("--ranks-per-node", type=int, default=32, help="MPI ranks per node (one segment file each)")
+p.add_argument("--runs", type=int, default=1, help="runs of the build (first + resumes): segments per rank")
 a = p.parse_args()
 cost = {"label": a.label_ns, "intensity": a.intensity_ns}
 db_bpv = {"label": a.label_db_bytes, "intensity": a.intensity_db_bytes}
@@ -37,15 +39,16 @@ if a.results:
             db_bpv[kind] = r["output_bytes"] / r["voxels"]
             scratch[kind] = r["work_bytes"] / max(1, r["output_bytes"])
 
-def files(edge_voxels):
-    n = math.ceil(edge_voxels / a.brick_edge)  # leaf nodes per axis
-    total = 0
-    while True:
-        per_row = 1 if a.tile == 0 else math.ceil(n / a.tile)
-        total += n * n * per_row
-        if n == 1:
-            return total
-        n = math.ceil(n / 2)
+def depths(edge_voxels):
+    n, d = math.ceil(edge_voxels / a.brick_edge), 1  # leaf nodes per axis
+    while n > 1:
+        n, d = math.ceil(n / 2), d + 1
+    return d
+
+def files(edge_voxels, ranks):
+    # docs/FORMAT.md §11 (work layout 3): one segment per rank and run, plan.json, index, one
+    # queue file per depth — whatever the number of units (and so whatever --tile).
+    return ranks * a.runs + 2 + depths(edge_voxels)
 
 print("| input | voxels | kind | nodes × cores | compute s | read s | assembly s | wall s | bottleneck | database GB | scratch GB | work files | files/Tvoxel |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -63,7 +66,7 @@ for name, bytes_per_voxel in (("1 TB u8", 1), ("1 TB u16", 2)):
             # follows both.
             wall = max(compute, read) + assembly
             stage = max((compute, "compute"), (read, "input read"), (assembly, "assembly"))[1]
-            f = files(edge)
+            f = files(edge, nodes * a.ranks_per_node)
             print(f"| {name} | {voxels:.2e} | {kind} | {nodes} × {a.cores} | {compute:.0f} | {read:.0f} | "
                   f"{assembly:.0f} | {wall:.0f} | {stage} | {db / 1e9:.0f} | {db * scratch[kind] / 1e9:.0f} | "
                   f"{f} | {f / voxels * 1e12:.0f} |")

@@ -63,11 +63,11 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   const VolumeInfo& info = reader.info();
   const DatabaseHeader header = make_database_header(info, config);
   const BuildPlan plan(make_plan_inputs(info, config, run.memory_limit));
-  const WorkDirectory work(run.work_root.empty() ? fs::path(run.output.string() + ".work")
-                                                 : run.work_root);
-  const BuildContext context{plan, config, header,
-                             ValueMapping::for_kind(info.type, config.value_kind, config.f32_range,
-                                                     config.f32_bits)};
+  WorkDirectory work(run.work_root.empty() ? fs::path(run.output.string() + ".work")
+                                           : run.work_root);
+  const BuildContext context{
+      plan, config, header,
+      ValueMapping::for_kind(info.type, config.value_kind, config.f32_range, config.f32_bits)};
   const int leaf = plan.layout().leaf_depth();
 
   // The root checks the output and the checkpoints; every rank learns the verdict.
@@ -91,8 +91,8 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
                           lock->replaced_stale_holder() + ")");
         }
         if (work.remove_if_finished(run.output)) {
-          notes.push_back(work.root().string() + ": removed the leftovers of the build that wrote " +
-                          run.output.string());
+          notes.push_back(work.root().string() +
+                          ": removed the leftovers of the build that wrote " + run.output.string());
         }
         if (!run.overwrite && fs::exists(run.output)) {
           throw IoError(
@@ -105,9 +105,9 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
       if (run.merge_only) {
         for (const WorkUnit& u : plan.units(leaf)) {
           if (!work.has_unit(u)) {
-            throw InputError(
-                describe(work.unit_path(u).string(),
-                         "leaf unit missing: run the build (or resume it) before --merge-only"));
+            throw InputError(describe(work.root().string(),
+                                      "leaf unit missing: " + unit_name(u) +
+                                          ": run the build (or resume it) before --merge-only"));
           }
         }
       }
@@ -120,6 +120,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   }
   problem = transport.broadcast(problem);
   if (!problem.empty()) throw BuildRefused(problem);
+  if (!root) work.attach(transport.rank());  // the root's prepare wrote the index
   if (root && run.on_start) run.on_start(plan, found_units);
 
   // Progress: the root counts its own units and drains what the others report.

@@ -29,8 +29,8 @@ struct AssemblyReport {
   std::vector<uint64_t> label_counts;
 };
 
-// Throws FormatError naming the unit file when a unit is missing or damaged.
-AssemblyReport assemble_database(const BuildContext& context, const WorkDirectory& work,
+// Throws FormatError naming the segment when a unit is missing or damaged.
+AssemblyReport assemble_database(const BuildContext& context, WorkDirectory& work,
                                  DatabaseWriter& database);
 
 }  // namespace svx

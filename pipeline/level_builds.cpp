@@ -32,8 +32,8 @@ std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int de
 
 }  // namespace
 
-void build_level(const VolumeReader& reader, const BuildContext& c, const WorkDirectory& work,
-                 int depth, const UnitCallback& on_unit, RankWork& stats) {
+void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirectory& work, int depth,
+                 const UnitCallback& on_unit, RankWork& stats) {
   using Clock = std::chrono::steady_clock;
   const BuildPlan& plan = c.plan;
   const OctreeLayout& layout = plan.layout();
@@ -41,6 +41,7 @@ void build_level(const VolumeReader& reader, const BuildContext& c, const WorkDi
   const std::vector<WorkUnit> units = plan.units(depth);
   const std::vector<std::vector<std::size_t>> groups = claim_groups(plan, depth, leaf, units);
   UnitQueue queue(work.root(), depth);
+  work.refresh();  // after the barrier: every unit of the level below is committed
   std::optional<ChildLevel> children;  // made on the first inner unit this rank builds
   std::optional<BoxCacheReader> cache;
   if (leaf) cache.emplace(reader);

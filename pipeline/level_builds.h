@@ -2,7 +2,7 @@
 // One level of a build on one rank: the units of a depth, claimed one by one from the level's
 // UnitQueue (pipeline/unit_queue.h) that every rank of the build draws from. Leaf units read
 // their input box, inner units their children's committed units (pipeline/child_level.h). A
-// claimed unit whose file exists is skipped, so running a level again after a crash redoes only
+// claimed unit already committed is skipped, so running a level again after a crash redoes only
 // the units that were in flight. The build driver (merge/build_driver.h) runs the levels from
 // the leaves up with a barrier after each: the next level then finds every child committed.
 
@@ -27,7 +27,7 @@ struct RankWork {
 };
 
 // Builds the units of `depth` that this rank claims, until the level's queue is exhausted.
-void build_level(const VolumeReader& reader, const BuildContext& context, const WorkDirectory& work,
+void build_level(const VolumeReader& reader, const BuildContext& context, WorkDirectory& work,
                  int depth, const UnitCallback& on_unit, RankWork& stats);
 
 }  // namespace svx

@@ -13,7 +13,7 @@
 #                   it; the same build resumes on another rank count
 #   summary_totals  the summary of a resumed 2-rank build counts every rank's units
 #   merge_only      --merge-only after the rank phase (or after --no-merge); a missing leaf
-#                   unit is named
+#                   unit is named (units are made missing by damaging their records)
 #   bad_input       truncated raw file, wrong dims, unwritable output directory, missing input
 #                   (reported once, without MPI_Abort)
 #   full_disk       RLIMIT_FSIZE makes the database, then unit writes, fail: named file, no
@@ -63,8 +63,33 @@ expect_no_output() {
   [ ! -e "$1" ] || fail "$1 exists after a failed build"
   [ ! -e "$1.partial" ] || fail "$1.partial left behind by a failed build"
 }
-# Committed units under <output>.work/units (temporaries of killed writers end in .tmp).
-units_of() { find "$1.work/units" -name '*.unit' 2>/dev/null | wc -l; }
+# Committed units in <output>.work (complete, intact records of its segments; a torn tail left
+# by a killed writer does not count), as `svx info <dir> --json` reads them: also while a build
+# appends; 0 without a work directory.
+units_of() {
+  local n
+  n=$("$SVX" info "$1.work" --json 2>/dev/null | sed -n 's/^  "committed_units": \([0-9]*\).*/\1/p')
+  echo "${n:-0}"
+}
+# units_at OUTPUT DEPTH: the committed units of one depth.
+units_at() {
+  "$SVX" info "$1.work" --json 2>/dev/null |
+    python3 -c 'import json, sys; print(json.load(sys.stdin)["units_per_depth"].get(sys.argv[1], 0))' "$2"
+}
+# drop_units OUTPUT PATTERN: damages the record of every committed unit whose name matches the
+# regular expression (its payload's first bytes overwritten), so that a resume builds it again;
+# prints the names.
+drop_units() {
+  "$SVX" info "$1.work" --json | python3 -c '
+import json, re, sys
+work, pattern = sys.argv[1], sys.argv[2]
+for u in json.load(sys.stdin)["units"]:
+    if re.fullmatch(pattern, u["unit"]):
+        with open(work + "/segments/" + u["segment"], "r+b") as f:
+            f.seek(u["offset"] + 56)  # past the record header (docs/FORMAT.md section 11)
+            f.write(b"XXXX")
+        print(u["unit"])' "$1.work" "$2"
+}
 
 # mpirun with 2 or 3 ranks (more ranks than the 2 cores need --oversubscribe); arrays, not
 # functions, so that `timeout` can run them.
@@ -340,16 +365,16 @@ case_merge_only() {
   expect_ok full
   local ref
   ref=$(crc "$T/m.svxdb") || exit 1
-  [ -d "$T/m.svxdb.work/units/d3" ] || fail "--keep-work removed the work directory"
+  [ -d "$T/m.svxdb.work/segments" ] || fail "--keep-work removed the work directory"
 
   # As after an interrupted build: no database, no root level (depth 0), and one inner unit of
-  # depth 2 missing: --merge-only rebuilds both from the committed leaves.
+  # depth 2 missing (their records damaged): --merge-only rebuilds both from the committed leaves.
   rm -f "$T/m.svxdb"
   local merge inner
-  merge=$(find "$T/m.svxdb.work/units/d0" -name '*.unit' | wc -l)
-  rm -rf "$T/m.svxdb.work/units/d0"
-  inner=$(find "$T/m.svxdb.work/units/d2" -name '*.unit' | sort | head -1)
-  rm -f "$inner"
+  merge=$(drop_units "$T/m.svxdb" 'd0-.*' | wc -l)
+  [ "$merge" -gt 0 ] || fail "no unit of depth 0"
+  inner=$(drop_units "$T/m.svxdb" 'd2-z0-y0-x0-.*' | wc -l)
+  [ "$inner" -eq 1 ] || fail "expected one unit d2-z0-y0-x0-*, got $inner"
   run merge "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only --keep-work --summary-json "$T/merge.json" -o "$T/m.svxdb"
   expect_ok merge
   grep -q "\"units_built\": $((merge + 1))" "$T/merge.json" || fail "--merge-only built other than $((merge + 1)) units: $(cat "$T/merge.json")"
@@ -358,8 +383,8 @@ case_merge_only() {
   # A missing leaf unit cannot be merged: named, nothing written.
   rm -f "$T/m.svxdb"
   local leaf
-  leaf=$(find "$T/m.svxdb.work/units/d3" -name '*.unit' | sort | sed -n 5p)
-  rm -f "$leaf"
+  leaf=$(drop_units "$T/m.svxdb" 'd3-z1-y1-x0-.*')
+  [ -n "$leaf" ] || fail "no leaf unit d3-z1-y1-x0-*"
   run missing "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only -o "$T/m.svxdb"
   expect_failure missing
   expect_log missing "$leaf"
@@ -371,8 +396,8 @@ case_merge_only() {
   expect_ok nomerge
   expect_log nomerge "stopped before the merge (--no-merge)"
   [ ! -e "$T/n.svxdb" ] || fail "--no-merge wrote the database"
-  [ -d "$T/n.svxdb.work/units/d3" ] || fail "--no-merge left no leaf units"
-  [ ! -d "$T/n.svxdb.work/units/d0" ] || fail "--no-merge built the merge levels"
+  [ "$(units_at "$T/n.svxdb" 3)" -gt 0 ] || fail "--no-merge left no leaf units"
+  [ "$(units_at "$T/n.svxdb" 0)" -eq 0 ] || fail "--no-merge built the merge levels"
   run nomerge-merge "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only -o "$T/n.svxdb"
   expect_ok nomerge-merge
   [ "$(crc "$T/n.svxdb")" = "$ref" ] || fail "--no-merge then --merge-only differs from the full build"
@@ -442,9 +467,13 @@ exec "$@"
 EOF
   chmod +x "$T/fsize.sh"
 
-  # Units fit, the database does not: the failure names the partial database.
+  # Units fit, the database does not: the failure names the partial database. The leaves are
+  # committed first (--no-merge: a rank's segment of leaves may be as large as half the
+  # database), the merge run under the limit appends only the inner units.
+  run db-leaves "${MPI2[@]}" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --no-merge -o "$T/a.svxdb"
+  expect_ok db-leaves
   local limit=$((db_kib / 2))
-  run db-full mpirun -np 2 -x SVX_FSIZE_KIB="$limit" "$T/fsize.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/a.svxdb"
+  run db-full mpirun -np 2 -x SVX_FSIZE_KIB="$limit" "$T/fsize.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" --merge-only -o "$T/a.svxdb"
   expect_failure db-full
   expect_log db-full "$T/a.svxdb.partial"
   expect_log db-full "File too large"
@@ -455,15 +484,14 @@ EOF
   expect_log a-resumed "resuming: $total units already committed"
   [ "$(crc "$T/a.svxdb")" = "$ref" ] || fail "resumed after a full disk (database) differs"
 
-  # Three units in four fit, the largest do not (with a median limit a loaded machine could fail
-  # on the first unit of each rank and keep none): the failure names the unit file; the
-  # committed units are intact (the resumed build reads every one of them back, checksums included).
-  local sizes small
-  sizes=$(find "$T/ref.svxdb.work/units" -name '*.unit' -printf '%s\n' | sort -n)
-  small=$(echo "$sizes" | awk '{ a[NR] = $1 } END { print int(a[int(NR * 3 / 4)] / 1024) + 1 }')
+  # A segment may grow to a quarter of all the units' bytes: each rank commits some of its units
+  # and fails on the next; the failure names the segment; the committed units are intact (the
+  # resumed build reads every one of them back, checksums included) and the torn tail ignored.
+  local small
+  small=$(($(du -bc "$T/ref.svxdb.work/segments/"*.seg | tail -1 | cut -f1) / 4 / 1024 + 1))
   run unit-full mpirun -np 2 -x SVX_FSIZE_KIB="$small" "$T/fsize.sh" "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/b.svxdb"
   expect_failure unit-full
-  expect_log unit-full "$T/b.svxdb.work/units/d"
+  expect_log unit-full "$T/b.svxdb.work/segments/r"
   expect_log unit-full "File too large"
   expect_no_output "$T/b.svxdb"
   local kept

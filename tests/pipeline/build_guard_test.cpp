@@ -112,24 +112,37 @@ TEST(OutputGuard, RefusesAnOutputThatIsOrAliasesAnInput) {
   EXPECT_EQ(error_of([&] { check_output_path(dir / "fine.svxdb", inputs); }), "");
 }
 
-TEST(WorkDirectoryRecovery, DamagedUnitsAreRemovedAndOrphansDiscarded) {
+// Flips one byte of `unit`'s record payload in its segment.
+void damage_unit(const WorkDirectory& work, const WorkUnit& unit) {
+  const WorkInspection found = work.inspect();
+  for (const WorkInspection::Unit& u : found.units) {
+    if (!(u.unit == unit)) continue;
+    const fs::path path = work.root() / "segments" / found.segments[u.segment].file;
+    std::vector<uint8_t> bytes = read_whole_file(path);
+    bytes[std::size_t(u.offset + 56 + u.length / 2)] ^= 0x40;
+    write_file_atomically(path, bytes);
+    return;
+  }
+  ADD_FAILURE() << "no record of " << to_string(unit);
+}
+
+TEST(WorkDirectoryRecovery, DamagedUnitsAreNotTakenAndOrphansDiscarded) {
   const fs::path dir = fresh_temp_dir("damaged");
-  const WorkDirectory work(dir / "out.svxdb.work");
+  WorkDirectory work(dir / "out.svxdb.work");
   const nlohmann::json fp = {{"input", "a"}};
   ASSERT_EQ(work.prepare(fp, false), 0u);
   std::vector<WorkUnit> units{{2, 0, 0, 0, 2}, {2, 0, 1, 0, 2}, {2, 1, 0, 0, 2}};
   for (const WorkUnit& u : units) work.commit_unit(UnitFile{u, {}, {}, {}});
-  // Damage one unit (a flipped byte), and put another unit's file under a wrong name.
-  std::vector<uint8_t> bytes = read_whole_file(work.unit_path(units[0]));
-  bytes[bytes.size() / 2] ^= 0x40;
-  write_file_atomically(work.unit_path(units[0]), bytes);
-  fs::copy_file(work.unit_path(units[2]), work.unit_path(WorkUnit{2, 3, 3, 0, 2}));
+  // Damage the first unit (a flipped byte): the records after it still count.
+  damage_unit(work, units[0]);
   std::vector<std::string> notes;
   EXPECT_EQ(work.prepare(fp, false, false, &notes), 2u);
   EXPECT_FALSE(work.has_unit(units[0]));  // to be built again
   EXPECT_TRUE(work.has_unit(units[1]));
-  ASSERT_EQ(notes.size(), 2u);
-  EXPECT_NE((notes[0] + notes[1]).find("checksum"), std::string::npos);
+  EXPECT_TRUE(work.has_unit(units[2]));
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("checksum"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find(to_string(units[0])), std::string::npos) << notes[0];
 
   // A different build: refused without --restart/--overwrite; --overwrite discards it.
   const nlohmann::json other = {{"input", "b"}};
@@ -152,12 +165,16 @@ TEST(WorkDirectoryRecovery, DamagedUnitsAreRemovedAndOrphansDiscarded) {
 // --restart; its files are left as they were; --restart discards them.
 TEST(WorkDirectoryRecovery, AnotherLayoutIsRefusedNeverRead) {
   const fs::path dir = fresh_temp_dir("old-layout");
-  const WorkDirectory work(dir / "out.svxdb.work");
+  WorkDirectory work(dir / "out.svxdb.work");
   const nlohmann::json fp = {{"input", "a"}};
   ASSERT_EQ(work.prepare(fp, false), 0u);
   const WorkUnit unit{2, 0, 0, 0, 2};
   work.commit_unit(UnitFile{unit, {}, {}, {}});
-  for (const int version : {1, kWorkLayoutVersion + 1}) {
+  // A unit file of layout 1 and 2 (units/d<depth>/<unit>.unit): never read, kept when refused.
+  const fs::path legacy = work.root() / "units" / "d2" / "d2-z0-y0-x0-2.unit";
+  fs::create_directories(legacy.parent_path());
+  write_file_atomically(legacy, serialize_unit(UnitFile{unit, {}, {}, {}}));
+  for (const int version : {1, 2, kWorkLayoutVersion + 1}) {
     nlohmann::json old = fp;  // the same build otherwise
     if (version != 1) old["work_layout"] = version;
     const std::string text = old.dump(2) + "\n";
@@ -169,20 +186,25 @@ TEST(WorkDirectoryRecovery, AnotherLayoutIsRefusedNeverRead) {
     EXPECT_NE(what.find(fmt::format("reads version {} only", kWorkLayoutVersion)),
               std::string::npos)
         << what;
-    EXPECT_NE(what.find(version == 1 ? "older svx" : "newer svx"), std::string::npos) << what;
+    EXPECT_NE(what.find(version < kWorkLayoutVersion ? "older svx" : "newer svx"),
+              std::string::npos)
+        << what;
     EXPECT_NE(what.find("--restart"), std::string::npos) << what;
     EXPECT_TRUE(work.has_unit(unit)) << "a refused directory was touched";
+    EXPECT_TRUE(fs::exists(legacy));
+    EXPECT_TRUE(fs::exists(work.root() / "segments" / "r0-a1.seg"));
     EXPECT_EQ(read_whole_file(work.root() / "plan.json").size(), text.size());
   }
   EXPECT_EQ(work.prepare(fp, /*restart=*/true), 0u);
   EXPECT_FALSE(work.has_unit(unit));
+  EXPECT_FALSE(fs::exists(work.root() / "units"));
   EXPECT_EQ(work.prepare(fp, false), 0u);  // the rewritten plan.json is of this layout
 }
 
 TEST(WorkDirectoryRecovery, AFinishedBuildsLeftoversAreRemovedAnInterruptedRebuildKept) {
   const fs::path dir = fresh_temp_dir("leftovers");
   const fs::path output = dir / "out.svxdb";
-  const WorkDirectory work(dir / "out.svxdb.work");
+  WorkDirectory work(dir / "out.svxdb.work");
   work.prepare({{"input", "a"}}, false);
   touch(output);  // committed after the plan was written
   fs::last_write_time(work.root() / "plan.json",

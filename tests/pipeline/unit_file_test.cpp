@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -30,7 +31,8 @@ UnitFile sample_unit() {
       for (uint32_t i = 0; i < 40 + x; ++i) brick.push_back(uint8_t(i * 31 + x));
       u.records.push_back({NodeKey{3, x, 4, 12}, RecordKind::kBrick, brick});
     }
-    u.records.push_back({NodeKey{3, x, 4, 12}, RecordKind::kNode, std::vector<uint8_t>(16, uint8_t(x))});
+    u.records.push_back(
+        {NodeKey{3, x, 4, 12}, RecordKind::kNode, std::vector<uint8_t>(16, uint8_t(x))});
   }
   u.histogram.assign(256, 0);
   u.histogram[0] = 1ull << 40;  // 64-bit counts
@@ -93,65 +95,67 @@ TEST(UnitFile, EveryTruncationIsCaught) {
   }
 }
 
-TEST(WorkDirectory, CommitsLoadsAndReportsDamageByFileName) {
+nlohmann::json fingerprint(int overlap = 2) {
+  return {{"input", "v.raw"},
+          {"dims", {37, 29, 23}},
+          {"overlap", overlap},
+          {"block_width", 2},
+          {"tile_width", 3}};
+}
+
+TEST(WorkDirectory, CommitsLoadsAndReportsDamageBySegmentAndOffset) {
   const fs::path dir = fresh_temp_dir("workdir-units");
-  const WorkDirectory work(dir / "out.svxdb.work");
+  WorkDirectory work(dir / "out.svxdb.work");
+  ASSERT_EQ(work.prepare(fingerprint(), false), 0u);
   const UnitFile u = sample_unit();
   EXPECT_FALSE(work.has_unit(u.unit));
   work.commit_unit(u);
   ASSERT_TRUE(work.has_unit(u.unit));
-  EXPECT_EQ(work.unit_path(u.unit), dir / "out.svxdb.work" / "units" / "d3" / "d3-z12-y4-x8-11.unit");
+  const fs::path path = dir / "out.svxdb.work" / "segments" / "r0-a1.seg";
+  ASSERT_TRUE(fs::exists(path));
   expect_same(work.load_unit(u.unit), u);
+  // The record's payload is the unit file's bytes exactly (docs/FORMAT.md §11: 20-byte segment
+  // header, 56-byte record header).
+  const std::vector<uint8_t> unit_bytes = serialize_unit(u);
+  const std::vector<uint8_t> seg = read_whole_file(path);
+  ASSERT_EQ(seg.size(), 20 + 56 + unit_bytes.size());
+  EXPECT_TRUE(std::equal(unit_bytes.begin(), unit_bytes.end(), seg.begin() + 76));
 
-  const fs::path path = work.unit_path(u.unit);
   auto expect_format_error = [&](const char* what_happened) {
     try {
       work.load_unit(u.unit);
       ADD_FAILURE() << what_happened << ": loaded without complaint";
     } catch (const FormatError& e) {
-      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << what_happened << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos)
+          << what_happened << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("d3-z12-y4-x8-11"), std::string::npos)
+          << what_happened << ": " << e.what();
     }
   };
-  {  // a flipped byte in the middle of a record
-    std::vector<uint8_t> bytes = read_whole_file(path);
-    bytes[bytes.size() / 2] ^= 0xFF;
+  {  // a flipped byte in the middle of the unit
+    std::vector<uint8_t> bytes = seg;
+    bytes[76 + unit_bytes.size() / 2] ^= 0xFF;
     std::ofstream(path, std::ios::binary | std::ios::trunc)
         .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     expect_format_error("flipped byte");
   }
-  work.commit_unit(u);  // a fresh commit replaces the damaged file
-  expect_same(work.load_unit(u.unit), u);
   fs::resize_file(path, fs::file_size(path) - 5);
   expect_format_error("truncation");
 
-  // A file renamed to another unit's name is not taken for that unit.
-  const WorkUnit other{3, 12, 5, 8, 11};
-  work.commit_unit(u);
-  fs::create_directories(work.unit_path(other).parent_path());
-  fs::copy_file(path, work.unit_path(other));
-  try {
-    work.load_unit(other);
-    ADD_FAILURE() << "a unit file under another unit's name was accepted";
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("d3-z12-y4-x8-11"), std::string::npos) << e.what();
-  }
-  // A missing unit: IoError naming the file.
+  // A unit never committed: FormatError naming it and the directory.
   try {
     work.load_unit(WorkUnit{3, 0, 0, 0, 1});
     ADD_FAILURE() << "a missing unit was loaded";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("d3-z0-y0-x0-1.unit"), std::string::npos) << e.what();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("d3-z0-y0-x0-1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not committed"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
 }
 
-nlohmann::json fingerprint(int overlap = 2) {
-  return {{"input", "v.raw"}, {"dims", {37, 29, 23}}, {"overlap", overlap}, {"block_width", 2}, {"tile_width", 3}};
-}
-
 TEST(WorkDirectory, PrepareResumesTheSameBuildOnly) {
   const fs::path dir = fresh_temp_dir("workdir-prepare");
-  const WorkDirectory work(dir / "out.svxdb.work");
+  WorkDirectory work(dir / "out.svxdb.work");
   EXPECT_EQ(work.prepare(fingerprint(), false), 0u) << "fresh build";
   EXPECT_TRUE(fs::exists(dir / "out.svxdb.work" / "plan.json"));
   const UnitFile u = sample_unit();
@@ -169,7 +173,8 @@ TEST(WorkDirectory, PrepareResumesTheSameBuildOnly) {
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("overlap: was 2, now 1"), std::string::npos) << what;
-    EXPECT_EQ(what.find("block_width"), std::string::npos) << "unchanged keys are not listed: " << what;
+    EXPECT_EQ(what.find("block_width"), std::string::npos)
+        << "unchanged keys are not listed: " << what;
     EXPECT_NE(what.find("--restart"), std::string::npos) << what;
     EXPECT_NE(what.find((dir / "out.svxdb.work").string()), std::string::npos) << what;
   }

@@ -198,7 +198,14 @@ crc() {
   grep -q '"problems": \[\]' "$T/info.json" || fail "$1 has bad records: $(cat "$T/info.json")"
   sed -n 's/.*"content_crc": *"\([0-9a-f]*\)".*/\1/p' "$T/info.json"
 }
-units_in() { find "$1" -name '*.unit' 2>/dev/null | wc -l; }
+# Committed units in a work directory (its segments' intact records), 0 without one.
+units_in() {
+  local n
+  n=$("$BIN/svx" info "$1" --json 2>/dev/null | sed -n 's/^  "committed_units": \([0-9]*\).*/\1/p')
+  echo "${n:-0}"
+}
+export BIN
+export -f units_in
 
 # Volumes: a small one (18 units), and one with many small units to cancel a build amid them.
 "$BIN/svx" synth --preset nested-spheres --dims 40,36,96 --kind label -o "$T/data/small.nhdr" >/dev/null ||
@@ -236,7 +243,7 @@ echo "cluster_test: [$SECONDS s] 1. build.sbatch on 2 tasks = single-process bui
 jid=$(submit SVX_JOB=many.toml -- "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
 rid=$(submit SVX_JOB=many.toml -- "${two_tasks[@]}" --dependency=afterany:"$jid" \
   "$SRC/slurm/resume.sbatch") || fail "sbatch resume"
-wait_for 60 "24 committed units of job $jid" bash -c "[ \$(find out/many.svxdb.work -name '*.unit' 2>/dev/null | wc -l) -ge 24 ]"
+wait_for 60 "24 committed units of job $jid" bash -c '[ "$(units_in out/many.svxdb.work)" -ge 24 ]'
 seen=$(units_in out/many.svxdb.work)
 echo "\$ scancel $jid    # $seen units committed" >&2
 scancel "$jid" || fail "scancel $jid"
