@@ -1,9 +1,10 @@
 #pragma once
 // A committed work unit (partition/build_plan.h): the brick and node-summary records of one row
 // of nodes, exactly as the database will store them, plus the unit's share of the value
-// histogram. One file per unit is the build's checkpoint: written atomically
-// (io/durable_file.h), so a unit file that exists is complete and a crash redoes only the units
-// that were in flight. Layout (little-endian), docs/FORMAT.md §11:
+// histogram. These bytes are the payload of the unit's record in its rank's segment of the work
+// directory (pipeline/work_directory.h), which is the build's checkpoint: a record counts only
+// when complete and intact, so a crash redoes only the units that were in flight. Layout
+// (little-endian), docs/FORMAT.md §11:
 //
 //   "SVXU"  u16 version (2)  u16 reserved
 //   i32 depth  i64 z  i64 y  i64 x_begin  i64 x_end

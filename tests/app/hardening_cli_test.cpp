@@ -157,4 +157,31 @@ TEST(Hardening, AFailedBuildsCheckpointsDoNotBlockAnOverwriteOfAnotherInput) {
   EXPECT_FALSE(fs::exists(out + ".work"));
 }
 
+// A work directory of an older layout (one file per unit, plan.json without "work_layout"):
+// refused with one line naming it, the versions and --restart, its files untouched; --restart
+// discards it and builds.
+TEST(Hardening, AWorkDirectoryOfAnOlderLayoutIsRefusedNeverHalfRead) {
+  const fs::path dir = temp_dir("old-layout");
+  const std::string out = (dir / "o.svxdb").string();
+  fs::create_directories(out + ".work/units/d0");
+  std::ofstream(out + ".work/plan.json") << "{\"input\": \"" << kData << "/torsoLabel.nii.gz\"}\n";
+  std::ofstream(out + ".work/units/d0/d0-z0-y0-x0-1.unit") << "SVXU";
+  const std::string build =
+      kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + out;
+  const CommandResult r = run(build);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(
+      r.output.find(out + ".work: work directory of layout version 1, this svx reads version"),
+      std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("older svx"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--restart"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out + ".work/units/d0/d0-z0-y0-x0-1.unit"));
+  EXPECT_FALSE(fs::exists(out));
+  const CommandResult restarted = run(build + " --restart");
+  EXPECT_EQ(restarted.exit_code, 0) << restarted.output;
+  EXPECT_EQ(run(kBin + "svx info " + out + " --verify").exit_code, 0);
+  EXPECT_FALSE(fs::exists(out + ".work"));
+}
+
 }  // namespace

@@ -204,8 +204,6 @@ units_in() {
   n=$("$BIN/svx" info "$1" --json 2>/dev/null | sed -n 's/^  "committed_units": \([0-9]*\).*/\1/p')
   echo "${n:-0}"
 }
-export BIN
-export -f units_in
 
 # Volumes: a small one (18 units), and one with many small units to cancel a build amid them.
 "$BIN/svx" synth --preset nested-spheres --dims 40,36,96 --kind label -o "$T/data/small.nhdr" >/dev/null ||
@@ -243,7 +241,9 @@ echo "cluster_test: [$SECONDS s] 1. build.sbatch on 2 tasks = single-process bui
 jid=$(submit SVX_JOB=many.toml -- "${two_tasks[@]}" "$SRC/slurm/build.sbatch") || fail "sbatch build"
 rid=$(submit SVX_JOB=many.toml -- "${two_tasks[@]}" --dependency=afterany:"$jid" \
   "$SRC/slurm/resume.sbatch") || fail "sbatch resume"
-wait_for 60 "24 committed units of job $jid" bash -c '[ "$(units_in out/many.svxdb.work)" -ge 24 ]'
+# Polled by size (cheap: `svx info` reads every record, too slow a poll for this short build):
+# a segment past 16 KiB holds a few units.
+wait_for 60 "committed units of job $jid" bash -c '[ -n "$(find out/many.svxdb.work/segments -name "*.seg" -size +16k 2>/dev/null)" ]'
 seen=$(units_in out/many.svxdb.work)
 echo "\$ scancel $jid    # $seen units committed" >&2
 scancel "$jid" || fail "scancel $jid"
