@@ -39,6 +39,7 @@ svx_add_test_suite(svx_partition_tests partition
 svx_add_test_suite(svx_pipeline_tests pipeline
   SOURCES baseline_pyramid_test.cpp build_fingerprint_test.cpp build_guard_test.cpp
           build_input_test.cpp build_job_test.cpp level_builds_test.cpp unit_file_test.cpp
+          work_segments_test.cpp
   LIBS svx_merge svx_pipeline svx_io svx_db)
 svx_add_test_suite(svx_merge_tests merge
   SOURCES octree_builder_test.cpp
