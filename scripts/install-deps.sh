@@ -6,6 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config python3
+  git                                   # scripts/check-format.sh lists the tracked sources (ctest -L style)
   libopenmpi-dev openmpi-bin            # MPI (distributed build)
   slurmctld slurmd slurm-client munge   # the tests' one-node Slurm cluster (slurm/*.sbatch)
   libhdf5-dev                           # HDF5 input
@@ -24,6 +25,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy  # the Python module svx (python/)
   python3-pytest python3-tifffile python3-zarr python3-matplotlib  # its tests and docs/python_example.py
   clang libclang-rt-14-dev              # libFuzzer + ASan/UBSan: the fuzz and sanitizer build (scripts/fuzz.sh)
+  clang-format-14                       # the formatting check (scripts/check-format.sh, ctest -L style)
 )
 
 # --bench: also what bench/ scripts compare against (not needed to build or test):

@@ -131,3 +131,14 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-sources.py)
   set_tests_properties(style.source_lists PROPERTIES LABELS style)
 endif()
+# Formatting: every tracked source file as clang-format 14 makes it (scripts/check-format.sh).
+find_program(SVX_CLANG_FORMAT clang-format-14)
+find_package(Git QUIET)
+if(NOT SVX_CLANG_FORMAT)
+  message(WARNING "clang-format-14 not found: the style.format test is left out "
+                  "(scripts/install-deps.sh installs it)")
+elseif(GIT_EXECUTABLE AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME style.format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+  set_tests_properties(style.format PROPERTIES LABELS style
+                       ENVIRONMENT "CLANG_FORMAT=${SVX_CLANG_FORMAT}")
+endif()
