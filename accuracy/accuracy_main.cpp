@@ -1,6 +1,6 @@
-// svx-accuracy: what accuracy costs in time (ARCHITECTURE §5, docs/ACCURACY.md). One invocation builds
-// one or more databases of one input with one set of build knobs, renders them headless on the
-// CPU backend at every octree level (and at pixel tolerances, and with effect sets), and
+// svx-accuracy: what accuracy costs in time (ARCHITECTURE §5, docs/ACCURACY.md). One invocation
+// builds one or more databases of one input with one set of build knobs, renders them headless on
+// the CPU backend at every octree level (and at pixel tolerances, and with effect sets), and
 // appends one JSON line per database to --out: build time, database bytes, split fractions,
 // split-plane errors against the scene (analytic inputs), and per frame its time and its error
 // against the reference frame.
@@ -63,7 +63,7 @@ struct Options {
   double threshold = BuildConfig{}.split.separation_threshold;
   std::string solver = "lloyd";
   std::string construction = "error";  // intensities: error (default) or threshold (the paper)
-  std::string inner_construction;       // the inner levels' (empty: as --construction)
+  std::string inner_construction;      // the inner levels' (empty: as --construction)
   double margin = SplitParams{}.split_margin;
   std::string inner_resample = "mean";  // intensities: mean (default) or dominant
   bool partial_volume = SplitParams{}.partial_volume;
@@ -167,9 +167,9 @@ uint64_t file_bytes(const fs::path& p) {
 }
 
 // Renders one database at every level / tolerance / effect set and returns the JSON record.
-nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon, const render::TransferFunction& tf,
-                       const render::CameraView& cam, const std::vector<Rgba>& reference, bool labels,
-                       const synth::Scene* scene) {
+nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon,
+                       const render::TransferFunction& tf, const render::CameraView& cam,
+                       const std::vector<Rgba>& reference, bool labels, const synth::Scene* scene) {
   render::Renderer r(b.db, {});
   const DatabaseHeader& h = r.header();
   render::check_transfer_kind(tf, h.value_kind, "svx-accuracy: the study's transfer function",
@@ -199,13 +199,21 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon, c
   if (scene != nullptr && recon == Reconstruction::kSplit && o.planes) {
     nlohmann::json pe = nlohmann::json::array();
     for (const auto& e : accuracy::plane_errors(r.database(), *scene)) {
-      pe.push_back({{"depth", e.depth},           {"level", e.level},
-                    {"cell_width", e.cell_width}, {"cells", e.cells},
-                    {"split_cells", e.split_cells}, {"spurious", e.spurious}, {"plane_outside", e.plane_outside},
-                    {"missed", e.missed},         {"position_mean", e.position_mean},
-                    {"position_rms", e.position_rms}, {"position_p95", e.position_p95},
-                    {"position_max", e.position_max}, {"normal_mean", e.normal_mean},
-                    {"normal_p95", e.normal_p95}, {"normal_max", e.normal_max}});
+      pe.push_back({{"depth", e.depth},
+                    {"level", e.level},
+                    {"cell_width", e.cell_width},
+                    {"cells", e.cells},
+                    {"split_cells", e.split_cells},
+                    {"spurious", e.spurious},
+                    {"plane_outside", e.plane_outside},
+                    {"missed", e.missed},
+                    {"position_mean", e.position_mean},
+                    {"position_rms", e.position_rms},
+                    {"position_p95", e.position_p95},
+                    {"position_max", e.position_max},
+                    {"normal_mean", e.normal_mean},
+                    {"normal_p95", e.normal_p95},
+                    {"normal_max", e.normal_max}});
     }
     j["plane"] = pe;
   }
@@ -216,8 +224,10 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon, c
     e["kernel_ms"] = f.kernel_ms;
     e["brick_leaves"] = f.stats.cut.brick_leaves;
     e["cut_max_depth"] = f.stats.cut.max_depth;
-    e["bleeding"] = labels ? nlohmann::json(accuracy::bleeding_pixels(f.image, 1)) : nlohmann::json();
-    e["bleeding_reference"] = labels ? nlohmann::json(accuracy::bleeding_pixels(reference, 1)) : nlohmann::json();
+    e["bleeding"] =
+        labels ? nlohmann::json(accuracy::bleeding_pixels(f.image, 1)) : nlohmann::json();
+    e["bleeding_reference"] =
+        labels ? nlohmann::json(accuracy::bleeding_pixels(reference, 1)) : nlohmann::json();
     e["alpha_rmse"] = alpha_rmse(f.image, reference);
     for (auto it = extra.begin(); it != extra.end(); ++it) e[it.key()] = it.value();
     return e;
@@ -226,11 +236,13 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon, c
   if (o.levels) {
     for (int d = int(h.depth_count) - 1; d >= 0; --d) {
       const Frame f = render_frame(r, cam, mode, 0.0f, uint32_t(d), 0, o.repeat);
-      renders.push_back(record(f, {{"what", "level"}, {"depth", d}, {"level", accuracy::level_of_depth(h, d)}}));
+      renders.push_back(
+          record(f, {{"what", "level"}, {"depth", d}, {"level", accuracy::level_of_depth(h, d)}}));
       if (!o.png_dir.empty()) {
         fs::create_directories(o.png_dir);
-        render::write_png(fs::path(o.png_dir) / fmt::format("{}-{}-{}-L{}.png", o.png_prefix, o.tag, reconstruction_name(recon),
-                                                             accuracy::level_of_depth(h, d)),
+        render::write_png(fs::path(o.png_dir) / fmt::format("{}-{}-{}-L{}.png", o.png_prefix, o.tag,
+                                                            reconstruction_name(recon),
+                                                            accuracy::level_of_depth(h, d)),
                           f.image, w, hgt, {1, 1, 1});
       }
     }
@@ -272,32 +284,47 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
   c.split.choice = o.construction == "error" ? SplitChoice::kError : SplitChoice::kThreshold;
   // Default: error-fitted leaves, the paper's rule at the inner levels (SplitParams); naming
   // --construction threshold alone gives the paper's construction everywhere.
-  const std::string inner = !o.inner_construction.empty() ? o.inner_construction
-                            : o.construction == "threshold" ? "threshold"
-                                                            : (SplitParams{}.inner_choice == SplitChoice::kError ? "error" : "threshold");
+  const std::string inner =
+      !o.inner_construction.empty() ? o.inner_construction
+      : o.construction == "threshold"
+          ? "threshold"
+          : (SplitParams{}.inner_choice == SplitChoice::kError ? "error" : "threshold");
   if (inner != "error" && inner != "threshold") {
     throw InputError("--inner-construction " + inner + ": expected error or threshold");
   }
   c.split.inner_choice = inner == "error" ? SplitChoice::kError : SplitChoice::kThreshold;
   c.split.split_margin = o.margin;
-  c.split.inner_resample = o.inner_resample == "mean" ? InnerResample::kMean : InnerResample::kDominant;
+  c.split.inner_resample =
+      o.inner_resample == "mean" ? InnerResample::kMean : InnerResample::kDominant;
   c.split.partial_volume = o.partial_volume;
   c.split.axis_candidates = o.axis_candidates;
   if (o.inner_values != "median" && o.inner_values != "mean") {
     throw InputError("--inner-values " + o.inner_values + ": expected median or mean");
   }
-  c.split.inner_side_values = o.inner_values == "median" ? SplitValues::kMedian : SplitValues::kMean;
+  c.split.inner_side_values =
+      o.inner_values == "median" ? SplitValues::kMedian : SplitValues::kMean;
   c.brick_size = o.brick;
   return c;
 }
 
 nlohmann::json knobs(const Options& o) {
-  return {{"n", o.n},         {"m", o.m},         {"mi", o.mi},        {"brick", o.brick}, {"threshold", o.threshold},
-          {"iterations", o.iterations}, {"solver", o.solver}, {"width", o.width}, {"height", o.height},
-          {"refine_constant", o.refine_constant}, {"construction", o.construction},
-          {"inner_construction", o.inner_construction}, {"margin", o.margin},
-          {"axis_candidates", o.axis_candidates}, {"inner_values", o.inner_values},
-          {"inner_resample", o.inner_resample}, {"partial_volume", o.partial_volume}};
+  return {{"n", o.n},
+          {"m", o.m},
+          {"mi", o.mi},
+          {"brick", o.brick},
+          {"threshold", o.threshold},
+          {"iterations", o.iterations},
+          {"solver", o.solver},
+          {"width", o.width},
+          {"height", o.height},
+          {"refine_constant", o.refine_constant},
+          {"construction", o.construction},
+          {"inner_construction", o.inner_construction},
+          {"margin", o.margin},
+          {"axis_candidates", o.axis_candidates},
+          {"inner_values", o.inner_values},
+          {"inner_resample", o.inner_resample},
+          {"partial_volume", o.partial_volume}};
 }
 
 void append(const Options& o, const nlohmann::json& j) {
@@ -309,7 +336,8 @@ void append(const Options& o, const nlohmann::json& j) {
 
 void run_scene(const Options& o) {
   const ValueKind kind = o.scene == "labels" ? ValueKind::kLabel : ValueKind::kIntensity;
-  if (o.scene != "labels" && o.scene != "intensity") throw InputError("--scene " + o.scene + ": expected labels or intensity");
+  if (o.scene != "labels" && o.scene != "intensity")
+    throw InputError("--scene " + o.scene + ": expected labels or intensity");
   const synth::Scene scene = accuracy::accuracy_scene(kind, o.dims, o.noise);
   const fs::path dir = fs::path(o.work) / fmt::format("{}-{}", o.scene, o.dims);
   fs::create_directories(dir);
@@ -320,11 +348,12 @@ void run_scene(const Options& o) {
     synth::generate_volume(scene, nhdr.string(), go);
   }
   const auto reader = open_volume(nhdr.string());
-  const render::CameraView cam = accuracy::study_camera(
-      {float(o.dims), float(o.dims), float(o.dims)}, o.width, o.height);
+  const render::CameraView cam =
+      accuracy::study_camera({float(o.dims), float(o.dims), float(o.dims)}, o.width, o.height);
   for (const std::string& rs : o.recon) {
     const Reconstruction recon = parse_recon(rs);
-    const Built b = build(*reader, config_for(o, kind, recon), dir / fmt::format("{}-{}.svxdb", o.tag.empty() ? "db" : o.tag, rs));
+    const Built b = build(*reader, config_for(o, kind, recon),
+                          dir / fmt::format("{}-{}.svxdb", o.tag.empty() ? "db" : o.tag, rs));
     render::TransferFunction tf;
     if (kind == ValueKind::kLabel) {
       std::vector<uint64_t> present(256, 0);
@@ -334,10 +363,12 @@ void run_scene(const Options& o) {
       tf = accuracy::intensity_scene_tf();
     }
     const render::TransferTable table(tf, 8);
-    const std::vector<Rgba> reference = accuracy::to_rgba(accuracy::analytic_render(scene, cam, table.entries()));
+    const std::vector<Rgba> reference =
+        accuracy::to_rgba(accuracy::analytic_render(scene, cam, table.entries()));
     Options named = o;
     named.png_prefix = o.scene;
-    nlohmann::json j = measure(named, b, recon, tf, cam, reference, kind == ValueKind::kLabel, &scene);
+    nlohmann::json j =
+        measure(named, b, recon, tf, cam, reference, kind == ValueKind::kLabel, &scene);
     j["input"] = "scene:" + o.scene;
     j["dims"] = o.dims;
     j["value_kind"] = std::string(value_kind_name(kind));
@@ -345,7 +376,8 @@ void run_scene(const Options& o) {
     j["knobs"] = knobs(o);
     j["tag"] = o.tag;
     append(o, j);
-    std::cerr << fmt::format("{} {} {}: build {:.2f} s, {} bytes\n", o.tag, o.scene, rs, b.seconds, j["db_file_bytes"].get<uint64_t>());
+    std::cerr << fmt::format("{} {} {}: build {:.2f} s, {} bytes\n", o.tag, o.scene, rs, b.seconds,
+                             j["db_file_bytes"].get<uint64_t>());
     std::error_code ec;
     fs::remove(b.db, ec);
   }
@@ -365,15 +397,18 @@ void run_volume(const Options& o) {
   const VolumeInfo& info = reader->info();
   const fs::path dir = fs::path(o.work) / fs::path(o.input).stem().stem();
   fs::create_directories(dir);
-  const render::Float3 extent{float(double(info.dims.x) * info.spacing[0]), float(double(info.dims.y) * info.spacing[1]),
+  const render::Float3 extent{float(double(info.dims.x) * info.spacing[0]),
+                              float(double(info.dims.y) * info.spacing[1]),
                               float(double(info.dims.z) * info.spacing[2])};
   const render::CameraView cam = accuracy::study_camera(extent, o.width, o.height);
   // The reference: the nearest pyramid's leaf level is the volume itself.
-  const Built ref = build(*reader, config_for(o, kind, Reconstruction::kNearest), dir / "reference-nearest.svxdb");
+  const Built ref = build(*reader, config_for(o, kind, Reconstruction::kNearest),
+                          dir / "reference-nearest.svxdb");
   render::TransferFunction tf;
   if (kind == ValueKind::kLabel) {
     std::vector<uint64_t> counts = ref.report.histogram;  // 8-bit: one bin per value
-    if (ref.report.header.value_bits > 8) {  // 16-bit: the histogram holds high bytes; scan the leaves
+    if (ref.report.header.value_bits >
+        8) {  // 16-bit: the histogram holds high bytes; scan the leaves
       counts.assign(65536, 0);
       const DatabaseReader db(ref.db);
       const uint32_t leaf = uint32_t(db.header().depth_count - 1);
@@ -389,7 +424,8 @@ void run_volume(const Options& o) {
     tf = accuracy::guard_label_tf(counts, o.extinction);
   } else {
     tf = render::TransferFunction::from_json(
-        default_transfer_function(kind, ref.report.histogram, ref.report.header.value_bits), "default transfer function");
+        default_transfer_function(kind, ref.report.histogram, ref.report.header.value_bits),
+        "default transfer function");
   }
   std::vector<Rgba> reference;
   {
@@ -403,10 +439,13 @@ void run_volume(const Options& o) {
   }
   for (const std::string& rs : o.recon) {
     const Reconstruction recon = parse_recon(rs);
-    const Built b = recon == Reconstruction::kNearest ? ref : build(*reader, config_for(o, kind, recon), dir / fmt::format("{}.svxdb", rs));
+    const Built b = recon == Reconstruction::kNearest ? ref
+                                                      : build(*reader, config_for(o, kind, recon),
+                                                              dir / fmt::format("{}.svxdb", rs));
     Options named = o;
     named.png_prefix = fs::path(o.input).stem().stem().string();
-    nlohmann::json j = measure(named, b, recon, tf, cam, reference, kind == ValueKind::kLabel, nullptr);
+    nlohmann::json j =
+        measure(named, b, recon, tf, cam, reference, kind == ValueKind::kLabel, nullptr);
     j["input"] = o.input;
     j["dims"] = {info.dims.x, info.dims.y, info.dims.z};
     j["value_kind"] = std::string(value_kind_name(kind));
@@ -424,7 +463,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Options o;
   auto common = [&](CLI::App* c) {
-    c->add_option("--recon", o.recon, "split, nearest, linear (several: one database each)")->delimiter(',');
+    c->add_option("--recon", o.recon, "split, nearest, linear (several: one database each)")
+        ->delimiter(',');
     c->add_option("--block-width,-N", o.n, "N (2, 4)");
     c->add_option("--overlap,-M", o.m, "M of the leaves (0-2)");
     c->add_option("--inner-overlap", o.mi, "M of the inner levels (0-2)");
@@ -434,17 +474,20 @@ int main(int argc, char** argv) {
     c->add_option("--solver", o.solver, "lloyd or exact");
     c->add_option("--construction", o.construction,
                   "intensities: error (fit to the block's own samples) or threshold (the paper)");
-    c->add_option("--inner-construction", o.inner_construction, "the inner levels': error or threshold");
+    c->add_option("--inner-construction", o.inner_construction,
+                  "the inner levels': error or threshold");
     c->add_option("--margin", o.margin, "construction error: required relative error reduction");
     c->add_option("--inner-resample", o.inner_resample, "intensities: mean or dominant");
     c->add_flag("!--no-partial-volume", o.partial_volume, "construction error: plane mid-gap");
-    c->add_option("--inner-values", o.inner_values, "construction error, inner levels: median or mean");
+    c->add_option("--inner-values", o.inner_values,
+                  "construction error, inner levels: median or mean");
     c->add_flag("!--no-axis-candidates", o.axis_candidates, "construction error: no axis normals");
     c->add_option("--width", o.width);
     c->add_option("--height", o.height);
     c->add_option("--repeat", o.repeat, "timed frames per measurement (median)");
     c->add_option("--tolerances", o.tolerances, "pixel tolerances to render at")->delimiter(',');
-    c->add_option("--effects", o.effects, "effect sets (none, shading, shading+specular, ...)")->delimiter(',');
+    c->add_option("--effects", o.effects, "effect sets (none, shading, shading+specular, ...)")
+        ->delimiter(',');
     c->add_flag("!--no-levels", o.levels, "skip the per-level renders");
     c->add_flag("!--no-planes", o.planes, "skip the split-plane metrics");
     c->add_flag("!--keep-constant-leaves", o.refine_constant,

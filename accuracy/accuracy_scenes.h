@@ -29,7 +29,8 @@ synth::Scene accuracy_scene(ValueKind kind, int dims, double noise = 6.0);
 // Labels: every label value with a non-zero count (label 0 excluded) gets a colour with no
 // green; every other value from 1 to the largest present label is pure green (the guard
 // colour: it appears only where a value was invented). Extinction per world unit.
-render::TransferFunction guard_label_tf(const std::vector<uint64_t>& label_counts, float extinction);
+render::TransferFunction guard_label_tf(const std::vector<uint64_t>& label_counts,
+                                        float extinction);
 // The intensity transfer function of the analytic intensity scene.
 render::TransferFunction intensity_scene_tf();
 

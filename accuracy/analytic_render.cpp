@@ -10,7 +10,7 @@
 namespace svx::accuracy {
 
 bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0,
-                           double& t1) {
+                    double& t1) {
   if (const auto* s = std::get_if<synth::Sphere>(&shape)) {
     const synth::Vec3 oc = o - s->center;
     const double b = synth::dot(oc, d), c = synth::dot(oc, oc) - s->radius * s->radius;
@@ -53,10 +53,12 @@ bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, dou
   throw std::logic_error("analytic render: only spheres, boxes and slabs");
 }
 
-std::vector<ReferencePixel> analytic_render(const synth::Scene& scene, const render::CameraView& cam,
-                                          const std::vector<render::Rgba>& table) {
+std::vector<ReferencePixel> analytic_render(const synth::Scene& scene,
+                                            const render::CameraView& cam,
+                                            const std::vector<render::Rgba>& table) {
   std::vector<ReferencePixel> img(std::size_t(cam.width) * std::size_t(cam.height));
-  const synth::Box volume{{0, 0, 0}, {double(scene.dims.x), double(scene.dims.y), double(scene.dims.z)}};
+  const synth::Box volume{{0, 0, 0},
+                          {double(scene.dims.x), double(scene.dims.y), double(scene.dims.z)}};
   for (int py = 0; py < cam.height; ++py)
     for (int px = 0; px < cam.width; ++px) {
       const render::Ray ray = cam.ray(px, py);

@@ -15,7 +15,8 @@
 namespace svx::accuracy {
 
 // Entry/exit of the ray o + t·d with one shape; false when it misses.
-bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0, double& t1);
+bool shape_interval(const synth::Shape& shape, synth::Vec3 o, synth::Vec3 d, double& t0,
+                    double& t1);
 
 struct ReferencePixel {
   double r = 0, g = 0, b = 0, a = 0;  // premultiplied

@@ -56,11 +56,14 @@ std::vector<float> squared_distance_transform(const std::vector<uint8_t>& seeds,
   for (std::size_t i = 0; i < grid.size(); ++i) grid[i] = seeds[i] ? 0.0f : kFar;
   std::vector<int> v;
   std::vector<float> z;
-  std::vector<float> col(static_cast<std::size_t>(h)), res(static_cast<std::size_t>(std::max(w, h)));
+  std::vector<float> col(static_cast<std::size_t>(h)),
+      res(static_cast<std::size_t>(std::max(w, h)));
   for (int x = 0; x < w; ++x) {
-    for (int y = 0; y < h; ++y) col[std::size_t(y)] = grid[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+    for (int y = 0; y < h; ++y)
+      col[std::size_t(y)] = grid[std::size_t(y) * std::size_t(w) + std::size_t(x)];
     envelope_1d(col.data(), h, res.data(), v, z);
-    for (int y = 0; y < h; ++y) grid[std::size_t(y) * std::size_t(w) + std::size_t(x)] = res[std::size_t(y)];
+    for (int y = 0; y < h; ++y)
+      grid[std::size_t(y) * std::size_t(w) + std::size_t(x)] = res[std::size_t(y)];
   }
   for (int y = 0; y < h; ++y) {
     float* row = grid.data() + std::size_t(y) * std::size_t(w);
@@ -70,9 +73,11 @@ std::vector<float> squared_distance_transform(const std::vector<uint8_t>& seeds,
   return grid;
 }
 
-std::vector<uint8_t> silhouette_boundary(const std::vector<render::Rgba>& img, int w, int h, float t) {
+std::vector<uint8_t> silhouette_boundary(const std::vector<render::Rgba>& img, int w, int h,
+                                         float t) {
   auto in = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < w && y < h && img[std::size_t(y) * std::size_t(w) + std::size_t(x)].a > t;
+    return x >= 0 && y >= 0 && x < w && y < h &&
+           img[std::size_t(y) * std::size_t(w) + std::size_t(x)].a > t;
   };
   std::vector<uint8_t> b(std::size_t(w) * std::size_t(h), 0);
   for (int y = 0; y < h; ++y)
@@ -105,8 +110,9 @@ double percentile(std::vector<double> values, double q) {
   return values[i];
 }
 
-ImageError compare_images(const std::vector<render::Rgba>& got, const std::vector<render::Rgba>& want, int w,
-                          int h, const ImageErrorOptions& options) {
+ImageError compare_images(const std::vector<render::Rgba>& got,
+                          const std::vector<render::Rgba>& want, int w, int h,
+                          const ImageErrorOptions& options) {
   ImageError e;
   double sum = 0.0;
   for (std::size_t i = 0; i < got.size(); ++i) {
@@ -161,7 +167,8 @@ ReferenceError compare_to_reference(const std::vector<render::Rgba>& got,
   double sum = 0;
   std::size_t bad = 0;
   for (std::size_t i = 0; i < got.size(); ++i) {
-    const double d[4] = {got[i].r - want[i].r, got[i].g - want[i].g, got[i].b - want[i].b, got[i].a - want[i].a};
+    const double d[4] = {got[i].r - want[i].r, got[i].g - want[i].g, got[i].b - want[i].b,
+                         got[i].a - want[i].a};
     double m = 0;
     for (double x : d) {
       sum += x * x;

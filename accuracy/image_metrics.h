@@ -43,20 +43,23 @@ struct ImageErrorOptions {
   float alpha_threshold = 0.5f;
 };
 
-ImageError compare_images(const std::vector<render::Rgba>& got, const std::vector<render::Rgba>& want,
-                          int width, int height, const ImageErrorOptions& options = {});
+ImageError compare_images(const std::vector<render::Rgba>& got,
+                          const std::vector<render::Rgba>& want, int width, int height,
+                          const ImageErrorOptions& options = {});
 
 // Squared Euclidean distance (pixels²) from every pixel to the nearest pixel with
 // `seeds[i] != 0`; +inf (as a large float) when there is none. Exact (separable lower envelope
 // of parabolas, two passes).
-std::vector<float> squared_distance_transform(const std::vector<uint8_t>& seeds, int width, int height);
+std::vector<float> squared_distance_transform(const std::vector<uint8_t>& seeds, int width,
+                                              int height);
 
 // Boundary pixels (see above) of the mask alpha > threshold.
-std::vector<uint8_t> silhouette_boundary(const std::vector<render::Rgba>& image, int width, int height,
-                                         float alpha_threshold);
+std::vector<uint8_t> silhouette_boundary(const std::vector<render::Rgba>& image, int width,
+                                         int height, float alpha_threshold);
 
 // channel: 0 = r, 1 = g, 2 = b.
-uint64_t bleeding_pixels(const std::vector<render::Rgba>& image, int channel, float guard_epsilon = 1e-4f);
+uint64_t bleeding_pixels(const std::vector<render::Rgba>& image, int channel,
+                         float guard_epsilon = 1e-4f);
 
 // Value at fraction q ∈ [0, 1] of the sorted values (nearest rank); 0 for none.
 double percentile(std::vector<double> values, double q);

@@ -53,7 +53,8 @@ synth::Vec3 surface_normal(const synth::Shape& s, synth::Vec3 p) {
 
 std::vector<PlaneLevelError> plane_errors(const DatabaseReader& db, const synth::Scene& scene) {
   const DatabaseHeader& h = db.header();
-  if (h.reconstruction != Reconstruction::kSplit) throw InputError("plane_errors: not a split database");
+  if (h.reconstruction != Reconstruction::kSplit)
+    throw InputError("plane_errors: not a split database");
   const OctreeLayout layout(h.dims, h.block_width, h.brick_size);
   std::vector<PlaneLevelError> out(std::size_t(h.depth_count));
   std::vector<std::vector<double>> pos(out.size()), nrm(out.size());
@@ -93,7 +94,8 @@ std::vector<PlaneLevelError> plane_errors(const DatabaseReader& db, const synth:
           }
           ++e.split_cells;
           // A plane that misses the cell leaves it effectively uniform (every point on one side).
-          if (std::abs(v.plane.d) >= 0.5f * (std::abs(v.plane.nx) + std::abs(v.plane.ny) + std::abs(v.plane.nz))) {
+          if (std::abs(v.plane.d) >=
+              0.5f * (std::abs(v.plane.nx) + std::abs(v.plane.ny) + std::abs(v.plane.nz))) {
             ++e.plane_outside;
             continue;
           }
@@ -105,7 +107,8 @@ std::vector<PlaneLevelError> plane_errors(const DatabaseReader& db, const synth:
           // Tangent frame of the plane; c0 = the plane point closest to the cell centre.
           const synth::Vec3 a = std::abs(n.x) < 0.9 ? synth::Vec3{1, 0, 0} : synth::Vec3{0, 1, 0};
           const synth::Vec3 t1 = synth::normalized(a - n * synth::dot(a, n));
-          const synth::Vec3 t2{n.y * t1.z - n.z * t1.y, n.z * t1.x - n.x * t1.z, n.x * t1.y - n.y * t1.x};
+          const synth::Vec3 t2{n.y * t1.z - n.z * t1.y, n.z * t1.x - n.x * t1.z,
+                               n.x * t1.y - n.y * t1.x};
           const synth::Vec3 c0 = n * (-double(v.plane.d));
           double sum = 0.0;
           int count = 0;
@@ -120,7 +123,8 @@ std::vector<PlaneLevelError> plane_errors(const DatabaseReader& db, const synth:
               ++count;
             }
           if (count == 0) {  // the plane only clips a corner: measure at its closest point
-            const synth::Vec3 q{std::clamp(c0.x, -0.5, 0.5), std::clamp(c0.y, -0.5, 0.5), std::clamp(c0.z, -0.5, 0.5)};
+            const synth::Vec3 q{std::clamp(c0.x, -0.5, 0.5), std::clamp(c0.y, -0.5, 0.5),
+                                std::clamp(c0.z, -0.5, 0.5)};
             const synth::Vec3 p = origin + (q + synth::Vec3{0.5, 0.5, 0.5}) * w;
             sum = nearest_surface(scene, p).distance;
             centroid = p;

@@ -32,18 +32,18 @@ namespace svx::accuracy {
 
 struct PlaneLevelError {
   int depth = 0;
-  int level = 0;             // log2 of the cell width in voxels
-  double cell_width = 0.0;   // voxels
-  uint64_t cells = 0;        // cells inside the volume in stored bricks
-  uint64_t split_cells = 0;  // non-uniform
+  int level = 0;               // log2 of the cell width in voxels
+  double cell_width = 0.0;     // voxels
+  uint64_t cells = 0;          // cells inside the volume in stored bricks
+  uint64_t split_cells = 0;    // non-uniform
   uint64_t plane_outside = 0;  // split, but the plane misses the cell
-  uint64_t spurious = 0;     // split, no true surface within reach
-  uint64_t missed = 0;       // uniform, surface certainly crosses the cell
+  uint64_t spurious = 0;       // split, no true surface within reach
+  uint64_t missed = 0;         // uniform, surface certainly crosses the cell
   double position_mean = 0.0;  // voxels, over measured split cells
   double position_rms = 0.0;
   double position_p95 = 0.0;
   double position_max = 0.0;
-  double normal_mean = 0.0;    // degrees
+  double normal_mean = 0.0;  // degrees
   double normal_p95 = 0.0;
   double normal_max = 0.0;
 };

@@ -55,7 +55,7 @@ uint64_t parse_bytes(const std::string& text) {
   std::string unit = text.substr(used);
   if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
   if (!unit.empty() && unit.back() == 'i') unit.pop_back();
-  const double scale = unit.empty() ? 1.0
+  const double scale = unit.empty()                 ? 1.0
                        : unit == "K" || unit == "k" ? 1024.0
                        : unit == "M" || unit == "m" ? 1048576.0
                        : unit == "G" || unit == "g" ? 1073741824.0
@@ -84,7 +84,8 @@ svx::BuildJob make_job(const Overrides& o) {
     if (o.solver != "lloyd" && o.solver != "exact") {
       throw svx::InputError("--solver " + o.solver + ": expected lloyd or exact");
     }
-    c.split.solver = o.solver == "exact" ? svx::TwoMeansSolver::kExact : svx::TwoMeansSolver::kLloyd;
+    c.split.solver =
+        o.solver == "exact" ? svx::TwoMeansSolver::kExact : svx::TwoMeansSolver::kLloyd;
   }
   if (o.block_width) c.split.block_width = *o.block_width;
   if (o.overlap) c.split.overlap = *o.overlap;
@@ -109,8 +110,10 @@ svx::BuildJob make_job(const Overrides& o) {
   }
   if (o.header_bytes) open.header_bytes = *o.header_bytes;
   if (!o.dataset.empty()) open.hdf5_dataset = o.dataset;
-  if (job.input.empty()) throw svx::InputError("no input volume: give INPUT or 'input' in --config");
-  if (job.output.empty()) throw svx::InputError("no output database: give -o or 'output' in --config");
+  if (job.input.empty())
+    throw svx::InputError("no input volume: give INPUT or 'input' in --config");
+  if (job.output.empty())
+    throw svx::InputError("no output database: give -o or 'output' in --config");
   return job;
 }
 
@@ -135,7 +138,8 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
     read.push_back(k.input_read_bytes);
     storage.push_back(k.input_storage_bytes);
     own.push_back(k.own_input_bytes);
-    ratio.push_back(k.own_input_bytes ? double(k.input_read_bytes) / double(k.own_input_bytes) : 0.0);
+    ratio.push_back(k.own_input_bytes ? double(k.input_read_bytes) / double(k.own_input_bytes)
+                                      : 0.0);
     built.push_back(k.units_built);
     built_units += k.units_built;
     resumed_units += k.units_skipped;
@@ -204,7 +208,8 @@ struct Setup {
 // 0's, else the first failing rank's) and all throw BuildRefused, so that the job ends with one
 // line, not with MPI_Abort's screen of text. A rank with a different error prints its own.
 void agree_on_setup_error(svx::Transport& transport, const std::string& mine) {
-  const std::vector<double> failed = transport.gather(mine.empty() ? -1.0 : double(transport.rank()));
+  const std::vector<double> failed =
+      transport.gather(mine.empty() ? -1.0 : double(transport.rank()));
   std::string verdict;
   if (transport.root()) {
     verdict = mine;
@@ -233,7 +238,8 @@ int run(const Overrides& o, svx::Transport& transport) {
   agree_on_setup_error(transport, setup_error);
   const svx::BuildJob& job = setup->job;
   std::optional<tbb::global_control> threads;
-  if (o.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
+  if (o.threads)
+    threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
   const uint64_t memory_limit = setup->memory_limit;
   const svx::VolumeReader* reader = setup->reader.get();
   const svx::VolumeInfo& info = reader->info();
@@ -253,11 +259,13 @@ int run(const Overrides& o, svx::Transport& transport) {
   std::optional<svx::app::ProgressBar> bar;
   build.on_start = [&](const svx::BuildPlan& plan, std::size_t found_units) {
     if (!o.quiet) {
-      std::fprintf(stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, %lld-node units%s\n",
-                   job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
-                   (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(),
-                   transport.size(), transport.size() == 1 ? "" : "s", (long long)plan.tile_width(),
-                   found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str() : "");
+      std::fprintf(
+          stderr, "svx-build: %s: %s %lld×%lld×%lld %s on %d rank%s, %lld-node units%s\n",
+          job.input.c_str(), info.format.c_str(), (long long)info.dims.x, (long long)info.dims.y,
+          (long long)info.dims.z, std::string(svx::voxel_type_name(info.type)).c_str(),
+          transport.size(), transport.size() == 1 ? "" : "s", (long long)plan.tile_width(),
+          found_units ? fmt::format(", resuming: {} units already committed", found_units).c_str()
+                      : "");
       std::fprintf(stderr, "svx-build: value kind %s (%s)\n",
                    std::string(svx::value_kind_name(job.config.value_kind)).c_str(),
                    setup->kind_reason.c_str());
@@ -289,13 +297,14 @@ int run(const Overrides& o, svx::Transport& transport) {
   }
   nlohmann::json summary = summary_json(report, job.output, memory_limit);
   if (!o.quiet) {
-    std::printf("svx-build: wrote %s: %zu levels, %llu bricks, %.1f%% split voxels at the leaves, "
-                "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s, peak RSS %.0f MiB (rank 0)\n",
-                job.output.c_str(), report.levels.size(),
-                (unsigned long long)summary["stored_bricks"].get<uint64_t>(),
-                100.0 * summary["leaf_split_fraction"].get<double>(), double(report.input_bytes) / 1e6,
-                double(report.output_bytes) / 1e6, report.seconds,
-                summary["mvoxels_per_second"].get<double>(), report.ranks[0].peak_rss_mib);
+    std::printf(
+        "svx-build: wrote %s: %zu levels, %llu bricks, %.1f%% split voxels at the leaves, "
+        "%.2f MB in, %.2f MB out, %.2f s, %.1f Mvoxel/s, peak RSS %.0f MiB (rank 0)\n",
+        job.output.c_str(), report.levels.size(),
+        (unsigned long long)summary["stored_bricks"].get<uint64_t>(),
+        100.0 * summary["leaf_split_fraction"].get<double>(), double(report.input_bytes) / 1e6,
+        double(report.output_bytes) / 1e6, report.seconds,
+        summary["mvoxels_per_second"].get<double>(), report.ranks[0].peak_rss_mib);
   }
   if (!o.summary_json.empty()) {
     std::ofstream out(o.summary_json);
@@ -321,14 +330,16 @@ int main(int argc, char** argv) {
   }
   CLI::App app{"svx-build: build a split-voxel octree database from a volume"};
   Overrides o;
-  app.add_option("input", o.input,
-                 "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset), or a synthetic "
-                 "scene evaluated on the fly: synth:SCENE.toml or "
-                 "synth:preset=NAME:dims=N|XxYxZ[:kind=label|intensity][:type=u8|u16]");
+  app.add_option(
+      "input", o.input,
+      "input volume (raw, NRRD, NIfTI, MetaImage, HDF5 file.h5:/dataset), or a synthetic "
+      "scene evaluated on the fly: synth:SCENE.toml or "
+      "synth:preset=NAME:dims=N|XxYxZ[:kind=label|intensity][:type=u8|u16]");
   app.add_option("-c,--config", o.config, "TOML build job (configs/*.toml); flags override it")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--output", o.output, "output database (.svxdb)");
-  app.add_option("--kind", o.kind, "label | intensity | auto (default: guessed from the input, and printed)");
+  app.add_option("--kind", o.kind,
+                 "label | intensity | auto (default: guessed from the input, and printed)");
   app.add_option("--block-width", o.block_width, "N: voxels per split-voxel edge (2 or 4)");
   app.add_option("--overlap", o.overlap, "M: overlap layers of the leaves (0..2)");
   app.add_option("--inner-overlap", o.inner_overlap, "M of the inner levels (0..2)");
@@ -343,14 +354,18 @@ int main(int argc, char** argv) {
   app.add_option("--header-bytes", o.header_bytes, "raw input: bytes before the data");
   app.add_option("--dataset", o.dataset, "HDF5 dataset path");
   app.add_option("--f32-range", o.f32_range, "f32 input: LO,HI mapped onto the samples")
-      ->delimiter(',')->expected(2);
+      ->delimiter(',')
+      ->expected(2);
   app.add_option("--f32-bits", o.f32_bits, "f32 input: sample width, 8 or 16");
   app.add_option("--threads", o.threads, "worker threads (default: all cores)");
   app.add_option("--summary-json", o.summary_json, "also write the final summary as JSON");
-  app.add_option("--reconstruction", o.reconstruction, "split (default) | nearest | linear (baseline pyramids)");
-  app.add_option("--memory-limit", o.memory_limit, "per-rank budget for work-unit buffers, e.g. 512M, 2G");
+  app.add_option("--reconstruction", o.reconstruction,
+                 "split (default) | nearest | linear (baseline pyramids)");
+  app.add_option("--memory-limit", o.memory_limit,
+                 "per-rank budget for work-unit buffers, e.g. 512M, 2G");
   app.add_flag("--restart", o.restart, "discard the checkpoints of a different earlier build");
-  app.add_flag("--merge-only", o.merge_only, "only the merge: top levels and the database from committed units");
+  app.add_flag("--merge-only", o.merge_only,
+               "only the merge: top levels and the database from committed units");
   app.add_flag("--no-merge", o.no_merge,
                "stop after the leaf units: no inner levels, no database (then --merge-only)")
       ->excludes("--merge-only");
@@ -384,8 +399,9 @@ int main(int argc, char** argv) {
   } catch (const std::filesystem::filesystem_error& e) {
     return fail(e.what());
   } catch (const std::bad_alloc&) {
-    return fail("out of memory (std::bad_alloc): the volume or the plan needs more memory than "
-                "this machine gives (try --memory-limit or more ranks)");
+    return fail(
+        "out of memory (std::bad_alloc): the volume or the plan needs more memory than "
+        "this machine gives (try --memory-limit or more ranks)");
   } catch (const std::exception& e) {
     return fail(e.what(), svx::exit_code::kInternal);
   }

@@ -22,7 +22,8 @@
 int run_sibling(const std::string& program, int argc, char** argv) {
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::filesystem::path sibling = (ec ? std::filesystem::path(argv[0]) : self).parent_path() / program;
+  const std::filesystem::path sibling =
+      (ec ? std::filesystem::path(argv[0]) : self).parent_path() / program;
   std::vector<char*> args{const_cast<char*>(sibling.c_str())};
   for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
   args.push_back(nullptr);
@@ -38,8 +39,9 @@ int main(int argc, char** argv) {
       return run_sibling("svx-" + command, argc, argv);
     }
   }
-  CLI::App app{"svx: split-voxel octrees for terabyte volumes\n"
-               "  also: svx build … (svx-build), svx render … (svx-render), svx view … (svx-view)"};
+  CLI::App app{
+      "svx: split-voxel octrees for terabyte volumes\n"
+      "  also: svx build … (svx-build), svx render … (svx-render), svx view … (svx-view)"};
   app.require_subcommand(1);
   svx::app::register_synth_command(app);
   svx::app::register_info_command(app);

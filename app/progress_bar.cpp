@@ -7,8 +7,11 @@
 namespace svx::app {
 
 ProgressBar::ProgressBar(uint64_t total, bool enabled, bool tty)
-    : total_(std::max<uint64_t>(total, 1)), enabled_(enabled), tty_(tty),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+    : total_(std::max<uint64_t>(total, 1)),
+      enabled_(enabled),
+      tty_(tty),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
 
 void ProgressBar::update(uint64_t done, uint64_t resumed) {
   last_done_ = done;
@@ -20,7 +23,9 @@ void ProgressBar::update(uint64_t done, uint64_t resumed) {
   draw(done, resumed, false);
 }
 
-void ProgressBar::finish() { draw(last_done_, last_resumed_, true); }
+void ProgressBar::finish() {
+  draw(last_done_, last_resumed_, true);
+}
 
 void ProgressBar::draw(uint64_t done, uint64_t resumed, bool final_line) {
   if (!enabled_) return;
@@ -31,8 +36,8 @@ void ProgressBar::draw(uint64_t done, uint64_t resumed, bool final_line) {
   const double rate = seconds > 0 ? double(done - std::min(done, resumed)) / seconds : 0.0;
   const double eta = rate > 0 ? double(total_ - std::min(total_, done)) / rate : 0.0;
   const std::string stats =
-      fmt::format("{:5.1f}%  {:.1f} / {:.1f} Mvoxel  {:.1f} Mvoxel/s  ETA {:.0f} s{}", 100.0 * fraction,
-                  double(done) / 1e6, double(total_) / 1e6, rate / 1e6, eta,
+      fmt::format("{:5.1f}%  {:.1f} / {:.1f} Mvoxel  {:.1f} Mvoxel/s  ETA {:.0f} s{}",
+                  100.0 * fraction, double(done) / 1e6, double(total_) / 1e6, rate / 1e6, eta,
                   resumed ? fmt::format("  ({:.1f} Mvoxel resumed)", double(resumed) / 1e6) : "");
   if (tty_) {
     constexpr int kWidth = 30;

@@ -39,7 +39,9 @@ struct Options {
 std::string frame_path(const std::string& base, int frame, int frames) {
   if (frames <= 1) return base;
   const fs::path p(base);
-  return (p.parent_path() / fmt::format("{}_{:04d}{}", p.stem().string(), frame, p.extension().string())).string();
+  return (p.parent_path() /
+          fmt::format("{}_{:04d}{}", p.stem().string(), frame, p.extension().string()))
+      .string();
 }
 
 int run(const Options& o) {
@@ -77,7 +79,9 @@ int run(const Options& o) {
       nlohmann::json j = to_json(s);
       j["path_frame"] = f;
       if (f == 0 && r == 0)
-        j["since_open_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start).count();
+        j["since_open_ms"] =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start)
+                .count();
       stats["frames"].push_back(j);
       // A corrupt or missing record is never a silent wrong image: named here, exit status 1.
       for (const BrokenBrick& b : s.broken_bricks) {
@@ -92,12 +96,15 @@ int run(const Options& o) {
         ++broken_frames;
         if (!first_broken) first_broken = s.broken_bricks.front();
       }
-      std::cerr << fmt::format("frame {} ({}): {:.1f} ms, cut {} bricks{}, {} uploaded, {} DDA steps\n", f, r,
-                               s.seconds * 1e3, s.cut.brick_leaves, s.cut.budget_limited ? " (budget-limited)" : "",
-                               s.bricks_uploaded, s.dda_steps);
+      std::cerr << fmt::format(
+          "frame {} ({}): {:.1f} ms, cut {} bricks{}, {} uploaded, {} DDA steps\n", f, r,
+          s.seconds * 1e3, s.cut.brick_leaves, s.cut.budget_limited ? " (budget-limited)" : "",
+          s.bricks_uploaded, s.dda_steps);
       if (fs.level && s.cut.budget_limited)
-        std::cerr << fmt::format("svx-render: level {} needs more bricks than the cache holds: "
-                                 "parts are drawn coarser (raise --cache-mb)\n", *fs.level);
+        std::cerr << fmt::format(
+            "svx-render: level {} needs more bricks than the cache holds: "
+            "parts are drawn coarser (raise --cache-mb)\n",
+            *fs.level);
     }
     write_png(frame_path(o.output, f, frames), pixels, image.width, image.height, image.background);
     if (!o.float_output.empty())
@@ -105,7 +112,8 @@ int run(const Options& o) {
   }
   nlohmann::json kernels = nlohmann::json::object();
   for (const auto& [name, t] : renderer.backend().timer().times())
-    kernels[name] = {{"total_ms", t.seconds * 1e3}, {"last_ms", t.last * 1e3}, {"launches", t.launches}};
+    kernels[name] = {
+        {"total_ms", t.seconds * 1e3}, {"last_ms", t.last * 1e3}, {"launches", t.launches}};
   stats["kernels"] = kernels;
   if (!o.stats_output.empty()) {
     std::ofstream out(o.stats_output);
@@ -132,7 +140,8 @@ int main(int argc, char** argv) {
   app.add_option("--float", o.float_output, "float32 RGBA output (+ FILE.json header)");
   app.add_option("--stats", o.stats_output, "stats JSON output");
   app.add_option("--repeat", o.repeat, "render each frame this many times (steady-state timing)");
-  app.add_flag("--progressive", o.progressive, "do not wait for bricks: draw resident ancestors meanwhile");
+  app.add_flag("--progressive", o.progressive,
+               "do not wait for bricks: draw resident ancestors meanwhile");
   CLI11_PARSE(app, argc, argv);
   return svx::exit_code::run_guarded("svx-render", [&] { return run(o); });
 }

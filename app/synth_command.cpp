@@ -72,7 +72,8 @@ void run(const SynthOptions& o) {
     source = "preset " + o.preset;
   }
   if (!(o.slab_mib > 0.0) || o.slab_mib > 1048576.0) {
-    throw InputError(fmt::format("--slab-mib: expected a size in (0, 1048576], got {}", o.slab_mib));
+    throw InputError(
+        fmt::format("--slab-mib: expected a size in (0, 1048576], got {}", o.slab_mib));
   }
 
   synth::GenerateOptions options;
@@ -109,8 +110,9 @@ void register_synth_command(CLI::App& app) {
                           ->capture_default_str();
   CLI::Option* type =
       cmd->add_option("--type", options->type, "Preset samples: u8|u16")->capture_default_str();
-  cmd->add_option("-o,--output", options->output, "Output header OUT.nhdr (writes OUT.raw and "
-                                                  "OUT.scene.toml beside it)")
+  cmd->add_option("-o,--output", options->output,
+                  "Output header OUT.nhdr (writes OUT.raw and "
+                  "OUT.scene.toml beside it)")
       ->required();
   cmd->add_option("--slab-mib", options->slab_mib, "Memory budget of one slab, MiB")
       ->capture_default_str();

@@ -2,7 +2,8 @@
 // runs, here on the loopback transport) without MPI, for benchmark machines that
 // have a GPU but no MPI runtime (bench/render_gpu.sh). Not a user tool: users run svx-build.
 //
-//   svx_fixture_build INPUT -o OUT.svxdb [--kind label|intensity] [--reconstruction split|nearest|linear]
+//   svx_fixture_build INPUT -o OUT.svxdb [--kind label|intensity] [--reconstruction
+//   split|nearest|linear]
 //                     [--construction error|threshold] [--threads N]
 // --construction: intensities' split construction (core/split_construction.h): error (the
 // default) or threshold (the paper's rule with dominant inner values), for bench/build_bench.sh.

@@ -48,9 +48,11 @@ struct Fixture {
     renderer = std::make_unique<Renderer>(dir / "v.svxdb", RendererOptions{});
     TransferFunction tf;
     tf.kind = svx::ValueKind::kLabel;
-    const float colours[6][3] = {{1, 0.3f, 0.2f}, {0.2f, 0.8f, 0.3f}, {0.2f, 0.4f, 1}, {1, 0.9f, 0.2f}, {0.8f, 0.3f, 0.9f}, {0.3f, 0.9f, 0.9f}};
+    const float colours[6][3] = {{1, 0.3f, 0.2f}, {0.2f, 0.8f, 0.3f}, {0.2f, 0.4f, 1},
+                                 {1, 0.9f, 0.2f}, {0.8f, 0.3f, 0.9f}, {0.3f, 0.9f, 0.9f}};
     for (uint32_t l = 1; l <= 6; ++l)
-      tf.labels.push_back({l, {colours[l - 1][0], colours[l - 1][1], colours[l - 1][2]}, 0.15f, true});
+      tf.labels.push_back(
+          {l, {colours[l - 1][0], colours[l - 1][1], colours[l - 1][2]}, 0.15f, true});
     renderer->set_transfer_function(tf);
     settings.camera = make_camera({-110, -90, 230}, {64, 64, 64}, {0, 0, 1}, 35, 320, 240);
     settings.cut.pixel_tolerance = 1.0f;

@@ -34,7 +34,8 @@ std::vector<std::vector<uint16_t>> make_blocks(const SplitParams& p, bool labels
         for (int x = 0; x < e; ++x) {
           const bool inside = nx * (x - e / 2.0) + ny * (y - e / 2.0) + nz * (z - e / 2.0) > offset;
           block.push_back(labels ? uint16_t(inside ? 3 : 1)
-                                 : uint16_t(std::clamp(std::lround((inside ? 170 : 60) + 6 * g(rng)), 0L, 255L)));
+                                 : uint16_t(std::clamp(
+                                       std::lround((inside ? 170 : 60) + 6 * g(rng)), 0L, 255L)));
         }
     blocks.push_back(std::move(block));
   }
@@ -52,18 +53,25 @@ void run(benchmark::State& state, bool labels, TwoMeansSolver solver,
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& block = blocks[i++ & 1023];
-    const SplitResult r = labels ? construct_label_split(block, p) : construct_intensity_split(block, p);
+    const SplitResult r =
+        labels ? construct_label_split(block, p) : construct_intensity_split(block, p);
     benchmark::DoNotOptimize(encode_split_plane(r.voxel, p));
   }
   // Voxels represented per second: N³ per split voxel.
-  state.counters["voxels/s"] = benchmark::Counter(
-      double(state.iterations()) * p.block_width * p.block_width * p.block_width,
-      benchmark::Counter::kIsRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(double(state.iterations()) * p.block_width * p.block_width * p.block_width,
+                         benchmark::Counter::kIsRate);
 }
 
-void BM_LabelSplit(benchmark::State& s) { run(s, true, TwoMeansSolver::kLloyd); }
-void BM_IntensityLloyd(benchmark::State& s) { run(s, false, TwoMeansSolver::kLloyd); }
-void BM_IntensityExact(benchmark::State& s) { run(s, false, TwoMeansSolver::kExact); }
+void BM_LabelSplit(benchmark::State& s) {
+  run(s, true, TwoMeansSolver::kLloyd);
+}
+void BM_IntensityLloyd(benchmark::State& s) {
+  run(s, false, TwoMeansSolver::kLloyd);
+}
+void BM_IntensityExact(benchmark::State& s) {
+  run(s, false, TwoMeansSolver::kExact);
+}
 // The paper's rule (SplitChoice::kThreshold), for the cost of the error-fitted default.
 void BM_IntensityLloydThreshold(benchmark::State& s) {
   run(s, false, TwoMeansSolver::kLloyd, SplitChoice::kThreshold);

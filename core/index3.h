@@ -34,7 +34,9 @@ SVX_HOST_DEVICE constexpr Index3 operator+(Index3 a, Index3 b) {
 SVX_HOST_DEVICE constexpr Index3 operator-(Index3 a, Index3 b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
-SVX_HOST_DEVICE constexpr Index3 operator*(Index3 a, int64_t s) { return {a.x * s, a.y * s, a.z * s}; }
+SVX_HOST_DEVICE constexpr Index3 operator*(Index3 a, int64_t s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
 
 // Rounds up: the number of cells of width `width` needed to cover `extent`.
 SVX_HOST_DEVICE constexpr int64_t ceil_div(int64_t extent, int64_t width) {
@@ -56,8 +58,8 @@ struct Box3 {
     return p.x >= lo.x && p.x < hi.x && p.y >= lo.y && p.y < hi.y && p.z >= lo.z && p.z < hi.z;
   }
   constexpr bool contains(const Box3& b) const {
-    return b.lo.x >= lo.x && b.lo.y >= lo.y && b.lo.z >= lo.z && b.hi.x <= hi.x &&
-           b.hi.y <= hi.y && b.hi.z <= hi.z;
+    return b.lo.x >= lo.x && b.lo.y >= lo.y && b.lo.z >= lo.z && b.hi.x <= hi.x && b.hi.y <= hi.y &&
+           b.hi.z <= hi.z;
   }
   friend constexpr bool operator==(const Box3&, const Box3&) = default;
 };

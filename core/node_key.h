@@ -14,12 +14,11 @@ struct NodeKey {
   uint32_t depth = 0;
   uint32_t x = 0, y = 0, z = 0;
 
-  SVX_HOST_DEVICE constexpr NodeKey parent() const {
-    return {depth - 1, x >> 1, y >> 1, z >> 1};
-  }
+  SVX_HOST_DEVICE constexpr NodeKey parent() const { return {depth - 1, x >> 1, y >> 1, z >> 1}; }
   // child index bit 0 = x, bit 1 = y, bit 2 = z
   SVX_HOST_DEVICE constexpr NodeKey child(unsigned index) const {
-    return {depth + 1, 2 * x + (index & 1u), 2 * y + ((index >> 1) & 1u), 2 * z + ((index >> 2) & 1u)};
+    return {depth + 1, 2 * x + (index & 1u), 2 * y + ((index >> 1) & 1u),
+            2 * z + ((index >> 2) & 1u)};
   }
   friend constexpr bool operator==(const NodeKey&, const NodeKey&) = default;
   // Orders by depth, then z, y, x: the order of records in the database.

@@ -1,6 +1,6 @@
 #pragma once
-// What the renderer needs to know about a node without loading its brick (ARCHITECTURE §2): the value
-// range and a 256-bin occupancy mask of the node's whole subtree, so it can skip a node — and
+// What the renderer needs to know about a node without loading its brick (ARCHITECTURE §2): the
+// value range and a 256-bin occupancy mask of the node's whole subtree, so it can skip a node — and
 // everything below it — that the *current* transfer function makes transparent, and whether the
 // subtree is constant (then no brick record is stored and nothing below needs visiting). A
 // coarse node whose own cells lost a thin structure still covers it in its summary.
@@ -16,7 +16,7 @@ struct NodeSummary {
   uint16_t min_value = 0xFFFF;  // over F and B of the node's split voxels inside the volume
   uint16_t max_value = 0;
   uint32_t flags = 0;
-  uint32_t split_count = 0;            // non-uniform split voxels inside the volume
+  uint32_t split_count = 0;             // non-uniform split voxels inside the volume
   std::array<uint64_t, 4> occupancy{};  // bit b: a value with occupancy_bin(v) == b occurs
 
   // 8-bit data: the value itself; 16-bit data: the high byte.

@@ -102,7 +102,8 @@ uint32_t encode_plane_preserving(const Plane& plane, const float* qs, int count)
       const int u = u0 + du, v = v0 + dv;
       if (u < 0 || v < 0 || u >= int(kNormalLevels) || v >= int(kNormalLevels)) continue;
       const Plane n = decode_plane(pack_plane_code(uint32_t(u), uint32_t(v), 0));
-      candidates[n_candidates++] = {uint32_t(u), uint32_t(v), n.nx * p.nx + n.ny * p.ny + n.nz * p.nz};
+      candidates[n_candidates++] = {uint32_t(u), uint32_t(v),
+                                    n.nx * p.nx + n.ny * p.ny + n.nz * p.nz};
     }
   }
   std::stable_sort(candidates.begin(), candidates.begin() + n_candidates,
@@ -126,7 +127,8 @@ uint32_t encode_plane_preserving(const Plane& plane, const float* qs, int count)
     // Nearest offset code to the exact d, then step into the interval; verify by evaluation
     // because the decoded offset is rounded to float.
     const float target = std::clamp(p.d, std::nextafter(lower, 2.0f), upper);
-    const int w_target = int(std::nearbyint(std::clamp(target / kMaxPlaneOffset, -1.0f, 1.0f) * half + half));
+    const int w_target =
+        int(std::nearbyint(std::clamp(target / kMaxPlaneOffset, -1.0f, 1.0f) * half + half));
     for (int step = 0; step <= 4; ++step) {
       for (int sign : {1, -1}) {
         const int w = w_target + sign * step;

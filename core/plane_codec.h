@@ -33,7 +33,9 @@ inline constexpr float kClassificationBound = 0.0031f * 0.8660254f + 0.5f * kOff
 
 namespace detail {
 
-SVX_INLINE float sign_not_zero(float v) { return v >= 0.0f ? 1.0f : -1.0f; }
+SVX_INLINE float sign_not_zero(float v) {
+  return v >= 0.0f ? 1.0f : -1.0f;
+}
 
 SVX_INLINE float dequantise_symmetric(uint32_t code, uint32_t levels) {
   const float half = float(levels - 1) * 0.5f;

@@ -34,8 +34,7 @@ class SplitBrick {
     back_[i] = back;
   }
   SplitVoxel voxel(std::size_t i) const {
-    return {front_[i], back_[i],
-            front_[i] == back_[i] ? Plane{} : decode_plane(plane_codes_[i])};
+    return {front_[i], back_[i], front_[i] == back_[i] ? Plane{} : decode_plane(plane_codes_[i])};
   }
 
   std::vector<uint32_t>& plane_codes() { return plane_codes_; }

@@ -61,10 +61,10 @@ enum class SplitValues : uint8_t {
 };
 
 struct SplitParams {
-  int block_width = 2;                   // N: 2 or 4
-  int overlap = 2;                       // M: 0, 1 or 2
-  double separation_threshold = 10.0;    // intensities: minimum |mean_high − mean_low|
-  int max_iterations = 32;               // Lloyd cap (assignment steps)
+  int block_width = 2;                 // N: 2 or 4
+  int overlap = 2;                     // M: 0, 1 or 2
+  double separation_threshold = 10.0;  // intensities: minimum |mean_high − mean_low|
+  int max_iterations = 32;             // Lloyd cap (assignment steps)
   TwoMeansSolver solver = TwoMeansSolver::kLloyd;
   double min_barycentre_distance = 0.1;  // voxels; closer barycentres → not separable
   // Intensities only (labels always use the rule of the paper and the dominant value).
@@ -74,10 +74,10 @@ struct SplitParams {
   // levels fit the cut and decide by error but keep side medians (inner_side_values), which
   // stay pure at blurred edges (docs/ACCURACY.md measures the alternatives).
   SplitChoice inner_choice = SplitChoice::kError;
-  double split_margin = 0.1;  // kError: required relative error reduction over uniform
-  bool partial_volume = true;  // kError: plane at the (F + B) / 2 crossing, not mid-gap
+  double split_margin = 0.1;    // kError: required relative error reduction over uniform
+  bool partial_volume = true;   // kError: plane at the (F + B) / 2 crossing, not mid-gap
   bool axis_candidates = true;  // kError: the three axes are candidate normals too
-  SplitValues side_values = SplitValues::kMean;  // kError, the leaves
+  SplitValues side_values = SplitValues::kMean;          // kError, the leaves
   SplitValues inner_side_values = SplitValues::kMedian;  // kError, the inner levels
   InnerResample inner_resample = InnerResample::kMean;
 
@@ -87,9 +87,9 @@ struct SplitParams {
 
 // Why a split voxel came out as it did (tests, statistics, accuracy studies).
 enum class SplitOutcome : uint8_t {
-  kConstant = 0,              // every sample has one value
-  kInseparableValues = 1,     // intensities: cluster means closer than the threshold
-  kCoincidentBarycentres = 2, // the two classes are not linearly separable
+  kConstant = 0,               // every sample has one value
+  kInseparableValues = 1,      // intensities: cluster means closer than the threshold
+  kCoincidentBarycentres = 2,  // the two classes are not linearly separable
   kSplit = 3,
   kNotBetter = 4,  // SplitChoice::kError: the fitted split is not better than uniform by the margin
 };

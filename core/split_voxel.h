@@ -13,7 +13,7 @@ namespace svx {
 
 struct Plane {
   float nx = 0.0f, ny = 0.0f, nz = 0.0f;  // unit normal pointing into F (null for uniform)
-  float d = 0.0f;                          // offset: n·q + d = 0 on the plane
+  float d = 0.0f;                         // offset: n·q + d = 0 on the plane
 
   SVX_HOST_DEVICE constexpr float signed_distance(float qx, float qy, float qz) const {
     return nx * qx + ny * qy + nz * qz + d;

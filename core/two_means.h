@@ -17,13 +17,13 @@
 namespace svx {
 
 struct TwoMeans {
-  uint32_t high_from = 0;   // v ≥ high_from → high cluster; both clusters are non-empty
+  uint32_t high_from = 0;  // v ≥ high_from → high cluster; both clusters are non-empty
   double low_mean = 0.0;
   double high_mean = 0.0;
   uint32_t low_count = 0;
   uint32_t high_count = 0;
-  int iterations = 0;       // assignment steps run (Lloyd); 0 for the exact solver
-  bool converged = true;    // false when Lloyd stopped at its cap
+  int iterations = 0;     // assignment steps run (Lloyd); 0 for the exact solver
+  bool converged = true;  // false when Lloyd stopped at its cap
 };
 
 // Requires at least two distinct values (callers handle constant blocks first).
@@ -50,8 +50,12 @@ class ValueHistogram {
   uint32_t count_below(int bin) const { return cum_count_[std::size_t(bin)]; }
   uint64_t sum_below(int bin) const { return cum_sum_[std::size_t(bin)]; }
   int bins() const { return bins_; }
-  uint16_t bin_value(int bin) const { return dense_ ? uint16_t(lo_ + bin) : value_[std::size_t(bin)]; }
-  bool bin_empty(int bin) const { return cum_count_[std::size_t(bin) + 1] == cum_count_[std::size_t(bin)]; }
+  uint16_t bin_value(int bin) const {
+    return dense_ ? uint16_t(lo_ + bin) : value_[std::size_t(bin)];
+  }
+  bool bin_empty(int bin) const {
+    return cum_count_[std::size_t(bin) + 1] == cum_count_[std::size_t(bin)];
+  }
   // The value of rank r (0-based) in ascending order.
   uint16_t value_at_rank(uint32_t rank) const;
 

@@ -18,20 +18,28 @@ enum class VoxelType : uint8_t {
 
 constexpr std::size_t voxel_type_size(VoxelType type) {
   switch (type) {
-    case VoxelType::kU8: return 1;
-    case VoxelType::kU16: return 2;
-    case VoxelType::kI16: return 2;
-    case VoxelType::kF32: return 4;
+    case VoxelType::kU8:
+      return 1;
+    case VoxelType::kU16:
+      return 2;
+    case VoxelType::kI16:
+      return 2;
+    case VoxelType::kF32:
+      return 4;
   }
   return 0;
 }
 
 constexpr std::string_view voxel_type_name(VoxelType type) {
   switch (type) {
-    case VoxelType::kU8: return "u8";
-    case VoxelType::kU16: return "u16";
-    case VoxelType::kI16: return "i16";
-    case VoxelType::kF32: return "f32";
+    case VoxelType::kU8:
+      return "u8";
+    case VoxelType::kU16:
+      return "u16";
+    case VoxelType::kI16:
+      return "i16";
+    case VoxelType::kF32:
+      return "f32";
   }
   return "unknown";
 }

@@ -179,10 +179,10 @@ inline constexpr std::size_t kHeaderDepthCountOffset = 64;      // u8
 inline constexpr std::size_t kHeaderReserved1Offset = 65;       // 7 bytes, 0
 inline constexpr std::size_t kHeaderValueOffsetOffset = 72;     // f64
 inline constexpr std::size_t kHeaderValueScaleOffset = 80;      // f64
-inline constexpr std::size_t kHeaderPayloadSizeV1_0 = 88;  // format 1.0 ends here
-inline constexpr std::size_t kHeaderInnerOverlapOffset = 88;   // u8 M of inner levels (1.1)
-inline constexpr std::size_t kHeaderReserved2Offset = 89;      // 7 bytes, 0
-inline constexpr std::size_t kHeaderPayloadSize = 96;          // format 1.1
+inline constexpr std::size_t kHeaderPayloadSizeV1_0 = 88;       // format 1.0 ends here
+inline constexpr std::size_t kHeaderInnerOverlapOffset = 88;    // u8 M of inner levels (1.1)
+inline constexpr std::size_t kHeaderReserved2Offset = 89;       // 7 bytes, 0
+inline constexpr std::size_t kHeaderPayloadSize = 96;           // format 1.1
 static_assert(kHeaderDimsOffset + 3 * 8 == kHeaderSpacingOffset);
 static_assert(kHeaderSpacingOffset + 3 * 8 == kHeaderSourceTypeOffset);
 static_assert(kHeaderReserved1Offset + 7 == kHeaderValueOffsetOffset);

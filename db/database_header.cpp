@@ -111,7 +111,8 @@ DatabaseHeader decode_header_payload(std::span<const uint8_t> payload) {
   h.value_offset = get_f64(p + kHeaderValueOffsetOffset);
   h.value_scale = get_f64(p + kHeaderValueScaleOffset);
   // Format 1.0 builds used the leaf overlap at every level.
-  h.inner_overlap = h.format_minor >= format_minor(kFormatV1_1) ? p[kHeaderInnerOverlapOffset] : h.overlap;
+  h.inner_overlap =
+      h.format_minor >= format_minor(kFormatV1_1) ? p[kHeaderInnerOverlapOffset] : h.overlap;
   return h;
 }
 

@@ -33,11 +33,11 @@ struct DatabaseHeader {
   ValueKind value_kind = ValueKind::kIntensity;
   uint8_t value_bits = 8;  // 8 or 16: width of F and B (split) or of grid values
   Reconstruction reconstruction = Reconstruction::kSplit;
-  uint8_t block_width = 2;  // N: samples per split voxel edge (1 for grid pyramids)
-  uint8_t overlap = 2;      // M: overlap layers used in construction at the leaves
+  uint8_t block_width = 2;    // N: samples per split voxel edge (1 for grid pyramids)
+  uint8_t overlap = 2;        // M: overlap layers used in construction at the leaves
   uint8_t inner_overlap = 0;  // M of inner levels (format 1.1; a 1.0 file used `overlap`)
-  uint16_t brick_size = 32;  // S (split) or G (grid): cells per brick edge
-  uint8_t depth_count = 1;   // octree levels; depth 0 = root, depth_count−1 = leaves
+  uint16_t brick_size = 32;   // S (split) or G (grid): cells per brick edge
+  uint8_t depth_count = 1;    // octree levels; depth 0 = root, depth_count−1 = leaves
   // sample value v stands for source value value_offset + value_scale · v (i16 and f32 inputs),
   // except for signed labels (below)
   double value_offset = 0.0;
@@ -47,8 +47,7 @@ struct DatabaseHeader {
   // (label −1 is sample 65535) and value_offset is 0. Format 1.0/1.1 files offset i16 labels
   // by 32768 like intensities (value_offset −32768), which source_value() also undoes.
   bool signed_labels() const {
-    return value_kind == ValueKind::kLabel && source_type == VoxelType::kI16 &&
-           value_offset == 0.0;
+    return value_kind == ValueKind::kLabel && source_type == VoxelType::kI16 && value_offset == 0.0;
   }
   // The source value (the input's label or intensity) that sample value v stands for.
   double source_value(uint16_t v) const {

@@ -140,9 +140,9 @@ void DatabaseWriter::put_split_brick(const NodeKey& key, const SplitBrick& brick
   impl_->check_key(key, RecordType::kBrick);
   impl_->check_reconstruction(true, key);
   impl_->check_brick_size(brick.size(), key);
-  const auto record =
-      with_record_context(impl_->path.string(), describe_record(RecordType::kBrick, key),
-                          [&] { return encode_split_brick_record(brick, impl_->header.value_bits); });
+  const auto record = with_record_context(
+      impl_->path.string(), describe_record(RecordType::kBrick, key),
+      [&] { return encode_split_brick_record(brick, impl_->header.value_bits); });
   impl_->open_db().put(encode_node_key(kBrickTag, key), record);
 }
 
@@ -150,9 +150,9 @@ void DatabaseWriter::put_grid_brick(const NodeKey& key, const GridBrick& brick) 
   impl_->check_key(key, RecordType::kBrick);
   impl_->check_reconstruction(false, key);
   impl_->check_brick_size(brick.size(), key);
-  const auto record =
-      with_record_context(impl_->path.string(), describe_record(RecordType::kBrick, key),
-                          [&] { return encode_grid_brick_record(brick, impl_->header.value_bits); });
+  const auto record = with_record_context(
+      impl_->path.string(), describe_record(RecordType::kBrick, key),
+      [&] { return encode_grid_brick_record(brick, impl_->header.value_bits); });
   impl_->open_db().put(encode_node_key(kBrickTag, key), record);
 }
 
@@ -169,11 +169,12 @@ void DatabaseWriter::put_record(const NodeKey& key, RecordKind kind,
   // summaries must have: a damaged checkpoint never lands (the CRC covers every stored byte).
   with_record_context(impl_->path.string(), describe_record(type, key), [&] {
     const DatabaseHeader& h = impl_->header;
-    const RecordHeader rh = check_record(record, kind == RecordKind::kNode ? kNodeMagic : kBrickMagic);
-    const std::size_t expected =
-        kind == RecordKind::kNode ? kNodePayloadSize
-        : h.reconstruction == Reconstruction::kSplit ? split_brick_payload_size(h.brick_size, h.value_bits)
-                                                     : grid_brick_payload_size(h.brick_size, h.value_bits);
+    const RecordHeader rh =
+        check_record(record, kind == RecordKind::kNode ? kNodeMagic : kBrickMagic);
+    const std::size_t expected = kind == RecordKind::kNode ? kNodePayloadSize
+                                 : h.reconstruction == Reconstruction::kSplit
+                                     ? split_brick_payload_size(h.brick_size, h.value_bits)
+                                     : grid_brick_payload_size(h.brick_size, h.value_bits);
     if (rh.raw_size != expected) {
       throw FormatError(fmt::format("payload of {} bytes, expected {}", rh.raw_size, expected));
     }

@@ -23,7 +23,8 @@ std::vector<uint8_t> encode_node_record(const NodeSummary& summary) {
   return encode_record(kNodeMagic, encode_node_payload(summary), Compression::kNever);
 }
 
-SplitBrick decode_split_brick_record(std::span<const uint8_t> record, const DatabaseHeader& header) {
+SplitBrick decode_split_brick_record(std::span<const uint8_t> record,
+                                     const DatabaseHeader& header) {
   return read_split_brick_record(record, header);
 }
 

@@ -163,9 +163,9 @@ RecordHeader check_record(std::span<const uint8_t> record, const Magic& expected
       // LZO1X encodes at most 255 bytes of a run per byte of input: a larger raw size is a
       // damaged header, refused before it becomes an allocation (found by fuzz/fuzz_record).
       if (header.raw_size / 256 > header.stored_size + 4) {
-        throw FormatError(fmt::format(
-            "LZO record with raw size {} cannot come from {} stored bytes", header.raw_size,
-            header.stored_size));
+        throw FormatError(
+            fmt::format("LZO record with raw size {} cannot come from {} stored bytes",
+                        header.raw_size, header.stored_size));
       }
       return header;
   }

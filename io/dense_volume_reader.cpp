@@ -47,9 +47,9 @@ DenseVolumeReader::DenseVolumeReader(VolumeInfo info, std::shared_ptr<const Byte
   // Every format reader has checked its header already; this is the last line of defence, for
   // the sizes together: no box read may reach past what the source can hold.
   const uint64_t bytes = checked_volume_bytes(info_.path, info_.dims, info_.type);
-  check_bytes_available(source_->path(), data_offset_, bytes, source_->max_size(),
-                        info_.compressed ? "the compressed data can expand to at most"
-                                         : "file has");
+  check_bytes_available(
+      source_->path(), data_offset_, bytes, source_->max_size(),
+      info_.compressed ? "the compressed data can expand to at most" : "file has");
 }
 
 void DenseVolumeReader::verify() const {

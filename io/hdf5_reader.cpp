@@ -202,17 +202,17 @@ class Hdf5Reader final : public VolumeReader {
       // fuzz/fuzz_hdf5: a heap overflow in H5Dread), so the size is checked here.
       if (stored < data_bytes) {
         throw InputError(describe(
-            where, fmt::format("the compact dataset stores {} bytes, expected {}", stored,
-                               data_bytes)));
+            where,
+            fmt::format("the compact dataset stores {} bytes, expected {}", stored, data_bytes)));
       }
     } else if (layout == H5D_CHUNKED) {
       if (stored == 0) {
         throw InputError(describe(where, "the chunked dataset stores no data (no chunk written)"));
       }
       if (stored > file_size) {
-        throw InputError(describe(
-            where, fmt::format("the dataset claims {} stored bytes in a file of {} bytes", stored,
-                               file_size)));
+        throw InputError(
+            describe(where, fmt::format("the dataset claims {} stored bytes in a file of {} bytes",
+                                        stored, file_size)));
       }
       if (!info_.compressed && stored < data_bytes) {
         throw InputError(describe(

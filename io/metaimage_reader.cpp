@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "core/error.h"
-#include "io/volume_limits.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
 #include "io/header_text.h"
 #include "io/inflate_index.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {

@@ -130,19 +130,18 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
     throw InputError(describe_at(
         path, 72, fmt::format("bitpix {} does not match datatype {}", h.bitpix, h.datatype)));
   }
-  const uint64_t data_bytes = checked_volume_bytes(describe_at(path, 40, "dim"), info.dims,
-                                                   info.type);
+  const uint64_t data_bytes =
+      checked_volume_bytes(describe_at(path, 40, "dim"), info.dims, info.type);
   info.byte_order = h.byte_order;
-  info.spacing = checked_spacing(
-      path, "pixdim",
-      {static_cast<double>(h.pixdim[1]), static_cast<double>(h.pixdim[2]),
-       static_cast<double>(h.pixdim[3])},
-      info.warnings);
+  info.spacing =
+      checked_spacing(path, "pixdim",
+                      {static_cast<double>(h.pixdim[1]), static_cast<double>(h.pixdim[2]),
+                       static_cast<double>(h.pixdim[3])},
+                      info.warnings);
   if (!std::isfinite(h.scl_slope) || !std::isfinite(h.scl_inter)) {
-    throw InputError(describe_at(
-        path, 112,
-        fmt::format("scl_slope {} / scl_inter {}: expected finite numbers", h.scl_slope,
-                    h.scl_inter)));
+    throw InputError(describe_at(path, 112,
+                                 fmt::format("scl_slope {} / scl_inter {}: expected finite numbers",
+                                             h.scl_slope, h.scl_inter)));
   }
   info.compressed = gz;
 

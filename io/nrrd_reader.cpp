@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "core/error.h"
-#include "io/volume_limits.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
 #include "io/header_text.h"
 #include "io/inflate_index.h"
+#include "io/volume_limits.h"
 
 namespace svx {
 namespace {
@@ -186,8 +186,8 @@ std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
   info.type = parse_type(required("type"), path);
   const auto sizes = parse_ints(required("sizes"), 3, path, "sizes");
   info.dims = {sizes[0], sizes[1], sizes[2]};
-  const uint64_t data_bytes = checked_volume_bytes(describe(path, "field 'sizes'"), info.dims,
-                                                   info.type);
+  const uint64_t data_bytes =
+      checked_volume_bytes(describe(path, "field 'sizes'"), info.dims, info.type);
 
   const std::string encoding = lower(required("encoding"));
   bool gzip = false;

@@ -32,9 +32,8 @@ std::array<T, 3> toml_triple(const std::string& sidecar, const toml::table& tabl
   for (std::size_t i = 0; i < 3; ++i) {
     // Integers from integer nodes only: toml++ converts a float node to an integer without a
     // range check (undefined behaviour for 1e300, found by fuzz/fuzz_raw).
-    const std::optional<T> v = std::is_integral_v<T> && !(*arr)[i].is_integer()
-                                   ? std::nullopt
-                                   : (*arr)[i].value<T>();
+    const std::optional<T> v =
+        std::is_integral_v<T> && !(*arr)[i].is_integer() ? std::nullopt : (*arr)[i].value<T>();
     if (!v) {
       throw InputError(
           describe(sidecar, fmt::format("'{}' element {} is not a {}", key, i,
@@ -89,9 +88,8 @@ RawLayout read_sidecar(const std::string& sidecar) {
     }
   }
   if (table.contains("header_bytes")) {
-    const std::optional<int64_t> h = table["header_bytes"].is_integer()
-                                         ? table["header_bytes"].value<int64_t>()
-                                         : std::nullopt;
+    const std::optional<int64_t> h =
+        table["header_bytes"].is_integer() ? table["header_bytes"].value<int64_t>() : std::nullopt;
     if (!h || *h < 0) {
       throw InputError(describe(sidecar, "header_bytes must be a non-negative integer"));
     }
@@ -141,8 +139,8 @@ std::unique_ptr<VolumeReader> open_raw_volume(const std::string& path,
 
   auto source = std::make_shared<FileByteSource>(path);
   if (layout.header_bytes > ~uint64_t{0} - data_bytes) {
-    throw InputError(describe(path, fmt::format("header_bytes {} is beyond any file size",
-                                                layout.header_bytes)));
+    throw InputError(describe(
+        path, fmt::format("header_bytes {} is beyond any file size", layout.header_bytes)));
   }
   const uint64_t expected = layout.header_bytes + data_bytes;
   if (source->size() != expected) {

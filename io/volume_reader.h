@@ -66,9 +66,9 @@ struct VolumeOpenOptions {
   std::optional<Index3> dims;
   std::optional<VoxelType> type;
   ByteOrder byte_order = ByteOrder::kLittle;
-  uint64_t header_bytes = 0;              // raw: bytes to skip before the data
+  uint64_t header_bytes = 0;  // raw: bytes to skip before the data
   std::optional<std::array<double, 3>> spacing;
-  std::string hdf5_dataset;               // HDF5: path inside the file (or "file.h5:/path")
+  std::string hdf5_dataset;  // HDF5: path inside the file (or "file.h5:/path")
 };
 
 // Chooses by extension: .raw/.bin/.dat (raw, dims/type from options or "<file>.toml" sidecar),

@@ -20,20 +20,23 @@ BuildPlan::BuildPlan(const PlanInputs& inputs)
   constexpr int64_t kMaxEdge = int64_t(1) << 31;
   for (int64_t e : {inputs.dims.x, inputs.dims.y, inputs.dims.z}) {
     if (e < 1 || e >= kMaxEdge) {
-      throw InputError(fmt::format("volume {}×{}×{}: every dimension must lie in 1..{} (svx's "
-                                   "31-bit limit on voxel coordinates)",
-                                   inputs.dims.x, inputs.dims.y, inputs.dims.z, kMaxEdge - 1));
+      throw InputError(
+          fmt::format("volume {}×{}×{}: every dimension must lie in 1..{} (svx's "
+                      "31-bit limit on voxel coordinates)",
+                      inputs.dims.x, inputs.dims.y, inputs.dims.z, kMaxEdge - 1));
     }
   }
   if (double(inputs.dims.x) * double(inputs.dims.y) * double(inputs.dims.z) > 9.2e18) {
     throw InputError(fmt::format("volume {}×{}×{}: more than 2^63 voxels, the plan's limit",
                                  inputs.dims.x, inputs.dims.y, inputs.dims.z));
   }
-  halo_cells_ = inputs.inner_overlap == 0 ? 0 : ceil_div(2 * inputs.inner_overlap, inputs.block_width);
+  halo_cells_ =
+      inputs.inner_overlap == 0 ? 0 : ceil_div(2 * inputs.inner_overlap, inputs.block_width);
 
   // Widest tile (in nodes) whose every unit fits the limit.
   int64_t widest = 1;
-  for (int d = 0; d <= layout_.leaf_depth(); ++d) widest = std::max(widest, layout_.node_counts(d).x);
+  for (int d = 0; d <= layout_.leaf_depth(); ++d)
+    widest = std::max(widest, layout_.node_counts(d).x);
   tile_width_ = widest;
   if (inputs.memory_limit > 0) {
     auto fits = [&](int64_t tile) {
@@ -88,7 +91,7 @@ uint64_t BuildPlan::unit_memory(int depth, int64_t tile) const {
   const bool leaf = depth == layout_.leaf_depth();
   const uint64_t n = uint64_t(inputs_.block_width);
   const uint64_t m = uint64_t(leaf ? inputs_.overlap : inputs_.inner_overlap);
-  const uint64_t span = s * n;                      // grid samples per node edge
+  const uint64_t span = s * n;                                   // grid samples per node edge
   const uint64_t cell_bytes = inputs_.block_width == 1 ? 2 : 8;  // decoded value / split voxel
   const uint64_t brick_bytes = s * s * s * cell_bytes;
   const uint64_t built = uint64_t(tile) * brick_bytes * 2;  // decoded + encoded record
@@ -98,8 +101,8 @@ uint64_t BuildPlan::unit_memory(int depth, int64_t tile) const {
     const uint64_t box = (uint64_t(tile) * span + 2 * m) * (span + 2 * m) * (span + 2 * m);
     // Plus the input of two rows read as one box (pipeline/box_cache_reader.h).
     const uint64_t pair = (uint64_t(tile) * span + 2 * m) * (2 * span + 2 * m) * (span + 2 * m);
-    return box * (2 + uint64_t(inputs_.value_bytes)) + pair * uint64_t(inputs_.value_bytes) + built +
-           kThreads * samples_per_thread;
+    return box * (2 + uint64_t(inputs_.value_bytes)) + pair * uint64_t(inputs_.value_bytes) +
+           built + kThreads * samples_per_thread;
   }
   // Child window: (2·tile + 2) × 4 × 4 child bricks around the unit, decoded.
   const uint64_t window = (2 * uint64_t(tile) + 2) * 4 * 4 * brick_bytes;

@@ -36,11 +36,11 @@ std::string to_string(const WorkUnit& unit);
 
 struct PlanInputs {
   Index3 dims;
-  int block_width = 2;   // N (1 for the grid baselines)
-  int overlap = 2;       // M of the leaves (0 for the grid baselines)
-  int inner_overlap = 0;  // M of inner levels (0 for the grid baselines)
-  int brick_size = 32;   // S (G for the grid baselines)
-  int value_bytes = 1;   // source voxel size, for the input buffer
+  int block_width = 2;        // N (1 for the grid baselines)
+  int overlap = 2;            // M of the leaves (0 for the grid baselines)
+  int inner_overlap = 0;      // M of inner levels (0 for the grid baselines)
+  int brick_size = 32;        // S (G for the grid baselines)
+  int value_bytes = 1;        // source voxel size, for the input buffer
   uint64_t memory_limit = 0;  // bytes per rank for unit buffers; 0 = no limit (whole rows)
 };
 

@@ -23,14 +23,16 @@ BlockRanges block_ranges(const BrickSamples& samples, int s, int n, int e) {
   std::vector<uint16_t> xlo(std::size_t(edge) * edge * s), xhi(xlo.size());
   for (int z = 0; z < edge; ++z) {
     for (int y = 0; y < edge; ++y) {
-      const uint16_t* row = &samples.values[std::size_t(edge) * (std::size_t(y) + std::size_t(edge) * z)];
+      const uint16_t* row =
+          &samples.values[std::size_t(edge) * (std::size_t(y) + std::size_t(edge) * z)];
       for (int cx = 0; cx < s; ++cx) {
         uint16_t mn = row[cx * n], mx = mn;
         for (int i = 1; i < e; ++i) {
           mn = std::min(mn, row[cx * n + i]);
           mx = std::max(mx, row[cx * n + i]);
         }
-        const std::size_t o = std::size_t(cx) + std::size_t(s) * (std::size_t(y) + std::size_t(edge) * z);
+        const std::size_t o =
+            std::size_t(cx) + std::size_t(s) * (std::size_t(y) + std::size_t(edge) * z);
         xlo[o] = mn;
         xhi[o] = mx;
       }
@@ -41,20 +43,23 @@ BlockRanges block_ranges(const BrickSamples& samples, int s, int n, int e) {
   for (int z = 0; z < edge; ++z) {
     for (int cy = 0; cy < s; ++cy) {
       for (int cx = 0; cx < s; ++cx) {
-        std::size_t i = std::size_t(cx) + std::size_t(s) * (std::size_t(cy * n) + std::size_t(edge) * z);
+        std::size_t i =
+            std::size_t(cx) + std::size_t(s) * (std::size_t(cy * n) + std::size_t(edge) * z);
         uint16_t mn = xlo[i], mx = xhi[i];
         for (int k = 1; k < e; ++k) {
           i += std::size_t(s);
           mn = std::min(mn, xlo[i]);
           mx = std::max(mx, xhi[i]);
         }
-        const std::size_t o = std::size_t(cx) + std::size_t(s) * (std::size_t(cy) + std::size_t(s) * z);
+        const std::size_t o =
+            std::size_t(cx) + std::size_t(s) * (std::size_t(cy) + std::size_t(s) * z);
         ylo[o] = mn;
         yhi[o] = mx;
       }
     }
   }
-  BlockRanges r{std::vector<uint16_t>(std::size_t(s) * s * s), std::vector<uint16_t>(std::size_t(s) * s * s)};
+  BlockRanges r{std::vector<uint16_t>(std::size_t(s) * s * s),
+                std::vector<uint16_t>(std::size_t(s) * s * s)};
   const std::size_t slice = std::size_t(s) * s;
   for (int cz = 0; cz < s; ++cz) {
     for (std::size_t c = 0; c < slice; ++c) {

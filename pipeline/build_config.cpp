@@ -21,7 +21,8 @@ void BuildConfig::validate() const {
     fail(fmt::format("brick_size = {}: expected 2..256", brick_size));
   }
   if (!(split.separation_threshold >= 0.0)) {
-    fail(fmt::format("separation_threshold = {}: expected a number ≥ 0", split.separation_threshold));
+    fail(fmt::format("separation_threshold = {}: expected a number ≥ 0",
+                     split.separation_threshold));
   }
   if (split.max_iterations < 1) {
     fail(fmt::format("max_iterations = {}: expected ≥ 1", split.max_iterations));
@@ -29,7 +30,8 @@ void BuildConfig::validate() const {
   if (!(split.min_barycentre_distance >= 0.0)) {
     fail(fmt::format("min_barycentre_distance = {}: expected ≥ 0", split.min_barycentre_distance));
   }
-  if (f32_bits != 8 && f32_bits != 16) fail(fmt::format("f32_bits = {}: expected 8 or 16", f32_bits));
+  if (f32_bits != 8 && f32_bits != 16)
+    fail(fmt::format("f32_bits = {}: expected 8 or 16", f32_bits));
   if (f32_range && !(f32_range->first < f32_range->second)) {
     fail(fmt::format("f32_range = [{}, {}]: expected low < high", f32_range->first,
                      f32_range->second));

@@ -1,7 +1,6 @@
 #include "pipeline/build_job.h"
 
 #include <fmt/format.h>
-
 #include <toml++/toml.h>
 
 #include "core/error.h"
@@ -53,7 +52,8 @@ BuildJob load_build_job(const std::filesystem::path& path) {
   }
   BuildJob job;
   if (const toml::node* input = root.get("input"); input != nullptr && !input->is_table()) {
-    job.input = required<std::string>(path, *input, "input", "a file path string or an [input] table");
+    job.input =
+        required<std::string>(path, *input, "input", "a file path string or an [input] table");
   }
   std::string output;
   optional_value(path, root, "output", "a file path string", output);
@@ -71,7 +71,8 @@ BuildJob load_build_job(const std::filesystem::path& path) {
         job.value_kind_given = true;
       }
     }
-    int64_t n = p.block_width, m = p.overlap, mi = c.inner_overlap, s = c.brick_size, it = p.max_iterations;
+    int64_t n = p.block_width, m = p.overlap, mi = c.inner_overlap, s = c.brick_size,
+            it = p.max_iterations;
     optional_value(path, *b, "block_width", "an integer", n);
     optional_value(path, *b, "overlap", "an integer", m);
     optional_value(path, *b, "inner_overlap", "an integer", mi);
@@ -87,7 +88,8 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     optional_value(path, *b, "solver", "\"lloyd\" or \"exact\"", solver);
     optional_value(path, *b, "memory_limit", "a size string such as \"2G\"", job.memory_limit);
     std::string reconstruction;
-    optional_value(path, *b, "reconstruction", "\"split\", \"nearest\" or \"linear\"", reconstruction);
+    optional_value(path, *b, "reconstruction", "\"split\", \"nearest\" or \"linear\"",
+                   reconstruction);
     if (!reconstruction.empty())
       c.reconstruction = parse_reconstruction(
           reconstruction, where(path, *b->get("reconstruction")) + ": 'reconstruction' =");
@@ -125,8 +127,9 @@ BuildJob load_build_job(const std::filesystem::path& path) {
       if (a == nullptr || a->size() != 2) {
         throw InputError(fmt::format("{}: 'f32_range' must be [low, high]", where(path, *r)));
       }
-      job.config.f32_range = std::pair{float(required<double>(path, *a->get(0), "f32_range", "a number")),
-                                       float(required<double>(path, *a->get(1), "f32_range", "a number"))};
+      job.config.f32_range =
+          std::pair{float(required<double>(path, *a->get(0), "f32_range", "a number")),
+                    float(required<double>(path, *a->get(1), "f32_range", "a number"))};
     }
     optional_value(path, *in, "f32_bits", "8 or 16", bits);
     job.config.f32_bits = int(bits);

@@ -4,9 +4,10 @@
 //
 //   input = "data/bonsai.nii.gz"       # any format io/volume_reader.h opens
 //   output = "out/bonsai.svxdb"
-//   [build]  kind = "label" | "intensity" | "auto" (default: guessed), reconstruction = "split" | "nearest" | "linear", block_width, overlap,
-//            inner_overlap, brick_size, separation_threshold, max_iterations, solver = "lloyd" | "exact",
-//            min_barycentre_distance, memory_limit = "2G" (per rank)
+//   [build]  kind = "label" | "intensity" | "auto" (default: guessed), reconstruction = "split" |
+//   "nearest" | "linear", block_width, overlap,
+//            inner_overlap, brick_size, separation_threshold, max_iterations, solver = "lloyd" |
+//            "exact", min_barycentre_distance, memory_limit = "2G" (per rank)
 //
 // An input that needs more than its name (a raw file without a sidecar, an HDF5 dataset, an
 // f32 range) is an [input] table instead of the `input` string (TOML allows one or the other):

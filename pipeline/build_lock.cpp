@@ -110,8 +110,7 @@ BuildLock::BuildLock(std::filesystem::path lock_path) : path_(std::move(lock_pat
     const std::string text = lock_holder_text() + "\n";
     int err = ::ftruncate(fd_, 0) == 0 ? 0 : errno;
     if (err == 0)
-      err = write_all_at(
-          fd_, {reinterpret_cast<const uint8_t*>(text.data()), text.size()}, 0);
+      err = write_all_at(fd_, {reinterpret_cast<const uint8_t*>(text.data()), text.size()}, 0);
     if (err != 0) {
       ::close(fd_);
       fd_ = -1;

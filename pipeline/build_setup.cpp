@@ -2,16 +2,16 @@
 
 #include <sys/stat.h>
 
+#include "core/error.h"
 #include "io/value_mapping.h"
 #include "pipeline/unit_file.h"
-
-#include "core/error.h"
 
 namespace svx {
 
 DatabaseHeader make_database_header(const VolumeInfo& info, const BuildConfig& config) {
   config.validate();
-  const ValueMapping mapping = ValueMapping::for_kind(info.type, config.value_kind, config.f32_range, config.f32_bits);
+  const ValueMapping mapping =
+      ValueMapping::for_kind(info.type, config.value_kind, config.f32_range, config.f32_bits);
   const PlanInputs p = make_plan_inputs(info, config, 0);
   const OctreeLayout layout(info.dims, p.block_width, p.brick_size);
   DatabaseHeader h;
@@ -58,7 +58,8 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
   auto file_stamp = [](const std::string& path) {
     struct stat st {};
     const bool have = ::stat(path.c_str(), &st) == 0;
-    return std::pair<int64_t, int64_t>{have ? int64_t(st.st_size) : -1, have ? int64_t(st.st_mtime) : -1};
+    return std::pair<int64_t, int64_t>{have ? int64_t(st.st_size) : -1,
+                                       have ? int64_t(st.st_mtime) : -1};
   };
   const auto [input_bytes, input_mtime] = file_stamp(info.path);
   nlohmann::json data_files = nlohmann::json::array();
@@ -91,8 +92,9 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
       {"inner_side_values", s.inner_side_values == SplitValues::kMedian ? "median" : "mean"},
       {"partial_volume", s.partial_volume},
       {"inner_resample", s.inner_resample == InnerResample::kMean ? "mean" : "dominant"},
-      {"f32_range", config.f32_range ? nlohmann::json{config.f32_range->first, config.f32_range->second}
-                                     : nlohmann::json()},
+      {"f32_range", config.f32_range
+                        ? nlohmann::json{config.f32_range->first, config.f32_range->second}
+                        : nlohmann::json()},
       {"f32_bits", config.f32_bits},
       {"tile_width", plan.tile_width()},
       // Checkpoints of another unit file version (and, with version 2, i16 labels' sample

@@ -21,7 +21,8 @@ void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
   for (std::size_t i = 0; i < file.records.size(); ++i) {
     const UnitRecord& rec = file.records[i];
     if (rec.kind != RecordKind::kNode) continue;
-    if (int64_t(rec.key.x) < x_lo || int64_t(rec.key.x) > x_hi || nodes_.contains(rec.key)) continue;
+    if (int64_t(rec.key.x) < x_lo || int64_t(rec.key.x) > x_hi || nodes_.contains(rec.key))
+      continue;
     Node n;
     const bool has_brick = i > 0 && file.records[i - 1].kind == RecordKind::kBrick &&
                            file.records[i - 1].key == rec.key;
@@ -29,9 +30,11 @@ void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
     if (!has_brick) {
       n.constant = n.summary.min_value;
     } else if (header_.reconstruction == Reconstruction::kSplit) {
-      n.split = std::make_shared<const SplitBrick>(decode_split_brick_record(file.records[i - 1].bytes, header_));
+      n.split = std::make_shared<const SplitBrick>(
+          decode_split_brick_record(file.records[i - 1].bytes, header_));
     } else {
-      n.grid = std::make_shared<const GridBrick>(decode_grid_brick_record(file.records[i - 1].bytes, header_));
+      n.grid = std::make_shared<const GridBrick>(
+          decode_grid_brick_record(file.records[i - 1].bytes, header_));
     }
     nodes_.emplace(rec.key, std::move(n));
   }
@@ -58,7 +61,8 @@ void ChildLevel::prepare_for(const WorkUnit& parent) {
       for (int64_t x0 = (x_lo / tile) * tile; x0 <= x_hi; x0 += tile) {
         bool complete = true;
         for (int64_t x = std::max(x0, x_lo); x <= std::min(x_hi, x0 + tile - 1); ++x) {
-          complete &= nodes_.contains(NodeKey{uint32_t(depth_), uint32_t(x), uint32_t(y), uint32_t(z)});
+          complete &=
+              nodes_.contains(NodeKey{uint32_t(depth_), uint32_t(x), uint32_t(y), uint32_t(z)});
         }
         if (complete) continue;
         load_unit(WorkUnit{depth_, z, y, x0, std::min(n.x, x0 + tile)}, x_lo, x_hi);
@@ -102,8 +106,8 @@ void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, 
   auto axis_table = [&](uint32_t node, int64_t cells) {
     std::vector<AxisSample> t(std::size_t(e), AxisSample{0, 0.0f, 0.0f});
     for (int i = 0; i < e; ++i) {
-      const int64_t g = std::clamp<int64_t>(int64_t(node) * span - params.overlap + i, 0,
-                                            cells * per_cell - 1);
+      const int64_t g =
+          std::clamp<int64_t>(int64_t(node) * span - params.overlap + i, 0, cells * per_cell - 1);
       const float lo = -0.5f + float(g % per_cell) / float(per_cell);
       t[std::size_t(i)] = {g / per_cell, lo, lo + 1.0f / float(per_cell)};
     }
@@ -125,7 +129,8 @@ void fill_inner_samples(const ChildLevel& children, const OctreeLayout& layout, 
         if (ax.cell != cached_cell) {
           cached_cell = ax.cell;
           const ChildLevel::Node& n = children.node(ax.cell, ay.cell, az.cell);
-          v = n.split ? n.split->voxel(n.split->index(int(ax.cell % s), int(ay.cell % s), int(az.cell % s)))
+          v = n.split ? n.split->voxel(
+                            n.split->index(int(ax.cell % s), int(ay.cell % s), int(az.cell % s)))
                       : SplitVoxel::uniform(n.constant);
         }
         const float lo[3] = {ax.lo, ay.lo, az.lo}, hi[3] = {ax.hi, ay.hi, az.hi};

@@ -11,7 +11,8 @@
 
 namespace svx {
 
-inline uint16_t reduce_children(const uint16_t* values, int count, Reconstruction rule, ValueKind kind) {
+inline uint16_t reduce_children(const uint16_t* values, int count, Reconstruction rule,
+                                ValueKind kind) {
   if (rule == Reconstruction::kLinear) {
     uint32_t sum = 0;
     for (int i = 0; i < count; ++i) sum += values[i];

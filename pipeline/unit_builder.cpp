@@ -15,7 +15,9 @@
 namespace svx {
 namespace {
 
-bool is_split(const BuildContext& c) { return c.header.reconstruction == Reconstruction::kSplit; }
+bool is_split(const BuildContext& c) {
+  return c.header.reconstruction == Reconstruction::kSplit;
+}
 
 // One node's finished records.
 struct BuiltNode {
@@ -46,12 +48,15 @@ BuiltNode finish(const BuildContext& c, const NodeKey& key, const Brick& brick,
     const Index3 cells = layout.cell_counts(children->depth());
     for (unsigned k = 0; k < 8; ++k) {
       const NodeKey child = key.child(k);
-      if (int64_t(child.x) * s >= cells.x || int64_t(child.y) * s >= cells.y || int64_t(child.z) * s >= cells.z) {
+      if (int64_t(child.x) * s >= cells.x || int64_t(child.y) * s >= cells.y ||
+          int64_t(child.z) * s >= cells.z) {
         continue;  // outside the volume
       }
-      node.summary.cover(children->node(int64_t(child.x) * s, int64_t(child.y) * s, int64_t(child.z) * s).summary);
+      node.summary.cover(
+          children->node(int64_t(child.x) * s, int64_t(child.y) * s, int64_t(child.z) * s).summary);
     }
-    if (node.summary.min_value != node.summary.max_value) node.summary.flags &= ~NodeSummary::kConstant;
+    if (node.summary.min_value != node.summary.max_value)
+      node.summary.flags &= ~NodeSummary::kConstant;
   }
   if (!node.summary.is_constant()) {
     if constexpr (std::is_same_v<Brick, SplitBrick>) {
@@ -67,7 +72,8 @@ UnitFile assemble(const WorkUnit& unit, std::vector<BuiltNode>& nodes) {
   UnitFile file;
   file.unit = unit;
   for (BuiltNode& n : nodes) {
-    if (!n.brick_record.empty()) file.records.push_back({n.key, RecordKind::kBrick, std::move(n.brick_record)});
+    if (!n.brick_record.empty())
+      file.records.push_back({n.key, RecordKind::kBrick, std::move(n.brick_record)});
     file.records.push_back({n.key, RecordKind::kNode, encode_node_record(n.summary)});
   }
   return file;
@@ -131,7 +137,8 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
     zs.resize(std::size_t(edge));
     for (int i = 0; i < edge; ++i) {
       xs[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.x + i, 0, dims.x - 1) - box.lo.x);
-      ys[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.y + i, 0, dims.y - 1) - box.lo.y) * std::size_t(extent.x);
+      ys[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.y + i, 0, dims.y - 1) - box.lo.y) *
+                           std::size_t(extent.x);
       zs[std::size_t(i)] = std::size_t(std::clamp<int64_t>(start.z + i, 0, dims.z - 1) - box.lo.z) *
                            std::size_t(extent.x) * std::size_t(extent.y);
     }
@@ -177,8 +184,10 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
                              Box3{{0, 0, 0}, dims});
   for (int64_t z = own.lo.z; z < own.hi.z; ++z) {
     for (int64_t y = own.lo.y; y < own.hi.y; ++y) {
-      const uint16_t* row = samples.data() + std::size_t(own.lo.x - box.lo.x) +
-                            std::size_t(extent.x) * (std::size_t(y - box.lo.y) + std::size_t(extent.y) * std::size_t(z - box.lo.z));
+      const uint16_t* row =
+          samples.data() + std::size_t(own.lo.x - box.lo.x) +
+          std::size_t(extent.x) *
+              (std::size_t(y - box.lo.y) + std::size_t(extent.y) * std::size_t(z - box.lo.z));
       for (int64_t x = 0; x < own.hi.x - own.lo.x; ++x) ++out.histogram[row[x] >> shift];
     }
   }
@@ -188,9 +197,10 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
     counts.assign(std::size_t(1) << c.header.value_bits, 0);
     for (int64_t z = own.lo.z; z < own.hi.z; ++z) {
       for (int64_t y = own.lo.y; y < own.hi.y; ++y) {
-        const uint16_t* row = samples.data() + std::size_t(own.lo.x - box.lo.x) +
-                              std::size_t(extent.x) * (std::size_t(y - box.lo.y) +
-                                                       std::size_t(extent.y) * std::size_t(z - box.lo.z));
+        const uint16_t* row =
+            samples.data() + std::size_t(own.lo.x - box.lo.x) +
+            std::size_t(extent.x) *
+                (std::size_t(y - box.lo.y) + std::size_t(extent.y) * std::size_t(z - box.lo.z));
         for (int64_t x = 0; x < own.hi.x - own.lo.x; ++x) ++counts[row[x]];
       }
     }
@@ -223,7 +233,9 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
       auto child_value = [&](int64_t cx, int64_t cy, int64_t cz) {  // global child cell
         const int64_t lx = cx - 2 * origin.x, ly = cy - 2 * origin.y, lz = cz - 2 * origin.z;
         const int k = int(lx >= s) | int(ly >= s) << 1 | int(lz >= s) << 2;
-        return child[k]->grid_value(std::size_t(lx % s) + std::size_t(s) * (std::size_t(ly % s) + std::size_t(s) * std::size_t(lz % s)));
+        return child[k]->grid_value(
+            std::size_t(lx % s) +
+            std::size_t(s) * (std::size_t(ly % s) + std::size_t(s) * std::size_t(lz % s)));
       };
       tbb::parallel_for(0, s, [&](int z) {
         uint16_t values[8];
@@ -231,7 +243,8 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
           for (int x = 0; x < s; ++x) {
             int count = 0;
             for (int k = 0; k < 8; ++k) {
-              const int64_t cx = 2 * (origin.x + x) + (k & 1), cy = 2 * (origin.y + y) + ((k >> 1) & 1),
+              const int64_t cx = 2 * (origin.x + x) + (k & 1),
+                            cy = 2 * (origin.y + y) + ((k >> 1) & 1),
                             cz = 2 * (origin.z + z) + ((k >> 2) & 1);
               if (cx < child_cells.x && cy < child_cells.y && cz < child_cells.z) {
                 values[count++] = child_value(cx, cy, cz);
@@ -239,10 +252,11 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
             }
             // Cells past the volume clamp to the nearest cell inside, like the split build.
             brick.values()[brick.index(x, y, z)] =
-                count > 0 ? reduce_children(values, count, c.header.reconstruction, c.config.value_kind)
-                          : child_value(std::min(2 * (origin.x + x), child_cells.x - 1),
-                                        std::min(2 * (origin.y + y), child_cells.y - 1),
-                                        std::min(2 * (origin.z + z), child_cells.z - 1));
+                count > 0
+                    ? reduce_children(values, count, c.header.reconstruction, c.config.value_kind)
+                    : child_value(std::min(2 * (origin.x + x), child_cells.x - 1),
+                                  std::min(2 * (origin.y + y), child_cells.y - 1),
+                                  std::min(2 * (origin.z + z), child_cells.z - 1));
           }
         }
       });

@@ -26,7 +26,9 @@ struct BuildContext {
 
 // The input box a leaf unit reads: its nodes plus the overlap halo, clamped to the volume.
 Box3 leaf_input_box(const BuildContext& context, const WorkUnit& unit);
-UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& context, const WorkUnit& unit);
-UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& context, const WorkUnit& unit);
+UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& context,
+                         const WorkUnit& unit);
+UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& context,
+                          const WorkUnit& unit);
 
 }  // namespace svx

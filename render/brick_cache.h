@@ -1,7 +1,7 @@
 #pragma once
-// The LRU brick cache (ARCHITECTURE §4): which node's brick sits in which slot of the backend's brick
-// pool (device memory for CUDA, host memory for the CPU backend). The pool itself belongs to the
-// backend; this class only decides slots, so one policy serves both.
+// The LRU brick cache (ARCHITECTURE §4): which node's brick sits in which slot of the backend's
+// brick pool (device memory for CUDA, host memory for the CPU backend). The pool itself belongs to
+// the backend; this class only decides slots, so one policy serves both.
 //
 // Every slot a frame uses is touched with the frame number; eviction takes the least recently
 // used slot not touched by the current frame, so nothing the frame draws is ever evicted under

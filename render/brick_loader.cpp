@@ -35,7 +35,8 @@ void BrickLoader::request(const std::vector<NodeKey>& wanted) {
 
 std::vector<LoadedBrick> BrickLoader::take(bool wait) {
   std::unique_lock lock(mutex_);
-  if (wait) done_.wait(lock, [&] { return !finished_.empty() || (queue_.empty() && in_flight_ == 0); });
+  if (wait)
+    done_.wait(lock, [&] { return !finished_.empty() || (queue_.empty() && in_flight_ == 0); });
   std::vector<LoadedBrick> out;
   out.swap(finished_);
   for (const LoadedBrick& b : out) outstanding_.erase(b.key);

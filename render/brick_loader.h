@@ -1,6 +1,6 @@
 #pragma once
-// Reads bricks off the render thread (ARCHITECTURE §4): worker threads take requested node keys, read
-// the record from the Berkeley DB file through DatabaseReader (free-threaded, docs/FORMAT.md
+// Reads bricks off the render thread (ARCHITECTURE §4): worker threads take requested node keys,
+// read the record from the Berkeley DB file through DatabaseReader (free-threaded, docs/FORMAT.md
 // §2.5), check and LZO-decode it, and queue the decoded brick. The render thread only moves
 // finished bricks into the cache and the backend's pool.
 //

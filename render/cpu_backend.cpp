@@ -61,11 +61,15 @@ class CpuBackend final : public RenderBackend {
 
 }  // namespace
 
-std::unique_ptr<RenderBackend> make_cpu_backend() { return std::make_unique<CpuBackend>(); }
+std::unique_ptr<RenderBackend> make_cpu_backend() {
+  return std::make_unique<CpuBackend>();
+}
 
 #if !defined(SVX_RENDER_HAVE_CUDA)
 std::unique_ptr<RenderBackend> make_cuda_backend() {
-  throw DeviceError("the CUDA backend is not available: svx was built without CUDA (nvcc not found at configure time)");
+  throw DeviceError(
+      "the CUDA backend is not available: svx was built without CUDA (nvcc not found at configure "
+      "time)");
 }
 #endif
 

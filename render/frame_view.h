@@ -23,7 +23,7 @@ enum class Mode : uint32_t {
 struct VolumeGeometry {
   Float3 spacing{1.0f, 1.0f, 1.0f};
   Float3 extent{1.0f, 1.0f, 1.0f};  // dims × spacing: rays are clipped to [0, extent]
-  int brick_size = 32;               // S (split) or G (grid): cells per brick edge
+  int brick_size = 32;              // S (split) or G (grid): cells per brick edge
   int depth_count = 1;
   int block_width = 2;  // voxels per leaf cell edge (1 for grids)
 
@@ -63,8 +63,8 @@ struct RenderParams {
 
 // Per-ray counters, written per pixel when the pointer is set.
 struct RayCounters {
-  uint32_t dda_steps = 0;   // cells (split/nearest) or samples (trilinear) visited
-  uint32_t leaves = 0;      // cut leaves entered
+  uint32_t dda_steps = 0;  // cells (split/nearest) or samples (trilinear) visited
+  uint32_t leaves = 0;     // cut leaves entered
 };
 
 struct FrameView {
@@ -98,10 +98,14 @@ SVX_INLINE bool pixel_of(uint64_t item, int width, int height, int& px, int& py)
 
 // The device reads every struct above by value or through raw pointers: plain bytes, no
 // vtables, no owning members, the same layout in host and device code (device_layout_test).
-static_assert(std::is_trivially_copyable_v<VolumeGeometry> && std::is_standard_layout_v<VolumeGeometry>);
-static_assert(std::is_trivially_copyable_v<BrickPoolView> && std::is_standard_layout_v<BrickPoolView>);
-static_assert(std::is_trivially_copyable_v<TransferView> && std::is_standard_layout_v<TransferView>);
-static_assert(std::is_trivially_copyable_v<RenderParams> && std::is_standard_layout_v<RenderParams>);
+static_assert(std::is_trivially_copyable_v<VolumeGeometry> &&
+              std::is_standard_layout_v<VolumeGeometry>);
+static_assert(std::is_trivially_copyable_v<BrickPoolView> &&
+              std::is_standard_layout_v<BrickPoolView>);
+static_assert(std::is_trivially_copyable_v<TransferView> &&
+              std::is_standard_layout_v<TransferView>);
+static_assert(std::is_trivially_copyable_v<RenderParams> &&
+              std::is_standard_layout_v<RenderParams>);
 static_assert(std::is_trivially_copyable_v<RayCounters> && sizeof(RayCounters) == 8);
 static_assert(std::is_trivially_copyable_v<FrameView> && std::is_standard_layout_v<FrameView>);
 static_assert(sizeof(Rgba) == 16 && sizeof(Float3) == 12);

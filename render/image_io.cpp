@@ -60,8 +60,8 @@ void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image
   if (std::fclose(f) != 0) throw IoError(describe_errno(path.string(), "cannot finish PNG", errno));
 }
 
-void write_float_image(const std::filesystem::path& path, const std::vector<Rgba>& image,
-                       int width, int height) {
+void write_float_image(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
+                       int height) {
   std::vector<char> bytes;
   bytes.reserve(image.size() * 16);
   for (const Rgba& p : image) {
@@ -73,10 +73,14 @@ void write_float_image(const std::filesystem::path& path, const std::vector<Rgba
   std::ofstream out(path, std::ios::binary);
   out.write(bytes.data(), std::streamsize(bytes.size()));
   if (!out) throw IoError(describe(path.string(), "cannot write float image"));
-  const nlohmann::json header = {{"format", "svx-float-image"}, {"version", 1},
-                                 {"width", width},              {"height", height},
-                                 {"channels", 4},               {"type", "float32"},
-                                 {"byte_order", "little"},      {"layout", "rgba-premultiplied"},
+  const nlohmann::json header = {{"format", "svx-float-image"},
+                                 {"version", 1},
+                                 {"width", width},
+                                 {"height", height},
+                                 {"channels", 4},
+                                 {"type", "float32"},
+                                 {"byte_order", "little"},
+                                 {"layout", "rgba-premultiplied"},
                                  {"origin", "top-left"}};
   std::ofstream json(path.string() + ".json");
   json << header.dump(2) << "\n";
@@ -103,7 +107,8 @@ std::vector<Rgba> read_float_image(const std::filesystem::path& path, int& width
     float v[4];
     for (int c = 0; c < 4; ++c) {
       uint32_t bits = 0;
-      for (int b = 0; b < 4; ++b) bits |= uint32_t(uint8_t(bytes[16 * i + 4 * std::size_t(c) + std::size_t(b)])) << (8 * b);
+      for (int b = 0; b < 4; ++b)
+        bits |= uint32_t(uint8_t(bytes[16 * i + 4 * std::size_t(c) + std::size_t(b)])) << (8 * b);
       std::memcpy(&v[c], &bits, 4);
     }
     image[i] = {v[0], v[1], v[2], v[3]};

@@ -20,8 +20,8 @@ namespace svx::render {
 // Throws IoError naming the file.
 void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
                int height, std::array<float, 3> background);
-void write_float_image(const std::filesystem::path& path, const std::vector<Rgba>& image,
-                       int width, int height);
+void write_float_image(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
+                       int height);
 // Reads what write_float_image wrote (tests, bench comparisons). Throws InputError.
 std::vector<Rgba> read_float_image(const std::filesystem::path& path, int& width, int& height);
 

@@ -139,14 +139,17 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
   };
   auto projected = [&](const NodeKey& k) {
     const float d = distance_to_box(camera.eye, node_box(k));
-    const float cell = float(header.block_width) * float(uint64_t(1) << (leaf_depth - k.depth)) * max_spacing;
+    const float cell =
+        float(header.block_width) * float(uint64_t(1) << (leaf_depth - k.depth)) * max_spacing;
     return d <= 0.0f ? std::numeric_limits<float>::infinity() : cell * camera.focal_px / d;
   };
 
   struct Item {
     float size;
     uint32_t index;
-    bool operator<(const Item& o) const { return size < o.size || (size == o.size && index > o.index); }
+    bool operator<(const Item& o) const {
+      return size < o.size || (size == o.size && index > o.index);
+    }
   };
   std::priority_queue<Item> heap;
 
@@ -167,12 +170,14 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
     const Item it = heap.top();
     heap.pop();
     const NodeKey k = keys[it.index];
-    if (k.depth >= leaf_depth || k.depth >= settings.max_depth || it.size <= settings.pixel_tolerance)
+    if (k.depth >= leaf_depth || k.depth >= settings.max_depth ||
+        it.size <= settings.pixel_tolerance)
       continue;
     const uint64_t own = cut.nodes[it.index].kind == kBrick ? 1 : 0;
     if (own == 0) {  // a constant node (refine_constant): only if its children were stored
       bool any = false;
-      for (unsigned c = 0; c < 8 && !any; ++c) any = exists(k.child(c)) && summaries.find(k.child(c)) != nullptr;
+      for (unsigned c = 0; c < 8 && !any; ++c)
+        any = exists(k.child(c)) && summaries.find(k.child(c)) != nullptr;
       if (!any) continue;
     }
     CutNode children[8];
@@ -203,10 +208,17 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
     const CutNode& n = cut.nodes[i];
     cut.stats.max_depth = std::max(cut.stats.max_depth, int(keys[i].depth));
     switch (n.kind) {
-      case kBrick: cut.brick_leaves.push_back(i); break;
-      case kConstant: ++cut.stats.constant_leaves; break;
-      case kEmpty: ++cut.stats.empty_leaves; break;
-      default: break;
+      case kBrick:
+        cut.brick_leaves.push_back(i);
+        break;
+      case kConstant:
+        ++cut.stats.constant_leaves;
+        break;
+      case kEmpty:
+        ++cut.stats.empty_leaves;
+        break;
+      default:
+        break;
     }
   }
   // Coarse first: the loader serves them in this order, so stand-ins arrive before detail.

@@ -51,14 +51,14 @@ void force_level(CutSettings& settings, uint32_t depth);
 uint32_t checked_level(int level, const DatabaseHeader& header, const char* what);
 
 struct CutStats {
-  uint64_t nodes = 0;            // entries of the flattened index
+  uint64_t nodes = 0;  // entries of the flattened index
   uint64_t brick_leaves = 0;
   uint64_t constant_leaves = 0;
-  uint64_t empty_leaves = 0;     // outside the volume, culled, or transparent
-  uint64_t transparent = 0;      // of which: skipped by the transfer function
-  uint64_t culled = 0;           // of which: outside the view frustum
+  uint64_t empty_leaves = 0;  // outside the volume, culled, or transparent
+  uint64_t transparent = 0;   // of which: skipped by the transfer function
+  uint64_t culled = 0;        // of which: outside the view frustum
   int max_depth = 0;
-  bool budget_limited = false;   // a wanted refinement did not fit the brick budget
+  bool budget_limited = false;  // a wanted refinement did not fit the brick budget
   double seconds = 0.0;
 };
 

@@ -19,11 +19,13 @@ void parallel_for(const char* name, uint64_t n, F&& f, KernelTimer* timer = null
   const auto start = std::chrono::steady_clock::now();
   // 64 items = one 8×8 tile per task: enough work to amortise scheduling, small enough to
   // balance rays of very different cost.
-  tbb::parallel_for(tbb::blocked_range<uint64_t>(0, n, 64), [&](const tbb::blocked_range<uint64_t>& r) {
-    for (uint64_t i = r.begin(); i != r.end(); ++i) f(i);
-  });
+  tbb::parallel_for(tbb::blocked_range<uint64_t>(0, n, 64),
+                    [&](const tbb::blocked_range<uint64_t>& r) {
+                      for (uint64_t i = r.begin(); i != r.end(); ++i) f(i);
+                    });
   if (timer != nullptr)
-    timer->record(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    timer->record(name,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 }  // namespace svx::render

@@ -1,6 +1,6 @@
 #pragma once
-// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (ARCHITECTURE §4, paper
-// §5). One call traces one pixel:
+// The per-ray code, written once for the TBB CPU backend and the CUDA kernel (ARCHITECTURE §4,
+// paper §5). One call traces one pixel:
 //
 //  1. clip the ray to the volume box [0, extent] (t ≥ 0, so a camera inside the volume starts
 //     at its eye);
@@ -92,8 +92,8 @@ SVX_INLINE void composite(Rgba& acc, const RenderParams& p, const Ray& ray, Rgba
   Float3 c{m.r, m.g, m.b};
   const Lighting& light = p.lighting;
   if constexpr ((E & (kShading | kSpecular)) != 0) {
-    const bool headlight = light.light_dir.x == 0.0f && light.light_dir.y == 0.0f &&
-                           light.light_dir.z == 0.0f;
+    const bool headlight =
+        light.light_dir.x == 0.0f && light.light_dir.y == 0.0f && light.light_dir.z == 0.0f;
     const Float3 ldir = headlight ? ray.dir * -1.0f : light.light_dir;
     if (normal != nullptr) {
       Float3 lit = c;
@@ -159,10 +159,10 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
                       bf.origin.z + (float(cell[2]) + 0.5f) * bf.cell.z};
   const Float3 pin = ray.origin + ray.dir * t_in - centre;
   const Float3 pout = ray.origin + ray.dir * t_out - centre;
-  const float f_in = pl.nx * pin.x / bf.cell.x + pl.ny * pin.y / bf.cell.y +
-                     pl.nz * pin.z / bf.cell.z + pl.d;
-  const float f_out = pl.nx * pout.x / bf.cell.x + pl.ny * pout.y / bf.cell.y +
-                      pl.nz * pout.z / bf.cell.z + pl.d;
+  const float f_in =
+      pl.nx * pin.x / bf.cell.x + pl.ny * pin.y / bf.cell.y + pl.nz * pin.z / bf.cell.z + pl.d;
+  const float f_out =
+      pl.nx * pout.x / bf.cell.x + pl.ny * pout.y / bf.cell.y + pl.nz * pout.z / bf.cell.z + pl.d;
   const Float3 normal = normalize(Float3{pl.nx / bf.cell.x, pl.ny / bf.cell.y, pl.nz / bf.cell.z});
   const bool front_first = f_in > 0.0f;
   const bool front_last = f_out > 0.0f;
@@ -173,8 +173,8 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
   const float t_plane = t_in + l * (f_in / (f_in - f_out));
   composite<E>(acc, v.params, ray, front_first ? mf : mb, t_plane - t_in, 0.5f * (t_in + t_plane),
                &normal);
-  composite<E>(acc, v.params, ray, front_first ? mb : mf, t_out - t_plane,
-               0.5f * (t_plane + t_out), &normal);
+  composite<E>(acc, v.params, ray, front_first ? mb : mf, t_out - t_plane, 0.5f * (t_plane + t_out),
+               &normal);
 }
 
 // 3D DDA over the cells of a brick inside [t0, t1] (split or nearest cells).
@@ -202,16 +202,18 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     // Exit times recomputed from the cell index each step (no accumulated error).
     float t_exit[3];
     for (int a = 0; a < 3; ++a) {
-      t_exit[a] = step[a] == 0 ? kInf
-                               : (bf.origin[a] + float(cell[a] + (step[a] > 0 ? 1 : 0)) * bf.cell[a] -
-                                  ray.origin[a]) * inv[a];
+      t_exit[a] = step[a] == 0
+                      ? kInf
+                      : (bf.origin[a] + float(cell[a] + (step[a] > 0 ? 1 : 0)) * bf.cell[a] -
+                         ray.origin[a]) *
+                            inv[a];
     }
     const int axis = t_exit[0] <= t_exit[1] ? (t_exit[0] <= t_exit[2] ? 0 : 2)
                                             : (t_exit[1] <= t_exit[2] ? 1 : 2);
     const float t_out = min_f(max_f(t_exit[axis], t_in), t1);
     if (t_out > t_in) {
-      const uint64_t index =
-          base + uint64_t(cell[0]) + uint64_t(s) * (uint64_t(cell[1]) + uint64_t(s) * uint64_t(cell[2]));
+      const uint64_t index = base + uint64_t(cell[0]) +
+                             uint64_t(s) * (uint64_t(cell[1]) + uint64_t(s) * uint64_t(cell[2]));
       ++counters.dda_steps;
       if constexpr (kSplitCells) {
         split_cell<E>(v, ray, bf, cell, index, t_in, t_out, acc);
@@ -285,7 +287,8 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
     const float t = t0 + (float(k) + 0.5f) * h;
     const Float3 p = ray.origin + ray.dir * t;
     TrilinearAxis ax[3];
-    for (int a = 0; a < 3; ++a) ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
+    for (int a = 0; a < 3; ++a)
+      ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
     const float value = trilinear_at(v, base, ax[0], ax[1], ax[2]);
     ++counters.dda_steps;
     const Rgba m = transfer_linear(v.tf, value);
@@ -372,8 +375,13 @@ SVX_HOST_DEVICE inline Rgba trace_ray(const FrameView& v, const Ray& ray, RayCou
         const uint32_t cx = p.x >= mid.x ? 1u : 0u;
         const uint32_t cy = p.y >= mid.y ? 1u : 0u;
         const uint32_t cz = p.z >= mid.z ? 1u : 0u;
-        stack[top++] = {node.first_child + (cx | (cy << 1) | (cz << 2)), e.depth + 1,
-                        2 * e.x + cx, 2 * e.y + cy, 2 * e.z + cz, a, b};
+        stack[top++] = {node.first_child + (cx | (cy << 1) | (cz << 2)),
+                        e.depth + 1,
+                        2 * e.x + cx,
+                        2 * e.y + cy,
+                        2 * e.z + cz,
+                        a,
+                        b};
       }
       continue;
     }
@@ -385,9 +393,15 @@ SVX_HOST_DEVICE inline Rgba trace_ray(const FrameView& v, const Ray& ray, RayCou
       continue;
     }
     switch (v.params.mode) {
-      case Mode::kSplit: march_cells<E, true>(v, node, ray, inv, e.t0, e.t1, acc, counters); break;
-      case Mode::kNearest: march_cells<E, false>(v, node, ray, inv, e.t0, e.t1, acc, counters); break;
-      case Mode::kTrilinear: march_trilinear<E>(v, node, ray, e.t0, e.t1, acc, counters); break;
+      case Mode::kSplit:
+        march_cells<E, true>(v, node, ray, inv, e.t0, e.t1, acc, counters);
+        break;
+      case Mode::kNearest:
+        march_cells<E, false>(v, node, ray, inv, e.t0, e.t1, acc, counters);
+        break;
+      case Mode::kTrilinear:
+        march_trilinear<E>(v, node, ray, e.t0, e.t1, acc, counters);
+        break;
     }
   }
   return acc;

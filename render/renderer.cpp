@@ -14,7 +14,9 @@ namespace svx::render {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 uint64_t brick_cells(const DatabaseHeader& h) {
   return uint64_t(h.brick_size) * h.brick_size * h.brick_size;
@@ -31,12 +33,15 @@ std::unique_ptr<DatabaseReader> open_reader(const std::filesystem::path& p) {
 uint32_t slot_count(const DatabaseHeader& h, uint64_t budget, const std::filesystem::path& p) {
   const uint64_t per = pool_bytes_per_brick(h);
   if (budget < per)
-    throw InputError(fmt::format("{}: a brick cache of {} bytes holds no brick (one brick takes {} bytes)",
-                                 p.string(), budget, per));
+    throw InputError(
+        fmt::format("{}: a brick cache of {} bytes holds no brick (one brick takes {} bytes)",
+                    p.string(), budget, per));
   return uint32_t(std::min<uint64_t>(budget / per, 1u << 30));
 }
 
-NodeKey key_of(const CutNode& n) { return {n.brick_depth, n.bx, n.by, n.bz}; }
+NodeKey key_of(const CutNode& n) {
+  return {n.brick_depth, n.bx, n.by, n.bz};
+}
 
 }  // namespace
 
@@ -55,7 +60,8 @@ Renderer::Renderer(const std::filesystem::path& database, const RendererOptions&
       reader_(open_reader(database)),
       summaries_(*reader_),
       cache_(slot_count(reader_->header(), options.cache_bytes, database)),
-      loader_(std::make_unique<BrickLoader>(*reader_, resolve_loader_threads(options.loader_threads))) {
+      loader_(
+          std::make_unique<BrickLoader>(*reader_, resolve_loader_threads(options.loader_threads))) {
   const DatabaseHeader& h = reader_->header();
   backend_->allocate(cache_.slots(), brick_cells(h), h.reconstruction == Reconstruction::kSplit);
   // Until a transfer function is set, everything is transparent.
@@ -64,7 +70,9 @@ Renderer::Renderer(const std::filesystem::path& database, const RendererOptions&
   set_transfer_function(none);
 }
 
-Renderer::~Renderer() { loader_.reset(); }
+Renderer::~Renderer() {
+  loader_.reset();
+}
 
 Mode Renderer::default_mode() const {
   return mode_for(header().reconstruction);
@@ -124,9 +132,9 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   const Mode expected = default_mode();
   const bool grid_mode = settings.params.mode != Mode::kSplit;
   if ((expected == Mode::kSplit) == grid_mode)
-    throw InputError(fmt::format("{}: the database holds {} bricks; mode '{}' cannot draw them",
-                                 reader_->path().string(), reconstruction_name(header().reconstruction),
-                                 grid_mode ? "nearest/trilinear" : "split"));
+    throw InputError(fmt::format(
+        "{}: the database holds {} bricks; mode '{}' cannot draw them", reader_->path().string(),
+        reconstruction_name(header().reconstruction), grid_mode ? "nearest/trilinear" : "split"));
 
   CutSettings cs = settings.cut;
   cs.max_bricks = cache_.slots();
@@ -160,7 +168,8 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
           }
         }
         ++stats.broken;
-        if (stats.broken_bricks.size() < kMaxBrokenListed) stats.broken_bricks.push_back(std::move(b));
+        if (stats.broken_bricks.size() < kMaxBrokenListed)
+          stats.broken_bricks.push_back(std::move(b));
         continue;
       }
       if (const auto slot = cache_.find(k)) {
@@ -263,7 +272,9 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
 }
 
 std::string describe(const BrokenBrick& b) {
-  auto key = [](const NodeKey& k) { return fmt::format("d{} ({}, {}, {})", k.depth, k.x, k.y, k.z); };
+  auto key = [](const NodeKey& k) {
+    return fmt::format("d{} ({}, {}, {})", k.depth, k.x, k.y, k.z);
+  };
   return fmt::format("brick {}: {}; drawn {}", key(b.key), b.reason,
                      b.stand_in ? "from its ancestor " + key(*b.stand_in) : std::string("empty"));
 }
@@ -273,7 +284,8 @@ nlohmann::json broken_json(const std::vector<BrokenBrick>& bricks) {
   nlohmann::json out = nlohmann::json::array();
   for (const BrokenBrick& b : bricks) {
     nlohmann::json j = {{"key", {b.key.depth, b.key.x, b.key.y, b.key.z}}, {"reason", b.reason}};
-    if (b.stand_in) j["stand_in"] = {b.stand_in->depth, b.stand_in->x, b.stand_in->y, b.stand_in->z};
+    if (b.stand_in)
+      j["stand_in"] = {b.stand_in->depth, b.stand_in->x, b.stand_in->y, b.stand_in->z};
     out.push_back(std::move(j));
   }
   return out;
@@ -298,7 +310,10 @@ nlohmann::json to_json(const FrameStats& s) {
         {"max_depth", s.cut.max_depth},
         {"budget_limited", s.cut.budget_limited}}},
       {"summaries_read", s.summaries_read},
-      {"cache", {{"slots", s.cache_slots}, {"resident", s.bricks_resident}, {"uploaded", s.bricks_uploaded}}},
+      {"cache",
+       {{"slots", s.cache_slots},
+        {"resident", s.bricks_resident},
+        {"uploaded", s.bricks_uploaded}}},
       {"stand_ins", s.stand_ins},
       {"holes", s.holes},
       {"complete", s.complete},

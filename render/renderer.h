@@ -57,8 +57,8 @@ struct FrameSettings {
 // A brick of the cut that could not be drawn from its own record.
 struct BrokenBrick {
   NodeKey key;
-  std::string reason;                  // the record's error, or "no brick record"
-  std::optional<NodeKey> stand_in;     // the ancestor whose brick was drawn instead
+  std::string reason;               // the record's error, or "no brick record"
+  std::optional<NodeKey> stand_in;  // the ancestor whose brick was drawn instead
 };
 inline constexpr std::size_t kMaxBrokenListed = 16;
 
@@ -73,7 +73,7 @@ struct FrameStats {
   double upload_seconds = 0.0;  // bricks into the pool
   double kernel_seconds = 0.0;  // the ray-casting launch
   CutStats cut;
-  uint64_t summaries_read = 0;   // node summaries read from the database so far
+  uint64_t summaries_read = 0;  // node summaries read from the database so far
   uint32_t cache_slots = 0;
   uint32_t bricks_resident = 0;
   uint64_t bricks_uploaded = 0;  // this frame
@@ -87,7 +87,7 @@ struct FrameStats {
   // ancestor's brick when there is one, else empty): complete is false when there are any.
   uint64_t broken = 0;
   std::vector<BrokenBrick> broken_bricks;  // the first kMaxBrokenListed of them
-  LoaderCounters loader;         // totals since the renderer opened the database
+  LoaderCounters loader;                   // totals since the renderer opened the database
   uint64_t rays = 0;
   uint64_t dda_steps = 0;
   uint64_t leaves_entered = 0;
@@ -124,7 +124,8 @@ class Renderer {
   const BrickCache& cache() const { return cache_; }
 
  private:
-  uint64_t integrate(std::vector<LoadedBrick>& bricks, const std::unordered_set<NodeKey, NodeKeyHash>* only);
+  uint64_t integrate(std::vector<LoadedBrick>& bricks,
+                     const std::unordered_set<NodeKey, NodeKeyHash>* only);
   // Both render calls: the frame goes to `image` when target is null, else to *target.
   FrameStats render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
                           const Rgba8Target* target);

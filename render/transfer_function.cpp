@@ -31,7 +31,8 @@ float opacity_to_extinction(double opacity, double length) {
 }  // namespace
 
 TransferFunction TransferFunction::from_json(const nlohmann::json& j, const char* source) {
-  if (!j.is_object()) throw InputError(fmt::format("{}: transfer function must be an object", source));
+  if (!j.is_object())
+    throw InputError(fmt::format("{}: transfer function must be an object", source));
   TransferFunction tf;
   const std::string type = j.value("type", std::string{});
   if (type == "label") {
@@ -43,8 +44,8 @@ TransferFunction TransferFunction::from_json(const nlohmann::json& j, const char
       throw InputError(fmt::format("{}: a label transfer function needs a 'labels' array", source));
     for (const auto& e : j["labels"]) {
       const std::string where = fmt::format("{}: label entry", source);
-      if (!e.contains("value") || !e["value"].is_number_integer() || e["value"].get<int64_t>() < 0 ||
-          e["value"].get<int64_t>() > 65535)
+      if (!e.contains("value") || !e["value"].is_number_integer() ||
+          e["value"].get<int64_t>() < 0 || e["value"].get<int64_t>() > 65535)
         throw InputError(where + ": 'value' must be an integer label 0..65535");
       Label l;
       l.value = e["value"].get<uint32_t>();
@@ -61,8 +62,8 @@ TransferFunction TransferFunction::from_json(const nlohmann::json& j, const char
   } else if (type == "intensity") {
     tf.kind = ValueKind::kIntensity;
     if (!j.contains("points") || !j["points"].is_array() || j["points"].empty())
-      throw InputError(
-          fmt::format("{}: an intensity transfer function needs a non-empty 'points' array", source));
+      throw InputError(fmt::format(
+          "{}: an intensity transfer function needs a non-empty 'points' array", source));
     for (const auto& e : j["points"]) {
       const std::string where = fmt::format("{}: control point", source);
       if (!e.contains("value") || !e["value"].is_number())
@@ -77,7 +78,8 @@ TransferFunction TransferFunction::from_json(const nlohmann::json& j, const char
     std::stable_sort(tf.points.begin(), tf.points.end(),
                      [](const Point& a, const Point& b) { return a.value < b.value; });
   } else {
-    throw InputError(fmt::format("{}: transfer function 'type' must be \"label\" or \"intensity\"", source));
+    throw InputError(
+        fmt::format("{}: transfer function 'type' must be \"label\" or \"intensity\"", source));
   }
   return tf;
 }
@@ -115,8 +117,9 @@ TransferTable::TransferTable(const TransferFunction& tf, int value_bits)
     const auto& pts = tf.points;
     for (std::size_t v = 0; v < n; ++v) {
       const double s = double(v);
-      const auto hi = std::upper_bound(pts.begin(), pts.end(), s,
-                                       [](double x, const TransferFunction::Point& p) { return x < p.value; });
+      const auto hi =
+          std::upper_bound(pts.begin(), pts.end(), s,
+                           [](double x, const TransferFunction::Point& p) { return x < p.value; });
       const TransferFunction::Point* a;
       const TransferFunction::Point* b;
       if (hi == pts.begin()) {

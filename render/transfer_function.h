@@ -17,9 +17,8 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
-
 #include <nlohmann/json_fwd.hpp>
+#include <vector>
 
 #include "core/node_summary.h"
 #include "core/voxel_type.h"
@@ -62,9 +61,7 @@ class TransferTable {
   int value_bits() const { return value_bits_; }
   // Whether any value the node holds (its occupancy bins, within [min, max]) has τ > 0.
   bool visible(const NodeSummary& summary) const;
-  bool visible(uint32_t value) const {
-    return value < entries_.size() && entries_[value].a > 0.0f;
-  }
+  bool visible(uint32_t value) const { return value < entries_.size() && entries_[value].a > 0.0f; }
 
  private:
   int value_bits_ = 8;

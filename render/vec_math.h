@@ -15,15 +15,27 @@ struct Float3 {
   SVX_INLINE float& operator[](int a) { return a == 0 ? x : (a == 1 ? y : z); }
 };
 
-SVX_INLINE Float3 operator+(Float3 a, Float3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-SVX_INLINE Float3 operator-(Float3 a, Float3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-SVX_INLINE Float3 operator*(Float3 a, float s) { return {a.x * s, a.y * s, a.z * s}; }
-SVX_INLINE Float3 operator*(Float3 a, Float3 b) { return {a.x * b.x, a.y * b.y, a.z * b.z}; }
-SVX_INLINE float dot(Float3 a, Float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+SVX_INLINE Float3 operator+(Float3 a, Float3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+SVX_INLINE Float3 operator-(Float3 a, Float3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+SVX_INLINE Float3 operator*(Float3 a, float s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
+SVX_INLINE Float3 operator*(Float3 a, Float3 b) {
+  return {a.x * b.x, a.y * b.y, a.z * b.z};
+}
+SVX_INLINE float dot(Float3 a, Float3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 SVX_INLINE Float3 cross(Float3 a, Float3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-SVX_INLINE float length(Float3 a) { return std::sqrt(dot(a, a)); }
+SVX_INLINE float length(Float3 a) {
+  return std::sqrt(dot(a, a));
+}
 SVX_INLINE Float3 normalize(Float3 a) {
   const float l = length(a);
   return l > 0.0f ? a * (1.0f / l) : a;
@@ -46,9 +58,15 @@ SVX_INLINE float max_f(float a, float b) {
   return (a > b || b != b) ? a : b;
 #endif
 }
-SVX_INLINE float min3(float a, float b, float c) { return min_f(a, min_f(b, c)); }
-SVX_INLINE float max3(float a, float b, float c) { return max_f(a, max_f(b, c)); }
-SVX_INLINE float clampf(float v, float lo, float hi) { return min_f(max_f(v, lo), hi); }
+SVX_INLINE float min3(float a, float b, float c) {
+  return min_f(a, min_f(b, c));
+}
+SVX_INLINE float max3(float a, float b, float c) {
+  return max_f(a, max_f(b, c));
+}
+SVX_INLINE float clampf(float v, float lo, float hi) {
+  return min_f(max_f(v, lo), hi);
+}
 
 // Premultiplied RGBA: (r, g, b) already weighted by opacity, a = accumulated opacity.
 struct Rgba {

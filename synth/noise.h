@@ -6,8 +6,8 @@
 //
 // Construction: the four 64-bit words are folded through the splitmix64 finaliser, one per
 // step (h = mix(h ^ word)); further mixes of h with a small counter give uniform variates,
-// which the polar method turns into one standard normal variate. The only platform dependence is the
-// libm implementation of log/sqrt (results are reproducible on one platform).
+// which the polar method turns into one standard normal variate. The only platform dependence is
+// the libm implementation of log/sqrt (results are reproducible on one platform).
 
 #include <cmath>
 #include <cstdint>

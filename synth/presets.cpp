@@ -64,7 +64,9 @@ void build(std::string_view name, const Frame& f, Scene& scene) {
 
 }  // namespace
 
-std::span<const PresetInfo> presets() { return kPresets; }
+std::span<const PresetInfo> presets() {
+  return kPresets;
+}
 
 Scene make_preset(std::string_view name, Index3 dims, ValueKind kind, VoxelType type) {
   const auto known = std::find_if(kPresets.begin(), kPresets.end(),
@@ -93,9 +95,8 @@ Scene make_preset(std::string_view name, Index3 dims, ValueKind kind, VoxelType 
     const auto level = static_cast<double>(n + 1);
     // Intensity levels spread over [0.25, 0.9] of the range (whole numbers, so they survive
     // a write/read of the scene file unchanged and quantise exactly when sharp).
-    scene.shapes[n].value = kind == ValueKind::kLabel
-                                ? level
-                                : std::round(max * (0.25 + 0.65 * level / count));
+    scene.shapes[n].value =
+        kind == ValueKind::kLabel ? level : std::round(max * (0.25 + 0.65 * level / count));
   }
   if (kind == ValueKind::kIntensity) {
     scene.background = std::round(0.05 * max);

@@ -44,7 +44,9 @@ int Scene::shape_index_at(Vec3 p) const {
   return -1;
 }
 
-uint16_t Scene::max_value() const { return type == VoxelType::kU16 ? 65535 : 255; }
+uint16_t Scene::max_value() const {
+  return type == VoxelType::kU16 ? 65535 : 255;
+}
 
 std::optional<SceneProblem> Scene::check() const {
   auto volume_problem = [](std::string key, std::string what) {

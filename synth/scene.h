@@ -111,8 +111,7 @@ struct Scene {
 
 // The centre of voxel (i, j, k).
 inline Vec3 voxel_center(int64_t i, int64_t j, int64_t k) {
-  return {static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5,
-          static_cast<double>(k) + 0.5};
+  return {static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5, static_cast<double>(k) + 0.5};
 }
 
 // The pieces of the composition rule, shared by Scene and the generator so both produce the

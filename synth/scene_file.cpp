@@ -1,6 +1,7 @@
 #include "synth/scene_file.h"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <cerrno>
 #include <cmath>
@@ -9,7 +10,6 @@
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "core/error.h"
@@ -86,9 +86,9 @@ class Reader {
 
 void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
   const std::string context = "[volume]";
-  r.reject_unknown_keys(
-      t, context, {"dims", "kind", "type", "background", "smooth_width", "noise_sigma", "seed",
-                       "spacing", "background_gradient"});
+  r.reject_unknown_keys(t, context,
+                        {"dims", "kind", "type", "background", "smooth_width", "noise_sigma",
+                         "seed", "spacing", "background_gradient"});
 
   const toml::node& dims = r.required(t, context, "dims");
   const toml::array* array = dims.as_array();
@@ -138,12 +138,16 @@ void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
 
 SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& context) {
   const std::string type = r.string(r.required(t, context, "type"), context, "type");
-  auto num = [&](std::string_view key) { return r.number(r.required(t, context, key), context, key); };
+  auto num = [&](std::string_view key) {
+    return r.number(r.required(t, context, key), context, key);
+  };
   auto num_or = [&](std::string_view key, double fallback) {
     const toml::node* n = t.get(key);
     return n == nullptr ? fallback : r.number(*n, context, key);
   };
-  auto vec = [&](std::string_view key) { return r.vec3(r.required(t, context, key), context, key); };
+  auto vec = [&](std::string_view key) {
+    return r.vec3(r.required(t, context, key), context, key);
+  };
   // A zero direction has no normalisation; say so at the key rather than as "not unit".
   auto direction = [&](std::string_view key, Vec3 v) {
     if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && dot(v, v) == 0.0) {
@@ -161,17 +165,20 @@ SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& 
     r.reject_unknown_keys(t, context, {"type", "value", "gradient", "min", "max"});
     result.shape = Box{vec("min"), vec("max")};
   } else if (type == "slab") {
-    r.reject_unknown_keys(t, context, {"type", "value", "gradient", "normal", "offset", "thickness"});
-    result.shape = Slab{direction("normal", vec("normal")), num("offset"), num_or("thickness", 1.0)};
-  } else if (type == "torus") {
     r.reject_unknown_keys(t, context,
-                          {"type", "value", "gradient", "center", "axis", "major_radius",
-                           "minor_radius"});
+                          {"type", "value", "gradient", "normal", "offset", "thickness"});
+    result.shape =
+        Slab{direction("normal", vec("normal")), num("offset"), num_or("thickness", 1.0)};
+  } else if (type == "torus") {
+    r.reject_unknown_keys(
+        t, context,
+        {"type", "value", "gradient", "center", "axis", "major_radius", "minor_radius"});
     const Vec3 axis =
         t.get("axis") == nullptr ? Vec3{0.0, 0.0, 1.0} : direction("axis", vec("axis"));
     result.shape = Torus{vec("center"), axis, num("major_radius"), num("minor_radius")};
   } else if (type == "shell") {
-    r.reject_unknown_keys(t, context, {"type", "value", "gradient", "center", "radius", "thickness"});
+    r.reject_unknown_keys(t, context,
+                          {"type", "value", "gradient", "center", "radius", "thickness"});
     result.shape = Shell{vec("center"), num("radius"), num_or("thickness", 1.0)};
   } else {
     r.fail(t.get("type")->source(), context,

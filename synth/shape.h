@@ -89,7 +89,9 @@ bool contains(const Shape& shape, Vec3 p);
 
 // The same per concrete shape, inline, so a loop over many points can dispatch once
 // (std::visit outside the loop) and let the compiler inline the closed form.
-inline double signed_distance(const Sphere& s, Vec3 p) { return length(p - s.center) - s.radius; }
+inline double signed_distance(const Sphere& s, Vec3 p) {
+  return length(p - s.center) - s.radius;
+}
 inline bool contains(const Sphere& s, Vec3 p) {
   const Vec3 d = p - s.center;
   return dot(d, d) <= s.radius * s.radius;

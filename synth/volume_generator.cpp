@@ -83,8 +83,7 @@ void fill_typed(const Scene& scene, int64_t x0, int64_t x1, int64_t row_count, i
   const bool unit = scene.unit_spacing();
 
   tbb::parallel_for(
-      tbb::blocked_range<int64_t>(0, row_count),
-      [&](const tbb::blocked_range<int64_t>& rows) {
+      tbb::blocked_range<int64_t>(0, row_count), [&](const tbb::blocked_range<int64_t>& rows) {
         std::vector<double> values;  // per-task scratch row for the intensity paths
         std::vector<uint16_t> samples;
         if (sharp_exact) {
@@ -244,9 +243,9 @@ std::string nhdr_text(const Scene& scene, const std::string& raw_name,
       "endian: little\n"
       "encoding: raw\n"
       "data file: {}\n",
-      value_kind_name(scene.kind), scene_name,
-      scene.type == VoxelType::kU16 ? "uint16" : "uint8", scene.dims.x, scene.dims.y,
-      scene.dims.z, scene.spacing.x, scene.spacing.y, scene.spacing.z, raw_name);
+      value_kind_name(scene.kind), scene_name, scene.type == VoxelType::kU16 ? "uint16" : "uint8",
+      scene.dims.x, scene.dims.y, scene.dims.z, scene.spacing.x, scene.spacing.y, scene.spacing.z,
+      raw_name);
 }
 
 }  // namespace
@@ -258,8 +257,8 @@ void fill_rows(const Scene& scene, int64_t row_begin, int64_t row_end, std::span
   if (row_begin < 0 || row_end < row_begin || row_end > scene.dims.y * scene.dims.z ||
       out.size() != expected) {
     throw std::invalid_argument(
-        fmt::format("fill_rows: rows [{}, {}) and {} bytes do not fit a {}x{}x{} volume",
-                    row_begin, row_end, out.size(), scene.dims.x, scene.dims.y, scene.dims.z));
+        fmt::format("fill_rows: rows [{}, {}) and {} bytes do not fit a {}x{}x{} volume", row_begin,
+                    row_end, out.size(), scene.dims.x, scene.dims.y, scene.dims.z));
   }
   if (row_begin == row_end) return;
   const int64_t ny = scene.dims.y;
@@ -318,9 +317,8 @@ GenerateResult generate_volume(const Scene& scene, const std::string& nhdr_path,
   const uint64_t row_bytes = static_cast<uint64_t>(scene.dims.x) * sample;
   const int64_t rows = scene.dims.y * scene.dims.z;
   // Whole z-planes when one fits the budget, else runs of whole rows; never less than a row.
-  int64_t rows_per_slab = static_cast<int64_t>(
-      std::min<uint64_t>(std::max<uint64_t>(1, options.slab_bytes / row_bytes),
-                         static_cast<uint64_t>(rows)));
+  int64_t rows_per_slab = static_cast<int64_t>(std::min<uint64_t>(
+      std::max<uint64_t>(1, options.slab_bytes / row_bytes), static_cast<uint64_t>(rows)));
   if (rows_per_slab >= scene.dims.y) rows_per_slab -= rows_per_slab % scene.dims.y;
   const uint64_t total = row_bytes * static_cast<uint64_t>(rows);
 
@@ -331,8 +329,7 @@ GenerateResult generate_volume(const Scene& scene, const std::string& nhdr_path,
   uint64_t written = 0;
   for (int64_t row = 0; row < rows; row += rows_per_slab) {
     const int64_t end = std::min(rows, row + rows_per_slab);
-    const std::span<std::byte> bytes(slab.data(),
-                                     static_cast<std::size_t>(end - row) * row_bytes);
+    const std::span<std::byte> bytes(slab.data(), static_cast<std::size_t>(end - row) * row_bytes);
     arena.execute([&] { fill_rows(scene, row, end, bytes); });
     raw.write(bytes.data(), bytes.size());
     written += bytes.size();
@@ -361,8 +358,7 @@ GenerateResult generate_volume(const Scene& scene, const std::string& nhdr_path,
   if (options.sync) sync_directory(result.nhdr_path);
 
   result.bytes = written;
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

@@ -36,7 +36,8 @@ cudaGraphicsResource_t as_resource(void* r) {
 
 int current_cuda_device() {
   int count = 0, device = -1;
-  if (cudaGetDeviceCount(&count) != cudaSuccess || count == 0 || cudaGetDevice(&device) != cudaSuccess)
+  if (cudaGetDeviceCount(&count) != cudaSuccess || count == 0 ||
+      cudaGetDevice(&device) != cudaSuccess)
     device = -1;
   cudaGetLastError();
   return device;
@@ -135,7 +136,9 @@ void CudaGlBuffer::fill(int width, int height, render::Float3 background,
 
 namespace svx::viewer {
 
-int current_cuda_device() { return -1; }
+int current_cuda_device() {
+  return -1;
+}
 
 CudaGlBuffer::CudaGlBuffer() {
   throw InteropError("svx was built without CUDA");

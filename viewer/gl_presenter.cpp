@@ -154,8 +154,7 @@ void GlPresenter::draw(int fb_width, int fb_height, double now) {
   glUseProgram(0);
 }
 
-std::vector<uint8_t> GlPresenter::read_back(int fb_width, int fb_height,
-                                            unsigned gl_read_buffer) {
+std::vector<uint8_t> GlPresenter::read_back(int fb_width, int fb_height, unsigned gl_read_buffer) {
   std::vector<uint8_t> bottom_up(std::size_t(fb_width) * std::size_t(fb_height) * 3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GLenum(gl_read_buffer));

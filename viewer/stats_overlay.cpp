@@ -32,9 +32,10 @@ void draw_stats_overlay(const OverlayInfo& o) {
     ImGui::Text("present: %s", o.presentation);
     if (s.broken > 0) {
       // A corrupt or missing brick record: said on screen, never a silently wrong image.
-      ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "%llu broken brick record%s, e.g. %s",
-                         static_cast<unsigned long long>(s.broken), s.broken == 1 ? "" : "s",
-                         s.broken_bricks.empty() ? "?" : render::describe(s.broken_bricks.front()).c_str());
+      ImGui::TextColored(
+          ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "%llu broken brick record%s, e.g. %s",
+          static_cast<unsigned long long>(s.broken), s.broken == 1 ? "" : "s",
+          s.broken_bricks.empty() ? "?" : render::describe(s.broken_bricks.front()).c_str());
     }
   }
   ImGui::End();

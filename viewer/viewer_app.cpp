@@ -594,7 +594,8 @@ bool ViewerApp::begin_command(const ScriptCommand& c, double now) {
       const int level = int(c.numbers[0]), depths = int(session_->header().depth_count);
       if (level >= depths)
         script_fail(c, fmt::format("level {}: the database's levels are depths 0 (root) to {} "
-                                   "(leaves)", level, depths - 1));
+                                   "(leaves)",
+                                   level, depths - 1));
       state_.draw.level = level < 0 ? std::nullopt : std::optional<int>(level);
       dirty_ = view_changed_ = true;
       return true;

@@ -13,8 +13,8 @@
 #include "render/brick_pool.h"
 #include "render/cuda/cuda_parallel_for.cuh"
 #include "render/cuda/device_buffer.cuh"
-#include "render/effect_dispatch.h"
 #include "render/display_pixel.h"
+#include "render/effect_dispatch.h"
 #include "render/ray_caster.h"
 #include "render/render_backend.h"
 
@@ -129,6 +129,8 @@ class CudaBackend final : public RenderBackend {
 
 }  // namespace
 
-std::unique_ptr<RenderBackend> make_cuda_backend() { return std::make_unique<CudaBackend>(); }
+std::unique_ptr<RenderBackend> make_cuda_backend() {
+  return std::make_unique<CudaBackend>();
+}
 
 }  // namespace svx::render

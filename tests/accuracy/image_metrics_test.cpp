@@ -33,7 +33,8 @@ TEST(ImageMetrics, DistanceTransformEqualsBruteForce) {
       double best = std::numeric_limits<double>::infinity();
       for (int v = 0; v < h; ++v)
         for (int u = 0; u < w; ++u)
-          if (seeds[std::size_t(v * w + u)]) best = std::min(best, double((x - u) * (x - u) + (y - v) * (y - v)));
+          if (seeds[std::size_t(v * w + u)])
+            best = std::min(best, double((x - u) * (x - u) + (y - v) * (y - v)));
       EXPECT_FLOAT_EQ(d2[std::size_t(y * w + x)], float(best)) << x << "," << y;
     }
 }
@@ -91,8 +92,8 @@ TEST(ImageMetrics, PercentileAndDistribution) {
 TEST(ImageMetrics, CompareToReferenceCountsBadPixels) {
   std::vector<Rgba> got(4);
   std::vector<ReferencePixel> want(4);
-  want[1].r = 0.5;  // off by 0.5: bad
-  want[2].a = 0.05; // off by 0.05: not bad
+  want[1].r = 0.5;   // off by 0.5: bad
+  want[2].a = 0.05;  // off by 0.05: not bad
   const ReferenceError e = compare_to_reference(got, want);
   EXPECT_DOUBLE_EQ(e.max_abs, 0.5);
   EXPECT_DOUBLE_EQ(e.bad_fraction, 0.25);

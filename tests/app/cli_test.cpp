@@ -38,13 +38,16 @@ CommandResult run(const std::string& command) {
 const std::string kBin = std::string(SVX_BINARY_DIR) + "/app/";
 const std::string kData = SVX_TEST_DATA_DIR;
 
-fs::path temp_dir(const std::string& name) { return svx::testing::fresh_temp_dir("cli-" + name); }
+fs::path temp_dir(const std::string& name) {
+  return svx::testing::fresh_temp_dir("cli-" + name);
+}
 
 TEST(Cli, BuildsARealSegmentationAndVerifiesIt) {
   const fs::path dir = temp_dir("torso");
   const std::string db = (dir / "torso.svxdb").string();
-  const CommandResult build = run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + db +
-                        " --summary-json " + (dir / "summary.json").string());
+  const CommandResult build =
+      run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + db +
+          " --summary-json " + (dir / "summary.json").string());
   ASSERT_EQ(build.exit_code, 0) << build.output;
   ASSERT_TRUE(fs::exists(db));
   EXPECT_FALSE(fs::exists(db + ".partial"));
@@ -67,7 +70,8 @@ TEST(Cli, BuildsARealSegmentationAndVerifiesIt) {
 TEST(Cli, SynthesisedSceneThroughTheWholeChain) {
   const fs::path dir = temp_dir("synth");
   const std::string volume = (dir / "scene.nhdr").string(), db = (dir / "scene.svxdb").string();
-  const CommandResult synth = run(kBin + "svx synth --preset intersecting --dims 96 --kind label -o " + volume);
+  const CommandResult synth =
+      run(kBin + "svx synth --preset intersecting --dims 96 --kind label -o " + volume);
   ASSERT_EQ(synth.exit_code, 0) << synth.output;
   EXPECT_TRUE(fs::exists(dir / "scene.scene.toml"));
   const CommandResult build = run(kBin + "svx-build " + volume + " --kind label -q -o " + db);
@@ -80,7 +84,7 @@ TEST(Cli, SynthesisedSceneThroughTheWholeChain) {
 TEST(Cli, MissingInputNamesTheFile) {
   const fs::path dir = temp_dir("missing");
   const CommandResult r = run(kBin + "svx-build " + (dir / "nope.nii.gz").string() + " -o " +
-                    (dir / "x.svxdb").string());
+                              (dir / "x.svxdb").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("nope.nii.gz"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.svxdb"));
@@ -91,7 +95,7 @@ TEST(Cli, RawVolumeOfTheWrongSizeIsRefused) {
   const fs::path dir = temp_dir("wrongsize");
   std::ofstream(dir / "v.raw", std::ios::binary) << std::string(1000, '\1');
   const CommandResult r = run(kBin + "svx-build " + (dir / "v.raw").string() +
-                    " --dims 10,10,11 --type u8 -o " + (dir / "v.svxdb").string());
+                              " --dims 10,10,11 --type u8 -o " + (dir / "v.svxdb").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("v.raw"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("1100"), std::string::npos) << "names the expected size: " << r.output;
@@ -101,7 +105,9 @@ TEST(Cli, RawVolumeOfTheWrongSizeIsRefused) {
 TEST(Cli, ExistingDatabaseIsKeptWithoutOverwrite) {
   const fs::path dir = temp_dir("keep");
   const std::string db = (dir / "d.svxdb").string();
-  ASSERT_EQ(run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + db).exit_code, 0);
+  ASSERT_EQ(
+      run(kBin + "svx-build " + kData + "/torsoLabel.nii.gz --kind label -q -o " + db).exit_code,
+      0);
   const auto size = fs::file_size(db);
   const CommandResult again = run(kBin + "svx-build " + kData + "/bonsai.nii.gz -q -o " + db);
   EXPECT_EQ(again.exit_code, 1);
@@ -114,7 +120,7 @@ TEST(Cli, BadConfigNamesFileLineAndKey) {
   const fs::path dir = temp_dir("config");
   std::ofstream(dir / "job.toml") << "input = \"x.nii\"\n[build]\nblock_width = \"two\"\n";
   const CommandResult r = run(kBin + "svx-build --config " + (dir / "job.toml").string() + " -o " +
-                    (dir / "o.svxdb").string());
+                              (dir / "o.svxdb").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("job.toml:3:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("block_width"), std::string::npos) << r.output;
@@ -123,7 +129,7 @@ TEST(Cli, BadConfigNamesFileLineAndKey) {
 TEST(Cli, InvalidParametersAreRefusedBeforeAnyOutput) {
   const fs::path dir = temp_dir("params");
   const CommandResult r = run(kBin + "svx-build " + kData + "/bonsai.nii.gz --block-width 3 -o " +
-                    (dir / "o.svxdb").string());
+                              (dir / "o.svxdb").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("block_width = 3"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "o.svxdb.partial"));
@@ -144,7 +150,8 @@ TEST(Cli, InfoAndBuildReadAZarrArray) {
   const fs::path dir = temp_dir("zarr");
   const fs::path array = dir / "sphere.zarr";
   fs::create_directories(array);
-  std::ofstream(array / ".zarray") << R"({"zarr_format": 2, "shape": [10, 12, 16], "chunks": [4, 8, 8],
+  std::ofstream(array / ".zarray")
+      << R"({"zarr_format": 2, "shape": [10, 12, 16], "chunks": [4, 8, 8],
     "dtype": "|u1", "compressor": null, "fill_value": 0, "order": "C", "filters": null})";
   for (int cz = 0; cz < 3; ++cz)
     for (int cy = 0; cy < 2; ++cy)
@@ -154,10 +161,13 @@ TEST(Cli, InfoAndBuildReadAZarrArray) {
           for (int y = 0; y < 8; ++y)
             for (int x = 0; x < 8; ++x) {
               const int vx = cx * 8 + x - 8, vy = cy * 8 + y - 6, vz = cz * 4 + z - 5;
-              chunk[std::size_t((z * 8 + y) * 8 + x)] = vx * vx + vy * vy + vz * vz < 16 ? char(200) : char(10);
+              chunk[std::size_t((z * 8 + y) * 8 + x)] =
+                  vx * vx + vy * vy + vz * vz < 16 ? char(200) : char(10);
             }
-        std::ofstream(array / (std::to_string(cz) + "." + std::to_string(cy) + "." + std::to_string(cx)),
-                      std::ios::binary) << chunk;
+        std::ofstream(
+            array / (std::to_string(cz) + "." + std::to_string(cy) + "." + std::to_string(cx)),
+            std::ios::binary)
+            << chunk;
       }
   const CommandResult info = run(kBin + "svx info " + array.string() + " --json");
   ASSERT_EQ(info.exit_code, 0) << info.output;
@@ -169,7 +179,8 @@ TEST(Cli, InfoAndBuildReadAZarrArray) {
   const CommandResult text = run(kBin + "svx info " + array.string());
   EXPECT_NE(text.output.find("zarr volume"), std::string::npos) << text.output;
   const std::string db = (dir / "sphere.svxdb").string();
-  const CommandResult build = run(kBin + "svx-build " + array.string() + " --kind label -q -o " + db);
+  const CommandResult build =
+      run(kBin + "svx-build " + array.string() + " --kind label -q -o " + db);
   EXPECT_EQ(build.exit_code, 0) << build.output;
   EXPECT_TRUE(fs::exists(db));
   fs::remove_all(dir);

@@ -116,8 +116,10 @@ TEST(PlaneCodec, PreservingEncoderKeepsTheSamplesOnTheirSides) {
     }
     RecordProperty("plain_rounding_flips_N" + std::to_string(n), flipped_plain);
     RecordProperty("preserving_flips_N" + std::to_string(n), flipped_kept);
-    std::printf("N=%d: %d planes within 2e-3 of a sample: plain rounding flips %d samples, "
-                "preserving encoder %d\n", n, 20000, flipped_plain, flipped_kept);
+    std::printf(
+        "N=%d: %d planes within 2e-3 of a sample: plain rounding flips %d samples, "
+        "preserving encoder %d\n",
+        n, 20000, flipped_plain, flipped_kept);
     EXPECT_LE(flipped_kept * 50, flipped_plain);
     EXPECT_GT(flipped_plain, 0) << "the adversarial planes should defeat plain rounding";
   }

@@ -1,7 +1,7 @@
 // The split-voxel primitive: planes recovered on analytic half-spaces and spheres within the
-// bounds stated here, and the hard cases of ARCHITECTURE §5 — constant blocks, label-frequency ties,
-// coincident barycentres, one-voxel slivers, a single outlier, extreme values, every N and M —
-// finite, correct and deterministic.
+// bounds stated here, and the hard cases of ARCHITECTURE §5 — constant blocks, label-frequency
+// ties, coincident barycentres, one-voxel slivers, a single outlier, extreme values, every N and M
+// — finite, correct and deterministic.
 
 #include "core/split_construction.h"
 
@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <string>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/dominant_value.h"
@@ -142,7 +142,7 @@ RecoveryStats recover_random_half_spaces(const SplitParams& p, bool intensities,
           if (std::fabs(d) < 0.5) continue;
           const SplitVoxel coded_voxel{r.voxel.front, r.voxel.back, coded};
           const bool got_inside = coded_voxel.sharp_value(float(x / n - 0.5), float(y / n - 0.5),
-                                                float(z / n - 0.5)) == inside_value;
+                                                          float(z / n - 0.5)) == inside_value;
           s.misclassified_far += got_inside != (d > 0);
         }
   }
@@ -157,12 +157,14 @@ TEST(SplitConstruction, RandomHalfSpacesAreRecoveredWithinBounds) {
       const RecoveryStats labels = recover_random_half_spaces(p, false, 0.0);
       const RecoveryStats noisy = recover_random_half_spaces(p, true, 8.0);
       char tag_text[16];
-      std::snprintf(tag_text, sizeof tag_text, "N%dM%d", n, m);  // not "N" + to_string: GCC 12 -Wrestrict false positive
+      std::snprintf(tag_text, sizeof tag_text, "N%dM%d", n,
+                    m);  // not "N" + to_string: GCC 12 -Wrestrict false positive
       const std::string tag = tag_text;
-      std::printf("%s: labels mean %.2f° worst %.2f°, noisy intensities mean %.2f° worst %.2f°, "
-                  "far samples misclassified %d / %d\n", tag.c_str(), labels.mean_angle,
-                  labels.worst_angle, noisy.mean_angle, noisy.worst_angle,
-                  labels.misclassified_far, noisy.misclassified_far);
+      std::printf(
+          "%s: labels mean %.2f° worst %.2f°, noisy intensities mean %.2f° worst %.2f°, "
+          "far samples misclassified %d / %d\n",
+          tag.c_str(), labels.mean_angle, labels.worst_angle, noisy.mean_angle, noisy.worst_angle,
+          labels.misclassified_far, noisy.misclassified_far);
       RecordProperty("label_mean_angle_" + tag, std::to_string(labels.mean_angle));
       RecordProperty("noisy_mean_angle_" + tag, std::to_string(noisy.mean_angle));
       EXPECT_GT(labels.trials, 1500) << tag;
@@ -203,7 +205,8 @@ TEST(SplitConstruction, SphereNormalsPointOutwardFromTheCentre) {
     const SplitResult s = construct_label_split(block, p);
     if (s.outcome != SplitOutcome::kSplit) continue;
     const double sign = s.voxel.front == 9 ? 1.0 : -1.0;
-    worst = std::max(worst, normal_error_degrees(s.voxel.plane, -dx * sign, -dy * sign, -dz * sign));
+    worst =
+        std::max(worst, normal_error_degrees(s.voxel.plane, -dx * sign, -dy * sign, -dz * sign));
   }
   RecordProperty("sphere_r20_worst_angle", std::to_string(worst));
   EXPECT_LT(worst, 20.0);
@@ -212,9 +215,8 @@ TEST(SplitConstruction, SphereNormalsPointOutwardFromTheCentre) {
 TEST(SplitConstruction, LabelFrequencyTiesPickTheSmallerLabelFirst) {
   // Three labels, 72 samples each (6³ = 216): the two smallest labels win, 2 before 5.
   const SplitParams p = params(2, 2);
-  const auto block = make_block(p, [](double x, double, double) -> uint16_t {
-    return x < 0 ? 5 : (x < 2 ? 2 : 8);
-  });
+  const auto block = make_block(
+      p, [](double x, double, double) -> uint16_t { return x < 0 ? 5 : (x < 2 ? 2 : 8); });
   const SplitResult r = construct_label_split(block, p);
   EXPECT_EQ(r.voxel.front, 2);
   EXPECT_EQ(r.voxel.back, 5);
@@ -245,9 +247,8 @@ TEST(SplitConstruction, OneVoxelSliverAtTheFaceIsSplit) {
   // One layer of label 1 along z = 0 of the central block, label 0 elsewhere.
   for (int m : {0, 1, 2}) {
     const SplitParams p = params(2, m);
-    const auto block = make_block(p, [](double, double, double z) -> uint16_t {
-      return z > 0 && z < 1 ? 1 : 0;
-    });
+    const auto block =
+        make_block(p, [](double, double, double z) -> uint16_t { return z > 0 && z < 1 ? 1 : 0; });
     const SplitResult r = construct_label_split(block, p);
     ASSERT_EQ(r.outcome, SplitOutcome::kSplit);
     ASSERT_TRUE(finite(r.voxel));
@@ -289,7 +290,8 @@ TEST(SplitConstruction, SingleOutlierVoxelIsAbsorbedOrSplitFinitely) {
 
 TEST(SplitConstruction, ExtremeValuesSplitCleanly) {
   const SplitParams p = params(2, 2);
-  const std::pair<uint16_t, uint16_t> pairs[] = {{0, 255}, {0, 65535}, {65534, 65535}, {255, 65535}};
+  const std::pair<uint16_t, uint16_t> pairs[] = {
+      {0, 255}, {0, 65535}, {65534, 65535}, {255, 65535}};
   for (const auto& pair : pairs) {
     const uint16_t lo = pair.first, hi = pair.second;  // captured below: no structured binding
     const auto block = make_block(p, [&](double, double y, double) { return y > 1 ? hi : lo; });
@@ -310,9 +312,8 @@ TEST(SplitConstruction, ExtremeValuesSplitCleanly) {
 
 TEST(SplitConstruction, SeparationThresholdDecidesUniformity) {
   SplitParams p = params(2, 2);
-  const auto block = make_block(p, [](double x, double, double) -> uint16_t {
-    return x > 1 ? 109 : 100;
-  });
+  const auto block =
+      make_block(p, [](double x, double, double) -> uint16_t { return x > 1 ? 109 : 100; });
   p.separation_threshold = 10.0;
   EXPECT_EQ(construct_intensity_split(block, p).outcome, SplitOutcome::kInseparableValues);
   p.separation_threshold = 9.0;
@@ -322,9 +323,8 @@ TEST(SplitConstruction, SeparationThresholdDecidesUniformity) {
 TEST(SplitConstruction, LloydAndExactAgreeOnCleanData) {
   SplitParams lloyd = params(2, 2), exact = params(2, 2);
   exact.solver = TwoMeansSolver::kExact;
-  const auto block = make_block(lloyd, [](double x, double y, double) -> uint16_t {
-    return x + 0.3 * y > 1.2 ? 200 : 30;
-  });
+  const auto block = make_block(
+      lloyd, [](double x, double y, double) -> uint16_t { return x + 0.3 * y > 1.2 ? 200 : 30; });
   const SplitResult a = construct_intensity_split(block, lloyd);
   const SplitResult b = construct_intensity_split(block, exact);
   EXPECT_EQ(a.voxel.front, b.voxel.front);

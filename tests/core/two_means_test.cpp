@@ -91,7 +91,7 @@ TEST(TwoMeans, ExtremeValuesDoNotOverflow) {
 
 TEST(Median, LowerMedianInRange) {
   std::vector<uint16_t> v = {5, 1, 9, 3, 7, 100, 2000};
-  EXPECT_EQ(median_in_range(v, 0, 10), 5);   // 1 3 5 7 9
+  EXPECT_EQ(median_in_range(v, 0, 10), 5);    // 1 3 5 7 9
   EXPECT_EQ(median_in_range(v, 4, 2000), 9);  // 5 7 9 100 2000 → 9
   std::vector<uint16_t> even = {1, 2, 3, 4};
   EXPECT_EQ(median_in_range(even, 0, 65535), 2);

@@ -28,7 +28,8 @@ struct ProbeResult {
 SVX_HOST_DEVICE ProbeResult evaluate(const Probe& p) {
   const Plane plane = decode_plane(p.code);
   const SplitVoxel v{p.front, p.back, plane};
-  return {{plane.nx, plane.ny, plane.nz, plane.d}, v.sharp_value(p.q[0], p.q[1], p.q[2]),
+  return {{plane.nx, plane.ny, plane.nz, plane.d},
+          v.sharp_value(p.q[0], p.q[1], p.q[2]),
           dominant_value(v)};
 }
 
@@ -48,7 +49,8 @@ TEST(SplitVoxelDevice, KernelMatchesHostBitForBit) {
   std::uniform_int_distribution<uint32_t> code(0, 0xFFFFFFFFu);
   std::uniform_real_distribution<float> q(-0.5f, 0.5f);
   std::vector<Probe> probes(1 << 16);
-  for (auto& p : probes) p = {code(rng), uint16_t(code(rng)), uint16_t(code(rng)), {q(rng), q(rng), q(rng)}};
+  for (auto& p : probes)
+    p = {code(rng), uint16_t(code(rng)), uint16_t(code(rng)), {q(rng), q(rng), q(rng)}};
   Probe* d_probes = nullptr;
   ProbeResult* d_results = nullptr;
   ASSERT_EQ(cudaMalloc(&d_probes, probes.size() * sizeof(Probe)), cudaSuccess);

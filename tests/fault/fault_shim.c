@@ -55,7 +55,9 @@ static int due(void) {
 
 #define NEXT(name) ((__typeof__(&name))dlsym(RTLD_NEXT, #name))
 
-static size_t shortened(size_t n) { return n > 1 ? n / 2 : n; }
+static size_t shortened(size_t n) {
+  return n > 1 ? n / 2 : n;
+}
 
 ssize_t write(int fd, const void* buf, size_t n) {
   if ((op_is("write") || op_is("short")) && fd > 2 && fd_matches(fd) && due()) {

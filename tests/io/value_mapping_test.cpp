@@ -59,11 +59,13 @@ TEST(ValueMapping, LabelsKeepTheirValues) {
   const std::vector<int16_t> labels{0, 1, 2, 700, 32767, -1, -2, -32768};
   const std::vector<uint16_t> samples = map<int16_t>(i16, labels);
   EXPECT_EQ(samples, (std::vector<uint16_t>{0, 1, 2, 700, 32767, 65535, 65534, 32768}));
-  for (std::size_t i = 0; i < labels.size(); ++i) EXPECT_DOUBLE_EQ(i16.to_source(samples[i]), labels[i]);
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    EXPECT_DOUBLE_EQ(i16.to_source(samples[i]), labels[i]);
 
   const ValueMapping u16 = ValueMapping::for_kind(VoxelType::kU16, ValueKind::kLabel);
   EXPECT_FALSE(u16.signed_labels);
-  EXPECT_EQ(map<uint16_t>(u16, {0, 1001, 40170, 65535}), (std::vector<uint16_t>{0, 1001, 40170, 65535}));
+  EXPECT_EQ(map<uint16_t>(u16, {0, 1001, 40170, 65535}),
+            (std::vector<uint16_t>{0, 1001, 40170, 65535}));
   const ValueMapping u8 = ValueMapping::for_kind(VoxelType::kU8, ValueKind::kLabel);
   EXPECT_EQ(u8.value_bits, 8);
   EXPECT_EQ(map<uint8_t>(u8, {0, 7, 255}), (std::vector<uint16_t>{0, 7, 255}));

@@ -9,8 +9,8 @@ namespace svx {
 namespace {
 
 TEST(OpenVolume, UnknownExtensionListsTheSupportedOnes) {
-  SVX_EXPECT_THROW_WITH(open_volume("/tmp/scan.vtk"), InputError, "/tmp/scan.vtk", ".raw",
-                        ".nrrd", ".nii.gz", ".mhd", ".h5", ".tif");
+  SVX_EXPECT_THROW_WITH(open_volume("/tmp/scan.vtk"), InputError, "/tmp/scan.vtk", ".raw", ".nrrd",
+                        ".nii.gz", ".mhd", ".h5", ".tif");
 }
 
 TEST(OpenVolume, MissingFileIsAnIoErrorNamingIt) {

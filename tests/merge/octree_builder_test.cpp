@@ -55,7 +55,9 @@ uint16_t sample_database(const DatabaseReader& db, int depth, int64_t x, int64_t
   const auto brick = db.split_brick(key);
   if (!brick) throw std::runtime_error("missing brick " + to_string(key));
   const SplitVoxel v = brick->voxel(brick->index(int(cx % s), int(cy % s), int(cz % s)));
-  auto local = [&](int64_t p, int64_t c) { return float((double(p) + 0.5) / double(cell) - double(c) - 0.5); };
+  auto local = [&](int64_t p, int64_t c) {
+    return float((double(p) + 0.5) / double(cell) - double(c) - 0.5);
+  };
   return v.sharp_value(local(x, cx), local(y, cy), local(z, cz));
 }
 
@@ -94,7 +96,8 @@ TEST(OctreeBuilder, LevelsNodesAndConstantElision) {
   EXPECT_FALSE(db.split_brick({3, 4, 0, 0}).has_value());
   const nlohmann::json meta = db.metadata();
   EXPECT_EQ(meta["build"]["block_width"], 2);
-  EXPECT_EQ(meta["histogram"]["counts"][1].get<uint64_t>() + meta["histogram"]["counts"][0].get<uint64_t>(),
+  EXPECT_EQ(meta["histogram"]["counts"][1].get<uint64_t>() +
+                meta["histogram"]["counts"][0].get<uint64_t>(),
             uint64_t(dims.product()));
 }
 
@@ -114,7 +117,8 @@ TEST(OctreeBuilder, LeavesReproduceAHalfSpaceAwayFromTheBoundary) {
     for (int64_t z = 0; z < dims.z; ++z)
       for (int64_t y = 0; y < dims.y; ++y)
         for (int64_t x = 0; x < dims.x; ++x) {
-          const double d = nx * (double(x) + 0.5) + ny * (double(y) + 0.5) + nz * (double(z) + 0.5) - offset;
+          const double d =
+              nx * (double(x) + 0.5) + ny * (double(y) + 0.5) + nz * (double(z) + 0.5) - offset;
           if (std::fabs(d) < 1.0) continue;
           ++checked;
           wrong += sample_database(db, leaf, x, y, z) != (d > 0 ? 5 : 2);

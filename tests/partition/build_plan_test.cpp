@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <cstdio>
 #include <map>
 #include <string>
@@ -29,8 +28,9 @@ PlanInputs inputs(Index3 dims, int n = 2, int m = 2, int s = 8, uint64_t limit =
 }
 
 std::string describe(const PlanInputs& p) {
-  return "dims " + std::to_string(p.dims.x) + "x" + std::to_string(p.dims.y) + "x" + std::to_string(p.dims.z) +
-         " N" + std::to_string(p.block_width) + " S" + std::to_string(p.brick_size) + " limit " + std::to_string(p.memory_limit);
+  return "dims " + std::to_string(p.dims.x) + "x" + std::to_string(p.dims.y) + "x" +
+         std::to_string(p.dims.z) + " N" + std::to_string(p.block_width) + " S" +
+         std::to_string(p.brick_size) + " limit " + std::to_string(p.memory_limit);
 }
 
 // As the plan's error message writes a size.
@@ -82,10 +82,7 @@ TEST(BuildPlan, InvariantsOnAwkwardShapes) {
       {37, 29, 23},     // smaller than two leaf nodes on every axis
       {1, 1, 300},      // one voxel thin in x and y
       {300, 1, 1},      // one voxel thin in y and z: a single z-layer
-      {1, 200, 1},
-      {1, 1, 1},
-      {96, 96, 96},
-      {64, 33, 257},
+      {1, 200, 1},     {1, 1, 1}, {96, 96, 96}, {64, 33, 257},
   };
   for (const Index3& dims : shapes) {
     for (int n : {2, 4}) check_plan(inputs(dims, n, 2, 8));
@@ -131,7 +128,8 @@ TEST(BuildPlan, HaloCellsForEveryBlockWidthAndOverlap) {
       for (int leaf_m = 0; leaf_m <= 2; ++leaf_m) {
         PlanInputs p = inputs({100, 100, 100}, widths[i], leaf_m, 8);
         p.inner_overlap = m;
-        EXPECT_EQ(BuildPlan(p).halo_cells(), expected[i][m]) << "N=" << widths[i] << " inner M=" << m;
+        EXPECT_EQ(BuildPlan(p).halo_cells(), expected[i][m])
+            << "N=" << widths[i] << " inner M=" << m;
       }
     }
   }
@@ -153,12 +151,14 @@ TEST(BuildPlan, TileWidthIsTheWidestThatFitsTheMemoryLimit) {
     EXPECT_GE(t, previous) << "a larger limit never gives narrower tiles";
     previous = t;
     for (int d = 0; d <= leaf; ++d) {
-      EXPECT_LE(plan.unit_memory(d, std::min(t, plan.layout().node_counts(d).x)), limit) << "depth " << d;
+      EXPECT_LE(plan.unit_memory(d, std::min(t, plan.layout().node_counts(d).x)), limit)
+          << "depth " << d;
     }
     if (t < widest) {
       bool one_more_overflows = false;
       for (int d = 0; d <= leaf; ++d) {
-        one_more_overflows |= plan.unit_memory(d, std::min(t + 1, plan.layout().node_counts(d).x)) > limit;
+        one_more_overflows |=
+            plan.unit_memory(d, std::min(t + 1, plan.layout().node_counts(d).x)) > limit;
       }
       EXPECT_TRUE(one_more_overflows) << "tile width is not the widest that fits";
     }
@@ -173,7 +173,8 @@ TEST(BuildPlan, TooSmallAMemoryLimitIsRefusedWithTheMinimum) {
   const Index3 dims{500, 470, 136};
   const BuildPlan unlimited(inputs(dims, 2, 2, 32));
   uint64_t need = 0;
-  for (int d = 0; d <= unlimited.layout().leaf_depth(); ++d) need = std::max(need, unlimited.unit_memory(d, 1));
+  for (int d = 0; d <= unlimited.layout().leaf_depth(); ++d)
+    need = std::max(need, unlimited.unit_memory(d, 1));
   try {
     BuildPlan plan(inputs(dims, 2, 2, 32, need - 1));
     FAIL() << "a limit one byte below the minimum was accepted";
@@ -181,7 +182,8 @@ TEST(BuildPlan, TooSmallAMemoryLimitIsRefusedWithTheMinimum) {
     const std::string what = e.what();
     EXPECT_NE(what.find("memory limit"), std::string::npos) << what;
     EXPECT_NE(what.find("too small"), std::string::npos) << what;
-    EXPECT_NE(what.find(fmt_mib(need)), std::string::npos) << what << " (expected the minimum " << fmt_mib(need) << ")";
+    EXPECT_NE(what.find(fmt_mib(need)), std::string::npos)
+        << what << " (expected the minimum " << fmt_mib(need) << ")";
     EXPECT_NE(what.find("--memory-limit"), std::string::npos) << what;
   }
   EXPECT_NO_THROW(BuildPlan(inputs(dims, 2, 2, 32, need)));

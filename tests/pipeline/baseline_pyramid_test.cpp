@@ -35,8 +35,12 @@ uint32_t hash(int64_t x, int64_t y, int64_t z) {
 }
 
 // Labels 0..3 (ties are everywhere) with a constant slab x < 16, so some nodes are elided.
-uint8_t label_at(int64_t x, int64_t y, int64_t z) { return x < 16 ? 2 : uint8_t(hash(x, y, z) % 4); }
-uint8_t intensity_at(int64_t x, int64_t y, int64_t z) { return x < 16 ? 90 : uint8_t(hash(x, y, z) % 256); }
+uint8_t label_at(int64_t x, int64_t y, int64_t z) {
+  return x < 16 ? 2 : uint8_t(hash(x, y, z) % 4);
+}
+uint8_t intensity_at(int64_t x, int64_t y, int64_t z) {
+  return x < 16 ? 90 : uint8_t(hash(x, y, z) % 256);
+}
 
 struct Level {
   Index3 n;
@@ -85,7 +89,8 @@ std::vector<Level> reference_pyramid(const std::function<uint8_t(int64_t, int64_
             for (int64_t dy = 0; dy < 2; ++dy)
               for (int64_t dx = 0; dx < 2; ++dx) {
                 const int64_t cx = 2 * x + dx, cy = 2 * y + dy, cz = 2 * z + dz;
-                if (cx < child.n.x && cy < child.n.y && cz < child.n.z) c.push_back(child.at(cx, cy, cz));
+                if (cx < child.n.x && cy < child.n.y && cz < child.n.z)
+                  c.push_back(child.at(cx, cy, cz));
               }
           parent.at(x, y, z) = reference_reduce(c, rule, kind);
         }
@@ -136,8 +141,9 @@ void check_baseline(Reconstruction rule, ValueKind kind) {
             constant_nodes += s->is_constant();
           }
           const auto& brick = bricks[key];
-          const uint16_t got = brick ? brick->values()[brick->index(int(x % g), int(y % g), int(z % g))]
-                                     : summaries[key].min_value;
+          const uint16_t got =
+              brick ? brick->values()[brick->index(int(x % g), int(y % g), int(z % g))]
+                    : summaries[key].min_value;
           const uint16_t want = const_cast<Level&>(level).at(x, y, z);
           if (got != want && ++wrong <= 10) {
             ADD_FAILURE() << "depth " << d << " cell " << x << "," << y << "," << z << ": " << got

@@ -26,7 +26,9 @@ nlohmann::json fingerprint_of(const fs::path& path, const VolumeOpenOptions& opt
 }
 
 // Moves the file's modification time an hour back (what a rewrite of it would do, forward).
-void age(const fs::path& path) { fs::last_write_time(path, fs::last_write_time(path) - std::chrono::hours(1)); }
+void age(const fs::path& path) {
+  fs::last_write_time(path, fs::last_write_time(path) - std::chrono::hours(1));
+}
 
 TEST(BuildFingerprint, ChangesWhenARawInputChanges) {
   const fs::path dir = fresh_temp_dir("fingerprint-raw");
@@ -47,8 +49,9 @@ TEST(BuildFingerprint, ChangesWhenARawInputChanges) {
 TEST(BuildFingerprint, ChangesWhenTheDataFileOfADetachedHeaderChanges) {
   const fs::path dir = fresh_temp_dir("fingerprint-nhdr");
   write_u8_volume(dir / "v.raw", {8, 8, 8}, [](int64_t x, int64_t, int64_t) { return uint8_t(x); });
-  std::ofstream(dir / "v.nhdr") << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n"
-                                   "data file: v.raw\n";
+  std::ofstream(dir / "v.nhdr")
+      << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n"
+         "data file: v.raw\n";
   const nlohmann::json before = fingerprint_of(dir / "v.nhdr", {});
   write_u8_volume(dir / "v.raw", {8, 8, 8}, [](int64_t, int64_t y, int64_t) { return uint8_t(y); });
   age(dir / "v.raw");

@@ -17,8 +17,9 @@ namespace {
 // as `path`.
 TEST(BuildJob, ARawInputWithItsLayoutFitsInOneJobFile) {
   const auto dir = svx::testing::fresh_temp_dir("build-job");
-  std::ofstream(dir / "job.toml") << "output = \"out/v.svxdb\"\n"
-                                     "[input]\npath = \"v.raw\"\ndims = [64, 32, 16]\ntype = \"u16\"\n";
+  std::ofstream(dir / "job.toml")
+      << "output = \"out/v.svxdb\"\n"
+         "[input]\npath = \"v.raw\"\ndims = [64, 32, 16]\ntype = \"u16\"\n";
   try {
     const BuildJob job = load_build_job(dir / "job.toml");
     EXPECT_EQ(job.input, "v.raw");
@@ -27,7 +28,8 @@ TEST(BuildJob, ARawInputWithItsLayoutFitsInOneJobFile) {
     ADD_FAILURE() << e.what();
   }
   // Both at once is not valid TOML.
-  std::ofstream(dir / "documented.toml") << "input = \"v.raw\"\n[input]\ndims = [64, 32, 16]\ntype = \"u16\"\n";
+  std::ofstream(dir / "documented.toml")
+      << "input = \"v.raw\"\n[input]\ndims = [64, 32, 16]\ntype = \"u16\"\n";
   EXPECT_THROW(load_build_job(dir / "documented.toml"), InputError);
   std::filesystem::remove_all(dir);
 }
@@ -35,7 +37,8 @@ TEST(BuildJob, ARawInputWithItsLayoutFitsInOneJobFile) {
 // The leaves' and the inner levels' overlap are separate knobs; the inner one is validated like M.
 TEST(BuildJob, InnerOverlapIsItsOwnKnob) {
   const auto dir = svx::testing::fresh_temp_dir("build-job-inner");
-  std::ofstream(dir / "job.toml") << "input = \"v.nrrd\"\n[build]\noverlap = 1\ninner_overlap = 2\n";
+  std::ofstream(dir / "job.toml")
+      << "input = \"v.nrrd\"\n[build]\noverlap = 1\ninner_overlap = 2\n";
   const BuildJob job = load_build_job(dir / "job.toml");
   EXPECT_EQ(job.config.split.overlap, 1);
   EXPECT_EQ(job.config.inner_overlap, 2);
@@ -52,7 +55,9 @@ TEST(BuildJob, InnerOverlapIsItsOwnKnob) {
     bad.config.validate();
     ADD_FAILURE() << "inner_overlap = 3 accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("inner_overlap = 3: expected 0, 1 or 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("inner_overlap = 3: expected 0, 1 or 2"),
+              std::string::npos)
+        << e.what();
   }
   std::filesystem::remove_all(dir);
 }

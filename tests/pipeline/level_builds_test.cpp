@@ -41,7 +41,8 @@ struct Fixture {
   // `mi`: the inner levels' overlap (< 0: the leaves' M, which makes the ranks exchange halos).
   Fixture(const std::string& name, Index3 d, ValueKind kind, int n, int m, int mi = -1)
       : dir(fresh_temp_dir(name)), dims(d) {
-    write_u8_volume(dir / "v.raw", dims, [&](int64_t x, int64_t y, int64_t z) { return scene(x, y, z, kind); });
+    write_u8_volume(dir / "v.raw", dims,
+                    [&](int64_t x, int64_t y, int64_t z) { return scene(x, y, z, kind); });
     config.value_kind = kind;
     config.split.block_width = n;
     config.split.overlap = m;
@@ -83,15 +84,19 @@ TEST(LevelBuilds, MemoryLimitedTilesGiveTheSameContent) {
     auto limit_for = [&](int64_t tile) {
       uint64_t need = 0;
       for (int d = 0; d <= unlimited.layout().leaf_depth(); ++d) {
-        need = std::max(need, unlimited.unit_memory(d, std::min(tile, unlimited.layout().node_counts(d).x)));
+        need = std::max(
+            need, unlimited.unit_memory(d, std::min(tile, unlimited.layout().node_counts(d).x)));
       }
       return need;
     };
-    ASSERT_EQ(BuildPlan(make_plan_inputs(f.reader->info(), f.config, limit_for(1))).tile_width(), 1);
-    ASSERT_EQ(BuildPlan(make_plan_inputs(f.reader->info(), f.config, limit_for(3))).tile_width(), 3);
+    ASSERT_EQ(BuildPlan(make_plan_inputs(f.reader->info(), f.config, limit_for(1))).tile_width(),
+              1);
+    ASSERT_EQ(BuildPlan(make_plan_inputs(f.reader->info(), f.config, limit_for(3))).tile_width(),
+              3);
     const uint32_t whole = f.single("whole");
     EXPECT_EQ(f.single("narrow", limit_for(1)), whole) << "one-node tiles";
-    EXPECT_EQ(f.single("medium", limit_for(3)), whole) << "three-node tiles (the last one of a row shorter)";
+    EXPECT_EQ(f.single("medium", limit_for(3)), whole)
+        << "three-node tiles (the last one of a row shorter)";
     // The digest sees a real change (otherwise equality would prove nothing).
     Fixture g("tiles-other", {150, 40, 36}, kind, 2, 1);
     EXPECT_NE(g.single("m1"), whole);
@@ -120,7 +125,8 @@ uint32_t multi_rank(const Fixture& f, int ranks, const std::string& name, uint64
       // The root assembles into a writer of its own (no metadata: the content of single()).
       std::optional<DatabaseWriter> writer;
       if (transport.root()) writer.emplace(out, f.header(), true);
-      const BuildReport report = run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
+      const BuildReport report =
+          run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
       if (transport.root()) {
         writer->commit();
         found = report.resumed_units_found;
@@ -135,7 +141,8 @@ uint32_t multi_rank(const Fixture& f, int ranks, const std::string& name, uint64
   } else {
     EXPECT_EQ(run_ranks(0), 0u);
   }
-  EXPECT_FALSE(fs::exists(out.string() + ".work")) << "the work directory is removed after the commit";
+  EXPECT_FALSE(fs::exists(out.string() + ".work"))
+      << "the work directory is removed after the commit";
   return f.crc_of(out);
 }
 
@@ -150,8 +157,8 @@ TEST(LevelBuilds, SeveralRanksGiveTheSameContentAsOneRank) {
                        Case{ValueKind::kLabel, 2, 2, 0}, Case{ValueKind::kIntensity, 2, 2, 2},
                        Case{ValueKind::kIntensity, 2, 0, 1}, Case{ValueKind::kIntensity, 4, 2, 2},
                        Case{ValueKind::kLabel, 4, 1, 1}}) {
-    SCOPED_TRACE(std::string(value_kind_name(c.kind)) + " N=" + std::to_string(c.n) + " M=" + std::to_string(c.m) +
-                 " inner M=" + std::to_string(c.mi));
+    SCOPED_TRACE(std::string(value_kind_name(c.kind)) + " N=" + std::to_string(c.n) +
+                 " M=" + std::to_string(c.m) + " inner M=" + std::to_string(c.mi));
     const Fixture f("ranks", {40, 36, 96}, c.kind, c.n, c.m, c.mi);
     const uint32_t one = f.single("one");
     EXPECT_EQ(multi_rank(f, 2, "two"), one);

@@ -15,7 +15,6 @@
 
 namespace svx::testing {
 
-
 // Writes a u8 raw volume, value f(x, y, z) at voxel (x, y, z), x fastest.
 inline void write_u8_volume(const std::filesystem::path& path, Index3 dims,
                             const std::function<uint8_t(int64_t, int64_t, int64_t)>& f) {

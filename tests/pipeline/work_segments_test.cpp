@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
 #include "core/durable_file.h"
+#include "core/error.h"
 #include "pipeline/work_directory.h"
 #include "test_volume.h"
 

@@ -10,7 +10,9 @@
 namespace svx::render {
 namespace {
 
-NodeKey key(uint32_t i) { return NodeKey{3, i, 0, 0}; }
+NodeKey key(uint32_t i) {
+  return NodeKey{3, i, 0, 0};
+}
 
 TEST(BrickCache, FillsEverySlotOnceBeforeEvicting) {
   BrickCache cache(4);

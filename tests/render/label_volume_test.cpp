@@ -208,8 +208,7 @@ void expect_default_colours(const fs::path& db_path, const LabelTiles& t,
           const auto ca = colour_of(a), cb = colour_of(b);
           for (int step = 0; step <= 100 && !explained; ++step) {
             const float w = float(step) / 100.0f;
-            const std::array<float, 3> mix{w * ca[0] + (1 - w) * cb[0],
-                                           w * ca[1] + (1 - w) * cb[1],
+            const std::array<float, 3> mix{w * ca[0] + (1 - w) * cb[0], w * ca[1] + (1 - w) * cb[1],
                                            w * ca[2] + (1 - w) * cb[2]};
             explained = colour_distance(image[i], mix) < 0.01f;
           }
@@ -285,7 +284,8 @@ TEST(LabelVolume, SignedAtlasKeepsEveryLabelExactly) {
     BuildConfig config;
     config.value_kind = ValueKind::kLabel;
     config.reconstruction = Reconstruction::kNearest;
-    DatabaseWriter writer(dir / "nearest.svxdb", make_database_header(volume->info(), config), true);
+    DatabaseWriter writer(dir / "nearest.svxdb", make_database_header(volume->info(), config),
+                          true);
     const BuildReport report = build_octree(*volume, config, writer);
     writer.put_metadata(make_database_metadata(config, report, "atlas.nii"));
     writer.commit();

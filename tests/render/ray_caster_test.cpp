@@ -30,7 +30,8 @@ std::vector<Rgba> render_frame(Renderer& r, const CameraView& cam, float tol, Mo
 }
 
 void report(const char* name, const ReferenceError& e) {
-  std::printf("[measured] %s: rmse %.5f max %.4f bad(>0.1) %.4f\n", name, e.rmse, e.max_abs, e.bad_fraction);
+  std::printf("[measured] %s: rmse %.5f max %.4f bad(>0.1) %.4f\n", name, e.rmse, e.max_abs,
+              e.bad_fraction);
   ::testing::Test::RecordProperty(std::string(name) + "_rmse", std::to_string(e.rmse));
 }
 
@@ -74,7 +75,8 @@ TEST_F(RenderFixture, CoarserLevelsStayClose) {
   const auto a = render_frame(r, cam, 0.05f, Mode::kSplit, 0, &fine);
   const auto b = render_frame(r, cam, 8.0f, Mode::kSplit, 0, &coarse);
   EXPECT_LT(coarse.cut.brick_leaves, fine.cut.brick_leaves);
-  const ReferenceError e = compare_to_reference(b, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
+  const ReferenceError e =
+      compare_to_reference(b, analytic_render(sphere_scene(), cam, r.transfer_table().entries()));
   report("sphere_split_tolerance8", e);
   EXPECT_LT(e.rmse, 0.05);
 }
@@ -102,22 +104,28 @@ TEST_F(RenderFixture, NoForeignLabelColours) {
   for (float tol : {0.05f, 2.0f, 8.0f}) {
     Renderer rs(split, {});
     rs.set_transfer_function(tf);
-    EXPECT_EQ(green_pixels(render_frame(rs, cam, tol, Mode::kSplit)), 0) << "split, tolerance " << tol;
+    EXPECT_EQ(green_pixels(render_frame(rs, cam, tol, Mode::kSplit)), 0)
+        << "split, tolerance " << tol;
     Renderer rn(nearest, {});
     rn.set_transfer_function(tf);
-    EXPECT_EQ(green_pixels(render_frame(rn, cam, tol, Mode::kNearest)), 0) << "nearest, tolerance " << tol;
+    EXPECT_EQ(green_pixels(render_frame(rn, cam, tol, Mode::kNearest)), 0)
+        << "nearest, tolerance " << tol;
     EXPECT_GT(green_pixels(render_frame(rn, cam, tol, Mode::kTrilinear)), 0) << "trilinear bleeds";
   }
   Renderer rs(split, {});
   rs.set_transfer_function(tf);
-  const ReferenceError e = compare_to_reference(render_frame(rs, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, rs.transfer_table().entries()));
+  const ReferenceError e =
+      compare_to_reference(render_frame(rs, cam, 0.05f, Mode::kSplit),
+                           analytic_render(s, cam, rs.transfer_table().entries()));
   report("box_sphere_labels_split", e);
   // N = 2: a split voxel is 2³ voxels, and cells where the box, the sphere and the background
   // meet hold three labels, which one split voxel cannot (the nearest grid is at voxel size).
   EXPECT_LT(e.rmse, 0.07);
   Renderer rn(nearest, {});
   rn.set_transfer_function(tf);
-  const ReferenceError en = compare_to_reference(render_frame(rn, cam, 0.05f, Mode::kNearest), analytic_render(s, cam, rn.transfer_table().entries()));
+  const ReferenceError en =
+      compare_to_reference(render_frame(rn, cam, 0.05f, Mode::kNearest),
+                           analytic_render(s, cam, rn.transfer_table().entries()));
   report("box_sphere_labels_nearest", en);
   EXPECT_LT(en.rmse, 0.03);
 }
@@ -135,11 +143,16 @@ TEST_F(RenderFixture, IntensitySlabAndSphere) {
   const fs::path db = build_split_db(s, dir, 2, 2, 8);
   TransferFunction tf;
   tf.kind = ValueKind::kIntensity;
-  tf.points = {{0, {0, 0, 0}, 0.0f}, {50, {0.2f, 0.4f, 1.0f}, 0.0f}, {120, {0.2f, 0.9f, 0.3f}, 0.04f}, {255, {1, 1, 1}, 0.1f}};
+  tf.points = {{0, {0, 0, 0}, 0.0f},
+               {50, {0.2f, 0.4f, 1.0f}, 0.0f},
+               {120, {0.2f, 0.9f, 0.3f}, 0.04f},
+               {255, {1, 1, 1}, 0.1f}};
   Renderer r(db, {});
   r.set_transfer_function(tf);
   const CameraView cam = make_camera({90, -50, 60}, {28, 20, 24}, {0, 0, 1}, 40, 90, 70);
-  const ReferenceError e = compare_to_reference(render_frame(r, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e =
+      compare_to_reference(render_frame(r, cam, 0.05f, Mode::kSplit),
+                           analytic_render(s, cam, r.transfer_table().entries()));
   report("intensity_slab_sphere_split", e);
   EXPECT_LT(e.rmse, 0.02);
 }
@@ -154,11 +167,14 @@ TEST_F(RenderFixture, TrilinearBaselineIsClose) {
   const fs::path db = build_grid_db(s, dir, 16, Reconstruction::kLinear);
   TransferFunction tf;
   tf.kind = ValueKind::kIntensity;
-  tf.points = {{0, {1, 0.5f, 0.2f}, 0.0f}, {99, {1, 0.5f, 0.2f}, 0.0f}, {101, {1, 0.5f, 0.2f}, 0.05f}};
+  tf.points = {
+      {0, {1, 0.5f, 0.2f}, 0.0f}, {99, {1, 0.5f, 0.2f}, 0.0f}, {101, {1, 0.5f, 0.2f}, 0.05f}};
   Renderer r(db, {});
   r.set_transfer_function(tf);
   const CameraView cam = make_camera({-60, -40, 90}, {32, 32, 32}, {0, 0, 1}, 35, 96, 96);
-  const ReferenceError e = compare_to_reference(render_frame(r, cam, 0.05f, Mode::kTrilinear), analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e =
+      compare_to_reference(render_frame(r, cam, 0.05f, Mode::kTrilinear),
+                           analytic_render(s, cam, r.transfer_table().entries()));
   report("sphere_trilinear_leaf", e);
   EXPECT_LT(e.rmse, 0.04);
 }
@@ -185,7 +201,8 @@ TEST_F(RenderFixture, HardRays) {
   };
   for (const Case& c : cases) {
     const auto img = render_frame(r, c.cam, 0.05f, Mode::kSplit);
-    for (const Rgba& p : img) ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.a) && p.a <= 1.0001f) << c.name;
+    for (const Rgba& p : img)
+      ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.a) && p.a <= 1.0001f) << c.name;
     const ReferenceError e = compare_to_reference(img, analytic_render(sphere_scene(), c.cam, tt));
     report(c.name, e);
     EXPECT_LT(e.rmse, c.rmse) << c.name;
@@ -207,7 +224,8 @@ TEST_F(RenderFixture, RaysParallelToSplitPlanes) {
   const CameraView cam = make_camera({-40, 20, 20.25f}, {20, 20, 20.25f}, {0, 0, 1}, 30, 41, 41);
   const auto img = render_frame(r, cam, 0.05f, Mode::kSplit);
   for (const Rgba& p : img) ASSERT_TRUE(std::isfinite(p.r) && std::isfinite(p.a));
-  const ReferenceError e = compare_to_reference(img, analytic_render(s, cam, r.transfer_table().entries()));
+  const ReferenceError e =
+      compare_to_reference(img, analytic_render(s, cam, r.transfer_table().entries()));
   report("slab_edge_on", e);
   // The rows whose rays run in the slab's faces are ambiguous (closed surface vs quantised
   // plane offset); the rest is exact.
@@ -224,8 +242,11 @@ TEST_F(RenderFixture, OneVoxelVolume) {
   const fs::path db = build_split_db(s, dir, 2, 2, 8);
   Renderer r(db, {});
   r.set_transfer_function(labels_tf({{1, {1, 1, 1}, 1.5f}}));
-  const CameraView cam = make_camera({2.5f, -1.7f, 2.1f}, {0.5f, 0.5f, 0.5f}, {0, 0, 1}, 40, 32, 32);
-  const ReferenceError e = compare_to_reference(render_frame(r, cam, 0.05f, Mode::kSplit), analytic_render(s, cam, r.transfer_table().entries()));
+  const CameraView cam =
+      make_camera({2.5f, -1.7f, 2.1f}, {0.5f, 0.5f, 0.5f}, {0, 0, 1}, 40, 32, 32);
+  const ReferenceError e =
+      compare_to_reference(render_frame(r, cam, 0.05f, Mode::kSplit),
+                           analytic_render(s, cam, r.transfer_table().entries()));
   report("one_voxel", e);
   EXPECT_LT(e.max_abs, 1e-4);
 }
@@ -240,7 +261,8 @@ TEST_F(RenderFixture, DeterministicAndEffectsKeepOpacity) {
   const auto again = render_frame(r, cam, 1.0f, Mode::kSplit);
   for (std::size_t i = 0; i < base.size(); ++i) ASSERT_EQ(base[i].r, again[i].r);
   for (uint32_t e = 1; e < kEffectCount; ++e) {
-    if ((e & kFog) != 0) continue;  // fog blends colour, opacity unchanged too, but skip colour check
+    if ((e & kFog) != 0)
+      continue;  // fog blends colour, opacity unchanged too, but skip colour check
     const auto img = render_frame(r, cam, 1.0f, Mode::kSplit, e);
     for (std::size_t i = 0; i < img.size(); ++i) {
       ASSERT_TRUE(std::isfinite(img[i].r));

@@ -14,7 +14,8 @@ namespace {
 
 using namespace svx::render::testing;
 
-FrameStats frame(Renderer& r, const CameraView& cam, float tol, std::vector<Rgba>& img, bool wait = true) {
+FrameStats frame(Renderer& r, const CameraView& cam, float tol, std::vector<Rgba>& img,
+                 bool wait = true) {
   FrameSettings fs;
   fs.camera = cam;
   fs.cut.pixel_tolerance = tol;
@@ -56,7 +57,8 @@ TEST_F(Streaming, TransferFunctionChangeReadsNoBrick) {
   EXPECT_EQ(r.loader_counters().requested, before.requested);
   EXPECT_EQ(s.bricks_uploaded, 0u);
   EXPECT_GT(s.cut.transparent, 0u);  // nodes holding only labels 0 and 2 are skipped now
-  const ReferenceError e = compare_to_reference(b, analytic_render(two_label_scene(), kCam, r.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(
+      b, analytic_render(two_label_scene(), kCam, r.transfer_table().entries()));
   std::printf("[measured] tf_change: rmse %.5f\n", e.rmse);
   EXPECT_LT(e.rmse, 0.03);
 }
@@ -76,18 +78,19 @@ TEST_F(Streaming, CacheSmallerThanDatabase) {
   ASSERT_GT(stats.brick_records, 4 * uint64_t(few.cache().slots()));
   int compared = 0;
   // Narrow views of different parts: each cut fits the cache, together they do not.
-  const CameraView views[] = {
-      make_camera({-60, 20, 30}, {20, 20, 30}, {0, 0, 1}, 8, 48, 48),
-      make_camera({120, 40, 30}, {40, 40, 30}, {0, 0, 1}, 8, 48, 48),
-      make_camera({40, 40, 130}, {40, 40, 30}, {0, 1, 0}, 8, 48, 48),
-      make_camera({20, -60, 50}, {20, 20, 50}, {0, 0, 1}, 8, 48, 48),
-      make_camera({-60, 20, 30}, {20, 20, 30}, {0, 0, 1}, 8, 48, 48)};
+  const CameraView views[] = {make_camera({-60, 20, 30}, {20, 20, 30}, {0, 0, 1}, 8, 48, 48),
+                              make_camera({120, 40, 30}, {40, 40, 30}, {0, 0, 1}, 8, 48, 48),
+                              make_camera({40, 40, 130}, {40, 40, 30}, {0, 1, 0}, 8, 48, 48),
+                              make_camera({20, -60, 50}, {20, 20, 50}, {0, 0, 1}, 8, 48, 48),
+                              make_camera({-60, 20, 30}, {20, 20, 30}, {0, 0, 1}, 8, 48, 48)};
   for (const CameraView& v : views) {
     std::vector<Rgba> a, b;
     const FrameStats sa = frame(all, v, 0.3f, a);
     const FrameStats sb = frame(few, v, 0.3f, b);
-    std::printf("[measured] view: %llu brick leaves, %llu uploaded%s\n", static_cast<unsigned long long>(sb.cut.brick_leaves),
-                static_cast<unsigned long long>(sb.bricks_uploaded), sb.cut.budget_limited ? " (budget-limited)" : "");
+    std::printf("[measured] view: %llu brick leaves, %llu uploaded%s\n",
+                static_cast<unsigned long long>(sb.cut.brick_leaves),
+                static_cast<unsigned long long>(sb.bricks_uploaded),
+                sb.cut.budget_limited ? " (budget-limited)" : "");
     if (sb.cut.budget_limited) continue;  // coarser by design; compared below
     ASSERT_EQ(sa.cut.brick_leaves, sb.cut.brick_leaves);
     for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].r, b[i].r);
@@ -101,7 +104,8 @@ TEST_F(Streaming, CacheSmallerThanDatabase) {
   const FrameStats s = frame(few, kCam, 0.05f, img);
   EXPECT_TRUE(s.cut.budget_limited);
   EXPECT_LE(s.cut.brick_leaves, few.cache().slots());
-  const ReferenceError e = compare_to_reference(img, analytic_render(two_label_scene(), kCam, few.transfer_table().entries()));
+  const ReferenceError e = compare_to_reference(
+      img, analytic_render(two_label_scene(), kCam, few.transfer_table().entries()));
   std::printf("[measured] budget_limited (12 slots): rmse %.5f, %llu brick leaves\n", e.rmse,
               static_cast<unsigned long long>(s.cut.brick_leaves));
   EXPECT_LT(e.rmse, 0.12);
@@ -145,15 +149,19 @@ TEST(HugeSparse, Renders4096CubedExactly) {
   s.shapes.push_back({synth::Box{{2048, 2048, 2048}, {2176, 2176, 2176}}, 1});
   Renderer r(db, {});
   r.set_transfer_function(labels_tf({{1, {1, 0.5f, 0}, 0.01f}}));
-  const CameraView cams[] = {make_camera({-3000, -2500, 6000}, {2112, 2112, 2112}, {0, 0, 1}, 4, 64, 64),
-                             make_camera({2100, 2090, 2000}, {2112, 2112, 2112}, {0, 0, 1}, 80, 48, 48)};
+  const CameraView cams[] = {
+      make_camera({-3000, -2500, 6000}, {2112, 2112, 2112}, {0, 0, 1}, 4, 64, 64),
+      make_camera({2100, 2090, 2000}, {2112, 2112, 2112}, {0, 0, 1}, 80, 48, 48)};
   for (const CameraView& cam : cams) {
     for (float tol : {0.5f, 8.0f}) {
       std::vector<Rgba> img;
       const FrameStats st = frame(r, cam, tol, img);
-      const ReferenceError e = compare_to_reference(img, analytic_render(s, cam, r.transfer_table().entries()));
-      std::printf("[measured] huge_sparse tol %.1f: rmse %.6f max %.5f, %llu brick leaves, depth %d\n", tol, e.rmse,
-                  e.max_abs, static_cast<unsigned long long>(st.cut.brick_leaves), st.cut.max_depth);
+      const ReferenceError e =
+          compare_to_reference(img, analytic_render(s, cam, r.transfer_table().entries()));
+      std::printf(
+          "[measured] huge_sparse tol %.1f: rmse %.6f max %.5f, %llu brick leaves, depth %d\n", tol,
+          e.rmse, e.max_abs, static_cast<unsigned long long>(st.cut.brick_leaves),
+          st.cut.max_depth);
       EXPECT_LT(e.max_abs, 2e-3);
     }
   }

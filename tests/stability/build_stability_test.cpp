@@ -38,7 +38,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("svx-stability-" + name + "-" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("svx-stability-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -53,7 +54,8 @@ std::unique_ptr<VolumeReader> raw_volume(const fs::path& path, Index3 dims, Voxe
   for (int64_t z = 0; z < dims.z; ++z)
     for (int64_t y = 0; y < dims.y; ++y)
       for (int64_t x = 0; x < dims.x; ++x) data.push_back(f(x, y, z));
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size() * sizeof(T)));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size() * sizeof(T)));
   VolumeOpenOptions o;
   o.dims = dims;
   o.type = type;
@@ -123,7 +125,8 @@ Leaf leaf_at(const DatabaseReader& db, int64_t x, int64_t y, int64_t z) {
     return l;
   }
   l.voxel = brick->voxel(brick->index(int(cx % s), int(cy % s), int(cz % s)));
-  const float qx = (float(x % n) + 0.5f) / float(n) - 0.5f, qy = (float(y % n) + 0.5f) / float(n) - 0.5f,
+  const float qx = (float(x % n) + 0.5f) / float(n) - 0.5f,
+              qy = (float(y % n) + 0.5f) / float(n) - 0.5f,
               qz = (float(z % n) + 0.5f) / float(n) - 0.5f;
   l.value = l.voxel.sharp_value(qx, qy, qz);
   return l;
@@ -137,8 +140,8 @@ bool finite_planes(const DatabaseReader& db) {
     if (!b) return;
     for (std::size_t i = 0; i < b->count(); ++i) {
       const SplitVoxel v = b->voxel(i);
-      if (!v.is_uniform() && !(std::isfinite(v.plane.nx) && std::isfinite(v.plane.ny) && std::isfinite(v.plane.nz) &&
-                               std::isfinite(v.plane.d)))
+      if (!v.is_uniform() && !(std::isfinite(v.plane.nx) && std::isfinite(v.plane.ny) &&
+                               std::isfinite(v.plane.nz) && std::isfinite(v.plane.d)))
         ok = false;
     }
   });
@@ -153,14 +156,17 @@ uint64_t split_cells(const BuildReport& r) {
 
 class StabilityBuild : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = fresh(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void SetUp() override {
+    dir_ = fresh(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
 
 TEST_F(StabilityBuild, ConstantVolumesStoreNoBricks) {
   for (uint16_t v : {uint16_t(0), uint16_t(1), uint16_t(65535)}) {
-    const auto r = raw_volume<uint16_t>(dir_ / "c.raw", {40, 33, 19}, VoxelType::kU16, [&](int64_t, int64_t, int64_t) { return v; });
+    const auto r = raw_volume<uint16_t>(dir_ / "c.raw", {40, 33, 19}, VoxelType::kU16,
+                                        [&](int64_t, int64_t, int64_t) { return v; });
     for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
       const Db db = build(*r, config(kind), dir_ / "c.svxdb");
       const DatabaseReader rd(db.path);
@@ -178,9 +184,9 @@ TEST_F(StabilityBuild, ConstantVolumesStoreNoBricks) {
 
 TEST_F(StabilityBuild, NearConstantNoisyIntensityHasNoSplits) {
   // Values 100..108 (range < threshold 10) everywhere: every block is uniform at every level.
-  const auto r = raw_volume<uint8_t>(dir_ / "n.raw", {48, 48, 48}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
-    return uint8_t(100 + (x * 7 + y * 13 + z * 29) % 9);
-  });
+  const auto r = raw_volume<uint8_t>(
+      dir_ / "n.raw", {48, 48, 48}, VoxelType::kU8,
+      [](int64_t x, int64_t y, int64_t z) { return uint8_t(100 + (x * 7 + y * 13 + z * 29) % 9); });
   const Db db = build(*r, config(ValueKind::kIntensity), dir_ / "n.svxdb");
   EXPECT_EQ(split_cells(db.report), 0u);
   const DatabaseReader rd(db.path);
@@ -192,9 +198,11 @@ TEST_F(StabilityBuild, NearConstantNoisyIntensityHasNoSplits) {
 }
 
 TEST_F(StabilityBuild, OneVoxelAndLineVolumesBuild) {
-  for (Index3 dims : {Index3{1, 1, 1}, Index3{1, 1, 37}, Index3{29, 1, 1}, Index3{1, 23, 1}, Index3{2, 1, 65}}) {
-    const auto r = raw_volume<uint8_t>(dir_ / "l.raw", dims, VoxelType::kU8,
-                                       [](int64_t x, int64_t y, int64_t z) { return uint8_t((x + y + z) % 11 < 5 ? 3 : 9); });
+  for (Index3 dims :
+       {Index3{1, 1, 1}, Index3{1, 1, 37}, Index3{29, 1, 1}, Index3{1, 23, 1}, Index3{2, 1, 65}}) {
+    const auto r = raw_volume<uint8_t>(
+        dir_ / "l.raw", dims, VoxelType::kU8,
+        [](int64_t x, int64_t y, int64_t z) { return uint8_t((x + y + z) % 11 < 5 ? 3 : 9); });
     const Db db = build(*r, config(ValueKind::kLabel), dir_ / "l.svxdb");
     const DatabaseReader rd(db.path);
     EXPECT_TRUE(rd.scan().problems.empty());
@@ -207,20 +215,23 @@ TEST_F(StabilityBuild, OneVoxelAndLineVolumesBuild) {
 TEST_F(StabilityBuild, OneVoxelSliverSurvivesAtTheLeaves) {
   // A one-voxel slab x = 17 of label 1 in 0: every voxel of it is reproduced at the leaves
   // (each 2³ cell holds one sliver column, a linearly separable two-label block).
-  const auto r = raw_volume<uint8_t>(dir_ / "s.raw", {40, 24, 24}, VoxelType::kU8,
-                                     [](int64_t x, int64_t, int64_t) { return uint8_t(x == 17 ? 1 : 0); });
+  const auto r =
+      raw_volume<uint8_t>(dir_ / "s.raw", {40, 24, 24}, VoxelType::kU8,
+                          [](int64_t x, int64_t, int64_t) { return uint8_t(x == 17 ? 1 : 0); });
   const Db db = build(*r, config(ValueKind::kLabel), dir_ / "s.svxdb");
   const DatabaseReader rd(db.path);
   for (int64_t z = 0; z < 24; ++z)
     for (int64_t y = 0; y < 24; ++y)
-      for (int64_t x = 14; x < 21; ++x) ASSERT_EQ(leaf_at(rd, x, y, z).value, x == 17 ? 1 : 0) << x << " " << y << " " << z;
+      for (int64_t x = 14; x < 21; ++x)
+        ASSERT_EQ(leaf_at(rd, x, y, z).value, x == 17 ? 1 : 0) << x << " " << y << " " << z;
 }
 
 TEST_F(StabilityBuild, AxisPlanesThroughCellCentresAreExact) {
   // Boundary at x = 17 runs through the middle of leaf cells [16, 18): their planes must be
   // exactly axis-aligned with d = 0 (the codec represents both exactly).
-  const auto r = raw_volume<uint8_t>(dir_ / "p.raw", {32, 16, 16}, VoxelType::kU8,
-                                     [](int64_t x, int64_t, int64_t) { return uint8_t(x >= 17 ? 2 : 1); });
+  const auto r =
+      raw_volume<uint8_t>(dir_ / "p.raw", {32, 16, 16}, VoxelType::kU8,
+                          [](int64_t x, int64_t, int64_t) { return uint8_t(x >= 17 ? 2 : 1); });
   const Db db = build(*r, config(ValueKind::kLabel, 2, 0), dir_ / "p.svxdb");
   const DatabaseReader rd(db.path);
   for (int64_t z = 0; z < 16; z += 3)
@@ -237,9 +248,9 @@ TEST_F(StabilityBuild, AxisPlanesThroughCellCentresAreExact) {
 }
 
 TEST_F(StabilityBuild, ExtremeUnsignedSixteenBitValues) {
-  const auto r = raw_volume<uint16_t>(dir_ / "u.raw", {32, 32, 32}, VoxelType::kU16, [](int64_t x, int64_t y, int64_t z) {
-    return uint16_t(2 * x + 3 * y - z > 40 ? 65535 : 0);
-  });
+  const auto r = raw_volume<uint16_t>(
+      dir_ / "u.raw", {32, 32, 32}, VoxelType::kU16,
+      [](int64_t x, int64_t y, int64_t z) { return uint16_t(2 * x + 3 * y - z > 40 ? 65535 : 0); });
   for (ValueKind kind : {ValueKind::kIntensity, ValueKind::kLabel}) {
     const Db db = build(*r, config(kind), dir_ / "u.svxdb");
     const DatabaseReader rd(db.path);
@@ -255,9 +266,9 @@ TEST_F(StabilityBuild, ExtremeUnsignedSixteenBitValues) {
 }
 
 TEST_F(StabilityBuild, SignedSixteenBitExtremesThroughTheMapping) {
-  const auto r = raw_volume<int16_t>(dir_ / "i.raw", {24, 24, 24}, VoxelType::kI16, [](int64_t x, int64_t, int64_t) {
-    return int16_t(x < 12 ? -32768 : 32767);
-  });
+  const auto r = raw_volume<int16_t>(
+      dir_ / "i.raw", {24, 24, 24}, VoxelType::kI16,
+      [](int64_t x, int64_t, int64_t) { return int16_t(x < 12 ? -32768 : 32767); });
   const Db db = build(*r, config(ValueKind::kIntensity), dir_ / "i.svxdb");
   const DatabaseReader rd(db.path);
   EXPECT_EQ(rd.header().value_offset, -32768.0);
@@ -269,7 +280,8 @@ TEST_F(StabilityBuild, SignedSixteenBitExtremesThroughTheMapping) {
 }
 
 TEST_F(StabilityBuild, FloatNonFiniteAndExtremeInputsAsDocumented) {
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   const float dn = std::numeric_limits<float>::denorm_min();
   // Blocks of 4³ (aligned with the N = 2 cells): NaN, +Inf, −Inf, denormal, FLT_MAX, −FLT_MAX,
   // 0.5, 1.0 by block.
@@ -284,16 +296,18 @@ TEST_F(StabilityBuild, FloatNonFiniteAndExtremeInputsAsDocumented) {
   EXPECT_TRUE(finite_planes(rd));
   const uint16_t want[8] = {0, 65535, 0, 0, 65535, 0, 32768, 65535};
   for (int b = 0; b < 8; ++b)
-    for (int64_t x = 4 * b; x < 4 * b + 4; ++x) EXPECT_EQ(leaf_at(rd, x, 1, 2).value, want[b]) << "block " << b;
+    for (int64_t x = 4 * b; x < 4 * b + 4; ++x)
+      EXPECT_EQ(leaf_at(rd, x, 1, 2).value, want[b]) << "block " << b;
 }
 
 TEST_F(StabilityBuild, LabelTiesEverywhereAreFiniteAndThreadIndependent) {
-  const auto r = raw_volume<uint8_t>(dir_ / "t.raw", {37, 29, 23}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
-    uint32_t h = uint32_t(x * 73856093) ^ uint32_t(y * 19349663) ^ uint32_t(z * 83492791);
-    h ^= h >> 13;
-    h *= 0x5bd1e995u;
-    return uint8_t((h ^ (h >> 15)) % 4);
-  });
+  const auto r = raw_volume<uint8_t>(
+      dir_ / "t.raw", {37, 29, 23}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
+        uint32_t h = uint32_t(x * 73856093) ^ uint32_t(y * 19349663) ^ uint32_t(z * 83492791);
+        h ^= h >> 13;
+        h *= 0x5bd1e995u;
+        return uint8_t((h ^ (h >> 15)) % 4);
+      });
   const Db one = build(*r, config(ValueKind::kLabel), dir_ / "one.svxdb", 1);
   EXPECT_TRUE(finite_planes(DatabaseReader(one.path)));
   for (int threads : {2, 16}) {
@@ -371,8 +385,8 @@ TEST_F(StabilityBuild, AnisotropicOneToFiveCtIsThreadIndependent) {
 
 // The build driver with `ranks` ranks as threads on the loopback transport, as svx-build's MPI
 // ranks run it. Returns the content CRC; `units_built` gets every rank's count.
-uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks, const fs::path& dir,
-                     uint64_t& units_built) {
+uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks,
+                     const fs::path& dir, uint64_t& units_built) {
   const fs::path out = dir / "ranks.svxdb";
   run_loopback_ranks(ranks, [&](Transport& transport) {
     BuildRun run;
@@ -396,11 +410,12 @@ uint32_t build_ranks(const VolumeReader& reader, const BuildConfig& c, int ranks
 TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
   // Extremes and slivers: 0/255 values, a one-voxel plane at z = 48, a constant region, on 1 and
   // 3 ranks claiming units from the shared queue.
-  const auto r = raw_volume<uint8_t>(dir_ / "r.raw", {24, 20, 96}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
-    if (z == 48) return uint8_t(255);
-    if (x < 6) return uint8_t(0);
-    return uint8_t(x + 2 * y > 30 ? 255 : 0);
-  });
+  const auto r = raw_volume<uint8_t>(dir_ / "r.raw", {24, 20, 96}, VoxelType::kU8,
+                                     [](int64_t x, int64_t y, int64_t z) {
+                                       if (z == 48) return uint8_t(255);
+                                       if (x < 6) return uint8_t(0);
+                                       return uint8_t(x + 2 * y > 30 ? 255 : 0);
+                                     });
   // Inner M = 0 (the default) and 2 (inner nodes read their children's neighbours).
   for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
     for (int inner : {0, 2}) {
@@ -410,7 +425,8 @@ TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
       fs::remove_all(dir_ / "three");
       fs::create_directories(dir_ / "three");
       uint64_t built = 0;
-      EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three", built), crc(one.path)) << value_kind_name(kind) << " inner M " << inner;
+      EXPECT_EQ(build_ranks(*r, c, 3, dir_ / "three", built), crc(one.path))
+          << value_kind_name(kind) << " inner M " << inner;
       // Every unit of every level was built exactly once, by one of the ranks.
       const BuildPlan plan(make_plan_inputs(r->info(), c, 0));
       uint64_t units = 0;
@@ -423,11 +439,13 @@ TEST_F(StabilityBuild, HardVolumeIsRankIndependent) {
 TEST_F(StabilityBuild, InnerLevelsStayFiniteOnAdversarialLabels) {
   // Slivers in all three directions, a checkerboard corner and three labels meeting along
   // lines: every level is built from dominant values of the one below.
-  const auto r = raw_volume<uint8_t>(dir_ / "a.raw", {64, 64, 64}, VoxelType::kU8, [](int64_t x, int64_t y, int64_t z) {
-    if (x == 31 || y == 40 || z == 9) return uint8_t(4);
-    if (x < 8 && y < 8 && z < 8) return uint8_t((x + y + z) % 2 ? 1 : 2);
-    return uint8_t(x > y ? (y > z ? 1 : 2) : 3);
-  });
+  const auto r = raw_volume<uint8_t>(dir_ / "a.raw", {64, 64, 64}, VoxelType::kU8,
+                                     [](int64_t x, int64_t y, int64_t z) {
+                                       if (x == 31 || y == 40 || z == 9) return uint8_t(4);
+                                       if (x < 8 && y < 8 && z < 8)
+                                         return uint8_t((x + y + z) % 2 ? 1 : 2);
+                                       return uint8_t(x > y ? (y > z ? 1 : 2) : 3);
+                                     });
   for (int inner : {0, 1, 2}) {
     BuildConfig c = config(ValueKind::kLabel, 2, 2, 8);
     c.inner_overlap = inner;
@@ -435,7 +453,8 @@ TEST_F(StabilityBuild, InnerLevelsStayFiniteOnAdversarialLabels) {
     const DatabaseReader rd(db.path);
     EXPECT_TRUE(finite_planes(rd)) << "inner M " << inner;
     EXPECT_GE(db.report.levels.size(), 3u);
-    for (const LevelReport& l : db.report.levels) EXPECT_GT(l.split_cells, 0u) << "depth " << l.depth << " inner M " << inner;
+    for (const LevelReport& l : db.report.levels)
+      EXPECT_GT(l.split_cells, 0u) << "depth " << l.depth << " inner M " << inner;
     rd.for_each_node([&](const NodeKey&, const NodeSummary& s) { EXPECT_LE(s.max_value, 4); });
   }
 }

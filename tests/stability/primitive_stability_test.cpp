@@ -34,19 +34,22 @@ SplitParams params(int n, int m) {
 }
 
 // f(x, y, z) at sample centres, in voxels from the split voxel's corner.
-std::vector<uint16_t> block_of(const SplitParams& p, const std::function<uint16_t(double, double, double)>& f) {
+std::vector<uint16_t> block_of(const SplitParams& p,
+                               const std::function<uint16_t(double, double, double)>& f) {
   const int e = p.samples_per_edge();
   std::vector<uint16_t> b;
   for (int k = 0; k < e; ++k)
     for (int j = 0; j < e; ++j)
-      for (int i = 0; i < e; ++i) b.push_back(f(i - p.overlap + 0.5, j - p.overlap + 0.5, k - p.overlap + 0.5));
+      for (int i = 0; i < e; ++i)
+        b.push_back(f(i - p.overlap + 0.5, j - p.overlap + 0.5, k - p.overlap + 0.5));
   return b;
 }
 
 bool finite_unit(const Plane& pl) {
-  const double len = std::sqrt(double(pl.nx) * pl.nx + double(pl.ny) * pl.ny + double(pl.nz) * pl.nz);
-  return std::isfinite(pl.nx) && std::isfinite(pl.ny) && std::isfinite(pl.nz) && std::isfinite(pl.d) &&
-         std::abs(len - 1.0) < 1e-4;
+  const double len =
+      std::sqrt(double(pl.nx) * pl.nx + double(pl.ny) * pl.ny + double(pl.nz) * pl.nz);
+  return std::isfinite(pl.nx) && std::isfinite(pl.ny) && std::isfinite(pl.nz) &&
+         std::isfinite(pl.d) && std::abs(len - 1.0) < 1e-4;
 }
 
 bool same(const SplitResult& a, const SplitResult& b) {
@@ -66,19 +69,23 @@ Central central(const SplitParams& p, const std::vector<uint16_t>& block) {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const float fn = float(n);
-        c.q.insert(c.q.end(), {(float(i) + 0.5f) / fn - 0.5f, (float(j) + 0.5f) / fn - 0.5f, (float(k) + 0.5f) / fn - 0.5f});
+        c.q.insert(c.q.end(), {(float(i) + 0.5f) / fn - 0.5f, (float(j) + 0.5f) / fn - 0.5f,
+                               (float(k) + 0.5f) / fn - 0.5f});
         c.v.push_back(block[std::size_t((i + m) + e * ((j + m) + e * (k + m)))]);
       }
   return c;
 }
 
 // The split voxel, with its *encoded* plane, reproduces every central sample.
-void expect_reproduces(const SplitParams& p, const std::vector<uint16_t>& block, const SplitResult& r) {
+void expect_reproduces(const SplitParams& p, const std::vector<uint16_t>& block,
+                       const SplitResult& r) {
   const uint32_t code = encode_split_plane(r.voxel, p);
-  const SplitVoxel dec{r.voxel.front, r.voxel.back, r.voxel.is_uniform() ? Plane{} : decode_plane(code)};
+  const SplitVoxel dec{r.voxel.front, r.voxel.back,
+                       r.voxel.is_uniform() ? Plane{} : decode_plane(code)};
   const Central c = central(p, block);
   for (std::size_t i = 0; i < c.v.size(); ++i)
-    EXPECT_EQ(dec.sharp_value(c.q[3 * i], c.q[3 * i + 1], c.q[3 * i + 2]), c.v[i]) << "sample " << i;
+    EXPECT_EQ(dec.sharp_value(c.q[3 * i], c.q[3 * i + 1], c.q[3 * i + 2]), c.v[i])
+        << "sample " << i;
 }
 
 TEST(StabilityPrimitive, ConstantLabelBlocksAreUniform) {
@@ -151,7 +158,8 @@ TEST(StabilityPrimitive, LabelFrequencyTiesGoToTheSmallerLabel) {
 TEST(StabilityPrimitive, ThreeWayLabelTieIsDeterministic) {
   const SplitParams p = params(4, 0);
   // 64 samples: labels 9, 4, 6 in slabs of z (16, 16, 32 → 6 first, then the 4/9 tie → 4).
-  const auto b = block_of(p, [](double, double, double z) { return uint16_t(z < 1 ? 9 : (z < 2 ? 4 : 6)); });
+  const auto b =
+      block_of(p, [](double, double, double z) { return uint16_t(z < 1 ? 9 : (z < 2 ? 4 : 6)); });
   const SplitResult r = construct_label_split(b, p);
   EXPECT_EQ(r.voxel.front, 6);
   EXPECT_EQ(r.voxel.back, 4);
@@ -203,7 +211,8 @@ TEST(StabilityPrimitive, OneVoxelThinSliverIntensityIsSplit) {
   SplitParams p = params(4, 2);
   p.choice = SplitChoice::kThreshold;  // F and B are cluster medians only under the paper's rule
   // A one-voxel plane x ∈ [1, 2) of 240 in 10.
-  const auto b = block_of(p, [](double x, double, double) { return uint16_t(x > 1 && x < 2 ? 240 : 10); });
+  const auto b =
+      block_of(p, [](double x, double, double) { return uint16_t(x > 1 && x < 2 ? 240 : 10); });
   const SplitResult r = construct_intensity_split(b, p);
   EXPECT_TRUE(r.voxel.is_uniform() || finite_unit(r.voxel.plane));
   EXPECT_TRUE(r.voxel.front == 240 || r.voxel.front == 10);
@@ -215,7 +224,8 @@ TEST(StabilityPrimitive, PlaneThroughSampleCentresKeepsEverySample) {
   // them there. Half-spaces x ≥ 1 (between samples) and through sample centres on diagonals.
   for (int n : {2, 4}) {
     const SplitParams p = params(n, 0);
-    const auto b = block_of(p, [](double x, double y, double) { return uint16_t(x + y > 2.0 ? 1 : 0); });
+    const auto b =
+        block_of(p, [](double x, double y, double) { return uint16_t(x + y > 2.0 ? 1 : 0); });
     const SplitResult r = construct_label_split(b, p);
     ASSERT_FALSE(r.voxel.is_uniform());
     expect_reproduces(p, b, r);
@@ -225,7 +235,8 @@ TEST(StabilityPrimitive, PlaneThroughSampleCentresKeepsEverySample) {
 TEST(StabilityPrimitive, PlaneThroughTheBlockCornerKeepsTheCornerSample) {
   const SplitParams p = params(4, 0);
   // Only the far corner sample (3, 3, 3) is label 2.
-  const auto b = block_of(p, [](double x, double y, double z) { return uint16_t(x > 3 && y > 3 && z > 3 ? 2 : 1); });
+  const auto b = block_of(
+      p, [](double x, double y, double z) { return uint16_t(x > 3 && y > 3 && z > 3 ? 2 : 1); });
   const SplitResult r = construct_label_split(b, p);
   ASSERT_EQ(r.outcome, SplitOutcome::kSplit);
   expect_reproduces(p, b, r);
@@ -245,7 +256,8 @@ TEST(StabilityPrimitive, AxisAlignedNormalsAndZeroOffsetEncodeExactly) {
 TEST(StabilityPrimitive, DenormalAndTinyNormalComponentsEncodeFinitely) {
   const float tiny[] = {std::numeric_limits<float>::denorm_min(), FLT_MIN, 1e-30f, 1e-20f, 1e-7f};
   for (float t : tiny) {
-    for (const Plane& pl : {Plane{1.0f, t, -t, 0.1f}, Plane{t, t, 1.0f, -0.3f}, Plane{-t, -1.0f, t, 0.0f}}) {
+    for (const Plane& pl :
+         {Plane{1.0f, t, -t, 0.1f}, Plane{t, t, 1.0f, -0.3f}, Plane{-t, -1.0f, t, 0.0f}}) {
       const uint32_t code = encode_plane(pl);
       const Plane d = decode_plane(code);
       EXPECT_TRUE(finite_unit(d)) << t;
@@ -268,7 +280,9 @@ TEST(StabilityPrimitive, ExtremeSixteenBitValuesSplitCleanly) {
   for (int n : {2, 4}) {
     SplitParams p = params(n, 1);
     p.choice = SplitChoice::kThreshold;  // F and B: cluster medians (the paper's rule)
-    const auto b = block_of(p, [](double x, double y, double z) { return uint16_t(x + 0.3 * y - 0.2 * z > 1.0 ? 65535 : 0); });
+    const auto b = block_of(p, [](double x, double y, double z) {
+      return uint16_t(x + 0.3 * y - 0.2 * z > 1.0 ? 65535 : 0);
+    });
     const SplitResult r = construct_intensity_split(b, p);
     ASSERT_EQ(r.outcome, SplitOutcome::kSplit);
     EXPECT_EQ(r.voxel.front, 65535);
@@ -336,13 +350,15 @@ TEST(StabilityPrimitive, RandomBlocksAreFiniteForEveryNAndM) {
       for (int t = 0; t < 300; ++t) {
         const SplitParams p = params(n, m);
         const int labels = 2 + int(rng() % 3);
-        const auto b = block_of(p, [&](double, double, double) { return uint16_t(rng() % labels); });
+        const auto b =
+            block_of(p, [&](double, double, double) { return uint16_t(rng() % labels); });
         const SplitResult l = construct_label_split(b, p);
         if (!l.voxel.is_uniform()) {
           ASSERT_TRUE(finite_unit(l.voxel.plane));
           ASSERT_TRUE(finite_unit(decode_plane(encode_split_plane(l.voxel, p))));
         }
-        const auto bi = block_of(p, [&](double, double, double) { return uint16_t(rng() % 65536); });
+        const auto bi =
+            block_of(p, [&](double, double, double) { return uint16_t(rng() % 65536); });
         const SplitResult i = construct_intensity_split(bi, p);
         if (!i.voxel.is_uniform()) {
           ASSERT_TRUE(finite_unit(i.voxel.plane));
@@ -364,7 +380,8 @@ TEST(StabilityPrimitive, ConstructionIsIdenticalForAnyThreadCount) {
     std::vector<SplitResult> out(blocks.size());
     tbb::task_arena arena(threads);
     arena.execute([&] {
-      tbb::parallel_for(std::size_t(0), blocks.size(), [&](std::size_t i) { out[i] = construct_intensity_split(blocks[i], p); });
+      tbb::parallel_for(std::size_t(0), blocks.size(),
+                        [&](std::size_t i) { out[i] = construct_intensity_split(blocks[i], p); });
     });
     return out;
   };
@@ -377,7 +394,8 @@ TEST(StabilityPrimitive, ConstructionIsIdenticalForAnyThreadCount) {
 // Σ (v − reconstruction)² over the N³ own samples, with the encoded plane.
 int64_t own_error(const SplitParams& p, const std::vector<uint16_t>& block, const SplitVoxel& v) {
   const Central c = central(p, block);
-  const SplitVoxel dec{v.front, v.back, v.is_uniform() ? Plane{} : decode_plane(encode_split_plane(v, p))};
+  const SplitVoxel dec{v.front, v.back,
+                       v.is_uniform() ? Plane{} : decode_plane(encode_split_plane(v, p))};
   int64_t e = 0;
   for (std::size_t i = 0; i < c.v.size(); ++i) {
     const int64_t r = dec.sharp_value(c.q[3 * i], c.q[3 * i + 1], c.q[3 * i + 2]);
@@ -398,7 +416,8 @@ std::pair<uint16_t, int64_t> own_uniform(const SplitParams& p, const std::vector
 
 // What every kError result must satisfy: finite, deterministic, and a split only where it beats
 // the uniform voxel on the own samples by the margin (with the plane as encoded).
-void expect_error_rule(const SplitParams& p, const std::vector<uint16_t>& block, const SplitResult& r) {
+void expect_error_rule(const SplitParams& p, const std::vector<uint16_t>& block,
+                       const SplitResult& r) {
   EXPECT_TRUE(same(r, construct_intensity_split(block, p)));
   const auto [mean, uniform_error] = own_uniform(p, block);
   if (r.voxel.is_uniform()) {
@@ -418,7 +437,8 @@ TEST(StabilityPrimitive, ErrorChoiceFlatGradientsAreUniformOrBetterThanUniform) 
     for (int m : {0, 1, 2})
       for (int t = 0; t < 200; ++t) {
         const SplitParams p = params(n, m);
-        const double gx = double(int(rng() % 2001) - 1000) / 1000.0, gy = double(int(rng() % 2001) - 1000) / 1000.0,
+        const double gx = double(int(rng() % 2001) - 1000) / 1000.0,
+                     gy = double(int(rng() % 2001) - 1000) / 1000.0,
                      gz = double(int(rng() % 2001) - 1000) / 1000.0;
         const double slope = t % 4 == 0 ? 1.0 : double(1 + rng() % 3000) / 10.0;  // per voxel
         const double base = double(rng() % 2) == 0 ? 128.0 : 30000.0;
@@ -433,7 +453,8 @@ TEST(StabilityPrimitive, ErrorChoiceFlatGradientsAreUniformOrBetterThanUniform) 
 TEST(StabilityPrimitive, ErrorChoiceExactRampIsUniformWithTheMeanBelowTheThreshold) {
   const SplitParams p = params(2, 2);
   // Range 7 over the 6³ block (below 10): uniform with the own samples' rounded mean.
-  const auto b = block_of(p, [](double x, double, double) { return uint16_t(100 + std::floor(x + 2.0)); });
+  const auto b =
+      block_of(p, [](double x, double, double) { return uint16_t(100 + std::floor(x + 2.0)); });
   const SplitResult r = construct_intensity_split(b, p);
   ASSERT_TRUE(r.voxel.is_uniform());
   EXPECT_EQ(r.voxel.front, own_uniform(p, b).first);
@@ -491,7 +512,8 @@ TEST(StabilityPrimitive, ErrorChoiceExtremeValuesSplitExactlyWithoutOverflow) {
       EXPECT_GT(r.voxel.front, 32767);
       EXPECT_LT(r.voxel.back, 32768);
       // Along an axis the fit is exact.
-      const auto a = block_of(p, [&](double x, double, double) { return uint16_t(x > 0.5 * n ? 65535 : 0); });
+      const auto a =
+          block_of(p, [&](double x, double, double) { return uint16_t(x > 0.5 * n ? 65535 : 0); });
       const SplitResult ra = construct_intensity_split(a, p);
       ASSERT_EQ(ra.outcome, SplitOutcome::kSplit) << n << " " << m;
       EXPECT_EQ(ra.voxel.front, 65535);
@@ -506,7 +528,8 @@ TEST(StabilityPrimitive, ErrorChoicePartialVolumeEdgePlacesThePlaneInTheGap) {
   // and 2.5, and the plane sits where 0 → 112 crosses (F + B) / 2: nearer the true edge than
   // the middle of the gap (2.0).
   SplitParams p = params(4, 0);
-  const auto b = block_of(p, [](double x, double, double) { return uint16_t(x < 2.0 ? 0 : (x < 3.0 ? 112 : 150)); });
+  const auto b = block_of(
+      p, [](double x, double, double) { return uint16_t(x < 2.0 ? 0 : (x < 3.0 ? 112 : 150)); });
   const SplitResult r = construct_intensity_split(b, p);
   ASSERT_EQ(r.outcome, SplitOutcome::kSplit);
   EXPECT_EQ(r.voxel.front, 131);
@@ -536,7 +559,8 @@ TEST(StabilityPrimitive, ErrorChoiceIsIdenticalForAnyThreadCount) {
     std::vector<SplitResult> out(blocks.size());
     tbb::task_arena arena(threads);
     arena.execute([&] {
-      tbb::parallel_for(std::size_t(0), blocks.size(), [&](std::size_t i) { out[i] = construct_intensity_split(blocks[i], p); });
+      tbb::parallel_for(std::size_t(0), blocks.size(),
+                        [&](std::size_t i) { out[i] = construct_intensity_split(blocks[i], p); });
     });
     return out;
   };
@@ -577,7 +601,8 @@ std::vector<uint16_t> map_f32(const std::vector<float>& in, float lo, float hi, 
 }
 
 TEST(StabilityPrimitive, FloatNaNAndInfinitiesMapAsDocumented) {
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   const float snan = std::numeric_limits<float>::signaling_NaN();
   for (int bits : {8, 16}) {
     const uint16_t top = uint16_t((1u << bits) - 1);
@@ -594,7 +619,8 @@ TEST(StabilityPrimitive, FloatNaNAndInfinitiesMapAsDocumented) {
 
 TEST(StabilityPrimitive, FloatExtremesClampAndDenormalsAreNotFlushed) {
   const float dn = std::numeric_limits<float>::denorm_min();
-  const auto s = map_f32({FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN, dn, -dn, 0.0f, -0.0f}, -1.0f, 1.0f, 16);
+  const auto s =
+      map_f32({FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN, dn, -dn, 0.0f, -0.0f}, -1.0f, 1.0f, 16);
   EXPECT_EQ(s[0], 65535);
   EXPECT_EQ(s[1], 0);
   // Tiny numbers map to the sample of 0: round(0.5 · 65535) = 32768 (ties up).

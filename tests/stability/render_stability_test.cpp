@@ -1,5 +1,5 @@
-// Hard cases of both render backends (ARCHITECTURE §5): rays along the axes, through brick edges and
-// corners, parallel to split planes through voxel centres and cell faces, grazing the volume;
+// Hard cases of both render backends (ARCHITECTURE §5): rays along the axes, through brick edges
+// and corners, parallel to split planes through voxel centres and cell faces, grazing the volume;
 // cameras inside the volume, on its faces, edges and corners, and exactly on brick corners;
 // degenerate images and fields of view; image sizes off the tile and CUDA block grid; frames of
 // changing size and transfer function on one renderer; opaque and zero extinction; 16-bit labels
@@ -249,12 +249,13 @@ class StabilityRender : public BackendTest {
   // Renders the split sphere with `cam`: sane, deterministic, within `rmse` of the analytic
   // render (and, on CUDA, of the CPU frame).
   ReferenceError check_sphere(const CameraView& cam, double rmse, const std::string& what,
-                          float tol = 0.05f) {
+                              float tol = 0.05f) {
     Subject s = subject(*sphere_split_);
     s.set_transfer_function(sphere_tf());
     const auto img = s.deterministic(settings(cam, tol, Mode::kSplit), what.c_str());
     expect_sane(img, what.c_str());
-    const ReferenceError e = compare_to_reference(img, analytic_render(sphere_scene(), cam, s.table()));
+    const ReferenceError e =
+        compare_to_reference(img, analytic_render(sphere_scene(), cam, s.table()));
     std::printf("[measured] %s %s: rmse %.5f max %.4f\n", backend_name(backend()), what.c_str(),
                 e.rmse, e.max_abs);
     EXPECT_LT(e.rmse, rmse) << what;
@@ -382,7 +383,8 @@ TEST_P(StabilityRender, OpaqueExtinctionStaysBounded) {
     expect_sane(s.frame(settings(cam, 1.0f, Mode::kSplit, e), "opaque"), "opaque");
   }
   const auto img = s.frame(settings(cam, 0.05f, Mode::kSplit), "opaque");
-  const ReferenceError err = compare_to_reference(img, analytic_render(sphere_scene(), cam, s.table()));
+  const ReferenceError err =
+      compare_to_reference(img, analytic_render(sphere_scene(), cam, s.table()));
   EXPECT_LT(err.rmse, 0.1);  // opaque: only silhouette pixels differ
 }
 
@@ -419,8 +421,9 @@ TEST_P(StabilityRender, NearestAndTrilinearAreThreadIndependentAtBrickEdges) {
       expect_sane(l.deterministic(settings(cam, 0.05f, Mode::kTrilinear, e), "trilinear"),
                   "trilinear");
     }
-    const ReferenceError en = compare_to_reference(n.frame(settings(cam, 0.05f, Mode::kNearest), "nearest"),
-                                  analytic_render(sphere_scene(), cam, n.table()));
+    const ReferenceError en =
+        compare_to_reference(n.frame(settings(cam, 0.05f, Mode::kNearest), "nearest"),
+                             analytic_render(sphere_scene(), cam, n.table()));
     EXPECT_LT(en.rmse, 0.03);
   }
 }
@@ -512,7 +515,8 @@ TEST_P(StabilityRender, RaysParallelToSplitPlanes) {
       for (float dz : {0.0f, -1e-3f, 1e-3f}) {
         const CameraView moved =
             make_camera({-40, 20, z + dz}, {20, 20, z + dz}, {0, 0, 1}, 30, 41, 41);
-        best = std::min(best, compare_to_reference(img, analytic_render(scene, moved, s.table())).rmse);
+        best = std::min(best,
+                        compare_to_reference(img, analytic_render(scene, moved, s.table())).rmse);
       }
       std::printf("[measured] %s %s z=%.1f: rmse %.5f\n", backend_name(backend()), c.name, z, best);
       EXPECT_LT(best, 0.05) << c.name << " z " << z;
@@ -605,7 +609,8 @@ TEST_P(StabilityRender, ConstantInnerNodesWithDetailBelow) {
   expect_sane(refined, "refined");
   EXPECT_GT(a.cut.brick_leaves, 0u);
   EXPECT_EQ(a.cut.max_depth, int(s.header().depth_count) - 1);
-  const double ek = compare_to_reference(keep, ref).rmse, er = compare_to_reference(refined, ref).rmse;
+  const double ek = compare_to_reference(keep, ref).rmse,
+               er = compare_to_reference(refined, ref).rmse;
   std::printf(
       "[measured] %s thin slab under a uniform root: rmse default cut %.4f, refine_constant %.4f\n",
       backend_name(backend()), ek, er);
@@ -656,7 +661,9 @@ TEST_P(StabilityHugeSparse, NonCubicVolumePastTwoToTheThirtyTwo) {
       const auto a = sub.deterministic(settings(cam, tol, Mode::kSplit), "huge");
       expect_sane(a, "huge");
       const ReferenceError e = compare_to_reference(a, ref);
-      EXPECT_GT(std::count_if(ref.begin(), ref.end(), [](const ReferencePixel& p) { return p.a > 0.3; }), 10)
+      EXPECT_GT(
+          std::count_if(ref.begin(), ref.end(), [](const ReferencePixel& p) { return p.a > 0.3; }),
+          10)
           << "box in view";
       std::printf("[measured] %s huge non-cubic tol %.1f: rmse %.6f max %.5f\n",
                   backend_name(backend()), tol, e.rmse, e.max_abs);

@@ -33,7 +33,8 @@ using svx::testing::fresh_temp_dir;
 namespace fs = std::filesystem;
 
 // A label transfer function from (value, colour, extinction) entries, all visible.
-inline TransferFunction labels_tf(std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> entries) {
+inline TransferFunction labels_tf(
+    std::vector<std::tuple<uint32_t, std::array<float, 3>, float>> entries) {
   TransferFunction tf;
   tf.kind = ValueKind::kLabel;
   for (const auto& [v, c, e] : entries) tf.labels.push_back({v, c, e, true});
@@ -45,7 +46,9 @@ using accuracy::compare_to_reference;
 using accuracy::ReferenceError;
 using accuracy::ReferencePixel;
 
-inline fs::path temp_dir(const std::string& name) { return fresh_temp_dir("render-" + name); }
+inline fs::path temp_dir(const std::string& name) {
+  return fresh_temp_dir("render-" + name);
+}
 
 // 64³ voxels, one label sphere off the voxel grid: the ray-caster and stability tests' scene.
 inline synth::Scene sphere_scene() {
@@ -57,7 +60,8 @@ inline synth::Scene sphere_scene() {
 }
 
 // Scene → NRRD → svx::build_octree (split voxels).
-inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, int n, int m, int s) {
+inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, int n, int m,
+                               int s) {
   synth::GenerateOptions go;
   go.sync = false;
   go.threads = 2;
@@ -88,7 +92,8 @@ inline synth::Scene two_label_scene() {
 
 // Scene → nearest (mode / median-free: labels use the mode, intensities the average) grid
 // pyramid with G-cell bricks, written directly with put_grid_brick.
-inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, int g, Reconstruction r) {
+inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, int g,
+                              Reconstruction r) {
   const Index3 dims = scene.dims;
   const OctreeLayout layout(dims, 1, g);
   DatabaseHeader h;
@@ -100,7 +105,8 @@ inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, in
   h.overlap = 0;
   h.brick_size = uint16_t(g);
   h.depth_count = uint8_t(layout.depth_count());
-  const fs::path out = dir / (std::string("grid-") + std::string(reconstruction_name(r)) + ".svxdb");
+  const fs::path out =
+      dir / (std::string("grid-") + std::string(reconstruction_name(r)) + ".svxdb");
   DatabaseWriter w(out, h, true);
   // Level values, finest first; a level of depth d has cell_counts(d) cells.
   std::vector<uint16_t> level(std::size_t(dims.product()));
@@ -120,7 +126,8 @@ inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, in
             for (int j = 0; j < g; ++j)
               for (int i = 0; i < g; ++i) {
                 const int64_t cx = nx * g + i, cy = ny * g + j, cz = nz * g + k;
-                const int64_t qx = std::min(cx, cur.x - 1), qy = std::min(cy, cur.y - 1), qz = std::min(cz, cur.z - 1);
+                const int64_t qx = std::min(cx, cur.x - 1), qy = std::min(cy, cur.y - 1),
+                              qz = std::min(cz, cur.z - 1);
                 const uint16_t v = level[std::size_t(qx + cur.x * (qy + cur.y * qz))];
                 b.values()[b.index(i, j, k)] = v;
                 if (cx < cur.x && cy < cur.y && cz < cur.z) s.add(v, 8);
@@ -142,8 +149,10 @@ inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, in
         for (int64_t x = 0; x < next.x; ++x) {
           std::vector<uint16_t> vals;
           for (int c = 0; c < 8; ++c) {
-            const int64_t a = 2 * x + (c & 1), bb = 2 * y + ((c >> 1) & 1), cc = 2 * z + ((c >> 2) & 1);
-            if (a < cur.x && bb < cur.y && cc < cur.z) vals.push_back(level[std::size_t(a + cur.x * (bb + cur.y * cc))]);
+            const int64_t a = 2 * x + (c & 1), bb = 2 * y + ((c >> 1) & 1),
+                          cc = 2 * z + ((c >> 2) & 1);
+            if (a < cur.x && bb < cur.y && cc < cur.z)
+              vals.push_back(level[std::size_t(a + cur.x * (bb + cur.y * cc))]);
           }
           uint16_t v = 0;
           if (scene.kind == ValueKind::kLabel) {

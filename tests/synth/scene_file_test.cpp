@@ -125,8 +125,10 @@ gradient = [25.0, -10.0, 0.5]
   EXPECT_EQ(s.background_gradient, (Vec3{2.0, 0.0, 1.0}));
   EXPECT_EQ(s.shapes.at(0).gradient, (Vec3{25.0, -10.0, 0.5}));
   EXPECT_EQ(parse_scene(format_scene(s), "written.toml"), s);
-  EXPECT_NE(parse_error(std::string(kHeader) + "spacing = [1.0, -1.0, 1.0]\n").find("spacing"), std::string::npos);
-  EXPECT_NE(parse_error(std::string(kHeader) + "[[shape]]\ntype = \"sphere\"\ncenter = [1.0, 1.0, 1.0]\nradius = 1.0\n"
+  EXPECT_NE(parse_error(std::string(kHeader) + "spacing = [1.0, -1.0, 1.0]\n").find("spacing"),
+            std::string::npos);
+  EXPECT_NE(parse_error(std::string(kHeader) +
+                        "[[shape]]\ntype = \"sphere\"\ncenter = [1.0, 1.0, 1.0]\nradius = 1.0\n"
                         "gradient = [1.0, 0.0, 0.0]\n")
                 .find("gradient"),
             std::string::npos);  // label scene (the default kind)
@@ -193,13 +195,13 @@ TEST(SceneFile, RejectsOutOfRangeValues) {
   EXPECT_NE(e.find("bad.toml:7:9: shape 1: 'value' must be a number in [0, 255]"),
             std::string::npos)
       << e;
-  EXPECT_EQ(parse_error("[volume]\ndims = [16, 16, 16]\ntype = \"u16\"\n" + shape +
-                        "value = 65535\n"),
-            "");
-  EXPECT_NE(parse_error("[volume]\ndims = [16, 16, 16]\ntype = \"u16\"\n" + shape +
-                        "value = 65536\n")
-                .find("[0, 65535]"),
-            std::string::npos);
+  EXPECT_EQ(
+      parse_error("[volume]\ndims = [16, 16, 16]\ntype = \"u16\"\n" + shape + "value = 65535\n"),
+      "");
+  EXPECT_NE(
+      parse_error("[volume]\ndims = [16, 16, 16]\ntype = \"u16\"\n" + shape + "value = 65536\n")
+          .find("[0, 65535]"),
+      std::string::npos);
   EXPECT_NE(parse_error(std::string(kHeader) + shape + "value = 2.5\n").find("integer"),
             std::string::npos);
   EXPECT_NE(parse_error("[volume]\ndims = [16, 16, 16]\nbackground = -1\n").find("'background'"),

@@ -39,11 +39,11 @@ TEST(Scene, PaintersOrderIntersecting) {
   Scene s = label_scene({16, 16, 16});
   s.shapes.push_back({Box{{0, 0, 0}, {8, 8, 8}}, 3});
   s.shapes.push_back({Box{{4, 4, 4}, {12, 12, 12}}, 5});
-  EXPECT_EQ(s.value_at(2, 2, 2), 3.0);    // first only
-  EXPECT_EQ(s.value_at(6, 6, 6), 5.0);    // both: the later wins
+  EXPECT_EQ(s.value_at(2, 2, 2), 3.0);     // first only
+  EXPECT_EQ(s.value_at(6, 6, 6), 5.0);     // both: the later wins
   EXPECT_EQ(s.value_at(10, 10, 10), 5.0);  // second only
-  EXPECT_EQ(s.value_at(2, 10, 2), 0.0);   // neither
-  EXPECT_EQ(s.value_at(8, 8, 8), 5.0);    // shared corner: closed, the later wins
+  EXPECT_EQ(s.value_at(2, 10, 2), 0.0);    // neither
+  EXPECT_EQ(s.value_at(8, 8, 8), 5.0);     // shared corner: closed, the later wins
 }
 
 // A 4x3x2 volume computed by hand. Voxel centres are at i+0.5, so the box [1, 2.5]^x covers
@@ -52,7 +52,7 @@ TEST(Scene, LabelVoxelsByHand) {
   Scene s = label_scene({4, 3, 2});
   s.background = 7;
   s.shapes.push_back({Box{{1.0, 0.0, 0.0}, {2.5, 3.0, 1.0}}, 1});  // x in {1,2}, all y, z = 0
-  s.shapes.push_back({Sphere{{3.5, 1.5, 1.5}, 1.0}, 2});            // (3,1,1) and its face neighbours
+  s.shapes.push_back({Sphere{{3.5, 1.5, 1.5}, 1.0}, 2});  // (3,1,1) and its face neighbours
   const uint16_t expected[2][3][4] = {
       {{7, 1, 1, 7}, {7, 1, 1, 2}, {7, 1, 1, 7}},  // (3,1,0) is at distance 1: on the sphere
       {{7, 7, 7, 2}, {7, 7, 2, 2}, {7, 7, 7, 2}},
@@ -89,9 +89,9 @@ TEST(Scene, SmoothCoverageRamp) {
   s.background = 0;
   s.smooth_width = 2.0;
   s.shapes.push_back({Slab{{1, 0, 0}, 0.0, 60.0}, 200});  // inside for x <= 30
-  EXPECT_DOUBLE_EQ(s.value_at(30, 4, 4), 100.0);  // on the surface: half
-  EXPECT_DOUBLE_EQ(s.value_at(28, 4, 4), 200.0);  // sd = -w: coverage 1
-  EXPECT_DOUBLE_EQ(s.value_at(29, 4, 4), 150.0);  // sd = -1: coverage 0.75
+  EXPECT_DOUBLE_EQ(s.value_at(30, 4, 4), 100.0);          // on the surface: half
+  EXPECT_DOUBLE_EQ(s.value_at(28, 4, 4), 200.0);          // sd = -w: coverage 1
+  EXPECT_DOUBLE_EQ(s.value_at(29, 4, 4), 150.0);          // sd = -1: coverage 0.75
   EXPECT_DOUBLE_EQ(s.value_at(31, 4, 4), 50.0);
   EXPECT_DOUBLE_EQ(s.value_at(32, 4, 4), 0.0);
   EXPECT_EQ(s.voxel(29, 4, 4), 125);  // x = 29.5: coverage 0.625 -> 125

@@ -26,9 +26,9 @@ TEST(Sphere, DistanceAndInside) {
 
 TEST(Box, DistanceInsideAndCorners) {
   const Shape b = Box{{0, 0, 0}, {4, 2, 6}};
-  EXPECT_DOUBLE_EQ(signed_distance(b, {2, 1, 3}), -1.0);  // nearest face is y
-  EXPECT_DOUBLE_EQ(signed_distance(b, {7, 1, 3}), 3.0);   // face
-  EXPECT_DOUBLE_EQ(signed_distance(b, {7, 6, 3}), 5.0);   // edge: (3, 4) -> 5
+  EXPECT_DOUBLE_EQ(signed_distance(b, {2, 1, 3}), -1.0);    // nearest face is y
+  EXPECT_DOUBLE_EQ(signed_distance(b, {7, 1, 3}), 3.0);     // face
+  EXPECT_DOUBLE_EQ(signed_distance(b, {7, 6, 3}), 5.0);     // edge: (3, 4) -> 5
   EXPECT_DOUBLE_EQ(signed_distance(b, {-1, -2, -2}), 3.0);  // corner: (1, 2, 2) -> 3
   EXPECT_DOUBLE_EQ(signed_distance(b, {4, 1, 3}), 0.0);
   EXPECT_TRUE(contains(b, {4, 2, 6}));  // corner belongs to the box
@@ -64,7 +64,7 @@ TEST(Torus, DistanceAndInside) {
   EXPECT_DOUBLE_EQ(signed_distance(t, {10, 0, 0}), -2.0);  // tube centre
   EXPECT_DOUBLE_EQ(signed_distance(t, {0, 0, 0}), 8.0);    // hole centre
   EXPECT_DOUBLE_EQ(signed_distance(t, {0, 15, 0}), 3.0);
-  EXPECT_DOUBLE_EQ(signed_distance(t, {13, 0, 4}), 3.0);   // (3, 4) from the tube circle
+  EXPECT_DOUBLE_EQ(signed_distance(t, {13, 0, 4}), 3.0);  // (3, 4) from the tube circle
   EXPECT_DOUBLE_EQ(signed_distance(t, {0, 12, 0}), 0.0);
   EXPECT_TRUE(contains(t, {0, 12, 0}));  // outer equator
   EXPECT_TRUE(contains(t, {8, 0, 0}));   // inner equator

@@ -26,9 +26,8 @@ class VolumeGeneratorTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("svx_synth_gen_" + std::string(::testing::UnitTest::GetInstance()
-                                               ->current_test_info()
-                                               ->name()));
+           ("svx_synth_gen_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -103,16 +102,19 @@ TEST(FillRows, SpacingAndGradientsMatchSceneVoxel) {
       s.noise_sigma = noise;
       s.background = 3000;
       s.background_gradient = {10.0, -4.0, 2.5};
-      for (std::size_t n = 0; n < s.shapes.size(); ++n) s.shapes[n].gradient = {double(n) * 7.0, 3.0, -1.0};
+      for (std::size_t n = 0; n < s.shapes.size(); ++n)
+        s.shapes[n].gradient = {double(n) * 7.0, 3.0, -1.0};
       s.validate("test");
       const std::vector<std::byte> data = fill_all(s);
       std::size_t n = 0;
       for (int64_t k = 0; k < s.dims.z; ++k)
         for (int64_t j = 0; j < s.dims.y; ++j)
           for (int64_t i = 0; i < s.dims.x; ++i, ++n) {
-            const uint16_t v = static_cast<uint16_t>(std::to_integer<unsigned>(data[2 * n]) |
-                                                     (std::to_integer<unsigned>(data[2 * n + 1]) << 8));
-            ASSERT_EQ(v, s.voxel(i, j, k)) << smooth << " " << noise << " " << i << "," << j << "," << k;
+            const uint16_t v =
+                static_cast<uint16_t>(std::to_integer<unsigned>(data[2 * n]) |
+                                      (std::to_integer<unsigned>(data[2 * n + 1]) << 8));
+            ASSERT_EQ(v, s.voxel(i, j, k))
+                << smooth << " " << noise << " " << i << "," << j << "," << k;
           }
     }
   }
@@ -251,8 +253,8 @@ TEST_F(VolumeGeneratorTest, ReplacesAnEarlierVolume) {
 
 TEST(Presets, ValidAtAnySize) {
   for (const PresetInfo& p : presets()) {
-    for (Index3 dims : {Index3{1, 1, 1}, Index3{4, 4, 4}, Index3{2048, 2048, 2048},
-                        Index3{300, 20, 7}}) {
+    for (Index3 dims :
+         {Index3{1, 1, 1}, Index3{4, 4, 4}, Index3{2048, 2048, 2048}, Index3{300, 20, 7}}) {
       for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
         for (VoxelType type : {VoxelType::kU8, VoxelType::kU16}) {
           EXPECT_NO_THROW(make_preset(p.name, dims, kind, type)) << p.name;

@@ -22,7 +22,9 @@ namespace fs = std::filesystem;
 using svx::render::TransferFunction;
 using namespace svx::viewer;
 
-fs::path temp_dir() { return svx::testing::fresh_temp_dir("viewer-tf"); }
+fs::path temp_dir() {
+  return svx::testing::fresh_temp_dir("viewer-tf");
+}
 
 TransferFunction intensity() {
   TransferFunction tf;

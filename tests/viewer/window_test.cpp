@@ -353,7 +353,8 @@ TEST_F(ViewerWindow, ProgressiveRefinement) {
 // screenshot and quit keys in the window, as a user would, instead of a --script. A drag orbits
 // the camera and the opposite drag brings it back; the wheel zooms; Escape ends the viewer.
 TEST_F(ViewerWindow, MouseDragWheelAndKeysFromTheXServer) {
-  if (run("command -v xdotool").code != 0) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  if (run("command -v xdotool").code != 0)
+    GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
   const fs::path shots = dir / "input";
   fs::create_directories(shots);
   // Each step waits for the frames to settle (no blend, 64³ scene: a full frame takes
@@ -400,8 +401,10 @@ TEST_F(ViewerWindow, MouseDragWheelAndKeysFromTheXServer) {
   const Result r = run("timeout 90 bash " + (dir / "input.sh").string() + " " + kBin + " " +
                        (dir / "a.toml").string() + " " + shots.string());
   ASSERT_NE(r.output.find("svx-view exit 0"), std::string::npos) << r.output;
-  const Image start = read_png(shots / "svx-view-0000.png"), orbited = read_png(shots / "svx-view-0001.png"),
-              back = read_png(shots / "svx-view-0002.png"), zoomed = read_png(shots / "svx-view-0003.png");
+  const Image start = read_png(shots / "svx-view-0000.png"),
+              orbited = read_png(shots / "svx-view-0001.png"),
+              back = read_png(shots / "svx-view-0002.png"),
+              zoomed = read_png(shots / "svx-view-0003.png");
   ASSERT_EQ(start.width, kWidth);
   ASSERT_EQ(zoomed.width, kWidth);
   const std::size_t pixels = std::size_t(kWidth) * kHeight;
