@@ -6,7 +6,6 @@
 // refusing a transfer function for intensities on this label database (scene file or --tf).
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -18,35 +17,20 @@
 #include <string>
 
 #include "tests/render/label_tiles.h"
+#include "tests/support/command.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
-CommandResult run(const std::string& command) {
-  CommandResult r{-1, {}};
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) r.output += buffer.data();
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using svx::testing::CommandResult;
+using svx::testing::run;
 
 const std::string kBin = std::string(SVX_BINARY_DIR) + "/app/";
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("svx-labels-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  return svx::testing::fresh_temp_dir("labels-" + name);
 }
 
 std::string bytes_of(const fs::path& p) {

@@ -64,7 +64,7 @@ class ViewerHeadless : public ::testing::Test {
     auto step = [](const std::string& cmd) {
       if (!setup_error.empty()) return;
       const Result r = run(cmd);
-      if (r.code != 0) setup_error = cmd + " failed:\n" + r.output;
+      if (r.exit_code != 0) setup_error = cmd + " failed:\n" + r.output;
     };
     step(bin() + "svx synth --preset intersecting --dims 64 --kind label -o " +
          (dir / "v.nhdr").string());
@@ -104,7 +104,7 @@ class ViewerHeadless : public ::testing::Test {
   }
   void SetUp() override {
     ASSERT_TRUE(setup_error.empty()) << setup_error;
-    ASSERT_EQ(viewer.code, 0) << "svx-view --headless failed:\n" << viewer.output;
+    ASSERT_EQ(viewer.exit_code, 0) << "svx-view --headless failed:\n" << viewer.output;
   }
   static Image shot(const std::string& name) { return read_png(dir / name); }
   static nlohmann::json json(const std::string& name) {
@@ -200,21 +200,21 @@ TEST_F(ViewerHeadless, StatsNameTheSurfaceAndTheTimes) {
 
 TEST_F(ViewerHeadless, NeedsAScript) {
   const Result r = run(bin() + "svx-view " + (dir / "a.toml").string() + " --headless");
-  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("--headless needs a --script"), std::string::npos) << r.output;
 }
 
 TEST_F(ViewerHeadless, CudaBackendMatchesSvxRenderThroughInterop) {
   const Result ref = run(bin() + "svx-render " + (dir / "a.toml").string() + " --backend cuda -o " +
                          (dir / "ref_cuda.png").string());
-  if (ref.code == 3) GTEST_SKIP() << "no CUDA device: " << ref.output;
-  ASSERT_EQ(ref.code, 0) << ref.output;
+  if (ref.exit_code == 3) GTEST_SKIP() << "no CUDA device: " << ref.output;
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
   std::ofstream(dir / "script_g.txt")
       << "wait_for_bricks 20\nscreenshot " << (dir / "G.png").string() << "\nstats "
       << (dir / "sg.json").string() << "\n";
   const Result v = run("timeout 60 " + bin() + "svx-view " + (dir / "a.toml").string() +
                        " --headless --backend cuda --script " + (dir / "script_g.txt").string());
-  ASSERT_EQ(v.code, 0) << v.output;
+  ASSERT_EQ(v.exit_code, 0) << v.output;
   expect_same("G.png", "ref_cuda.png", kWidth, kHeight);
   const auto sg = json("sg.json");
   const std::string surface = sg["surface"], presentation = sg["presentation"];

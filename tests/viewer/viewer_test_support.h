@@ -4,7 +4,6 @@
 // image differences.
 
 #include <png.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -13,6 +12,8 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "tests/support/command.h"
 
 namespace svx::viewer::testing {
 
@@ -26,21 +27,8 @@ inline const std::string& bin() {
   return dir;
 }
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-inline Result run(const std::string& command) {
-  Result r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) r.output += buffer.data();
-  const int status = ::pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = svx::testing::CommandResult;
+using svx::testing::run;
 
 struct Image {
   int width = 0, height = 0;

@@ -86,7 +86,7 @@ class ViewerWindow : public ::testing::Test {
     const fs::path db = dir / "v.svxdb";
     auto step = [](const std::string& cmd) {
       const Result r = run(cmd);
-      if (r.code != 0 && setup_error.empty()) setup_error = cmd + " failed:\n" + r.output;
+      if (r.exit_code != 0 && setup_error.empty()) setup_error = cmd + " failed:\n" + r.output;
     };
     step(kBin + "svx synth --preset intersecting --dims 64 --kind label -o " +
          (dir / "v.nhdr").string());
@@ -167,8 +167,9 @@ class ViewerWindow : public ::testing::Test {
 
   void SetUp() override {
     ASSERT_TRUE(setup_error.empty()) << setup_error;
-    ASSERT_EQ(viewer.code, 0) << "svx-view failed:\n" << viewer.output;
-    ASSERT_EQ(viewer_t.code, 0) << "svx-view (intensity, trilinear) failed:\n" << viewer_t.output;
+    ASSERT_EQ(viewer.exit_code, 0) << "svx-view failed:\n" << viewer.output;
+    ASSERT_EQ(viewer_t.exit_code, 0) << "svx-view (intensity, trilinear) failed:\n"
+                                     << viewer_t.output;
   }
   static Image shot(const std::string& name) { return read_png(dir / name); }
   static nlohmann::json json(const std::string& name) {
@@ -287,14 +288,14 @@ TEST_F(ViewerWindow, CpuBackendPresentsThroughHostMemory) {
 TEST_F(ViewerWindow, CudaBackendMatchesSvxRender) {
   const Result ref = run(kBin + "svx-render " + (dir / "a.toml").string() + " --backend cuda -o " +
                          (dir / "ref_cuda.png").string());
-  if (ref.code == 3) GTEST_SKIP() << "no CUDA device: " << ref.output;
-  ASSERT_EQ(ref.code, 0) << ref.output;
+  if (ref.exit_code == 3) GTEST_SKIP() << "no CUDA device: " << ref.output;
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
   std::ofstream(dir / "script_g.txt")
       << "wait_for_bricks 20\nscreenshot " << (dir / "G.png").string() << "\nstats "
       << (dir / "sg.json").string() << "\nquit\n";
   const Result v = run("timeout 60 " + kBin + "svx-view " + (dir / "a.toml").string() +
                        " --backend cuda --script " + (dir / "script_g.txt").string());
-  ASSERT_EQ(v.code, 0) << v.output;
+  ASSERT_EQ(v.exit_code, 0) << v.output;
   const Diff same = diff(shot("G.png"), shot("ref_cuda.png"));
   const Diff cpu = diff(shot("G.png"), shot("ref_a.png"));
   std::cout << "CUDA viewer vs CUDA svx-render: max " << same.max << ", " << same.pixels
@@ -353,7 +354,7 @@ TEST_F(ViewerWindow, ProgressiveRefinement) {
 // screenshot and quit keys in the window, as a user would, instead of a --script. A drag orbits
 // the camera and the opposite drag brings it back; the wheel zooms; Escape ends the viewer.
 TEST_F(ViewerWindow, MouseDragWheelAndKeysFromTheXServer) {
-  if (run("command -v xdotool").code != 0)
+  if (run("command -v xdotool").exit_code != 0)
     GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
   const fs::path shots = dir / "input";
   fs::create_directories(shots);
@@ -423,7 +424,7 @@ TEST_F(ViewerWindow, LevelShowsExactlyThatDepth) {
   const fs::path d = dir;
   const Result ref = run(kBin + "svx-render " + (d / "a.toml").string() + " --level 1 -o " +
                          (d / "ref_l1.png").string());
-  ASSERT_EQ(ref.code, 0) << ref.output;
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
   std::ofstream(d / "script_l.txt") << "wait_for_bricks 20\n"
                                     << "screenshot " << (d / "L1.png").string() << "\n"
                                     << "stats " << (d / "l1.json").string() << "\n"
@@ -436,7 +437,7 @@ TEST_F(ViewerWindow, LevelShowsExactlyThatDepth) {
                                     << "quit\n";
   const Result r = run("timeout 60 " + kBin + "svx-view " + (d / "a.toml").string() +
                        " --level 1 --script " + (d / "script_l.txt").string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   const Diff diff_l1 = diff(shot("L1.png"), shot("ref_l1.png"));
   std::cout << "level 1 vs svx-render --level 1: max |Δ| " << diff_l1.max << "/255, "
             << diff_l1.pixels << " pixels differ\n";
