@@ -142,6 +142,24 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   LodCut cut = select_cut(summaries_, header(), settings.camera, table_, cs);
   stats.cut_seconds = cut.stats.seconds;
 
+  // Points a brick leaf at the brick of its nearest resident ancestor (a stand-in); the
+  // ancestor's key, or nullopt with the leaf left as it was when none is resident.
+  auto draw_from_ancestor = [&](CutNode& n, NodeKey k) -> std::optional<NodeKey> {
+    while (k.depth > 0) {
+      k = k.parent();
+      if (const auto slot = cache_.find(k)) {
+        cache_.touch(*slot, frame_);
+        n.slot = *slot;
+        n.brick_depth = k.depth;
+        n.bx = k.x;
+        n.by = k.y;
+        n.bz = k.z;
+        return k;
+      }
+    }
+    return std::nullopt;
+  };
+
   // Leaves whose own brick is resident take its slot; the rest are wanted.
   std::vector<uint32_t> wanted;
   auto resolve_resident = [&](std::vector<uint32_t>& leaves) {
@@ -151,25 +169,11 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
       const NodeKey k = key_of(n);
       if (const auto broken = absent_.find(k); broken != absent_.end()) {
         // Its record is missing or corrupt: the nearest resident ancestor's brick stands in.
-        BrokenBrick b{k, broken->second, std::nullopt};
-        n.kind = kEmpty;
-        for (NodeKey a = k; a.depth > 0;) {
-          a = a.parent();
-          if (const auto slot = cache_.find(a)) {
-            cache_.touch(*slot, frame_);
-            n.kind = kBrick;
-            n.value = *slot;
-            n.brick_depth = a.depth;
-            n.bx = a.x;
-            n.by = a.y;
-            n.bz = a.z;
-            b.stand_in = a;
-            break;
-          }
-        }
+        const std::optional<NodeKey> stand_in = draw_from_ancestor(n, k);
+        if (!stand_in) n.kind = kEmpty;
         ++stats.broken;
         if (stats.broken_bricks.size() < kMaxBrokenListed)
-          stats.broken_bricks.push_back(std::move(b));
+          stats.broken_bricks.push_back(BrokenBrick{k, broken->second, stand_in});
         continue;
       }
       if (const auto slot = cache_.find(k)) {
@@ -215,21 +219,7 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
       CutNode& n = cut.nodes[i];
       const NodeKey own = key_of(n);
       keys.push_back(own);
-      NodeKey k = own;
-      bool found = false;
-      while (k.depth > 0 && !found) {
-        k = k.parent();
-        if (const auto slot = cache_.find(k)) {
-          cache_.touch(*slot, frame_);
-          n.slot = *slot;
-          n.brick_depth = k.depth;
-          n.bx = k.x;
-          n.by = k.y;
-          n.bz = k.z;
-          found = true;
-        }
-      }
-      if (found) {
+      if (draw_from_ancestor(n, own)) {
         ++stats.stand_ins;
       } else {
         n.kind = kEmpty;
