@@ -65,7 +65,7 @@ int work_info(const InfoOptions& o) {
     j["segments"] = segments;
     nlohmann::json units = nlohmann::json::array();
     for (const WorkInspection::Unit& u : w.units) {
-      units.push_back({{"unit", unit_name(u.unit)},
+      units.push_back({{"unit", to_string(u.unit)},
                        {"segment", w.segments[u.segment].file},
                        {"offset", u.offset},
                        {"length", u.length}});

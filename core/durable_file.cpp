@@ -41,6 +41,18 @@ int write_all_at(int fd, std::span<const uint8_t> bytes, uint64_t offset) {
   return 0;
 }
 
+int read_all_at(int fd, std::span<uint8_t> out, uint64_t offset, std::size_t& done) {
+  done = 0;
+  while (done < out.size()) {
+    const ssize_t n = ::pread(fd, out.data() + done, out.size() - done, off_t(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return errno;
+    if (n == 0) return 0;
+    done += std::size_t(n);
+  }
+  return 0;
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

@@ -21,5 +21,8 @@ void sync_file(const std::filesystem::path& path);
 // Writes all of `bytes` at `offset` of an open file, looping over short writes and EINTR.
 // Returns 0, or the errno of the failure (EIO for a write that makes no progress).
 int write_all_at(int fd, std::span<const uint8_t> bytes, uint64_t offset);
+// Reads up to out.size() bytes at `offset`, looping over short reads and EINTR; `done` says how
+// many were read (fewer only at the end of the file). Returns 0, or the errno of the failure.
+int read_all_at(int fd, std::span<uint8_t> out, uint64_t offset, std::size_t& done);
 
 }  // namespace svx

@@ -346,11 +346,6 @@ void InflateIndex::verify() const {
   }
 }
 
-bool InflateIndex::verified() const {
-  std::lock_guard lock(impl_->mutex);
-  return impl_->verified;
-}
-
 uint64_t InflateIndex::scan_to_end() const {
   std::lock_guard lock(impl_->mutex);
   Impl& s = *impl_;

@@ -72,7 +72,6 @@ class InflateIndex final : public ByteSource {
   // check value; throws InputError naming the file and the compressed byte offset on a mismatch,
   // corrupt data or a stream that ends before its trailer. Indexes the data on the way.
   void verify() const override;
-  bool verified() const;
 
   bool is_gzip() const;  // false: zlib
   // The uncompressed size, once a read has reached the end of the stream.

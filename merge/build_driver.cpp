@@ -106,7 +106,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
         for (const WorkUnit& u : plan.units(leaf)) {
           if (!work.has_unit(u)) {
             throw InputError(describe(work.root().string(),
-                                      "leaf unit missing: " + unit_name(u) +
+                                      "leaf unit missing: " + to_string(u) +
                                           ": run the build (or resume it) before --merge-only"));
           }
         }

@@ -29,6 +29,8 @@ struct WorkUnit {
 
   int64_t width() const { return x_end - x_begin; }
   friend bool operator==(const WorkUnit&, const WorkUnit&) = default;
+  // By depth, z, y, x_begin, x_end: the work directory's index and maps are in this order.
+  friend auto operator<=>(const WorkUnit&, const WorkUnit&) = default;
 };
 
 // "d3-z12-y4-x0-8": also the unit's file name stem.

@@ -37,14 +37,9 @@ uint64_t UnitQueue::claim() {
     ~Unlock() { ::flock(fd, LOCK_UN); }
   } unlock{fd_};
   unsigned char bytes[8] = {};
-  size_t got = 0;  // read and write loop: either may return fewer bytes than asked
-  while (got < sizeof bytes) {
-    const ssize_t n = ::pread(fd_, bytes + got, sizeof bytes - got, off_t(got));
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw IoError(describe_errno(path_.string(), "cannot read the unit queue", errno));
-    if (n == 0) break;
-    got += size_t(n);
-  }
+  std::size_t got = 0;
+  if (const int err = read_all_at(fd_, bytes, 0, got))
+    throw IoError(describe_errno(path_.string(), "cannot read the unit queue", err));
   uint64_t next = 0;
   if (got == sizeof bytes) {
     for (int i = 0; i < 8; ++i) next |= uint64_t(bytes[i]) << (8 * i);

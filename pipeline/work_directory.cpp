@@ -82,14 +82,9 @@ std::optional<RecordHeader> parse_record_header(const uint8_t* p) {
 // pread of exactly out.size() bytes; false at the end of the file; IoError on a failure.
 bool read_at(int fd, std::span<uint8_t> out, uint64_t offset, const fs::path& path) {
   std::size_t done = 0;
-  while (done < out.size()) {
-    const ssize_t n = ::pread(fd, out.data() + done, out.size() - done, off_t(offset + done));
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw IoError(describe_errno(path.string(), "cannot read", errno));
-    if (n == 0) return false;
-    done += std::size_t(n);
-  }
-  return true;
+  if (const int err = read_all_at(fd, out, offset, done))
+    throw IoError(describe_errno(path.string(), "cannot read", err));
+  return done == out.size();
 }
 
 class Fd {
@@ -156,16 +151,7 @@ std::vector<WorkInspection::Segment> list_segments(const fs::path& dir) {
   return out;
 }
 
-bool operator<(const WorkUnit& a, const WorkUnit& b) {
-  return std::tuple(a.depth, a.z, a.y, a.x_begin, a.x_end) <
-         std::tuple(b.depth, b.z, b.y, b.x_begin, b.x_end);
-}
-
 }  // namespace
-
-std::string unit_name(const WorkUnit& unit) {
-  return to_string(unit);
-}
 
 struct WorkDirectory::State {
   struct Location {
@@ -176,13 +162,10 @@ struct WorkDirectory::State {
     std::string file;
     uint64_t walked = 0;  // this run's segments: read up to here
   };
-  struct Less {
-    bool operator()(const WorkUnit& a, const WorkUnit& b) const { return a < b; }
-  };
   bool attached = false;
   uint32_t rank = 0, attempt = 0;
   std::vector<Segment> segments;
-  std::map<WorkUnit, Location, Less> units;
+  std::map<WorkUnit, Location> units;
   // This rank's segment, opened on its first commit.
   int fd = -1;
   std::size_t own = 0;  // its index in segments
@@ -284,7 +267,7 @@ WorkInspection WorkDirectory::inspect() const {
   if (out.layout != kWorkLayoutVersion) return out;
   const fs::path dir = segments_dir(root_);
   out.segments = list_segments(dir);
-  std::map<WorkUnit, std::size_t, State::Less> first;  // unit → index in out.units
+  std::map<WorkUnit, std::size_t> first;  // unit → index in out.units
   for (std::size_t s = 0; s < out.segments.size(); ++s) {
     WorkInspection::Segment& seg = out.segments[s];
     const fs::path path = dir / seg.file;

@@ -36,9 +36,6 @@ namespace svx {
 // layout is refused, never half-read.
 inline constexpr int kWorkLayoutVersion = 3;
 
-// "d<depth>-z<z>-y<y>-x<x0>-<x1>", the name of a unit in messages.
-std::string unit_name(const WorkUnit& unit);
-
 // What a read-only scan of a work directory finds (WorkDirectory::inspect, `svx info <dir>`).
 struct WorkInspection {
   int layout = 0;  // plan.json's "work_layout" (1 when absent; 0: no plan.json)
