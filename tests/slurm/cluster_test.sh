@@ -205,10 +205,11 @@ units_in() {
   echo "${n:-0}"
 }
 
-# Volumes: a small one (18 units), and one with many small units to cancel a build amid them.
+# Volumes: a small one (18 units), and one with many small units to cancel a build amid them
+# (320³: large enough that on an idle 2-core machine the build is still running when scancel lands).
 "$BIN/svx" synth --preset nested-spheres --dims 40,36,96 --kind label -o "$T/data/small.nhdr" >/dev/null ||
   fail "svx synth small"
-"$BIN/svx" synth --preset nested-spheres --dims 192 --kind label -o "$T/data/many.nhdr" >/dev/null ||
+"$BIN/svx" synth --preset nested-spheres --dims 320 --kind label -o "$T/data/many.nhdr" >/dev/null ||
   fail "svx synth many"
 job_toml() {  # NAME INPUT MEMORY_LIMIT
   printf 'input = "%s"\noutput = "out/%s.svxdb"\n[build]\nkind = "label"\nbrick_size = 8\nmemory_limit = "%s"\n' \
