@@ -30,6 +30,7 @@
 #include "accuracy/plane_metrics.h"
 #include "core/error.h"
 #include "core/exit_codes.h"
+#include "core/split_names.h"
 #include "db/database_reader.h"
 #include "db/database_writer.h"
 #include "io/value_kind_guess.h"
@@ -61,14 +62,16 @@ struct Options {
       mi = BuildConfig{}.inner_overlap, brick = BuildConfig{}.brick_size,
       iterations = BuildConfig{}.split.max_iterations;
   double threshold = BuildConfig{}.split.separation_threshold;
-  std::string solver = "lloyd";
-  std::string construction = "error";  // intensities: error (default) or threshold (the paper)
-  std::string inner_construction;      // the inner levels' (empty: as --construction)
+  std::string solver{solver_name(SplitParams{}.solver)};
+  // Intensities: error (default) or threshold (the paper).
+  std::string construction{split_choice_name(SplitParams{}.choice)};
+  std::string inner_construction;  // the inner levels' (empty: as --construction)
   double margin = SplitParams{}.split_margin;
-  std::string inner_resample = "mean";  // intensities: mean (default) or dominant
+  std::string inner_resample{inner_resample_name(SplitParams{}.inner_resample)};
   bool partial_volume = SplitParams{}.partial_volume;
   bool axis_candidates = SplitParams{}.axis_candidates;
-  std::string inner_values = "median";  // error construction at the inner levels: median or mean
+  // The error construction at the inner levels: median or mean.
+  std::string inner_values{split_values_name(SplitParams{}.inner_side_values)};
   int width = 320, height = 240, repeat = 3;
   std::vector<float> tolerances;
   std::vector<std::string> effects;
@@ -274,35 +277,15 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
   c.inner_overlap = o.mi;
   c.split.separation_threshold = o.threshold;
   c.split.max_iterations = o.iterations;
-  c.split.solver = o.solver == "exact" ? TwoMeansSolver::kExact : TwoMeansSolver::kLloyd;
-  if (o.construction != "error" && o.construction != "threshold") {
-    throw InputError("--construction " + o.construction + ": expected error or threshold");
-  }
-  if (o.inner_resample != "mean" && o.inner_resample != "dominant") {
-    throw InputError("--inner-resample " + o.inner_resample + ": expected mean or dominant");
-  }
-  c.split.choice = o.construction == "error" ? SplitChoice::kError : SplitChoice::kThreshold;
-  // Default: error-fitted leaves, the paper's rule at the inner levels (SplitParams); naming
-  // --construction threshold alone gives the paper's construction everywhere.
-  const std::string inner =
-      !o.inner_construction.empty() ? o.inner_construction
-      : o.construction == "threshold"
-          ? "threshold"
-          : (SplitParams{}.inner_choice == SplitChoice::kError ? "error" : "threshold");
-  if (inner != "error" && inner != "threshold") {
-    throw InputError("--inner-construction " + inner + ": expected error or threshold");
-  }
-  c.split.inner_choice = inner == "error" ? SplitChoice::kError : SplitChoice::kThreshold;
+  c.split.solver = parse_solver(o.solver, "--solver");
+  c.split.set_choice(parse_split_choice(o.construction, "--construction"));
+  if (!o.inner_construction.empty())
+    c.split.inner_choice = parse_split_choice(o.inner_construction, "--inner-construction");
   c.split.split_margin = o.margin;
-  c.split.inner_resample =
-      o.inner_resample == "mean" ? InnerResample::kMean : InnerResample::kDominant;
+  c.split.inner_resample = parse_inner_resample(o.inner_resample, "--inner-resample");
   c.split.partial_volume = o.partial_volume;
   c.split.axis_candidates = o.axis_candidates;
-  if (o.inner_values != "median" && o.inner_values != "mean") {
-    throw InputError("--inner-values " + o.inner_values + ": expected median or mean");
-  }
-  c.split.inner_side_values =
-      o.inner_values == "median" ? SplitValues::kMedian : SplitValues::kMean;
+  c.split.inner_side_values = parse_split_values(o.inner_values, "--inner-values");
   c.brick_size = o.brick;
   return c;
 }

@@ -23,6 +23,7 @@
 #include "app/progress_bar.h"
 #include "core/error.h"
 #include "core/exit_codes.h"
+#include "core/split_names.h"
 #include "io/value_kind_guess.h"
 #include "merge/build_driver.h"
 #include "pipeline/build_input.h"
@@ -34,8 +35,9 @@ namespace {
 struct Overrides {
   std::string config, input, output, kind, solver, type, byte_order, dataset, summary_json;
   std::string reconstruction, memory_limit;
+  std::string construction, inner_construction, inner_resample, inner_values;
   std::optional<int> block_width, overlap, inner_overlap, brick_size, iterations, threads, f32_bits;
-  std::optional<double> threshold, min_barycentre_distance;
+  std::optional<double> threshold, min_barycentre_distance, margin;
   std::optional<uint64_t> header_bytes;
   std::vector<int64_t> dims;
   std::vector<float> f32_range;
@@ -80,13 +82,16 @@ svx::BuildJob make_job(const Overrides& o) {
   }
   if (!o.reconstruction.empty())
     c.reconstruction = svx::parse_reconstruction(o.reconstruction, "--reconstruction");
-  if (!o.solver.empty()) {
-    if (o.solver != "lloyd" && o.solver != "exact") {
-      throw svx::InputError("--solver " + o.solver + ": expected lloyd or exact");
-    }
-    c.split.solver =
-        o.solver == "exact" ? svx::TwoMeansSolver::kExact : svx::TwoMeansSolver::kLloyd;
-  }
+  if (!o.solver.empty()) c.split.solver = svx::parse_solver(o.solver, "--solver");
+  if (!o.construction.empty())
+    c.split.set_choice(svx::parse_split_choice(o.construction, "--construction"));
+  if (!o.inner_construction.empty())
+    c.split.inner_choice = svx::parse_split_choice(o.inner_construction, "--inner-construction");
+  if (!o.inner_resample.empty())
+    c.split.inner_resample = svx::parse_inner_resample(o.inner_resample, "--inner-resample");
+  if (!o.inner_values.empty())
+    c.split.inner_side_values = svx::parse_split_values(o.inner_values, "--inner-values");
+  if (o.margin) c.split.split_margin = *o.margin;
   if (o.block_width) c.split.block_width = *o.block_width;
   if (o.overlap) c.split.overlap = *o.overlap;
   if (o.inner_overlap) c.inner_overlap = *o.inner_overlap;
@@ -98,16 +103,8 @@ svx::BuildJob make_job(const Overrides& o) {
   if (!o.f32_range.empty()) c.f32_range = std::pair{o.f32_range[0], o.f32_range[1]};
   svx::VolumeOpenOptions& open = job.open_options;
   if (!o.dims.empty()) open.dims = svx::Index3{o.dims[0], o.dims[1], o.dims[2]};
-  if (!o.type.empty()) {
-    open.type = svx::parse_voxel_type(o.type);
-    if (!open.type) throw svx::InputError("--type " + o.type + ": expected u8, u16, i16 or f32");
-  }
-  if (!o.byte_order.empty()) {
-    if (o.byte_order != "little" && o.byte_order != "big") {
-      throw svx::InputError("--byte-order " + o.byte_order + ": expected little or big");
-    }
-    open.byte_order = o.byte_order == "big" ? svx::ByteOrder::kBig : svx::ByteOrder::kLittle;
-  }
+  if (!o.type.empty()) open.type = svx::parse_voxel_type(o.type, "--type");
+  if (!o.byte_order.empty()) open.byte_order = svx::parse_byte_order(o.byte_order, "--byte-order");
   if (o.header_bytes) open.header_bytes = *o.header_bytes;
   if (!o.dataset.empty()) open.hdf5_dataset = o.dataset;
   if (job.input.empty())
@@ -348,6 +345,16 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", o.iterations, "Lloyd iteration cap");
   app.add_option("--solver", o.solver, "lloyd | exact");
   app.add_option("--min-barycentre-distance", o.min_barycentre_distance, "voxels");
+  app.add_option("--construction", o.construction,
+                 "intensities: error (default: fitted to the block's own samples) | threshold "
+                 "(the paper's rule, at every level)");
+  app.add_option("--inner-construction", o.inner_construction,
+                 "the inner levels': error | threshold");
+  app.add_option("--margin", o.margin,
+                 "error construction: required relative error reduction over uniform");
+  app.add_option("--inner-resample", o.inner_resample, "intensities: mean (default) | dominant");
+  app.add_option("--inner-values", o.inner_values,
+                 "error construction, inner levels: median (default) | mean");
   app.add_option("--dims", o.dims, "raw input: X,Y,Z")->delimiter(',')->expected(3);
   app.add_option("--type", o.type, "raw input: u8 | u16 | i16 | f32");
   app.add_option("--byte-order", o.byte_order, "raw input: little | big");

@@ -216,7 +216,7 @@ int volume_info(const InfoOptions& o) {
                       {"format", v.format},
                       {"dims", {v.dims.x, v.dims.y, v.dims.z}},
                       {"type", voxel_type_name(v.type)},
-                      {"byte_order", v.byte_order == ByteOrder::kBig ? "big" : "little"},
+                      {"byte_order", byte_order_name(v.byte_order)},
                       {"spacing", v.spacing},
                       {"compressed", v.compressed},
                       {"voxels", v.dims.product()}};
@@ -265,7 +265,7 @@ int volume_info(const InfoOptions& o) {
   std::printf("  dims     %lld × %lld × %lld (%lld voxels)\n", (long long)v.dims.x,
               (long long)v.dims.y, (long long)v.dims.z, (long long)v.dims.product());
   std::printf("  type     %s, %s-endian\n", std::string(voxel_type_name(v.type)).c_str(),
-              v.byte_order == ByteOrder::kBig ? "big" : "little");
+              std::string(byte_order_name(v.byte_order)).c_str());
   std::printf("  spacing  %g × %g × %g\n", v.spacing[0], v.spacing[1], v.spacing[2]);
   for (const auto& [key, value] : v.details) {
     std::printf("  %-8s %s\n", key.c_str(), value.c_str());
@@ -301,8 +301,7 @@ void register_info_command(CLI::App& app) {
   cmd->callback([o] {
     if (!o->dims.empty()) o->open.dims = Index3{o->dims[0], o->dims[1], o->dims[2]};
     if (!o->type.empty()) {
-      o->open.type = parse_voxel_type(o->type);
-      if (!o->open.type) throw InputError("--type " + o->type + ": expected u8, u16, i16 or f32");
+      o->open.type = parse_voxel_type(o->type, "--type");
     }
     const bool database = std::filesystem::path(o->path).extension() == ".svxdb";
     const bool work = std::filesystem::is_directory(o->path) &&

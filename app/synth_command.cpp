@@ -64,11 +64,8 @@ void run(const SynthOptions& o) {
     source = o.scene_path;
   } else {
     const ValueKind kind = parse_value_kind(o.kind, "--kind");
-    const auto type = parse_voxel_type(o.type);
-    if (!type || (*type != VoxelType::kU8 && *type != VoxelType::kU16)) {
-      throw InputError(fmt::format("--type: expected u8 or u16, got '{}'", o.type));
-    }
-    scene = synth::make_preset(o.preset, parse_dims(o.dims), kind, *type);
+    const VoxelType type = parse_sample_type(o.type, "--type");
+    scene = synth::make_preset(o.preset, parse_dims(o.dims), kind, type);
     source = "preset " + o.preset;
   }
   if (!(o.slab_mib > 0.0) || o.slab_mib > 1048576.0) {

@@ -17,6 +17,7 @@
 
 #include "core/error.h"
 #include "core/exit_codes.h"
+#include "core/split_names.h"
 #include "merge/build_driver.h"
 #include "pipeline/build_input.h"
 #include "pipeline/loopback_transport.h"
@@ -30,8 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("--kind", kind);
   app.add_option("--reconstruction", reconstruction);
   app.add_option("--threads", threads);
-  app.add_option("--construction", construction, "intensities: error or threshold")
-      ->check(CLI::IsMember({"error", "threshold"}));
+  app.add_option("--construction", construction,
+                 "intensities: error, or threshold (the paper's rule at every level, dominant "
+                 "inner resampling)");
   CLI11_PARSE(app, argc, argv);
   return svx::exit_code::run_guarded("svx_fixture_build", [&] {
     std::optional<tbb::global_control> limit;
@@ -40,7 +42,7 @@ int main(int argc, char** argv) {
     svx::BuildConfig config;
     config.value_kind = svx::parse_value_kind(kind, "--kind");
     config.reconstruction = svx::parse_reconstruction(reconstruction, "--reconstruction");
-    if (construction == "threshold") {
+    if (svx::parse_split_choice(construction, "--construction") == svx::SplitChoice::kThreshold) {
       config.split.choice = config.split.inner_choice = svx::SplitChoice::kThreshold;
       config.split.inner_resample = svx::InnerResample::kDominant;
     }

@@ -20,7 +20,8 @@
 #            needs; svx-render --progressive on a 120-frame camera path (every frame's time,
 #            stand-ins, holes, bytes loaded) and svx-view --headless on a 120-frame orbit then
 #            still (time from the stop to the final frame) (large.json)
-#   ncu      Nsight Compute on two steady trace launches of the 1080p split frame (bounded)
+#   ncu      Nsight Compute (--set full) on one steady trace launch of the split frame at each
+#            size, tolerance 1: details, raw metrics and source hot spots as text (bounded)
 #   tests    the packaged headless viewer test (its CUDA case: interop, frames vs svx-render)
 # then summary.md / summary.json from all of them. Everything goes to $OUT.
 #
@@ -304,14 +305,21 @@ fi
 
 # ---- Nsight Compute ----
 if want ncu && [[ $BACKEND == cuda ]] && command -v ncu >/dev/null && [[ -e $LABELS ]]; then
-  # One trace launch per frame (render/cuda/cuda_backend.cu): skip the first five frames (cut, loads, uploads).
-  timed "ncu split 1080p tol 1" 150 ncu --kernel-name regex:for_each_item --launch-skip 5 --launch-count 2 \
-    --set full -f -o "$WORK/ncu-split" "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
-    --width "${HD%x*}" --height "${HD#*x}" --tolerance 1 --repeat 10 --cache-mb 16384 -o "$WORK/ncu.png"
-  [[ -f $WORK/ncu-split.ncu-rep ]] && timeout "$(cap 60)" ncu --import "$WORK/ncu-split.ncu-rep" --page details \
-    >"$OUT/ncu-split-details.txt" 2>&1
-  [[ -f $WORK/ncu-split.ncu-rep ]] && timeout "$(cap 30)" ncu --import "$WORK/ncu-split.ncu-rep" --page raw --csv \
-    >"$OUT/ncu-split-raw.csv" 2>&1
+  # One trace launch per frame (render/cuda/cuda_backend.cu): skip the first five frames (cut,
+  # loads, uploads); the steady split frame at 1080p and at 4K, tolerance 1.
+  for size in $SIZES; do
+    tag=split-${size#*x}p
+    timed "ncu $tag tol 1" 150 ncu --kernel-name regex:for_each_item --launch-skip 5 --launch-count 1 \
+      --set full -f -o "$WORK/ncu-$tag" "$BIN/svx-render" "$OUT/labels.toml" --backend "$BACKEND" \
+      --width "${size%x*}" --height "${size#*x}" --tolerance 1 --repeat 8 --cache-mb 16384 -o "$WORK/ncu.png"
+    [[ -f $WORK/ncu-$tag.ncu-rep ]] && timeout "$(cap 60)" ncu --import "$WORK/ncu-$tag.ncu-rep" --page details \
+      >"$OUT/ncu-$tag-details.txt" 2>&1
+    [[ -f $WORK/ncu-$tag.ncu-rep ]] && timeout "$(cap 30)" ncu --import "$WORK/ncu-$tag.ncu-rep" --page raw --csv \
+      >"$OUT/ncu-$tag-raw.csv" 2>&1
+    # Source-level hot spots (SASS + the CUDA lines they come from), when the report has them.
+    [[ -f $WORK/ncu-$tag.ncu-rep ]] && timeout "$(cap 30)" ncu --import "$WORK/ncu-$tag.ncu-rep" --page source \
+      --csv --print-source cuda,sass >"$OUT/ncu-$tag-source.csv" 2>&1
+  done
 fi
 
 # ---- the packaged headless test ----

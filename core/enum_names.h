@@ -1,5 +1,6 @@
 #pragma once
-// One parser per enum (ValueKind here, Reconstruction in io/database_header.h, render::Mode and
+// One parser per enum (VoxelType, ValueKind and ByteOrder in core/voxel_type.h, the construction's
+// in core/split_names.h, Reconstruction in db/database_header.h, render::Mode and
 // render::BackendKind in render/render_names.h): each keeps one table of accepted names, the
 // first of each value its canonical (printed) name, and throws InputError listing them.
 

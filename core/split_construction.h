@@ -81,6 +81,13 @@ struct SplitParams {
   SplitValues inner_side_values = SplitValues::kMedian;  // kError, the inner levels
   InnerResample inner_resample = InnerResample::kMean;
 
+  // The leaves' choice, and the inner levels' too where it is the paper's rule: kThreshold
+  // alone gives the paper's construction at every level (an inner choice set after it wins).
+  void set_choice(SplitChoice c) {
+    choice = c;
+    if (c == SplitChoice::kThreshold) inner_choice = c;
+  }
+
   int samples_per_edge() const { return block_width + 2 * overlap; }
   int sample_count() const { return samples_per_edge() * samples_per_edge() * samples_per_edge(); }
 };

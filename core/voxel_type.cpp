@@ -4,19 +4,32 @@
 
 namespace svx {
 
-std::optional<VoxelType> parse_voxel_type(std::string_view name) {
-  for (VoxelType type : {VoxelType::kU8, VoxelType::kU16, VoxelType::kI16, VoxelType::kF32}) {
-    if (name == voxel_type_name(type)) return type;
-  }
-  return std::nullopt;
-}
-
 namespace {
+constexpr EnumName<VoxelType> kVoxelTypeNames[] = {{"u8", VoxelType::kU8},
+                                                   {"u16", VoxelType::kU16},
+                                                   {"i16", VoxelType::kI16},
+                                                   {"f32", VoxelType::kF32}};
+constexpr EnumName<VoxelType> kSampleTypeNames[] = {{"u8", VoxelType::kU8},
+                                                    {"u16", VoxelType::kU16}};
+constexpr EnumName<ByteOrder> kByteOrderNames[] = {{"little", ByteOrder::kLittle},
+                                                   {"big", ByteOrder::kBig}};
 constexpr EnumName<ValueKind> kValueKindNames[] = {{"label", ValueKind::kLabel},
                                                    {"labels", ValueKind::kLabel},
                                                    {"intensity", ValueKind::kIntensity},
                                                    {"intensities", ValueKind::kIntensity}};
 }  // namespace
+
+VoxelType parse_voxel_type(std::string_view name, std::string_view what) {
+  return parse_enum(kVoxelTypeNames, name, what, "u8, u16, i16 or f32");
+}
+
+VoxelType parse_sample_type(std::string_view name, std::string_view what) {
+  return parse_enum(kSampleTypeNames, name, what, "u8 or u16");
+}
+
+ByteOrder parse_byte_order(std::string_view name, std::string_view what) {
+  return parse_enum(kByteOrderNames, name, what, "little or big");
+}
 
 ValueKind parse_value_kind(std::string_view name, std::string_view what) {
   return parse_enum(kValueKindNames, name, what, "label or intensity");

@@ -44,8 +44,11 @@ constexpr std::string_view voxel_type_name(VoxelType type) {
   return "unknown";
 }
 
-// Accepts the short names above ("u8", "u16", "i16", "f32").
-std::optional<VoxelType> parse_voxel_type(std::string_view name);
+// The short names above ("u8", "u16", "i16", "f32"); InputError naming `what` (the flag or key)
+// and the accepted names otherwise.
+VoxelType parse_voxel_type(std::string_view name, std::string_view what);
+// The synthetic scenes' sample types: u8 or u16 only.
+VoxelType parse_sample_type(std::string_view name, std::string_view what);
 
 // What the values mean: segmentation labels or measured intensities.
 enum class ValueKind : uint8_t {
@@ -66,5 +69,11 @@ enum class ByteOrder : uint8_t {
   kLittle = 0,
   kBig = 1,
 };
+
+constexpr std::string_view byte_order_name(ByteOrder order) {
+  return order == ByteOrder::kBig ? "big" : "little";
+}
+// "little" / "big"; InputError naming `what` otherwise.
+ByteOrder parse_byte_order(std::string_view name, std::string_view what);
 
 }  // namespace svx

@@ -70,22 +70,12 @@ RawLayout read_sidecar(const std::string& sidecar) {
   if (!type) {
     throw InputError(describe(sidecar, "missing 'type' (\"u8\", \"u16\", \"i16\" or \"f32\")"));
   }
-  const std::optional<VoxelType> parsed = parse_voxel_type(*type);
-  if (!parsed) {
-    throw InputError(describe(
-        sidecar, fmt::format("type '{}' is not one of \"u8\", \"u16\", \"i16\", \"f32\"", *type)));
-  }
-  layout.type = *parsed;
+  layout.type = parse_voxel_type(*type, describe(sidecar, "'type' ="));
 
   if (table.contains("byte_order")) {
     const std::optional<std::string> order = table["byte_order"].value<std::string>();
-    if (order == "little") {
-      layout.byte_order = ByteOrder::kLittle;
-    } else if (order == "big") {
-      layout.byte_order = ByteOrder::kBig;
-    } else {
-      throw InputError(describe(sidecar, "byte_order must be \"little\" or \"big\""));
-    }
+    if (!order) throw InputError(describe(sidecar, "'byte_order' must be \"little\" or \"big\""));
+    layout.byte_order = parse_byte_order(*order, describe(sidecar, "'byte_order' ="));
   }
   if (table.contains("header_bytes")) {
     const std::optional<int64_t> h =

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "core/split_names.h"
 #include "core/voxel_type.h"
 
 namespace svx {
@@ -137,7 +138,7 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
         {"brick_size", config.brick_size},
         {"separation_threshold", p.separation_threshold},
         {"max_iterations", p.max_iterations},
-        {"solver", p.solver == TwoMeansSolver::kExact ? "exact" : "lloyd"},
+        {"solver", solver_name(p.solver)},
         {"min_barycentre_distance", p.min_barycentre_distance}}},
       {"levels", levels},
       {"histogram",

@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.h"
+#include "core/split_names.h"
 
 namespace svx {
 namespace {
@@ -40,6 +41,21 @@ std::array<double, 3> triple(const std::filesystem::path& file, const toml::node
   return out;
 }
 
+// A key the job does not know is a typo, not something to skip silently.
+void reject_unknown_keys(const std::filesystem::path& file, const toml::table& table,
+                         std::string_view context, std::initializer_list<std::string_view> known) {
+  for (auto&& [key, node] : table) {
+    bool ok = false;
+    for (std::string_view k : known) ok = ok || key.str() == k;
+    if (!ok) {
+      std::string names;
+      for (std::string_view k : known) names += fmt::format("{}{}", names.empty() ? "" : ", ", k);
+      throw InputError(fmt::format("{}: unknown key '{}' in {}: expected one of {}",
+                                   where(file, node), key.str(), context, names));
+    }
+  }
+}
+
 }  // namespace
 
 BuildJob load_build_job(const std::filesystem::path& path) {
@@ -51,6 +67,7 @@ BuildJob load_build_job(const std::filesystem::path& path) {
                                  e.source().begin.column, e.description()));
   }
   BuildJob job;
+  reject_unknown_keys(path, root, "the job", {"input", "output", "build"});
   if (const toml::node* input = root.get("input"); input != nullptr && !input->is_table()) {
     job.input =
         required<std::string>(path, *input, "input", "a file path string or an [input] table");
@@ -60,9 +77,15 @@ BuildJob load_build_job(const std::filesystem::path& path) {
   job.output = output;
 
   if (const toml::table* b = root["build"].as_table()) {
+    reject_unknown_keys(
+        path, *b, "[build]",
+        {"kind", "block_width", "overlap", "inner_overlap", "brick_size", "max_iterations",
+         "separation_threshold", "min_barycentre_distance", "solver", "memory_limit",
+         "reconstruction", "construction", "inner_construction", "split_margin", "inner_resample",
+         "inner_side_values"});
     BuildConfig& c = job.config;
     SplitParams& p = c.split;
-    std::string kind, solver;
+    std::string kind, solver, construction, inner_construction, inner_resample, inner_values;
     optional_value(path, *b, "kind", "\"label\", \"intensity\" or \"auto\"", kind);
     if (!kind.empty()) {
       if (const auto parsed =
@@ -93,14 +116,28 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     if (!reconstruction.empty())
       c.reconstruction = parse_reconstruction(
           reconstruction, where(path, *b->get("reconstruction")) + ": 'reconstruction' =");
-    if (solver == "exact") {
-      p.solver = TwoMeansSolver::kExact;
-    } else if (!solver.empty() && solver != "lloyd") {
-      throw InputError(fmt::format("{}: 'solver' = \"{}\": expected \"lloyd\" or \"exact\"",
-                                   where(path, *b->get("solver")), solver));
-    }
+    if (!solver.empty())
+      p.solver = parse_solver(solver, where(path, *b->get("solver")) + ": 'solver' =");
+    // Named as in the work directory's plan.json (pipeline/build_setup.cpp).
+    optional_value(path, *b, "construction", "\"error\" or \"threshold\"", construction);
+    optional_value(path, *b, "inner_construction", "\"error\" or \"threshold\"",
+                   inner_construction);
+    optional_value(path, *b, "split_margin", "a number", p.split_margin);
+    optional_value(path, *b, "inner_resample", "\"mean\" or \"dominant\"", inner_resample);
+    optional_value(path, *b, "inner_side_values", "\"median\" or \"mean\"", inner_values);
+    auto key = [&](const char* k) { return where(path, *b->get(k)) + ": '" + k + "' ="; };
+    if (!construction.empty()) p.set_choice(parse_split_choice(construction, key("construction")));
+    if (!inner_construction.empty())
+      p.inner_choice = parse_split_choice(inner_construction, key("inner_construction"));
+    if (!inner_resample.empty())
+      p.inner_resample = parse_inner_resample(inner_resample, key("inner_resample"));
+    if (!inner_values.empty())
+      p.inner_side_values = parse_split_values(inner_values, key("inner_side_values"));
   }
   if (const toml::table* in = root["input"].as_table()) {
+    reject_unknown_keys(
+        path, *in, "[input]",
+        {"path", "dims", "type", "byte_order", "header_bytes", "dataset", "f32_range", "f32_bits"});
     optional_value(path, *in, "path", "a file path string", job.input);
     VolumeOpenOptions& o = job.open_options;
     if (const toml::node* d = in->get("dims")) {
@@ -110,14 +147,12 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     std::string type, order;
     optional_value(path, *in, "type", "a voxel type string", type);
     if (!type.empty()) {
-      o.type = parse_voxel_type(type);
-      if (!o.type) {
-        throw InputError(fmt::format("{}: 'type' = \"{}\": expected u8, u16, i16 or f32",
-                                     where(path, *in->get("type")), type));
-      }
+      o.type = parse_voxel_type(type, where(path, *in->get("type")) + ": 'type' =");
     }
     optional_value(path, *in, "byte_order", "\"little\" or \"big\"", order);
-    if (order == "big") o.byte_order = ByteOrder::kBig;
+    if (!order.empty())
+      o.byte_order =
+          parse_byte_order(order, where(path, *in->get("byte_order")) + ": 'byte_order' =");
     int64_t header_bytes = 0, bits = job.config.f32_bits;
     optional_value(path, *in, "header_bytes", "an integer", header_bytes);
     o.header_bytes = uint64_t(header_bytes);

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include "core/error.h"
+#include "core/split_names.h"
 #include "io/value_mapping.h"
 #include "pipeline/unit_file.h"
 
@@ -84,14 +85,14 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
       {"brick_size", config.brick_size},
       {"separation_threshold", s.separation_threshold},
       {"max_iterations", s.max_iterations},
-      {"solver", s.solver == TwoMeansSolver::kExact ? "exact" : "lloyd"},
+      {"solver", solver_name(s.solver)},
       {"min_barycentre_distance", s.min_barycentre_distance},
-      {"construction", s.choice == SplitChoice::kError ? "error" : "threshold"},
-      {"inner_construction", s.inner_choice == SplitChoice::kError ? "error" : "threshold"},
+      {"construction", split_choice_name(s.choice)},
+      {"inner_construction", split_choice_name(s.inner_choice)},
       {"split_margin", s.split_margin},
-      {"inner_side_values", s.inner_side_values == SplitValues::kMedian ? "median" : "mean"},
+      {"inner_side_values", split_values_name(s.inner_side_values)},
       {"partial_volume", s.partial_volume},
-      {"inner_resample", s.inner_resample == InnerResample::kMean ? "mean" : "dominant"},
+      {"inner_resample", inner_resample_name(s.inner_resample)},
       {"f32_range", config.f32_range
                         ? nlohmann::json{config.f32_range->first, config.f32_range->second}
                         : nlohmann::json()},

@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/split_names.h"
 #include "db/database_reader.h"
 #include "db/database_writer.h"
 #include "io/volume_reader.h"
@@ -196,16 +197,10 @@ VolumeOpenOptions open_options(const py::kwargs& kw, std::vector<std::string>& u
     o.dims = Index3{d[0], d[1], d[2]};
   }
   if (auto v = take("type"); !v.is_none()) {
-    const std::string t = v.cast<std::string>();
-    o.type = parse_voxel_type(t);
-    if (!o.type) throw InputError("type " + t + ": expected u8, u16, i16 or f32");
+    o.type = parse_voxel_type(v.cast<std::string>(), "--type");
   }
   if (auto v = take("byte_order"); !v.is_none()) {
-    const std::string b = v.cast<std::string>();
-    if (b != "little" && b != "big") {
-      throw InputError("byte_order " + b + ": expected little or big");
-    }
-    o.byte_order = b == "big" ? ByteOrder::kBig : ByteOrder::kLittle;
+    o.byte_order = parse_byte_order(v.cast<std::string>(), "--byte-order");
   }
   if (auto v = take("header_bytes"); !v.is_none()) o.header_bytes = v.cast<uint64_t>();
   if (auto v = take("spacing"); !v.is_none()) o.spacing = v.cast<std::array<double, 3>>();
@@ -241,10 +236,7 @@ py::dict build(const std::string& input, const std::string& output, const py::kw
     c.reconstruction = parse_reconstruction(v.cast<std::string>(), "--reconstruction");
   }
   if (auto v = take("solver"); !v.is_none()) {
-    const std::string s = v.cast<std::string>();
-    if (s != "lloyd" && s != "exact")
-      throw InputError("--solver " + s + ": expected lloyd or exact");
-    c.split.solver = s == "exact" ? TwoMeansSolver::kExact : TwoMeansSolver::kLloyd;
+    c.split.solver = parse_solver(v.cast<std::string>(), "--solver");
   }
   if (auto v = take("block_width"); !v.is_none()) c.split.block_width = v.cast<int>();
   if (auto v = take("overlap"); !v.is_none()) c.split.overlap = v.cast<int>();

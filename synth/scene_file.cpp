@@ -110,11 +110,11 @@ void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
     }
   }
   if (const toml::node* n = t.get("type")) {
-    const auto type = parse_voxel_type(r.string(*n, context, "type"));
-    if (!type || (*type != VoxelType::kU8 && *type != VoxelType::kU16)) {
-      r.fail(n->source(), context, "'type' must be \"u8\" or \"u16\"");
+    try {
+      scene.type = parse_sample_type(r.string(*n, context, "type"), "'type' =");
+    } catch (const InputError& e) {
+      r.fail(n->source(), context, e.what());
     }
-    scene.type = *type;
   }
   if (const toml::node* n = t.get("background")) {
     scene.background = r.number(*n, context, "background");

@@ -68,12 +68,9 @@ Scene preset_scene(const std::string& spec) {
   const std::string kind_text = keys.contains("kind") ? keys["kind"] : "label";
   const std::string type_text = keys.contains("type") ? keys["type"] : "u8";
   const ValueKind kind = parse_value_kind(kind_text, fmt::format("synth:{}: 'kind' =", spec));
-  const auto type = parse_voxel_type(type_text);
-  if (!type || (*type != VoxelType::kU8 && *type != VoxelType::kU16)) {
-    throw InputError(fmt::format("synth:{}: 'type' = \"{}\": expected u8 or u16", spec, type_text));
-  }
+  const VoxelType type = parse_sample_type(type_text, fmt::format("synth:{}: 'type' =", spec));
   try {
-    return make_preset(keys["preset"], dims, kind, *type);
+    return make_preset(keys["preset"], dims, kind, type);
   } catch (const InputError& e) {
     throw InputError(fmt::format("synth:{}: 'preset': {}", spec, e.what()));
   }

@@ -62,5 +62,42 @@ TEST(BuildJob, InnerOverlapIsItsOwnKnob) {
   std::filesystem::remove_all(dir);
 }
 
+// The construction's knobs are job keys too, named as in plan.json, parsed by the one parser of
+// each enum; a misspelt key or value is an error naming the file, line and key.
+TEST(BuildJob, ConstructionKeysAndTypos) {
+  const auto dir = svx::testing::fresh_temp_dir("build-job-construction");
+  std::ofstream(dir / "job.toml") << "input = \"v.nrrd\"\n[build]\nconstruction = \"threshold\"\n"
+                                     "inner_resample = \"dominant\"\nsplit_margin = 0.25\n";
+  const BuildJob job = load_build_job(dir / "job.toml");
+  EXPECT_EQ(job.config.split.choice, SplitChoice::kThreshold);
+  EXPECT_EQ(job.config.split.inner_choice, SplitChoice::kThreshold);
+  EXPECT_EQ(job.config.split.inner_resample, InnerResample::kDominant);
+  EXPECT_DOUBLE_EQ(job.config.split.split_margin, 0.25);
+
+  auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(dir / "bad.toml") << text;
+    try {
+      load_build_job(dir / "bad.toml");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string bad = (dir / "bad.toml").string();
+  EXPECT_EQ(error_of("input = \"v.nrrd\"\n[build]\nsoler = \"exact\"\n"),
+            bad +
+                ":3:9: unknown key 'soler' in [build]: expected one of kind, block_width, "
+                "overlap, inner_overlap, brick_size, max_iterations, separation_threshold, "
+                "min_barycentre_distance, solver, memory_limit, reconstruction, construction, "
+                "inner_construction, split_margin, inner_resample, inner_side_values");
+  EXPECT_EQ(error_of("input = \"v.nrrd\"\n[build]\ninner_side_values = \"mode\"\n"),
+            bad + ":3:21: 'inner_side_values' = \"mode\": expected median or mean");
+  EXPECT_EQ(error_of("[input]\npath = \"v.raw\"\nbyte_order = \"bigg\"\n"),
+            bad + ":3:14: 'byte_order' = \"bigg\": expected little or big");
+  EXPECT_NE(error_of("inptu = \"v.nrrd\"\n").find("unknown key 'inptu' in the job"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace svx
