@@ -118,19 +118,25 @@ struct Frame {
   double frame_ms = 0, kernel_ms = 0;
 };
 
-// One warm-up frame (loads the bricks), then `repeat` timed frames: medians.
-bool g_refine_constant = true;
+// What a measured frame varies; the rest is the settings chain's defaults (DrawSettings,
+// render/render_settings.h), made into the renderer's FrameSettings by frame_settings() as in
+// svx-render and svx-view.
+render::DrawSettings draw_settings(const Options& o, render::Mode mode, float tolerance = 0.0f,
+                                   uint32_t max_depth = 0xFFFFFFFFu, uint32_t effects = 0) {
+  render::DrawSettings d;
+  d.mode = mode;
+  d.cut.pixel_tolerance = tolerance;
+  d.cut.max_depth = max_depth;
+  d.cut.refine_constant = o.refine_constant;
+  d.effects = effects;
+  return d;
+}
 
-Frame render_frame(render::Renderer& r, const render::CameraView& cam, render::Mode mode, float tol,
-                   uint32_t max_depth, uint32_t effects, int repeat) {
-  render::FrameSettings fs;
-  fs.camera = cam;
-  fs.params.mode = mode;
-  fs.cut.pixel_tolerance = tol;
-  fs.cut.max_depth = max_depth;
-  fs.effects = effects;
+// One warm-up frame (loads the bricks), then `repeat` timed frames: medians.
+Frame render_frame(render::Renderer& r, const render::CameraView& cam,
+                   const render::DrawSettings& draw, int repeat) {
+  render::FrameSettings fs = render::frame_settings(draw, cam, *draw.mode, r.header());
   fs.count_steps = false;
-  fs.cut.refine_constant = g_refine_constant;
   Frame f;
   f.stats = r.render(fs, f.image);
   std::vector<double> t, k;
@@ -238,7 +244,7 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon,
   nlohmann::json renders = nlohmann::json::array();
   if (o.levels) {
     for (int d = int(h.depth_count) - 1; d >= 0; --d) {
-      const Frame f = render_frame(r, cam, mode, 0.0f, uint32_t(d), 0, o.repeat);
+      const Frame f = render_frame(r, cam, draw_settings(o, mode, 0.0f, uint32_t(d)), o.repeat);
       renders.push_back(
           record(f, {{"what", "level"}, {"depth", d}, {"level", accuracy::level_of_depth(h, d)}}));
       if (!o.png_dir.empty()) {
@@ -251,14 +257,15 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon,
     }
   }
   for (float tol : o.tolerances) {
-    const Frame f = render_frame(r, cam, mode, tol, 0xFFFFFFFFu, 0, o.repeat);
+    const Frame f = render_frame(r, cam, draw_settings(o, mode, tol), o.repeat);
     renders.push_back(record(f, {{"what", "tolerance"}, {"tolerance", tol}}));
   }
   if (!o.effects.empty()) {
-    const Frame base = render_frame(r, cam, mode, 0.0f, 0xFFFFFFFFu, 0, o.repeat);
+    const Frame base = render_frame(r, cam, draw_settings(o, mode), o.repeat);
     for (const std::string& name : o.effects) {
       const uint32_t bits = name == "none" ? 0u : render::parse_effects(name);
-      const Frame f = render_frame(r, cam, mode, 0.0f, 0xFFFFFFFFu, bits, o.repeat);
+      const Frame f =
+          render_frame(r, cam, draw_settings(o, mode, 0.0f, 0xFFFFFFFFu, bits), o.repeat);
       auto e = record(f, {{"what", "effects"}, {"effects", name}});
       e["rmse_vs_no_effects"] = accuracy::compare_images(f.image, base.image, w, hgt).rmse;
       renders.push_back(e);
@@ -415,10 +422,9 @@ void run_volume(const Options& o) {
     render::Renderer r(ref.db, {});
     r.set_transfer_function(tf);
     // Always the full-resolution leaves, whatever cut the measured frames use.
-    const bool keep = g_refine_constant;
-    g_refine_constant = true;
-    reference = render_frame(r, cam, render::Mode::kNearest, 0.0f, 0xFFFFFFFFu, 0, 0).image;
-    g_refine_constant = keep;
+    render::DrawSettings full = draw_settings(o, render::Mode::kNearest);
+    full.cut.refine_constant = true;
+    reference = render_frame(r, cam, full, 0).image;
   }
   for (const std::string& rs : o.recon) {
     const Reconstruction recon = parse_recon(rs);
@@ -493,7 +499,6 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   // "shading+specular" on the command line (commas separate the sets).
   for (std::string& e : o.effects) std::replace(e.begin(), e.end(), '+', ',');
-  g_refine_constant = o.refine_constant;
   return svx::exit_code::run_guarded("svx-accuracy", [&] {
     if (*sc) run_scene(o);
     if (*vc) run_volume(o);

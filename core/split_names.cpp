@@ -18,12 +18,16 @@ constexpr EnumName<SplitValues> kValuesNames[] = {{"median", SplitValues::kMedia
 TwoMeansSolver parse_solver(std::string_view text, std::string_view what) {
   return parse_enum(kSolverNames, text, what, "lloyd or exact");
 }
-std::string_view solver_name(TwoMeansSolver solver) { return enum_name(kSolverNames, solver); }
+std::string_view solver_name(TwoMeansSolver solver) {
+  return enum_name(kSolverNames, solver);
+}
 
 SplitChoice parse_split_choice(std::string_view text, std::string_view what) {
   return parse_enum(kChoiceNames, text, what, "error or threshold");
 }
-std::string_view split_choice_name(SplitChoice choice) { return enum_name(kChoiceNames, choice); }
+std::string_view split_choice_name(SplitChoice choice) {
+  return enum_name(kChoiceNames, choice);
+}
 
 InnerResample parse_inner_resample(std::string_view text, std::string_view what) {
   return parse_enum(kResampleNames, text, what, "mean or dominant");
@@ -35,6 +39,8 @@ std::string_view inner_resample_name(InnerResample resample) {
 SplitValues parse_split_values(std::string_view text, std::string_view what) {
   return parse_enum(kValuesNames, text, what, "median or mean");
 }
-std::string_view split_values_name(SplitValues values) { return enum_name(kValuesNames, values); }
+std::string_view split_values_name(SplitValues values) {
+  return enum_name(kValuesNames, values);
+}
 
 }  // namespace svx

@@ -1,8 +1,10 @@
 #pragma once
 // The flags svx-render and svx-view share, and the one applier that writes them onto the
 // RenderSettings the settings file filled (render/render_settings.h): each flag defined once,
-// with one help text and one error. svx-accuracy shares the enum parsers and the settings chain
-// below the flags (its flags are lists: tolerances, effect sets, one database per mode).
+// with one help text and one error. svx-accuracy shares the enum parsers, the transfer-function
+// resolver and the settings chain below the flags (each measured frame a DrawSettings made into
+// a FrameSettings by frame_settings()); its own flags are lists (tolerances, effect sets, one
+// database per mode), which these single-valued flags cannot say.
 
 #include <cstdint>
 #include <optional>

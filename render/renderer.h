@@ -39,7 +39,7 @@ struct RendererOptions {
 };
 
 // One frame's input, usually made by frame_settings() from the settings chain
-// (render/render_settings.h); tests and svx-accuracy fill it directly.
+// (render/render_settings.h, also svx-accuracy's); tests fill it directly.
 struct FrameSettings {
   CameraView camera;
   RenderParams params;  // mode must suit the database: split, or nearest/trilinear on grids
