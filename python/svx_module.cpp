@@ -321,11 +321,10 @@ py::array render_frame(const Database& db, const py::object& scene_path, const p
   render::RenderSettings settings;
   if (!scene_path.is_none()) settings = render::load_settings_file(scene_path.cast<std::string>());
   settings.database = db.path();
-  if (width) settings.image.width = *width;
-  if (height) settings.image.height = *height;
+  if (width) settings.image.width = render::checked_image_edge(*width, "width");
+  if (height) settings.image.height = render::checked_image_edge(*height, "height");
   if (!camera.is_none()) settings.camera.keyframes = {camera_from(camera.cast<py::dict>())};
   const render::ImageSettings& image = settings.image;
-  if (image.width <= 0 || image.height <= 0) throw InputError("width and height must be positive");
   settings.renderer.backend = render::parse_backend(backend, "--backend");
   if (!transfer_function.is_none()) {
     settings.transfer.file.clear();

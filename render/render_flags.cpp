@@ -45,12 +45,13 @@ void apply_render_flags(const RenderFlags& f, RenderSettings& s) {
   if (const auto m = parse_mode_or_auto(f.reconstruction, "--reconstruction")) s.draw.mode = m;
   if (!f.effects.empty()) s.draw.effects = parse_effects(f.effects);
   if (!f.transfer_function.empty()) s.transfer.file = f.transfer_function;
-  if (f.width) s.image.width = *f.width;
-  if (f.height) s.image.height = *f.height;
-  if (f.tolerance) s.draw.cut.pixel_tolerance = *f.tolerance;
-  if (f.level) s.draw.level = *f.level;
-  if (f.cache_mb) s.renderer.cache_bytes = uint64_t(*f.cache_mb) << 20;
-  if (f.loader_threads) s.renderer.loader_threads = *f.loader_threads;
+  if (f.width) s.image.width = checked_image_edge(*f.width, "--width");
+  if (f.height) s.image.height = checked_image_edge(*f.height, "--height");
+  if (f.tolerance) s.draw.cut.pixel_tolerance = checked_tolerance(*f.tolerance, "--tolerance");
+  if (f.level) s.draw.level = *f.level;  // checked against the database (frame_settings)
+  if (f.cache_mb) s.renderer.cache_bytes = checked_cache_bytes(*f.cache_mb, "--cache-mb");
+  if (f.loader_threads)
+    s.renderer.loader_threads = checked_loader_threads(*f.loader_threads, "--loader-threads");
 }
 
 RenderSettings load_render_settings(const RenderFlags& flags) {

@@ -1,16 +1,18 @@
 #include "render/render_settings.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+
+#include "core/error.h"
 
 namespace svx::render {
 namespace {
 
 CameraView resolve(const CameraKey& c, const DatabaseHeader& h, int width, int height) {
   if (!c.orbit) return make_camera(c.position, c.look_at, c.up, c.fov, width, height);
-  const Float3 extent{float(double(h.dims.x) * h.spacing[0]),
-                      float(double(h.dims.y) * h.spacing[1]),
-                      float(double(h.dims.z) * h.spacing[2])};
+  const Float3 extent = volume_geometry(h).extent;
   const Float3 target = c.target.value_or(extent * 0.5f);
   const float r = c.distance * length(extent);
   const float az = c.azimuth * 3.14159265f / 180.0f, el = c.elevation * 3.14159265f / 180.0f;
@@ -19,7 +21,43 @@ CameraView resolve(const CameraKey& c, const DatabaseHeader& h, int width, int h
   return make_camera(eye, target, c.up, c.fov, width, height);
 }
 
+[[noreturn]] void out_of_range(std::string_view what, auto value, std::string_view expected) {
+  throw InputError(fmt::format("{} {}: expected {}", what, value, expected));
+}
+
 }  // namespace
+
+int checked_image_edge(int64_t pixels, std::string_view what) {
+  if (pixels < 1 || pixels > kMaxImageEdge)
+    out_of_range(what, pixels, fmt::format("1 to {} pixels", kMaxImageEdge));
+  return int(pixels);
+}
+
+float checked_tolerance(double pixels, std::string_view what) {
+  if (!(std::isfinite(pixels) && pixels > 0.0 && pixels <= 1e6))
+    out_of_range(what, pixels, "a pixel tolerance above 0 (1: a cell per pixel)");
+  return float(pixels);
+}
+
+float checked_step(double cells, std::string_view what) {
+  if (!(cells >= 1.0 / 64.0 && cells <= 8.0)) out_of_range(what, cells, "1/64 to 8 cells");
+  return float(cells);
+}
+
+float checked_early_termination(double opacity, std::string_view what) {
+  if (!(opacity > 0.0 && opacity <= 1.0)) out_of_range(what, opacity, "an opacity in (0, 1]");
+  return float(opacity);
+}
+
+uint64_t checked_cache_bytes(int64_t mib, std::string_view what) {
+  if (mib < 1 || mib > (int64_t(1) << 24)) out_of_range(what, mib, "1 to 16777216 MiB");
+  return uint64_t(mib) << 20;
+}
+
+int checked_loader_threads(int64_t threads, std::string_view what) {
+  if (threads < 0 || threads > 256) out_of_range(what, threads, "0 (automatic) to 256 threads");
+  return int(threads);
+}
 
 FrameSettings frame_settings(const DrawSettings& draw, const CameraView& camera, Mode auto_mode,
                              const DatabaseHeader& header, const char* level_what) {

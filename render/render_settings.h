@@ -8,9 +8,11 @@
 // comes from render/transfer_resolve.h.
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "db/database_header.h"
@@ -81,6 +83,17 @@ struct RenderSettings {
   DrawSettings draw;
   RendererOptions renderer;  // backend, cache budget, loader threads
 };
+
+// The ranges of the chain's values, one check each, used where a value is set — by the settings
+// file (what: "FILE: image.width") and by the flags (what: "--width") — before it is converted:
+// InputError "WHAT V: expected …".
+inline constexpr int kMaxImageEdge = 32768;
+int checked_image_edge(int64_t pixels, std::string_view what);           // 1..kMaxImageEdge
+float checked_tolerance(double pixels, std::string_view what);           // finite, > 0
+float checked_step(double cells, std::string_view what);                 // in [1/64, 8] cells
+float checked_early_termination(double opacity, std::string_view what);  // in (0, 1]
+uint64_t checked_cache_bytes(int64_t mib, std::string_view what);    // 1 MiB .. 16 TiB, as bytes
+int checked_loader_threads(int64_t threads, std::string_view what);  // 0 (automatic) .. 256
 
 // The renderer's input for one frame: `draw` as it is, the mode resolved (auto: `auto_mode`,
 // what the database holds), the level checked against `header` (InputError naming

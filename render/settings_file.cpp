@@ -82,14 +82,14 @@ void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
   if (const auto db = t["database"].value<std::string>()) s.database = *db;
   if (const auto* img = t["image"].as_table()) {
     ImageSettings& image = s.image;
-    image.width = int((*img)["width"].value_or(int64_t(image.width)));
-    image.height = int((*img)["height"].value_or(int64_t(image.height)));
+    const std::string at = path.string() + ": image.";
+    image.width = checked_image_edge((*img)["width"].value_or(int64_t(image.width)), at + "width");
+    image.height =
+        checked_image_edge((*img)["height"].value_or(int64_t(image.height)), at + "height");
     if (img->contains("background")) {
       const Float3 b = vec3(img->get("background"), path, "image.background");
       image.background = {b.x, b.y, b.z};
     }
-    if (image.width < 1 || image.height < 1 || image.width > 32768 || image.height > 32768)
-      fail(path, "image.width and image.height must be 1..32768");
   }
   if (const auto* cam = t["camera"].as_table())
     s.camera.keyframes = {parse_camera(*cam, path, "camera")};
@@ -140,8 +140,9 @@ void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
     }
   }
   if (const auto* r = t["render"].as_table()) {
-    d.cut.pixel_tolerance = float((*r)["pixel_tolerance"].value_or(double(d.cut.pixel_tolerance)));
-    if (!(d.cut.pixel_tolerance > 0.0f)) fail(path, "render.pixel_tolerance must be positive");
+    const std::string at = path.string() + ": render.";
+    d.cut.pixel_tolerance = checked_tolerance(
+        (*r)["pixel_tolerance"].value_or(double(d.cut.pixel_tolerance)), at + "pixel_tolerance");
     if (const auto m = (*r)["reconstruction"].value<std::string>())
       d.mode = parse_mode_or_auto(*m, path.string() + ": render.reconstruction");
     if (const auto* level = (*r)["level"].as_integer()) {
@@ -151,11 +152,13 @@ void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
     } else if ((*r)["level"]) {
       fail(path, "render.level must be an integer (an octree depth, 0 = root)");
     }
-    d.params.step_cells = float((*r)["step"].value_or(double(d.params.step_cells)));
-    d.params.opacity_cutoff =
-        float((*r)["early_termination"].value_or(double(d.params.opacity_cutoff)));
-    s.renderer.cache_bytes =
-        uint64_t((*r)["cache_mb"].value_or(int64_t(s.renderer.cache_bytes >> 20))) << 20;
+    d.params.step_cells =
+        checked_step((*r)["step"].value_or(double(d.params.step_cells)), at + "step");
+    d.params.opacity_cutoff = checked_early_termination(
+        (*r)["early_termination"].value_or(double(d.params.opacity_cutoff)),
+        at + "early_termination");
+    s.renderer.cache_bytes = checked_cache_bytes(
+        (*r)["cache_mb"].value_or(int64_t(s.renderer.cache_bytes >> 20)), at + "cache_mb");
     d.wait_complete = (*r)["wait_complete"].value_or(d.wait_complete);
   }
 }

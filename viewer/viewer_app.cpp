@@ -152,10 +152,7 @@ ViewerApp::ViewerApp(const ViewerOptions& o) : opt_(o) {
     if (session_->has_mode(m)) modes_.push_back(m);
 
   const DatabaseHeader& h = session_->header();
-  const render::Float3 extent{float(double(h.dims.x) * h.spacing[0]),
-                              float(double(h.dims.y) * h.spacing[1]),
-                              float(double(h.dims.z) * h.spacing[2])};
-  camera_ = CameraController(extent);
+  camera_ = CameraController(render::volume_geometry(h).extent);
   camera_.set_key(settings_.camera.keyframes.front());
 
   const nlohmann::json meta = session_->metadata();

@@ -132,6 +132,46 @@ TEST(RenderSettings, FlagErrorsNameTheFlag) {
   EXPECT_THROW(settings_from({"-d", "a.svxdb", "--backend", "gpu"}), CLI::ValidationError);
 }
 
+// A value out of range is refused where it is set, by the same check for the flag and the scene
+// file's key (before: --width -3 asked std::vector for ~2^64 elements, --cache-mb -5 for a cache
+// of ~2^64 bytes, --tolerance nan and a file's `step = 0` were taken as they were).
+TEST(RenderSettings, RangesCheckedForFlagsAndFileAlike) {
+  auto flag_error = [](std::vector<std::string> args) {
+    args.insert(args.begin(), {"-d", "a.svxdb"});
+    return error_of([&] { settings_from(args); });
+  };
+  EXPECT_EQ(flag_error({"--width", "-3"}), "--width -3: expected 1 to 32768 pixels");
+  EXPECT_EQ(flag_error({"--height", "0"}), "--height 0: expected 1 to 32768 pixels");
+  EXPECT_EQ(flag_error({"--width", "40000"}), "--width 40000: expected 1 to 32768 pixels");
+  EXPECT_EQ(flag_error({"--tolerance", "nan"}),
+            "--tolerance nan: expected a pixel tolerance above 0 (1: a cell per pixel)");
+  EXPECT_EQ(flag_error({"--tolerance", "-1"}),
+            "--tolerance -1: expected a pixel tolerance above 0 (1: a cell per pixel)");
+  EXPECT_EQ(flag_error({"--cache-mb", "-5"}), "--cache-mb -5: expected 1 to 16777216 MiB");
+  EXPECT_EQ(flag_error({"--loader-threads", "-2"}),
+            "--loader-threads -2: expected 0 (automatic) to 256 threads");
+  EXPECT_EQ(flag_error({"--width", "64", "--cache-mb", "2"}), "");
+
+  const fs::path dir = svx::testing::fresh_temp_dir("settings-ranges");
+  auto file_error = [&](const std::string& text) {
+    std::ofstream(dir / "s.toml") << "database = \"a.svxdb\"\n" << text;
+    return error_of([&] { load_settings_file(dir / "s.toml"); });
+  };
+  const std::string f = (dir / "s.toml").string();
+  EXPECT_EQ(file_error("[image]\nwidth = 0\n"), f + ": image.width 0: expected 1 to 32768 pixels");
+  EXPECT_EQ(file_error("[image]\nheight = 4294967297\n"),
+            f + ": image.height 4294967297: expected 1 to 32768 pixels");
+  EXPECT_EQ(file_error("[render]\nstep = 0.0\n"), f + ": render.step 0: expected 1/64 to 8 cells");
+  EXPECT_EQ(file_error("[render]\nearly_termination = 1.5\n"),
+            f + ": render.early_termination 1.5: expected an opacity in (0, 1]");
+  EXPECT_EQ(file_error("[render]\ncache_mb = -1\n"),
+            f + ": render.cache_mb -1: expected 1 to 16777216 MiB");
+  EXPECT_EQ(
+      file_error("[render]\npixel_tolerance = 0.0\n"),
+      f + ": render.pixel_tolerance 0: expected a pixel tolerance above 0 (1: a cell per pixel)");
+  fs::remove_all(dir);
+}
+
 TEST(RenderSettings, FrameSettingsResolveModeAndCheckLevel) {
   DrawSettings d;
   d.effects = parse_effects("shading");
