@@ -84,6 +84,20 @@ void use_zeroed_allocations() {
   });
 }
 
+// Reproducible files, the stack side: Berkeley DB 5.3 builds an overflow item's reference
+// (BOVERFLOW: unused1, type, unused2, pgno, tlen) in a local variable of __bam_iitem and copies
+// it into the leaf page with its three unused bytes never set (they are set only in builds
+// configured --enable-umrw; valgrind: "Syscall param pwrite64(buf) points to uninitialised
+// byte(s) ... created by a stack allocation at __bam_iitem"). Those bytes are whatever the stack
+// held there, so two builds of one input differed in bytes under AddressSanitizer, whose frames
+// differ from run to run (tests/app LabelCli.EqualBuilds…, issue 14). Zeroing the stack that
+// Db::put's frames will occupy, just before each put, makes them zero.
+[[gnu::noinline]] void zero_stack_below() {
+  uint8_t below[65536];
+  std::memset(below, 0, sizeof below);
+  asm volatile("" : : "r"(below) : "memory");  // the zeros are "used": the stores stay
+}
+
 // The Berkeley DB meta page (page 0) holds a 20-byte file id at offset 52 (DBMETA.uid, after
 // lsn, pgno, magic, version, pagesize, encrypt_alg, type, metaflags, unused, free, last_pgno,
 // nparts, key_count, record_count, flags) that Berkeley DB makes unique from the inode and the
@@ -173,6 +187,7 @@ void BdbFile::check(int rc, const std::string& what) const {
 void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) {
   Dbt k = input_dbt(key);
   Dbt v = input_dbt(value);
+  zero_stack_below();
   check(db_->put(nullptr, &k, &v, 0), "cannot write record");
   // Order-independent digests of what was put, for the file id (close()).
   const uint64_t h = mix64((uint64_t(crc32_of(key)) << 32) | crc32_of(value));

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <bit>
 #include <cfloat>
 #include <cmath>
@@ -552,7 +553,10 @@ TEST(StabilityPrimitive, ErrorChoiceIsIdenticalForAnyThreadCount) {
     const double a = double(rng() % 1000) / 500.0 - 1, c = double(rng() % 1000) / 500.0 - 1;
     const double slope = double(rng() % 40);
     blocks.push_back(block_of(p, [&](double x, double y, double z) {
-      return uint16_t((a * x + c * y + z > 1.0 ? 180 : 30) + slope * x + double(rng() % 9));
+      // Clamped: the overlap's samples have x < 0, where 30 + slope · x goes below 0 (a negative
+      // double to uint16_t is undefined behaviour; UBSan's sanitized suite found it).
+      const double v = (a * x + c * y + z > 1.0 ? 180 : 30) + slope * x + double(rng() % 9);
+      return uint16_t(std::clamp(v, 0.0, 65535.0));
     }));
   }
   auto run = [&](int threads) {
