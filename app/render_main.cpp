@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/exit_codes.h"
@@ -72,6 +73,7 @@ int run(const Options& o) {
   std::vector<Rgba> pixels;
   uint64_t broken_frames = 0;
   std::optional<BrokenBrick> first_broken;
+  std::unordered_set<svx::NodeKey, NodeKeyHash> reported;
   for (int f = 0; f < frames; ++f) {
     fs.camera = path_camera(settings, f, h);
     for (int r = 0; r < std::max(1, o.repeat); ++r) {
@@ -83,14 +85,17 @@ int run(const Options& o) {
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start)
                 .count();
       stats["frames"].push_back(j);
-      // A corrupt or missing record is never a silent wrong image: named here, exit status 1.
+      // A corrupt or missing record is never a silent wrong image: named here (each brick once,
+      // however many frames and repeats draw it), exit status 1.
+      uint64_t unlisted = s.broken - s.broken_bricks.size();
       for (const BrokenBrick& b : s.broken_bricks) {
+        if (!reported.insert(b.key).second) continue;
         std::cerr << fmt::format("svx-render: error: {}: frame {}: {}\n",
                                  settings.database.string(), f, describe(b));
       }
-      if (s.broken > s.broken_bricks.size()) {
+      if (unlisted > 0 && r == 0) {
         std::cerr << fmt::format("svx-render: error: {}: frame {}: {} more broken bricks\n",
-                                 settings.database.string(), f, s.broken - s.broken_bricks.size());
+                                 settings.database.string(), f, unlisted);
       }
       if (s.broken > 0) {
         ++broken_frames;

@@ -77,10 +77,11 @@ void BrickLoader::run() {
         b.grid = reader_.grid_brick(key);
         if (b.grid) bytes = b.grid->count() * ((reader_.header().value_bits + 7) / 8);
       }
-      if (b.missing()) b.error = "no brick record";
+      if (b.missing()) b.failure = LoadedBrick::Failure::kAbsent;
     } catch (const std::exception& e) {
       b.split.reset();
       b.grid.reset();
+      b.failure = LoadedBrick::Failure::kCorrupt;
       b.error = e.what();
       if (b.error.empty()) b.error = "unreadable record";
     }
@@ -88,7 +89,7 @@ void BrickLoader::run() {
       std::lock_guard lock(mutex_);
       --in_flight_;
       if (b.missing()) {
-        ++(b.error == "no brick record" ? counters_.missing : counters_.errors);
+        ++(b.failure == LoadedBrick::Failure::kAbsent ? counters_.missing : counters_.errors);
       } else {
         ++counters_.loaded;
         counters_.bytes += bytes;

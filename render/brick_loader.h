@@ -30,10 +30,14 @@ struct LoadedBrick {
   NodeKey key;
   std::optional<SplitBrick> split;  // split databases
   std::optional<GridBrick> grid;    // grid (nearest/linear) databases
-  // Why the brick could not be loaded: the record's error (checksum, decoding, ...) or "no brick
-  // record" when the database lacks it; empty when loaded.
+  // Why the brick could not be loaded: the database has no record under its key (kAbsent), or
+  // the record is unreadable (kCorrupt: `error` says why — checksum, decoding, ...).
+  enum class Failure : uint8_t { kNone, kAbsent, kCorrupt };
+  Failure failure = Failure::kNone;
   std::string error;
   bool missing() const { return !split && !grid; }  // absent or unreadable
+  // What a report says of a missing brick: "no brick record" or the record's error.
+  std::string reason() const { return failure == Failure::kAbsent ? "no brick record" : error; }
 };
 
 struct LoaderCounters {

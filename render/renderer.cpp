@@ -89,7 +89,7 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
   uint64_t uploaded = 0;
   for (LoadedBrick& b : bricks) {
     if (b.missing()) {
-      absent_.emplace(b.key, b.error.empty() ? std::string("no brick record") : b.error);
+      absent_.emplace(b.key, b.reason());
       continue;
     }
     if (only != nullptr && only->count(b.key) == 0) continue;

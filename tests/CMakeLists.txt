@@ -71,7 +71,7 @@ if(TARGET svx_accuracy)
 endif()
 svx_add_test_suite(svx_app_tests app
   SOURCES cli_test.cpp hardening_cli_test.cpp label_cli_test.cpp
-  LIBS nlohmann_json::nlohmann_json)
+  LIBS svx_db nlohmann_json::nlohmann_json)
 # The CLI tests run the programs themselves (and write their inputs with the header-only
 # tests/render/label_tiles.h).
 add_dependencies(svx_app_tests svx svx-build)

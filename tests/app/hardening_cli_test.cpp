@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "db/database_reader.h"
+#include "tests/db/database_test_support.h"
 #include "tests/support/command.h"
 #include "tests/support/temp_dir.h"
 
@@ -167,6 +169,51 @@ TEST(Hardening, AWorkDirectoryOfAnOlderLayoutIsRefusedNeverHalfRead) {
   EXPECT_EQ(restarted.exit_code, 0) << restarted.output;
   EXPECT_EQ(run(kBin + "svx info " + out + " --verify").exit_code, 0);
   EXPECT_FALSE(fs::exists(out + ".work"));
+}
+
+// svx-render over a database whose brick records are corrupt: exit 1, each broken brick named
+// once however many frames and repeats draw it (it was named again on every --repeat), and a
+// summary line.
+TEST(Hardening, RenderNamesEachCorruptBrickOnce) {
+  const fs::path dir = temp_dir("render-corrupt");
+  const std::string db = (dir / "b.svxdb").string();
+  ASSERT_EQ(run(kBin + "svx-build " + kData + "/bonsai.nii.gz -q -o " + db).exit_code, 0);
+  uint32_t leaf = 0;
+  {
+    const svx::DatabaseReader reader(db);
+    leaf = reader.header().depth_count - 1;
+  }
+  int corrupted = 0;
+  for (uint32_t d = 1; d <= leaf; ++d)
+    for (uint32_t z = 0; z < (1u << d); ++z)
+      for (uint32_t y = 0; y < (1u << d); ++y)
+        for (uint32_t x = 0; x < (1u << d); ++x) {
+          const auto key = svx::test::brick_key(svx::NodeKey{d, x, y, z});
+          if (svx::test::raw_record(db, key).empty()) continue;
+          svx::test::edit_record(db, key, [](std::vector<uint8_t>& r) {
+            r[r.size() / 2] ^= 0x40;
+            return true;
+          });
+          ++corrupted;
+        }
+  ASSERT_GT(corrupted, 0);
+  const CommandResult r = run(kBin + "svx-render -d " + db +
+                              " --width 96 --height 96 --repeat 3 -o " + (dir / "x.png").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  std::size_t named = 0, lines = 0;
+  for (std::size_t at = r.output.find(": frame 0: brick d"); at != std::string::npos;
+       at = r.output.find(": frame 0: brick d", at + 1))
+    ++named;
+  for (std::size_t at = r.output.find("svx-render: error:"); at != std::string::npos;
+       at = r.output.find("svx-render: error:", at + 1))
+    ++lines;
+  EXPECT_GT(named, 0u) << r.output;
+  EXPECT_LE(named, std::size_t(corrupted)) << r.output;
+  EXPECT_NE(r.output.find("3 of 3 frames drew bricks whose record is corrupt"), std::string::npos)
+      << r.output;
+  // The names once each, at most one "more broken bricks" line, and the summary.
+  EXPECT_LE(lines, named + 2) << r.output;
+  fs::remove_all(dir);
 }
 
 }  // namespace
