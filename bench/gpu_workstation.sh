@@ -33,7 +33,7 @@
 #           SECTIONS="machine build" first, then SECTIONS="render viewer large ncu tests".
 #   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: volumes and databases, reused when
 #           present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render viewer large
-#           ncu tests"), REPEAT (10), THREADS (nproc), KEEP_INPUT (0: the raw volumes are
+#           ncu tests"), BUILD_VOLUMES ("labels ct"), REPEAT (10), THREADS (nproc), KEEP_INPUT (0: the raw volumes are
 #           deleted once built), BACKEND (cuda; cpu with a small DIMS checks the script here),
 #           SIZES ("1920x1080 3840x2160"), FRAMES (120: camera path and orbit length),
 #           CT_NOISE (0: the phantom's Gaussian noise sigma; see below)
@@ -47,6 +47,7 @@ WORK=${WORK:-/tmp/svx-ws}
 DIMS=${DIMS:-2048}
 BUDGET_S=${BUDGET_S:-540}
 SECTIONS=${SECTIONS:-machine build render viewer large ncu tests}
+BUILD_VOLUMES=${BUILD_VOLUMES:-labels ct}  # which volumes the build section makes
 REPEAT=${REPEAT:-10}
 THREADS=${THREADS:-$(nproc)}
 BACKEND=${BACKEND:-cuda}  # cpu: a smoke test of the script on a machine without a GPU
@@ -179,8 +180,9 @@ build_pair() {  # name kind synth-args...: the volume, then its split and linear
 }
 if want build; then
   log "build: ${DIMS}³ labels and 16-bit intensities, $THREADS threads"
-  build_pair "labels-$DIMS" label --preset intersecting --dims "$DIMS" --kind label
-  ct_scene "$DIMS" && build_pair "ct-$DIMS" intensity "$WORK/ct-$DIMS.toml"
+  [[ " $BUILD_VOLUMES " == *" labels "* ]] &&
+    build_pair "labels-$DIMS" label --preset intersecting --dims "$DIMS" --kind label
+  [[ " $BUILD_VOLUMES " == *" ct "* ]] && ct_scene "$DIMS" && build_pair "ct-$DIMS" intensity "$WORK/ct-$DIMS.toml"
 fi
 
 # ---- render ----

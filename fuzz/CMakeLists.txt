@@ -5,11 +5,14 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "SVX_BUILD_FUZZERS needs clang (libFuzzer): use scripts/fuzz.sh")
 endif()
 set(SVX_FUZZ_SECONDS 15 CACHE STRING "seconds each target runs under ctest -L fuzz")
-set(SVX_FUZZ_TARGETS nrrd metaimage nifti raw hdf5 inflate record scene_toml job_toml)
+set(SVX_FUZZ_TARGETS nrrd metaimage nifti raw hdf5 tiff zarr dicom inflate record scene_toml job_toml)
+# scripts/fuzz.sh builds them all through this one target (the list above is the only one).
+add_custom_target(svx_fuzzers)
 foreach(name ${SVX_FUZZ_TARGETS})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE svx_render svx_synth svx_pipeline svx_io svx_db svx_hdf5)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  add_dependencies(svx_fuzzers fuzz_${name})
   add_test(NAME fuzz.${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_${name}>
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${SVX_FUZZ_SECONDS})

@@ -14,6 +14,8 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "core/error.h"
 #include "io/volume_reader.h"
@@ -83,6 +85,28 @@ inline void fuzz_volume_file(const std::string& spec, const VolumeOpenOptions& o
     const auto reader = open_volume(spec, options);
     exercise(*reader);
   });
+}
+
+// The fuzzer's bytes cut at each occurrence of `separator` (multi-file inputs: a Zarr array's
+// metadata and chunk, a DICOM series' slices).
+inline std::vector<std::string_view> split_input(const uint8_t* data, std::size_t size,
+                                                 std::string_view separator) {
+  const std::string_view all(reinterpret_cast<const char*>(data), size);
+  std::vector<std::string_view> parts;
+  std::size_t at = 0;
+  for (std::size_t next; (next = all.find(separator, at)) != std::string_view::npos;
+       at = next + separator.size())
+    parts.push_back(all.substr(at, next - at));
+  parts.push_back(all.substr(at));
+  return parts;
+}
+
+// A fresh scratch sub-directory `name` (its old files removed).
+inline std::filesystem::path fresh_scratch_dir(const std::string& name) {
+  const std::filesystem::path d = scratch_dir() / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
 }
 
 }  // namespace svx::fuzz

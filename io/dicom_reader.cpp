@@ -15,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 #include "io/dense_volume_reader.h"
@@ -24,6 +25,67 @@ namespace svx {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The DICOM Part 10 header of `file` walked before GDCM reads it: GDCM 3.0 (Debian 12's, built
+// with assertions) aborts the process on some damaged file meta groups — an element whose
+// length runs past the end of the file, an undefined length, a sequence — instead of failing
+// (assert "Should not happen" in FileMetaInformation.cxx; found by fuzz/fuzz_dicom). Here each
+// of those is an InputError naming the file, the element and its byte offset. Files without
+// the "DICM" prefix are not Part 10 files: false (they are not DICOM images to svx).
+bool check_file_meta(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<uint8_t> head(132 + 65536);
+  in.read(reinterpret_cast<char*>(head.data()), std::streamsize(head.size()));
+  const std::size_t n = std::size_t(in.gcount());
+  if (n < 132 || std::memcmp(head.data() + 128, "DICM", 4) != 0) return false;
+  std::error_code ec;
+  const uint64_t file_bytes = fs::file_size(file, ec);
+  auto u16 = [&](std::size_t at) { return uint16_t(head[at] | head[at + 1] << 8); };
+  auto fail = [&](std::size_t at, uint16_t element, const std::string& what) {
+    throw InputError(describe(file, fmt::format("DICOM file meta information: element "
+                                                "(0002,{:04X}) at byte {}: {}",
+                                                element, at, what)));
+  };
+  static constexpr std::array<const char*, 34> kVrs = {
+      "AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT",
+      "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ", "SS", "ST",
+      "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
+  static constexpr std::array<const char*, 13> kLongVrs = {"OB", "OD", "OF", "OL", "OV", "OW", "SQ",
+                                                           "SV", "UC", "UN", "UR", "UT", "UV"};
+  auto is_one_of = [](const char* vr, const auto& list) {
+    return std::any_of(list.begin(), list.end(),
+                       [&](const char* v) { return std::memcmp(v, vr, 2) == 0; });
+  };
+  std::size_t at = 132;
+  while (at + 4 <= n && u16(at) == 0x0002) {
+    const uint16_t element = u16(at + 2);
+    if (at + 8 > n) fail(at, element, "the element header runs past the end of the file");
+    const char vr[2] = {char(head[at + 4]), char(head[at + 5])};
+    if (!is_one_of(vr, kVrs)) fail(at, element, "not an explicit value representation");
+    const bool long_form = is_one_of(vr, kLongVrs);
+    if (long_form && at + 12 > n) fail(at, element, "the element header runs past the end");
+    const uint64_t length =
+        long_form ? uint64_t(u16(at + 8)) | uint64_t(u16(at + 10)) << 16 : uint64_t(u16(at + 6));
+    if (std::memcmp(vr, "SQ", 2) == 0) fail(at, element, "a sequence (not allowed in group 0002)");
+    if (length == 0xFFFFFFFFu) fail(at, element, "undefined length (not allowed in group 0002)");
+    const uint64_t value_at = at + (long_form ? 12 : 8);
+    if (value_at + length > file_bytes) {
+      fail(at, element,
+           fmt::format("its {}-byte value runs past the end of the file ({} bytes)", length,
+                       file_bytes));
+    }
+    if (value_at + length > n) fail(at, element, "the file meta group is over 64 KiB");
+    at = std::size_t(value_at + length);
+  }
+  // GDCM asserts on a file that ends inside or right after its meta group (ReadCompat:
+  // "is.good()"): a Part 10 file must hold a data set after it.
+  if (at + 8 > file_bytes) {
+    throw InputError(describe(file, fmt::format("DICOM file ends at byte {} with no data set after "
+                                                "its file meta information",
+                                                file_bytes)));
+  }
+  return true;
+}
 
 const gdcm::Tag kSeriesUid(0x0020, 0x000e);
 const gdcm::Tag kSeriesDescription(0x0008, 0x103e);
@@ -189,6 +251,7 @@ std::unique_ptr<VolumeReader> open_dicom_volume(const std::string& spec) {
     if (name.empty() || name.front() == '.' || name == "DICOMDIR" || !e.is_regular_file(ec)) {
       continue;
     }
+    if (!check_file_meta(e.path().string())) continue;
     files.push_back(e.path().string());
   }
   if (ec) throw IoError(describe(folder, "cannot list the folder: " + ec.message()));

@@ -112,6 +112,20 @@ void parse_fill(ZarrArray& a, const json& z, const std::string& path) {
     throw InputError(describe(path, fmt::format("fill_value {} is not a number", f.dump())));
   }
   auto put = [&](auto value) { std::memcpy(a.fill.data(), &value, sizeof value); };
+  // An integer type's fill value must be one of its values (converting -1 or 1e9 to uint8_t is
+  // undefined behaviour; found by fuzz/fuzz_zarr).
+  const auto [lo, hi] = a.type == VoxelType::kU8    ? std::pair{0.0, 255.0}
+                        : a.type == VoxelType::kU16 ? std::pair{0.0, 65535.0}
+                        : a.type == VoxelType::kI16 ? std::pair{-32768.0, 32767.0}
+                                                    : std::pair{-HUGE_VAL, HUGE_VAL};
+  if (a.type != VoxelType::kF32 && !(v >= lo && v <= hi && v == std::floor(v))) {
+    throw InputError(describe(
+        path, fmt::format("fill_value {} is not a {} value", f.dump(), voxel_type_name(a.type))));
+  }
+  if (a.type == VoxelType::kF32 && std::isfinite(v) &&
+      std::fabs(v) > double(std::numeric_limits<float>::max())) {
+    throw InputError(describe(path, fmt::format("fill_value {} is beyond float32", f.dump())));
+  }
   switch (a.type) {
     case VoxelType::kU8:
       put(static_cast<uint8_t>(v));
@@ -450,6 +464,8 @@ class ZarrReader final : public VolumeReader {
   ZarrArray a_;
 };
 
+std::unique_ptr<VolumeReader> open_zarr(const std::string& path);
+
 }  // namespace
 
 bool is_zarr_folder(const std::string& path) {
@@ -459,6 +475,19 @@ bool is_zarr_folder(const std::string& path) {
 }
 
 std::unique_ptr<VolumeReader> open_zarr_volume(const std::string& path) {
+  // A key of another JSON type than the spec's (nlohmann::json's type_error, e.g.
+  // "zarr_format": [2]) is bad input, not an internal error (found by fuzz/fuzz_zarr).
+  try {
+    return open_zarr(path);
+  } catch (const json::exception& e) {
+    throw InputError(describe(
+        path, fmt::format("Zarr metadata (.zarray / .zattrs) not as the spec says: {}", e.what())));
+  }
+}
+
+namespace {
+
+std::unique_ptr<VolumeReader> open_zarr(const std::string& path) {
   std::error_code ec;
   std::string array_dir = path;
   json axes;
@@ -535,5 +564,7 @@ std::unique_ptr<VolumeReader> open_zarr_volume(const std::string& path) {
   if (!ome.empty()) info.details.emplace_back("ome-ngff", ome);
   return std::make_unique<ZarrReader>(std::move(info), std::move(a));
 }
+
+}  // namespace
 
 }  // namespace svx

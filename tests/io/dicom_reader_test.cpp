@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.h"
@@ -205,6 +206,39 @@ TEST(DicomReader, UnevenSpacingDifferentSizeAndTruncationAreErrors) {
     const auto r = open_volume(dir.file("ct"));
     SVX_EXPECT_THROW_WITH(test::read_box(*r, {{0, 0, 0}, {kW, kH, 3}}), InputError, "im1",
                           "truncated");
+  }
+  {
+    // A file meta element whose length runs past the end of the file: GDCM 3.0 aborted the
+    // process on it (an assertion; fuzz/fuzz_dicom's first finding); now an error naming the
+    // file, the element and its offset.
+    test::TempDir dir;
+    Series s;
+    s.uid = "1.8";
+    write_series(dir.file("ct"), s, 2);
+    Bytes bytes = test::read_file(dir.file("ct/im0"));
+    const std::string ts_header("\x02\x00\x10\x00UI", 6);
+    const std::string text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    const std::size_t at = text.find(ts_header);
+    ASSERT_NE(at, std::string::npos);
+    bytes[at + 6] = std::byte{0xF0};
+    bytes[at + 7] = std::byte{0xFF};
+    test::write_file(dir.file("ct/im0"), bytes);
+    SVX_EXPECT_THROW_WITH(open_volume(dir.file("ct")), InputError, "im0", "(0002,0010)",
+                          "runs past the end of the file");
+  }
+  {
+    // A file that ends right after its meta group (GDCM asserted "is.good()").
+    test::TempDir dir;
+    Series s;
+    s.uid = "1.9";
+    write_series(dir.file("ct"), s, 2);
+    Bytes bytes = test::read_file(dir.file("ct/im1"));
+    // (0002,0000) UL at byte 132 holds the meta group's length after that element.
+    uint32_t group_length = 0;
+    std::memcpy(&group_length, bytes.data() + 140, 4);
+    bytes.resize(144 + group_length);
+    test::write_file(dir.file("ct/im1"), bytes);
+    SVX_EXPECT_THROW_WITH(open_volume(dir.file("ct")), InputError, "im1", "no data set");
   }
   test::TempDir empty;
   fs::create_directories(empty.file("none"));

@@ -307,6 +307,18 @@ TEST(ZarrReader, UnsupportedMetadataIsAnInputError) {
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "zarr_format 3");
   with("\"shape\": [", "\"shape\": [2, ");
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "one chunk length per dimension");
+  // A key of another JSON type (fuzz/fuzz_zarr's first finding: nlohmann's type_error escaped
+  // as an internal error).
+  with("\"zarr_format\": 2", R"("zarr_format": [2])");
+  SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "not as the spec says",
+                        "type must be number");
+  with("\"order\": \"C\"", R"("order": 1)");
+  SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "not as the spec says");
+  // A fill value the type cannot hold (fuzz/fuzz_zarr: -1 converted to uint8_t, undefined).
+  with("\"fill_value\": 0", R"("fill_value": -1)");
+  SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "fill_value -1 is not a u8 value");
+  with("\"fill_value\": 0", R"("fill_value": 2.5)");
+  SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "fill_value 2.5 is not a u8 value");
   test::write_file(zarray, std::string("{ not json"));
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("a")), InputError, "invalid JSON");
   std::filesystem::remove(zarray);
