@@ -19,9 +19,13 @@ foreach(name ${SVX_FUZZ_TARGETS})
   math(EXPR timeout "${SVX_FUZZ_SECONDS} * 4 + 60")
   # libhdf5 1.10.8 (Debian 12) overflows a heap buffer inside H5Dread on some damaged files
   # (docs/RELIABILITY.md): its target runs on demand (-L known-libhdf5), not in CI's bounded runs.
+  # GDCM 3.0 (Debian 12's, built with assertions) aborts on damaged DICOM data sets
+  # (FileMetaInformation::ReadCompat: "is.good()"): the same, -L known-libgdcm.
   set(label fuzz)
   if(name STREQUAL "hdf5")
     set(label known-libhdf5)
+  elseif(name STREQUAL "dicom")
+    set(label known-libgdcm)
   endif()
   set_tests_properties(fuzz.${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout})
 endforeach()
