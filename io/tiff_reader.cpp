@@ -25,6 +25,9 @@
 namespace svx {
 namespace {
 
+// The largest tile the reader decodes (tiles are decoded one at a time into a buffer this size).
+constexpr uint64_t kMaxTileBytes = uint64_t(256) << 20;
+
 namespace fs = std::filesystem;
 
 // Largest covering span of uncompressed rows read at once (as the dense reader does).
@@ -175,6 +178,13 @@ SliceLayout read_layout(TiffHandle& h, uint32_t page) {
     TIFFGetField(tif, TIFFTAG_TILEWIDTH, &l.tile_width);
     TIFFGetField(tif, TIFFTAG_TILELENGTH, &l.tile_height);
     if (l.tile_width == 0 || l.tile_height == 0) fail("tiles of size 0");
+    // One tile is decoded into memory at a time: a tile the header makes huge (65536 × 65536
+    // in a file of a few KiB asked for a 64 GiB buffer; found by fuzz/fuzz_tiff) is refused.
+    const uint64_t tile_bytes = uint64_t(l.tile_width) * l.tile_height * voxel_type_size(l.type);
+    if (tile_bytes > kMaxTileBytes) {
+      fail(fmt::format("tiles of {}x{} ({} bytes) are over the {} MiB a tile may hold",
+                       l.tile_width, l.tile_height, tile_bytes, kMaxTileBytes >> 20));
+    }
   } else {
     TIFFGetFieldDefaulted(tif, TIFFTAG_ROWSPERSTRIP, &l.rows_per_strip);
     l.rows_per_strip = std::clamp<uint32_t>(l.rows_per_strip, 1, l.height);

@@ -297,6 +297,15 @@ TEST(TiffReader, GarbageAndUnsupportedFilesAreInputErrors) {
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("list.lst")), IoError, "missing.tif");
 }
 
+// fuzz/fuzz_tiff's finding (CI, 2026-12-18): a 4 KiB file whose header gives tiles of
+// 16 × 2147483664 made the reader ask for a 64 GiB tile buffer; refused at open now.
+TEST(TiffReader, HugeTileIsRefusedAtOpen) {
+  const std::string file =
+      std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/huge_tile_regression.tif";
+  SVX_EXPECT_THROW_WITH(open_volume(file), InputError, "huge_tile_regression.tif",
+                        "tiles of 16x2147483664", "over the 256 MiB a tile may hold");
+}
+
 TEST(TiffReader, BoxOutsideTheVolumeIsRefused) {
   test::TempDir dir;
   const Bytes volume = volume_for(VoxelType::kU8, kDims);
