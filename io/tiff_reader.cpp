@@ -50,9 +50,12 @@ class TiffHandle {
     TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
     TIFFOpenOptionsSetErrorHandlerExtR(opts, &TiffHandle::on_error, this);
     TIFFOpenOptionsSetWarningHandlerExtR(opts, &TiffHandle::on_warning, this);
-    // "O": strip/tile offsets are loaded on demand, so a box in a huge slice costs little;
-    // "m": no mmap of the whole file for every open.
-    tif_ = TIFFOpenExt(path.c_str(), "rOm", opts);  // m: pread, not mmap
+    // "m": no mmap of the whole file for every open. Not "O" (strip and tile offsets loaded on
+    // demand): libtiff 4.5 (Debian 12's, built with assertions) aborts in that path when the
+    // file's offset array is shorter than the strip count (_TIFFFetchStrileValue: "strile <
+    // nStripArrayAllocNew"; found by fuzz/fuzz_tiff); loaded at open, the arrays cost 16 bytes
+    // per strip or tile and such a file is an error.
+    tif_ = TIFFOpenExt(path.c_str(), "rm", opts);
     TIFFOpenOptionsFree(opts);
     if (!tif_) {
       if (::access(path.c_str(), R_OK) != 0) {

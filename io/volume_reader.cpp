@@ -13,6 +13,7 @@
 #include "io/nrrd_reader.h"
 #include "io/raw_reader.h"
 #include "io/tiff_reader.h"
+#include "io/volume_limits.h"
 #include "io/zarr_reader.h"
 
 namespace svx {
@@ -23,10 +24,26 @@ bool ends_with(const std::string& s, std::string_view suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+std::unique_ptr<VolumeReader> open_by_format(const std::string& spec,
+                                             const VolumeOpenOptions& options);
+
 }  // namespace
 
 std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
                                           const VolumeOpenOptions& options) {
+  std::unique_ptr<VolumeReader> reader = open_by_format(spec, options);
+  // The limits of io/volume_limits.h for every format, the TIFF, Zarr and DICOM readers too (a
+  // 4 KiB TIFF claiming 3 422 552 072 × 8 pixels made a read ask for a 6.8 GB strip; found by
+  // fuzz/fuzz_tiff).
+  const VolumeInfo& info = reader->info();
+  checked_volume_bytes(info.path, info.dims, info.type);
+  return reader;
+}
+
+namespace {
+
+std::unique_ptr<VolumeReader> open_by_format(const std::string& spec,
+                                             const VolumeOpenOptions& options) {
   // "file.h5:/dataset" first: the ':' part would hide the extension.
   if (auto [file, dataset] = split_hdf5_spec(spec); !dataset.empty()) {
     return open_hdf5_volume(file, dataset);
@@ -58,5 +75,7 @@ std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
       "folder of TIFF slices, a Zarr v2 / OME-Zarr folder, a folder of a DICOM series "
       "(\"DIR:SERIES_UID\")"));
 }
+
+}  // namespace
 
 }  // namespace svx

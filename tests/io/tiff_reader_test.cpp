@@ -297,13 +297,25 @@ TEST(TiffReader, GarbageAndUnsupportedFilesAreInputErrors) {
   SVX_EXPECT_THROW_WITH(open_volume(dir.file("list.lst")), IoError, "missing.tif");
 }
 
-// fuzz/fuzz_tiff's finding (CI, 2026-12-18): a 4 KiB file whose header gives tiles of
-// 16 × 2147483664 made the reader ask for a 64 GiB tile buffer; refused at open now.
-TEST(TiffReader, HugeTileIsRefusedAtOpen) {
+// fuzz/fuzz_tiff's findings (2026-12-18). The first (CI): a 4 KiB file whose header gives tiles
+// of 16 × 2147483664 made the reader ask for a 64 GiB tile buffer; refused at open now.
+TEST(TiffReader, HugeTilesAndWidthsAreRefusedAtOpen) {
   const std::string file =
       std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/huge_tile_regression.tif";
   SVX_EXPECT_THROW_WITH(open_volume(file), InputError, "huge_tile_regression.tif",
                         "tiles of 16x2147483664", "over the 256 MiB a tile may hold");
+  // Its second: a 4 KiB Deflate file claiming 3 422 552 072 × 8 pixels (a read asked for a
+  // 6.8 GB strip). Every format is held to the per-axis limit of io/volume_limits.h now.
+  const std::string wide =
+      std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/wide_strip_regression.tif";
+  SVX_EXPECT_THROW_WITH(open_volume(wide), InputError, "wide_strip_regression.tif",
+                        "x size 3422552072 is above the limit");
+  // Its third: a tile offset array shorter than the tile count aborted the process inside
+  // libtiff's on-demand offset loading (an assertion); the offsets are loaded at open now.
+  const std::string offsets =
+      std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/short_offsets_regression.tif";
+  SVX_EXPECT_THROW_WITH(open_volume(offsets), InputError, "short_offsets_regression.tif",
+                        "cannot open as TIFF");
 }
 
 TEST(TiffReader, BoxOutsideTheVolumeIsRefused) {
