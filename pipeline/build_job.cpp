@@ -113,11 +113,11 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     std::string reconstruction;
     optional_value(path, *b, "reconstruction", "\"split\", \"nearest\" or \"linear\"",
                    reconstruction);
+    // "FILE:LINE:COL: 'KEY' =": what a value's parser names when it refuses the value.
+    auto key = [&](const char* k) { return where(path, *b->get(k)) + ": '" + k + "' ="; };
     if (!reconstruction.empty())
-      c.reconstruction = parse_reconstruction(
-          reconstruction, where(path, *b->get("reconstruction")) + ": 'reconstruction' =");
-    if (!solver.empty())
-      p.solver = parse_solver(solver, where(path, *b->get("solver")) + ": 'solver' =");
+      c.reconstruction = parse_reconstruction(reconstruction, key("reconstruction"));
+    if (!solver.empty()) p.solver = parse_solver(solver, key("solver"));
     // Named as in the work directory's plan.json (pipeline/build_setup.cpp).
     optional_value(path, *b, "construction", "\"error\" or \"threshold\"", construction);
     optional_value(path, *b, "inner_construction", "\"error\" or \"threshold\"",
@@ -125,7 +125,6 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     optional_value(path, *b, "split_margin", "a number", p.split_margin);
     optional_value(path, *b, "inner_resample", "\"mean\" or \"dominant\"", inner_resample);
     optional_value(path, *b, "inner_side_values", "\"median\" or \"mean\"", inner_values);
-    auto key = [&](const char* k) { return where(path, *b->get(k)) + ": '" + k + "' ="; };
     if (!construction.empty()) p.set_choice(parse_split_choice(construction, key("construction")));
     if (!inner_construction.empty())
       p.inner_choice = parse_split_choice(inner_construction, key("inner_construction"));
