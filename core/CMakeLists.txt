@@ -6,3 +6,7 @@ add_library(svx_core STATIC
   split_construction.cpp split_names.cpp two_means.cpp voxel_type.cpp)
 target_include_directories(svx_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(svx_core PUBLIC fmt::fmt TBB::tbb PRIVATE svx_warnings)
+
+# Typed TOML values with FILE:LINE:COLUMN errors, for every configuration file svx reads.
+add_library(svx_toml STATIC toml_fields.cpp)
+target_link_libraries(svx_toml PUBLIC svx_core tomlplusplus::tomlplusplus PRIVATE svx_warnings)

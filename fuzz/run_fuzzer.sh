@@ -2,6 +2,9 @@
 # Runs one libFuzzer target for a bounded time on a scratch copy of its committed seed corpus
 # (the seeds stay as committed). Fails on any crash, sanitizer report, leak, timeout (a hang:
 # one input over 10 s) or out-of-memory input, leaving the reproducer in the scratch directory.
+# The search is seeded with SVX_FUZZ_SEED (default 1), so CI's bounded run of a commit walks the
+# same inputs every time and a failure there reproduces; long campaigns pass SVX_FUZZ_SEED=0
+# (a random seed each run) to explore further (docs/RELIABILITY.md).
 # Usage: run_fuzzer.sh BINARY SEED_DIR SECONDS [extra libFuzzer flags]
 set -euo pipefail
 binary=$1 seeds=$2 seconds=$3
@@ -24,7 +27,7 @@ esac
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export TMPDIR=$work
 status=0
-"$binary" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+"$binary" -seed="${SVX_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
   -print_final_stats=1 "$@" corpus > log.txt 2>&1 || status=$?
 grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+.*DONE" log.txt || true
 if [ "$status" -ne 0 ]; then

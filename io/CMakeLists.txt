@@ -8,4 +8,4 @@ add_library(svx_io STATIC
 target_link_libraries(svx_io
   PUBLIC svx_core
   PRIVATE svx_warnings svx_hdf5 TIFF::TIFF PkgConfig::BLOSC svx_gdcm ZLIB::ZLIB nlohmann_json::nlohmann_json
-          tomlplusplus::tomlplusplus)
+          svx_toml)

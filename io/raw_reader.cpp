@@ -1,11 +1,12 @@
 #include "io/raw_reader.h"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "core/error.h"
+#include "core/toml_fields.h"
 #include "io/byte_source.h"
 #include "io/dense_volume_reader.h"
 #include "io/volume_limits.h"
@@ -21,71 +22,30 @@ struct RawLayout {
   std::array<double, 3> spacing{1.0, 1.0, 1.0};
 };
 
-template <typename T>
-std::array<T, 3> toml_triple(const std::string& sidecar, const toml::table& table,
-                             const char* key) {
-  const toml::array* arr = table[key].as_array();
-  if (!arr || arr->size() != 3) {
-    throw InputError(describe(sidecar, fmt::format("'{}' must be an array of 3 numbers", key)));
-  }
-  std::array<T, 3> out{};
-  for (std::size_t i = 0; i < 3; ++i) {
-    // Integers from integer nodes only: toml++ converts a float node to an integer without a
-    // range check (undefined behaviour for 1e300, found by fuzz/fuzz_raw).
-    const std::optional<T> v =
-        std::is_integral_v<T> && !(*arr)[i].is_integer() ? std::nullopt : (*arr)[i].value<T>();
-    if (!v) {
-      throw InputError(
-          describe(sidecar, fmt::format("'{}' element {} is not a {}", key, i,
-                                        std::is_integral_v<T> ? "integer" : "number")));
-    }
-    out[i] = *v;
-  }
-  return out;
-}
-
 RawLayout read_sidecar(const std::string& sidecar) {
-  toml::table table;
-  try {
-    table = toml::parse_file(sidecar);
-  } catch (const toml::parse_error& e) {
-    throw InputError(describe(
-        sidecar, fmt::format("line {}: invalid TOML: {}", e.source().begin.line, e.description())));
-  }
-  for (const auto& [key, value] : table) {
-    const std::string_view k = key.str();
-    if (k != "dims" && k != "type" && k != "byte_order" && k != "header_bytes" && k != "spacing") {
-      throw InputError(describe(
-          sidecar, fmt::format("unknown key '{}' (expected dims, type, byte_order, header_bytes, "
-                               "spacing)",
-                               k)));
-    }
-  }
+  const TomlFields f{sidecar};
+  const toml::table table = f.parse_file();
+  f.reject_unknown_keys(table, "", {"dims", "type", "byte_order", "header_bytes", "spacing"});
   RawLayout layout;
   if (!table.contains("dims")) throw InputError(describe(sidecar, "missing 'dims = [x, y, z]'"));
-  const auto dims = toml_triple<int64_t>(sidecar, table, "dims");
+  // Positive and representable; io/volume_limits.h refuses what no volume can be.
+  const auto dims =
+      f.integers3(*table.get("dims"), "", "dims", 1, std::numeric_limits<int64_t>::max());
   layout.dims = {dims[0], dims[1], dims[2]};
 
-  const std::optional<std::string> type = table["type"].value<std::string>();
-  if (!type) {
+  std::string type;
+  if (!f.optional(table, "", "type", type, "a voxel type string")) {
     throw InputError(describe(sidecar, "missing 'type' (\"u8\", \"u16\", \"i16\" or \"f32\")"));
   }
-  layout.type = parse_voxel_type(*type, describe(sidecar, "'type' ="));
-
-  if (table.contains("byte_order")) {
-    const std::optional<std::string> order = table["byte_order"].value<std::string>();
-    if (!order) throw InputError(describe(sidecar, "'byte_order' must be \"little\" or \"big\""));
-    layout.byte_order = parse_byte_order(*order, describe(sidecar, "'byte_order' ="));
+  layout.type = parse_voxel_type(type, f.where(*table.get("type")) + ": 'type' =");
+  if (std::string order; f.optional(table, "", "byte_order", order, "\"little\" or \"big\"")) {
+    layout.byte_order =
+        parse_byte_order(order, f.where(*table.get("byte_order")) + ": 'byte_order' =");
   }
-  if (table.contains("header_bytes")) {
-    const std::optional<int64_t> h =
-        table["header_bytes"].is_integer() ? table["header_bytes"].value<int64_t>() : std::nullopt;
-    if (!h || *h < 0) {
-      throw InputError(describe(sidecar, "header_bytes must be a non-negative integer"));
-    }
-    layout.header_bytes = static_cast<uint64_t>(*h);
-  }
-  if (table.contains("spacing")) layout.spacing = toml_triple<double>(sidecar, table, "spacing");
+  int64_t header_bytes = 0;
+  f.optional(table, "", "header_bytes", header_bytes, 0);
+  layout.header_bytes = static_cast<uint64_t>(header_bytes);
+  if (const toml::node* n = table.get("spacing")) layout.spacing = f.numbers3(*n, "", "spacing");
   return layout;
 }
 

@@ -7,7 +7,7 @@ add_library(svx_pipeline STATIC
   loopback_transport.cpp output_guard.cpp unit_builder.cpp unit_file.cpp unit_queue.cpp
   work_directory.cpp)
 target_link_libraries(svx_pipeline PUBLIC svx_partition svx_io svx_db svx_synth TBB::tbb nlohmann_json::nlohmann_json
-  PRIVATE svx_warnings tomlplusplus::tomlplusplus)
+  PRIVATE svx_warnings svx_toml)
 
 add_library(svx_pipeline_mpi STATIC mpi_transport.cpp)
 target_link_libraries(svx_pipeline_mpi PUBLIC svx_pipeline MPI::MPI_C PRIVATE svx_warnings)

@@ -7,7 +7,7 @@ set(SVX_RENDER_SOURCES
 add_library(svx_render STATIC ${SVX_RENDER_SOURCES})
 target_link_libraries(svx_render
   PUBLIC svx_db svx_core TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PNG::PNG tomlplusplus::tomlplusplus fmt::fmt svx_warnings)
+  PRIVATE PNG::PNG svx_toml fmt::fmt svx_warnings)
 
 # The flags svx-render, svx-view and svx-accuracy share (render/render_flags.h), over CLI11.
 add_library(svx_render_flags STATIC render_flags.cpp)

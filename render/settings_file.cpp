@@ -1,31 +1,27 @@
 #include "render/settings_file.h"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/toml_fields.h"
 
 namespace svx::render {
 namespace {
 
-[[noreturn]] void fail(const std::filesystem::path& p, const std::string& what) {
-  throw InputError(svx::describe(p.string(), what));
+Float3 vec3(const TomlFields& f, const toml::node& n, const std::string& key) {
+  const auto v = f.numbers3(n, "", key);
+  return {float(v[0]), float(v[1]), float(v[2])};
 }
 
-Float3 vec3(const toml::node* n, const std::filesystem::path& p, const std::string& key) {
-  const toml::array* a = n != nullptr ? n->as_array() : nullptr;
-  if (a == nullptr || a->size() != 3)
-    fail(p, fmt::format("'{}' must be an array of 3 numbers", key));
-  Float3 v;
-  for (int i = 0; i < 3; ++i) {
-    const auto d = (*a)[std::size_t(i)].value<double>();
-    if (!d) fail(p, fmt::format("'{}' must be an array of 3 numbers", key));
-    v[i] = float(*d);
-  }
-  return v;
+// The sub-table KEY of T, or nullptr when T has none; anything else under KEY is refused.
+const toml::table* table_at(const TomlFields& f, const toml::table& t, std::string_view key,
+                            std::string_view name) {
+  const toml::node* n = t.get(key);
+  if (n != nullptr && !n->is_table()) f.fail(*n, "", fmt::format("'{}' must be a table", name));
+  return n != nullptr ? n->as_table() : nullptr;
 }
 
 // TOML → JSON for the transfer function, so both sources share one parser.
@@ -47,122 +43,133 @@ nlohmann::json to_json(const toml::node& n) {
   return nullptr;
 }
 
-CameraKey parse_camera(const toml::table& t, const std::filesystem::path& p,
-                       const std::string& where) {
+CameraKey parse_camera(const TomlFields& f, const toml::table& t, const std::string& where) {
+  f.reject_unknown_keys(t, where, {"fov", "up", "orbit", "position", "look_at"});
   CameraKey c;
-  c.fov = float(t["fov"].value_or(40.0));
-  if (!(c.fov > 0.0f && c.fov < 179.0f)) fail(p, where + ".fov must be in (0, 179) degrees");
-  if (t.contains("up")) c.up = vec3(t.get("up"), p, where + ".up");
-  if (const auto* o = t["orbit"].as_table()) {
+  if (f.optional(t, where, "fov", c.fov) && !(c.fov > 0.0f && c.fov < 179.0f))
+    f.fail(*t.get("fov"), where, "'fov' must be in (0, 179) degrees");
+  if (const toml::node* n = t.get("up")) c.up = vec3(f, *n, where + ".up");
+  if (const toml::table* o = table_at(f, t, "orbit", where + ".orbit")) {
+    const std::string at = where + ".orbit";
+    f.reject_unknown_keys(*o, at, {"azimuth", "elevation", "distance", "target"});
     c.orbit = true;
-    c.azimuth = float((*o)["azimuth"].value_or(30.0));
-    c.elevation = float((*o)["elevation"].value_or(20.0));
-    c.distance = float((*o)["distance"].value_or(1.2));
-    if (o->contains("target")) c.target = vec3(o->get("target"), p, where + ".orbit.target");
-    if (!(c.distance > 0.0f)) fail(p, where + ".orbit.distance must be positive");
+    f.optional(*o, at, "azimuth", c.azimuth);
+    f.optional(*o, at, "elevation", c.elevation);
+    if (f.optional(*o, at, "distance", c.distance) && !(c.distance > 0.0f))
+      f.fail(*o->get("distance"), at, "'distance' must be positive");
+    if (const toml::node* n = o->get("target")) c.target = vec3(f, *n, at + ".target");
     return c;
   }
   if (!t.contains("position") || !t.contains("look_at"))
-    fail(p, where + " needs 'position' and 'look_at' (or an [orbit] table)");
-  c.position = vec3(t.get("position"), p, where + ".position");
-  c.look_at = vec3(t.get("look_at"), p, where + ".look_at");
+    f.fail(t.source(), where, "needs 'position' and 'look_at' (or an [orbit] table)");
+  c.position = vec3(f, *t.get("position"), where + ".position");
+  c.look_at = vec3(f, *t.get("look_at"), where + ".look_at");
   return c;
 }
 
 }  // namespace
 
 void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
-  toml::table t;
-  try {
-    t = toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(
-        fmt::format("{}: line {}: {}", path.string(), e.source().begin.line, e.description()));
-  }
-  if (const auto db = t["database"].value<std::string>()) s.database = *db;
-  if (const auto* img = t["image"].as_table()) {
+  const TomlFields f{path.string()};
+  const toml::table t = f.parse_file();
+  f.reject_unknown_keys(t, "",
+                        {"database", "image", "camera", "camera_path", "transfer_function",
+                         "lighting", "effects", "render"});
+  if (std::string db; f.optional(t, "", "database", db, "a database path string")) s.database = db;
+  // "FILE:LINE:COLUMN: TABLE.KEY": what a range check names when it refuses a value.
+  auto at = [&](const toml::table& table, const char* key, const char* name) {
+    return f.where(*table.get(key)) + ": " + name;
+  };
+  if (const toml::table* img = table_at(f, t, "image", "image")) {
+    f.reject_unknown_keys(*img, "[image]", {"width", "height", "background"});
     ImageSettings& image = s.image;
-    const std::string at = path.string() + ": image.";
-    image.width = checked_image_edge((*img)["width"].value_or(int64_t(image.width)), at + "width");
-    image.height =
-        checked_image_edge((*img)["height"].value_or(int64_t(image.height)), at + "height");
-    if (img->contains("background")) {
-      const Float3 b = vec3(img->get("background"), path, "image.background");
+    int64_t edge = 0;
+    if (f.optional(*img, "[image]", "width", edge))
+      image.width = checked_image_edge(edge, at(*img, "width", "image.width"));
+    if (f.optional(*img, "[image]", "height", edge))
+      image.height = checked_image_edge(edge, at(*img, "height", "image.height"));
+    if (const toml::node* n = img->get("background")) {
+      const Float3 b = vec3(f, *n, "image.background");
       image.background = {b.x, b.y, b.z};
     }
   }
-  if (const auto* cam = t["camera"].as_table())
-    s.camera.keyframes = {parse_camera(*cam, path, "camera")};
-  if (const auto* cp = t["camera_path"].as_table()) {
-    s.camera.frames = int((*cp)["frames"].value_or(int64_t(30)));
-    if (s.camera.frames < 1) fail(path, "camera_path.frames must be ≥ 1");
+  if (const toml::table* cam = table_at(f, t, "camera", "camera"))
+    s.camera.keyframes = {parse_camera(f, *cam, "camera")};
+  if (const toml::table* cp = table_at(f, t, "camera_path", "camera_path")) {
+    f.reject_unknown_keys(*cp, "[camera_path]", {"frames", "keyframes"});
+    s.camera.frames = 30;
+    f.optional(*cp, "[camera_path]", "frames", s.camera.frames, 1);
     const auto* keys = (*cp)["keyframes"].as_array();
     if (keys == nullptr || keys->empty())
-      fail(path, "camera_path needs a non-empty 'keyframes' array of tables");
+      f.fail(cp->source(), "[camera_path]", "needs a non-empty 'keyframes' array of tables");
     s.camera.keyframes.clear();
     for (std::size_t i = 0; i < keys->size(); ++i) {
       const auto* k = (*keys)[i].as_table();
-      if (k == nullptr) fail(path, "camera_path.keyframes entries must be tables");
+      if (k == nullptr) f.fail((*keys)[i], "[camera_path]", "'keyframes' entries must be tables");
       s.camera.keyframes.push_back(
-          parse_camera(*k, path, fmt::format("camera_path.keyframes[{}]", i)));
+          parse_camera(f, *k, fmt::format("camera_path.keyframes[{}]", i)));
     }
   }
-  if (const auto* tf = t["transfer_function"].as_table()) {
-    const std::string source = (*tf)["source"].value_or(std::string("inline"));
+  if (const toml::table* tf = table_at(f, t, "transfer_function", "transfer_function")) {
+    std::string source = "inline";
+    f.optional(*tf, "[transfer_function]", "source", source, "\"inline\" or \"database\"");
     if (source != "database") {
       if (source != "inline")
-        fail(path, "transfer_function.source must be \"inline\" or \"database\"");
+        f.fail(*tf->get("source"), "[transfer_function]",
+               "'source' must be \"inline\" or \"database\"");
       const std::string where = path.string() + ": transfer_function";
       s.transfer.inline_tf = TransferFunction::from_json(to_json(*tf), where.c_str());
       s.transfer.inline_file = path;
     }
   }
   DrawSettings& d = s.draw;
-  if (const auto* l = t["lighting"].as_table()) {
+  if (const toml::table* l = table_at(f, t, "lighting", "lighting")) {
+    const char* ctx = "[lighting]";
+    f.reject_unknown_keys(*l, ctx,
+                          {"ambient", "diffuse", "specular", "shininess", "direction",
+                           "fog_density", "fog_color", "boundary_strength"});
     Lighting& L = d.params.lighting;
-    L.ambient = float((*l)["ambient"].value_or(double(L.ambient)));
-    L.diffuse = float((*l)["diffuse"].value_or(double(L.diffuse)));
-    L.specular = float((*l)["specular"].value_or(double(L.specular)));
-    L.shininess = float((*l)["shininess"].value_or(double(L.shininess)));
-    if (l->contains("direction"))
-      L.light_dir = normalize(vec3(l->get("direction"), path, "lighting.direction"));
-    L.fog_density = float((*l)["fog_density"].value_or(double(L.fog_density)));
-    if (l->contains("fog_color"))
-      L.fog_color = vec3(l->get("fog_color"), path, "lighting.fog_color");
-    L.boundary_strength = float((*l)["boundary_strength"].value_or(double(L.boundary_strength)));
+    f.optional(*l, ctx, "ambient", L.ambient);
+    f.optional(*l, ctx, "diffuse", L.diffuse);
+    f.optional(*l, ctx, "specular", L.specular);
+    f.optional(*l, ctx, "shininess", L.shininess);
+    if (const toml::node* n = l->get("direction"))
+      L.light_dir = normalize(vec3(f, *n, "lighting.direction"));
+    f.optional(*l, ctx, "fog_density", L.fog_density);
+    if (const toml::node* n = l->get("fog_color")) L.fog_color = vec3(f, *n, "lighting.fog_color");
+    f.optional(*l, ctx, "boundary_strength", L.boundary_strength);
   }
-  if (const auto* e = t["effects"].as_table()) {
+  if (const toml::table* e = table_at(f, t, "effects", "effects")) {
     for (const auto& [k, v] : *e) {
       const uint32_t bit = effect_bit(k.str());
       if (bit == 0)
-        fail(path, fmt::format("unknown effect '{}' (known: {})", k.str(), kEffectList));
-      if (v.value_or(false)) d.effects |= bit;
+        f.fail(k.source(), "[effects]",
+               fmt::format("unknown effect '{}' (known: {})", k.str(), kEffectList));
+      if (f.boolean(v, "[effects]", k.str())) d.effects |= bit;
     }
   }
-  if (const auto* r = t["render"].as_table()) {
-    const std::string at = path.string() + ": render.";
-    d.cut.pixel_tolerance = checked_tolerance(
-        (*r)["pixel_tolerance"].value_or(double(d.cut.pixel_tolerance)), at + "pixel_tolerance");
-    if (const auto m = (*r)["reconstruction"].value<std::string>())
-      d.mode = parse_mode_or_auto(*m, path.string() + ": render.reconstruction");
-    if (const auto* level = (*r)["level"].as_integer()) {
-      if (level->get() < 0 || level->get() > 31)
-        fail(path, "render.level must be an octree depth 0..31");
-      d.level = int(level->get());
-    } else if ((*r)["level"]) {
-      fail(path, "render.level must be an integer (an octree depth, 0 = root)");
-    }
-    d.params.step_cells =
-        checked_step((*r)["step"].value_or(double(d.params.step_cells)), at + "step");
-    d.params.opacity_cutoff = checked_early_termination(
-        (*r)["early_termination"].value_or(double(d.params.opacity_cutoff)),
-        at + "early_termination");
-    s.renderer.cache_bytes = checked_cache_bytes(
-        (*r)["cache_mb"].value_or(int64_t(s.renderer.cache_bytes >> 20)), at + "cache_mb");
-    d.wait_complete = (*r)["wait_complete"].value_or(d.wait_complete);
+  if (const toml::table* r = table_at(f, t, "render", "render")) {
+    const char* ctx = "[render]";
+    f.reject_unknown_keys(*r, ctx,
+                          {"pixel_tolerance", "reconstruction", "level", "step",
+                           "early_termination", "cache_mb", "wait_complete"});
+    double number = 0.0;
+    if (f.optional(*r, ctx, "pixel_tolerance", number))
+      d.cut.pixel_tolerance =
+          checked_tolerance(number, at(*r, "pixel_tolerance", "render.pixel_tolerance"));
+    if (std::string m; f.optional(*r, ctx, "reconstruction", m, "a reconstruction name"))
+      d.mode = parse_mode_or_auto(m, at(*r, "reconstruction", "render.reconstruction"));
+    if (int level = 0; f.optional(*r, ctx, "level", level, 0, 31)) d.level = level;
+    if (f.optional(*r, ctx, "step", number))
+      d.params.step_cells = checked_step(number, at(*r, "step", "render.step"));
+    if (f.optional(*r, ctx, "early_termination", number))
+      d.params.opacity_cutoff = checked_early_termination(
+          number, at(*r, "early_termination", "render.early_termination"));
+    if (int64_t mib = 0; f.optional(*r, ctx, "cache_mb", mib))
+      s.renderer.cache_bytes = checked_cache_bytes(mib, at(*r, "cache_mb", "render.cache_mb"));
+    f.optional(*r, ctx, "wait_complete", d.wait_complete);
   }
 }
-
 RenderSettings load_settings_file(const std::filesystem::path& path) {
   RenderSettings s;
   apply_settings_file(path, s);

@@ -3,4 +3,4 @@ add_library(svx_synth STATIC
   presets.cpp scene.cpp scene_file.cpp scene_volume_reader.cpp shape.cpp volume_generator.cpp)
 target_link_libraries(svx_synth
   PUBLIC svx_core TBB::tbb fmt::fmt
-  PRIVATE tomlplusplus::tomlplusplus svx_warnings)
+  PRIVATE svx_toml svx_warnings)

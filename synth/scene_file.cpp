@@ -1,90 +1,30 @@
 #include "synth/scene_file.h"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
-#include <initializer_list>
 #include <sstream>
 #include <vector>
 
 #include "core/error.h"
+#include "core/toml_fields.h"
 
 namespace svx::synth {
 namespace {
 
-// Turns TOML nodes into scene values, failing with "FILE:LINE:COLUMN: context: what".
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+// Scene values out of TOML nodes (core/toml_fields.h); failures read
+// "FILE:LINE:COLUMN: context: what".
+Vec3 vec3(const TomlFields& r, const toml::node& node, const std::string& context,
+          std::string_view key) {
+  const auto v = r.numbers3(node, context, key);
+  return {v[0], v[1], v[2]};
+}
 
-  [[noreturn]] void fail(const toml::source_region& where, const std::string& context,
-                         const std::string& what) const {
-    const std::string location =
-        fmt::format("{}:{}:{}", source_, where.begin.line, where.begin.column);
-    throw InputError(describe(location, context.empty() ? what : context + ": " + what));
-  }
-
-  void reject_unknown_keys(const toml::table& table, const std::string& context,
-                           std::initializer_list<std::string_view> known) const {
-    for (auto&& [key, node] : table) {
-      bool ok = false;
-      std::string list;
-      for (std::string_view k : known) {
-        ok = ok || key.str() == k;
-        list += (list.empty() ? "" : ", ") + std::string{k};
-      }
-      if (!ok) {
-        fail(key.source(), context,
-             fmt::format("unknown key '{}' (expected one of: {})", key.str(), list));
-      }
-    }
-  }
-
-  double number(const toml::node& node, const std::string& context, std::string_view key) const {
-    if (auto v = node.as_floating_point()) return v->get();
-    if (auto v = node.as_integer()) return static_cast<double>(v->get());
-    fail(node.source(), context, fmt::format("'{}' must be a number", key));
-  }
-
-  int64_t integer(const toml::node& node, const std::string& context, std::string_view key) const {
-    if (auto v = node.as_integer()) return v->get();
-    fail(node.source(), context, fmt::format("'{}' must be an integer", key));
-  }
-
-  std::string string(const toml::node& node, const std::string& context,
-                     std::string_view key) const {
-    if (auto v = node.as_string()) return v->get();
-    fail(node.source(), context, fmt::format("'{}' must be a string", key));
-  }
-
-  Vec3 vec3(const toml::node& node, const std::string& context, std::string_view key) const {
-    const toml::array* array = node.as_array();
-    if (array == nullptr || array->size() != 3) {
-      fail(node.source(), context, fmt::format("'{}' must be an array of three numbers", key));
-    }
-    return {number((*array)[0], context, key), number((*array)[1], context, key),
-            number((*array)[2], context, key)};
-  }
-
-  const toml::node& required(const toml::table& table, const std::string& context,
-                             std::string_view key) const {
-    const toml::node* node = table.get(key);
-    if (node == nullptr) fail(table.source(), context, fmt::format("missing key '{}'", key));
-    return *node;
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-};
-
-void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
+void read_volume(const TomlFields& r, const toml::table& t, Scene& scene) {
   const std::string context = "[volume]";
   r.reject_unknown_keys(t, context,
                         {"dims", "kind", "type", "background", "smooth_width", "noise_sigma",
@@ -125,9 +65,9 @@ void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
   if (const toml::node* n = t.get("noise_sigma")) {
     scene.noise_sigma = r.number(*n, context, "noise_sigma");
   }
-  if (const toml::node* n = t.get("spacing")) scene.spacing = r.vec3(*n, context, "spacing");
+  if (const toml::node* n = t.get("spacing")) scene.spacing = vec3(r, *n, context, "spacing");
   if (const toml::node* n = t.get("background_gradient")) {
-    scene.background_gradient = r.vec3(*n, context, "background_gradient");
+    scene.background_gradient = vec3(r, *n, context, "background_gradient");
   }
   if (const toml::node* n = t.get("seed")) {
     const int64_t seed = r.integer(*n, context, "seed");
@@ -136,7 +76,7 @@ void read_volume(const Reader& r, const toml::table& t, Scene& scene) {
   }
 }
 
-SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& context) {
+SceneShape read_shape(const TomlFields& r, const toml::table& t, const std::string& context) {
   const std::string type = r.string(r.required(t, context, "type"), context, "type");
   auto num = [&](std::string_view key) {
     return r.number(r.required(t, context, key), context, key);
@@ -146,7 +86,7 @@ SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& 
     return n == nullptr ? fallback : r.number(*n, context, key);
   };
   auto vec = [&](std::string_view key) {
-    return r.vec3(r.required(t, context, key), context, key);
+    return vec3(r, r.required(t, context, key), context, key);
   };
   // A zero direction has no normalisation; say so at the key rather than as "not unit".
   auto direction = [&](std::string_view key, Vec3 v) {
@@ -186,7 +126,7 @@ SceneShape read_shape(const Reader& r, const toml::table& t, const std::string& 
                        type));
   }
   result.value = num_or("value", 1.0);
-  if (const toml::node* n = t.get("gradient")) result.gradient = r.vec3(*n, context, "gradient");
+  if (const toml::node* n = t.get("gradient")) result.gradient = vec3(r, *n, context, "gradient");
   return result;
 }
 
@@ -213,13 +153,8 @@ std::string format_vec3(Vec3 v) {
 }  // namespace
 
 Scene parse_scene(std::string_view text, const std::string& source_name) {
-  const Reader r{source_name};
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    r.fail(e.source(), "", fmt::format("invalid TOML: {}", e.description()));
-  }
+  const TomlFields r{source_name};
+  const toml::table root = r.parse(text);
   r.reject_unknown_keys(root, "", {"volume", "shape"});
 
   Scene scene;

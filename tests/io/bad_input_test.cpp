@@ -170,7 +170,7 @@ TEST(BadInput, SpacingAndScaling) {
   SVX_EXPECT_THROW_WITH(open_volume(r), InputError, r, "y spacing is nan");
   // A float where an integer belongs: refused, never converted (toml++ would overflow).
   test::write_file(r + ".toml", "dims = [4.0, 4.0, 1e300]\ntype = \"u8\"\n");
-  SVX_EXPECT_THROW_WITH(open_volume(r), InputError, r + ".toml", "'dims' element 0");
+  SVX_EXPECT_THROW_WITH(open_volume(r), InputError, r + ".toml:1:9", "'dims' must be an integer");
 }
 
 // A NIfTI-1 header with the given pixdim and scl_slope.

@@ -86,16 +86,47 @@ TEST(BuildJob, ConstructionKeysAndTypos) {
   const std::string bad = (dir / "bad.toml").string();
   EXPECT_EQ(error_of("input = \"v.nrrd\"\n[build]\nsoler = \"exact\"\n"),
             bad +
-                ":3:9: unknown key 'soler' in [build]: expected one of kind, block_width, "
+                ":3:1: [build]: unknown key 'soler' (expected one of: kind, block_width, "
                 "overlap, inner_overlap, brick_size, max_iterations, separation_threshold, "
                 "min_barycentre_distance, solver, memory_limit, reconstruction, construction, "
-                "inner_construction, split_margin, inner_resample, inner_side_values");
+                "inner_construction, split_margin, inner_resample, inner_side_values)");
   EXPECT_EQ(error_of("input = \"v.nrrd\"\n[build]\ninner_side_values = \"mode\"\n"),
             bad + ":3:21: 'inner_side_values' = \"mode\": expected median or mean");
   EXPECT_EQ(error_of("[input]\npath = \"v.raw\"\nbyte_order = \"bigg\"\n"),
             bad + ":3:14: 'byte_order' = \"bigg\": expected little or big");
-  EXPECT_NE(error_of("inptu = \"v.nrrd\"\n").find("unknown key 'inptu' in the job"),
+  EXPECT_NE(error_of("inptu = \"v.nrrd\"\n").find("the job: unknown key 'inptu'"),
             std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// Integers come from integer nodes within range: fuzz/fuzz_job_toml found `dims = [4e97, …]`
+// converted to int64 (undefined behaviour) before this check.
+TEST(BuildJob, IntegersAreIntegersInRange) {
+  const auto dir = svx::testing::fresh_temp_dir("build-job-integers");
+  auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(dir / "bad.toml") << text;
+    try {
+      load_build_job(dir / "bad.toml");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string bad = (dir / "bad.toml").string();
+  EXPECT_EQ(error_of("[input]\npath = \"v.raw\"\ndims = [4e97, 1, 1]\n"),
+            bad + ":3:9: 'dims' must be an integer");
+  EXPECT_EQ(error_of("[input]\npath = \"v.raw\"\ndims = [8, 0, 8]\n"),
+            bad + ":3:12: 'dims' must be an integer ≥ 1, not 0");
+  EXPECT_EQ(error_of("[input]\npath = \"v.raw\"\ndims = [8, 8]\n"),
+            bad + ":3:8: 'dims' must be an array of 3 integers");
+  EXPECT_EQ(error_of("[input]\npath = \"v.raw\"\nheader_bytes = -1\n"),
+            bad + ":3:16: 'header_bytes' must be an integer ≥ 0, not -1");
+  EXPECT_EQ(error_of("input = \"v.nrrd\"\n[build]\nblock_width = 1e300\n"),
+            bad + ":3:15: 'block_width' must be an integer");
+  EXPECT_EQ(error_of("input = \"v.nrrd\"\n[build]\nbrick_size = 4294967328\n"),
+            bad +
+                ":3:14: 'brick_size' must be an integer in [-2147483648, 2147483647], not "
+                "4294967328");
   std::filesystem::remove_all(dir);
 }
 

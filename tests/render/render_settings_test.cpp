@@ -158,17 +158,31 @@ TEST(RenderSettings, RangesCheckedForFlagsAndFileAlike) {
     return error_of([&] { load_settings_file(dir / "s.toml"); });
   };
   const std::string f = (dir / "s.toml").string();
-  EXPECT_EQ(file_error("[image]\nwidth = 0\n"), f + ": image.width 0: expected 1 to 32768 pixels");
+  EXPECT_EQ(file_error("[image]\nwidth = 0\n"),
+            f + ":3:9: image.width 0: expected 1 to 32768 pixels");
   EXPECT_EQ(file_error("[image]\nheight = 4294967297\n"),
-            f + ": image.height 4294967297: expected 1 to 32768 pixels");
-  EXPECT_EQ(file_error("[render]\nstep = 0.0\n"), f + ": render.step 0: expected 1/64 to 8 cells");
+            f + ":3:10: image.height 4294967297: expected 1 to 32768 pixels");
+  EXPECT_EQ(file_error("[render]\nstep = 0.0\n"),
+            f + ":3:8: render.step 0: expected 1/64 to 8 cells");
   EXPECT_EQ(file_error("[render]\nearly_termination = 1.5\n"),
-            f + ": render.early_termination 1.5: expected an opacity in (0, 1]");
+            f + ":3:21: render.early_termination 1.5: expected an opacity in (0, 1]");
   EXPECT_EQ(file_error("[render]\ncache_mb = -1\n"),
-            f + ": render.cache_mb -1: expected 1 to 16777216 MiB");
-  EXPECT_EQ(
-      file_error("[render]\npixel_tolerance = 0.0\n"),
-      f + ": render.pixel_tolerance 0: expected a pixel tolerance above 0 (1: a cell per pixel)");
+            f + ":3:12: render.cache_mb -1: expected 1 to 16777216 MiB");
+  EXPECT_EQ(file_error("[render]\npixel_tolerance = 0.0\n"),
+            f + ":3:19: render.pixel_tolerance 0: expected a pixel tolerance above 0 (1: a cell "
+                "per pixel)");
+  // Wrong types and misspelt keys are refused at their line, never replaced by a default.
+  EXPECT_EQ(file_error("[image]\nwidth = \"wide\"\n"),
+            f + ":3:9: [image]: 'width' must be an integer");
+  EXPECT_EQ(file_error("[image]\nwidht = 64\n"),
+            f + ":3:1: [image]: unknown key 'widht' (expected one of: width, height, background)");
+  EXPECT_EQ(file_error("[camera_path]\nframes = 1e300\n"),
+            f + ":3:10: [camera_path]: 'frames' must be an integer");
+  EXPECT_EQ(file_error("[effects]\nshading = 1\n"),
+            f + ":3:11: [effects]: 'shading' must be true or false");
+  EXPECT_EQ(file_error("[render]\nlevel = 40\n"),
+            f + ":3:9: [render]: 'level' must be an integer in [0, 31], not 40");
+  EXPECT_EQ(file_error("render = 1\n"), f + ":2:10: 'render' must be a table");
   fs::remove_all(dir);
 }
 
