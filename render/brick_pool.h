@@ -12,21 +12,28 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "render/frame_view.h"
+#include "render/grid_ranges.h"
 
 namespace svx::render {
 
 template <template <typename> class Buffer>
 class BrickPool {
  public:
-  void allocate(uint32_t slots, uint64_t cells, bool split) {
-    cells_ = cells;
-    const std::size_t n = std::size_t(slots) * cells;
+  void allocate(uint32_t slots, int brick_size, bool split) {
+    brick_size_ = brick_size;
+    cells_ = uint64_t(brick_size) * uint64_t(brick_size) * uint64_t(brick_size);
+    range_edge_ = uint32_t(range_edge(brick_size));
+    ranges_ = uint64_t(range_edge_) * range_edge_ * range_edge_;
+    const std::size_t n = std::size_t(slots) * cells_;
     codes_.resize(split ? n : 0, "brick pool (plane codes)");
     front_.resize(split ? n : 0, "brick pool (front values)");
     back_.resize(split ? n : 0, "brick pool (back values)");
     grid_.resize(split ? 0 : n, "brick pool (grid values)");
+    grid_ranges_.resize(split ? 0 : std::size_t(slots) * ranges_ * 2, "brick pool (grid ranges)");
+    scratch_.resize(split ? 0 : std::size_t(ranges_) * 2);
   }
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                     const uint16_t* back) {
@@ -35,17 +42,26 @@ class BrickPool {
     front_.upload(front, cells_, o, "brick upload (front values)");
     back_.upload(back, cells_, o, "brick upload (back values)");
   }
+  // Also computes the brick's macro-cell ranges on the host and uploads them beside it.
   void upload_grid(uint32_t slot, const uint16_t* values) {
     grid_.upload(values, cells_, std::size_t(slot) * cells_, "brick upload (grid values)");
+    grid_ranges(values, brick_size_, scratch_.data());
+    grid_ranges_.upload(scratch_.data(), scratch_.size(), std::size_t(slot) * scratch_.size(),
+                        "brick upload (grid ranges)");
   }
   BrickPoolView view() const {
-    return {codes_.data(), front_.data(), back_.data(), grid_.data(), cells_};
+    return {codes_.data(),       front_.data(), back_.data(), grid_.data(),
+            grid_ranges_.data(), cells_,        ranges_,      range_edge_};
   }
 
  private:
+  int brick_size_ = 0;
   uint64_t cells_ = 0;
+  uint64_t ranges_ = 0;  // macro cells a slot
+  uint32_t range_edge_ = 0;
   Buffer<uint32_t> codes_;
-  Buffer<uint16_t> front_, back_, grid_;
+  Buffer<uint16_t> front_, back_, grid_, grid_ranges_;
+  std::vector<uint16_t> scratch_;  // one brick's ranges, on the host
 };
 
 }  // namespace svx::render

@@ -31,8 +31,8 @@ class CpuBackend final : public RenderBackend {
   std::string device_description() const override {
     return "CPU, " + std::to_string(tbb::info::default_concurrency()) + " TBB threads";
   }
-  void allocate(uint32_t slots, uint64_t cells, bool split) override {
-    pool_.allocate(slots, cells, split);
+  void allocate(uint32_t slots, int brick_size, bool split) override {
+    pool_.allocate(slots, brick_size, split);
   }
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                     const uint16_t* back) override {
@@ -41,14 +41,19 @@ class CpuBackend final : public RenderBackend {
   void upload_grid(uint32_t slot, const uint16_t* values) override {
     pool_.upload_grid(slot, values);
   }
-  void set_transfer(const std::vector<Rgba>& table) override { tf_ = table; }
+  void set_transfer(const std::vector<Rgba>& table,
+                    const std::vector<uint32_t>& visible_below) override {
+    tf_ = table;
+    visible_below_ = visible_below;
+  }
   void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
               std::vector<Rgba>& image, std::vector<RayCounters>* counters) override {
     const std::size_t pixels = std::size_t(view.camera.width) * std::size_t(view.camera.height);
     image.assign(pixels, Rgba{});
     if (counters != nullptr) counters->assign(pixels, RayCounters{});
-    view = bind_frame(view, nodes.data(), nodes.size(), pool_.view(), tf_.data(), tf_.size(),
-                      image.data(), counters != nullptr ? counters->data() : nullptr);
+    view = bind_frame(view, nodes.data(), nodes.size(), pool_.view(), tf_.data(),
+                      visible_below_.data(), tf_.size(), image.data(),
+                      counters != nullptr ? counters->data() : nullptr);
     effect_launcher<CpuFrame>(effects)(view, timer_);
   }
   KernelTimer& timer() override { return timer_; }
@@ -56,6 +61,7 @@ class CpuBackend final : public RenderBackend {
  private:
   BrickPool<HostBuffer> pool_;
   std::vector<Rgba> tf_;
+  std::vector<uint32_t> visible_below_;
   KernelTimer timer_;
 };
 

@@ -38,19 +38,26 @@ struct VolumeGeometry {
 
 // The brick pool: `slots` bricks of S³ cells, slot-major. Split bricks keep the on-disk
 // structure of arrays (plane code u32, F u16, B u16: 8 bytes a cell, planes decoded per visit);
-// grid bricks one u16 a cell.
+// grid bricks one u16 a cell, and the (min, max) of each 4³ macro cell (render/grid_ranges.h:
+// range_edge³ pairs a slot) for the trilinear march's empty-space skipping.
 struct BrickPoolView {
   const uint32_t* plane_codes = nullptr;
   const uint16_t* front = nullptr;
   const uint16_t* back = nullptr;
   const uint16_t* grid = nullptr;
+  const uint16_t* grid_ranges = nullptr;
   uint64_t cells_per_slot = 0;
+  uint64_t ranges_per_slot = 0;  // range_edge³
+  uint32_t range_edge = 0;       // macro cells per brick edge, ⌈S / 4⌉
 };
 
 // Transfer function as a table over sample values: colour (r, g, b) and extinction (a) per
-// world unit. 256 entries for 8-bit data, 65536 for 16-bit.
+// world unit. 256 entries for 8-bit data, 65536 for 16-bit. visible_below[v] (size + 1 entries)
+// counts the entries below v whose extinction is > 0, so [lo, hi] is wholly transparent when
+// visible_below[hi + 1] == visible_below[lo].
 struct TransferView {
   const Rgba* table = nullptr;
+  const uint32_t* visible_below = nullptr;
   uint32_t size = 0;
 };
 

@@ -36,6 +36,7 @@
 #include "core/host_device.h"
 #include "core/plane_codec.h"
 #include "render/frame_view.h"
+#include "render/grid_ranges.h"
 #include "render/vec_math.h"
 
 namespace svx::render {
@@ -235,6 +236,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
 struct TrilinearAxis {
   uint64_t o0, o1;
   float f;
+  int i0;  // the lower cell's index (its macro cell is i0 / kRangeCells)
 };
 
 SVX_INLINE TrilinearAxis trilinear_axis(float p, float origin, float cell, int s, uint64_t stride) {
@@ -243,7 +245,49 @@ SVX_INLINE TrilinearAxis trilinear_axis(float p, float origin, float cell, int s
   const int c = int(fl);
   const int i0 = c < 0 ? 0 : (c >= s ? s - 1 : c);
   const int i1 = c + 1 < 0 ? 0 : (c + 1 >= s ? s - 1 : c + 1);
-  return {uint64_t(i0) * stride, uint64_t(i1) * stride, gc - fl};
+  return {uint64_t(i0) * stride, uint64_t(i1) * stride, gc - fl, i0};
+}
+
+// The macro cell (render/grid_ranges.h) holding a lookup's lower cells, as its index in the slot.
+SVX_INLINE uint32_t macro_of(const TrilinearAxis (&ax)[3], uint32_t e) {
+  return (uint32_t(ax[2].i0 / kRangeCells) * e + uint32_t(ax[1].i0 / kRangeCells)) * e +
+         uint32_t(ax[0].i0 / kRangeCells);
+}
+
+// Whether every trilinear value in a macro cell is transparent. The range is widened by one
+// entry each side so that float rounding of the interpolation, and transfer_linear's blend
+// with the next entry, stay inside it: transfer_linear of any value in [lo, hi] reads only
+// entries in [lo - 1, hi + 1] and blends two non-positive extinctions to a non-positive one,
+// which composite skips, so stepping over these samples is exact.
+SVX_INLINE bool macro_transparent(const FrameView& v, uint64_t range_base, uint32_t macro) {
+  const uint16_t lo = v.pool.grid_ranges[2 * (range_base + macro)];
+  const uint16_t hi = v.pool.grid_ranges[2 * (range_base + macro) + 1];
+  const uint32_t a = lo > 0 ? uint32_t(lo) - 1u : 0u;
+  const uint32_t b = uint32_t(hi) + 2u < v.tf.size ? uint32_t(hi) + 2u : v.tf.size;
+  return a >= b || v.tf.visible_below[b] == v.tf.visible_below[a];
+}
+
+// The ray parameter where it leaves the world box of the lookups whose lower cell along each
+// axis lies in the macro cell of `ax` (the box is open at the brick's borders, where lookups
+// clamp into the first or last macro cell).
+SVX_INLINE float macro_exit(const BrickFrame& bf, const Ray& ray, const TrilinearAxis (&ax)[3],
+                            uint32_t e) {
+  float t = kInf;
+  for (int a = 0; a < 3; ++a) {
+    const int m = ax[a].i0 / kRangeCells;
+    float bound;
+    if (ray.dir[a] > 0.0f) {
+      if (m + 1 >= int(e)) continue;
+      bound = bf.origin[a] + (float((m + 1) * kRangeCells) + 0.5f) * bf.cell[a];
+    } else if (ray.dir[a] < 0.0f) {
+      if (m == 0) continue;
+      bound = bf.origin[a] + (float(m * kRangeCells) + 0.5f) * bf.cell[a];
+    } else {
+      continue;
+    }
+    t = min_f(t, (bound - ray.origin[a]) / ray.dir[a]);
+  }
+  return t;
 }
 
 SVX_INLINE float trilinear_at(const FrameView& v, uint64_t base, const TrilinearAxis& x,
@@ -283,12 +327,48 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
   const float l = t1 - t0;
   const int n = int(max_f(1.0f, ceilf(l / h0)));
   const float h = l / float(n);
+  const uint32_t e = v.pool.range_edge;
+  const uint64_t range_base = uint64_t(leaf.slot) * v.pool.ranges_per_slot;
+  auto locate = [&](int k, TrilinearAxis(&ax)[3]) {
+    const Float3 p = ray.origin + ray.dir * (t0 + (float(k) + 0.5f) * h);
+    for (int a = 0; a < 3; ++a)
+      ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
+  };
+  uint32_t visible_macro = ~0u;  // the last macro cell found to hold visible values
   for (int k = 0; k < n; ++k) {
     const float t = t0 + (float(k) + 0.5f) * h;
     const Float3 p = ray.origin + ray.dir * t;
     TrilinearAxis ax[3];
     for (int a = 0; a < 3; ++a)
       ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
+    // Empty-space skipping: the lower cells' indices are monotone along the ray, so when sample
+    // j lies in this sample's transparent macro cell, so does every sample between them. The
+    // last such j is estimated from the macro cell's exit and checked (stepping back at most
+    // twice); the skipped samples count as steps, so the counters match a sample-by-sample walk.
+    const uint32_t macro = macro_of(ax, e);
+    if (macro != visible_macro) {
+      if (macro_transparent(v, range_base, macro)) {
+        const float te = macro_exit(bf, ray, ax, e);
+        int j = n - 1;
+        if (te < kInf) {
+          const float last = ceilf((te - t0) / h - 0.5f) - 1.0f;
+          j = last < float(k) ? k : (last < float(n - 1) ? int(last) : n - 1);
+        }
+        for (int tries = 0; j > k; --j, ++tries) {
+          TrilinearAxis q[3];
+          locate(j, q);
+          if (macro_of(q, e) == macro) break;
+          if (tries == 2) {
+            j = k;
+            break;
+          }
+        }
+        counters.dda_steps += uint32_t(j - k + 1);
+        k = j;
+        continue;
+      }
+      visible_macro = macro;
+    }
     const float value = trilinear_at(v, base, ax[0], ax[1], ax[2]);
     ++counters.dda_steps;
     const Rgba m = transfer_linear(v.tf, value);

@@ -28,12 +28,12 @@ enum class BackendKind { kCpu, kCuda };
 // Points a frame's view at the memory it reads and writes (all in the backend's memory): the
 // cut index, the brick pool, the transfer table, the image and, when not null, the counters.
 inline FrameView bind_frame(FrameView view, const CutNode* nodes, std::size_t node_count,
-                            BrickPoolView pool, const Rgba* tf, std::size_t tf_size, Rgba* image,
-                            RayCounters* counters) {
+                            BrickPoolView pool, const Rgba* tf, const uint32_t* tf_visible_below,
+                            std::size_t tf_size, Rgba* image, RayCounters* counters) {
   view.nodes = nodes;
   view.node_count = uint32_t(node_count);
   view.pool = pool;
-  view.tf = {tf, uint32_t(tf_size)};
+  view.tf = {tf, tf_visible_below, uint32_t(tf_size)};
   view.image = image;
   view.counters = counters;
   return view;
@@ -54,13 +54,16 @@ class RenderBackend {
  public:
   virtual ~RenderBackend() = default;
   virtual std::string name() const = 0;
-  // (Re)creates the pool: `slots` bricks of `cells` cells; split pools keep plane codes, F and
-  // B, grid pools one value per cell.
-  virtual void allocate(uint32_t slots, uint64_t cells, bool split) = 0;
+  // (Re)creates the pool: `slots` bricks of brick_size³ cells; split pools keep plane codes, F
+  // and B, grid pools one value per cell and their macro cells' value ranges.
+  virtual void allocate(uint32_t slots, int brick_size, bool split) = 0;
   virtual void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                             const uint16_t* back) = 0;
   virtual void upload_grid(uint32_t slot, const uint16_t* values) = 0;
-  virtual void set_transfer(const std::vector<Rgba>& table) = 0;
+  // The transfer table and its count of visible entries below each value (size + 1 entries,
+  // TransferTable::visible_below()).
+  virtual void set_transfer(const std::vector<Rgba>& table,
+                            const std::vector<uint32_t>& visible_below) = 0;
   // Renders one frame: `view` carries camera, geometry and parameters (its pointers are filled
   // by the backend), `effects` picks the specialised kernel. image (and counters, when not
   // null) are resized to width × height and filled.

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "render/grid_ranges.h"
 #include "render/render_names.h"
 
 namespace svx::render {
@@ -18,12 +19,13 @@ double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-uint64_t brick_cells(const DatabaseHeader& h) {
-  return uint64_t(h.brick_size) * h.brick_size * h.brick_size;
-}
-// Pool bytes per brick: split cells keep u32 code + u16 F + u16 B, grid cells one u16.
+// Pool bytes per brick: split cells keep u32 code + u16 F + u16 B, grid cells one u16 and each
+// 4³ macro cell a (min, max) pair of u16 (render/grid_ranges.h).
 uint64_t pool_bytes_per_brick(const DatabaseHeader& h) {
-  return brick_cells(h) * (h.reconstruction == Reconstruction::kSplit ? 8u : 2u);
+  const uint64_t cells = uint64_t(h.brick_size) * h.brick_size * h.brick_size;
+  if (h.reconstruction == Reconstruction::kSplit) return cells * 8u;
+  const uint64_t e = uint64_t(range_edge(int(h.brick_size)));
+  return cells * 2u + e * e * e * 4u;
 }
 
 std::unique_ptr<DatabaseReader> open_reader(const std::filesystem::path& p) {
@@ -63,7 +65,7 @@ Renderer::Renderer(const std::filesystem::path& database, const RendererOptions&
       loader_(
           std::make_unique<BrickLoader>(*reader_, resolve_loader_threads(options.loader_threads))) {
   const DatabaseHeader& h = reader_->header();
-  backend_->allocate(cache_.slots(), brick_cells(h), h.reconstruction == Reconstruction::kSplit);
+  backend_->allocate(cache_.slots(), h.brick_size, h.reconstruction == Reconstruction::kSplit);
   // Until a transfer function is set, everything is transparent.
   TransferFunction none;
   none.kind = h.value_kind;
@@ -80,7 +82,7 @@ Mode Renderer::default_mode() const {
 
 void Renderer::set_transfer_function(const TransferFunction& tf) {
   table_ = TransferTable(tf, header().value_bits);
-  backend_->set_transfer(table_.entries());
+  backend_->set_transfer(table_.entries(), table_.visible_below());
 }
 
 uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,

@@ -58,6 +58,8 @@ class TransferTable {
   TransferTable(const TransferFunction& tf, int value_bits);
 
   const std::vector<Rgba>& entries() const { return entries_; }
+  // visible_below()[v]: the entries below v with τ > 0 (entries().size() + 1 values).
+  const std::vector<uint32_t>& visible_below() const { return prefix_; }
   int value_bits() const { return value_bits_; }
   // Whether any value the node holds (its occupancy bins, within [min, max]) has τ > 0.
   bool visible(const NodeSummary& summary) const;

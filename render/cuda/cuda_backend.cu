@@ -50,8 +50,8 @@ class CudaBackend final : public RenderBackend {
   }
   std::string name() const override { return "cuda"; }
   std::string device_description() const override { return description_; }
-  void allocate(uint32_t slots, uint64_t cells, bool split) override {
-    pool_.allocate(slots, cells, split);
+  void allocate(uint32_t slots, int brick_size, bool split) override {
+    pool_.allocate(slots, brick_size, split);
   }
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                     const uint16_t* back) override {
@@ -60,9 +60,13 @@ class CudaBackend final : public RenderBackend {
   void upload_grid(uint32_t slot, const uint16_t* values) override {
     pool_.upload_grid(slot, values);
   }
-  void set_transfer(const std::vector<Rgba>& table) override {
+  void set_transfer(const std::vector<Rgba>& table,
+                    const std::vector<uint32_t>& visible_below) override {
     tf_.resize(table.size(), "transfer table");
     tf_.upload(table.data(), table.size(), 0, "transfer table upload");
+    visible_below_.resize(visible_below.size(), "transfer table (visible counts)");
+    visible_below_.upload(visible_below.data(), visible_below.size(), 0,
+                          "transfer table (visible counts) upload");
   }
   void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
               std::vector<Rgba>& image, std::vector<RayCounters>* counters) override {
@@ -105,8 +109,9 @@ class CudaBackend final : public RenderBackend {
     nodes_.upload(nodes.data(), nodes.size(), 0, "cut index upload");
     image_.resize(pixels, "image");
     if (counters != nullptr) counters_.resize(pixels, "ray counters");
-    view = bind_frame(view, nodes_.data(), nodes.size(), pool_.view(), tf_.data(), tf_.size(),
-                      image_.data(), counters != nullptr ? counters_.data() : nullptr);
+    view = bind_frame(view, nodes_.data(), nodes.size(), pool_.view(), tf_.data(),
+                      visible_below_.data(), tf_.size(), image_.data(),
+                      counters != nullptr ? counters_.data() : nullptr);
     effect_launcher<CudaFrame>(effects)(view, timer_);
     return pixels;
   }
@@ -121,6 +126,7 @@ class CudaBackend final : public RenderBackend {
   std::string description_;
   BrickPool<DeviceBuffer> pool_;
   DeviceBuffer<Rgba> tf_;
+  DeviceBuffer<uint32_t> visible_below_;
   DeviceBuffer<CutNode> nodes_;
   DeviceBuffer<Rgba> image_;
   DeviceBuffer<RayCounters> counters_;

@@ -34,8 +34,12 @@ TEST(DeviceLayout, VectorsAndPixels) {
 TEST(DeviceLayout, FrameViewIsPlainData) {
   EXPECT_TRUE(std::is_trivially_copyable_v<FrameView>);
   EXPECT_TRUE(std::is_trivially_copyable_v<CameraView>);
-  EXPECT_EQ(sizeof(BrickPoolView), 5 * sizeof(void*));
-  EXPECT_EQ(sizeof(TransferView), 2 * sizeof(void*));
+  // Five pool pointers, the per-slot cell and macro-cell counts, the macro cells per edge.
+  EXPECT_EQ(offsetof(BrickPoolView, cells_per_slot), 5 * sizeof(void*));
+  EXPECT_EQ(offsetof(BrickPoolView, range_edge), 5 * sizeof(void*) + 16);
+  EXPECT_EQ(sizeof(BrickPoolView), 5 * sizeof(void*) + 24);
+  EXPECT_EQ(offsetof(TransferView, size), 2 * sizeof(void*));
+  EXPECT_EQ(sizeof(TransferView), 3 * sizeof(void*));
   EXPECT_EQ(offsetof(CameraView, width), 48u);
 }
 
