@@ -99,8 +99,7 @@ std::array<double, 3> TomlFields::numbers3(const toml::node& node, std::string_v
 }
 
 std::array<int64_t, 3> TomlFields::integers3(const toml::node& node, std::string_view context,
-                                             std::string_view key, int64_t min,
-                                             int64_t max) const {
+                                             std::string_view key, int64_t min, int64_t max) const {
   const toml::array* a = node.as_array();
   if (a == nullptr || a->size() != 3) {
     fail(node, context, fmt::format("'{}' must be an array of 3 integers", key));

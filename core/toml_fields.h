@@ -72,8 +72,8 @@ class TomlFields {
   bool optional(const toml::table& table, std::string_view context, std::string_view key,
                 int64_t& out, int64_t min = std::numeric_limits<int64_t>::min(),
                 int64_t max = std::numeric_limits<int64_t>::max()) const;
-  bool optional(const toml::table& table, std::string_view context, std::string_view key,
-                int& out, int min = std::numeric_limits<int>::min(),
+  bool optional(const toml::table& table, std::string_view context, std::string_view key, int& out,
+                int min = std::numeric_limits<int>::min(),
                 int max = std::numeric_limits<int>::max()) const;
 
  private:

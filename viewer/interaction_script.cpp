@@ -153,7 +153,7 @@ void validate(const Parser& p, ScriptCommand& c) {
     case CommandKind::kTfLabel:
     case CommandKind::kTfOpacity:
     case CommandKind::kTfVisible:
-      if (n[0] < 0 || n[0] > 65535 || n[0] != double(int64_t(n[0])))
+      if (!(n[0] >= 0 && n[0] <= 65535) || n[0] != std::floor(n[0]))  // NaN fails too
         p.fail("a label value must be an integer 0..65535");
       break;
     case CommandKind::kWaitForBricks:

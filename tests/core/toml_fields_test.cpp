@@ -28,7 +28,8 @@ TEST(TomlFields, SyntaxErrorsNameLineAndColumn) {
 TEST(TomlFields, IntegersOnlyFromIntegerNodesWithinRange) {
   const TomlFields f{"t.toml"};
   const toml::table t = f.parse("a = 4e97\nb = 7\nc = -3\nd = \"7\"\n");
-  EXPECT_EQ(error_of([&] { f.integer(*t.get("a"), "", "a"); }), "t.toml:1:5: 'a' must be an integer");
+  EXPECT_EQ(error_of([&] { f.integer(*t.get("a"), "", "a"); }),
+            "t.toml:1:5: 'a' must be an integer");
   EXPECT_EQ(f.integer(*t.get("b"), "", "b"), 7);
   EXPECT_EQ(error_of([&] { f.integer(*t.get("c"), "[x]", "c", 0); }),
             "t.toml:3:5: [x]: 'c' must be an integer ≥ 0, not -3");
@@ -39,13 +40,14 @@ TEST(TomlFields, IntegersOnlyFromIntegerNodesWithinRange) {
   EXPECT_EQ(narrow, 7);
   EXPECT_FALSE(f.optional(t, "", "missing", narrow));
   EXPECT_EQ(narrow, 7);  // absent keys leave the default
-  EXPECT_EQ(error_of([&] { f.optional(t, "", "d", narrow); }), "t.toml:4:5: 'd' must be an integer");
+  EXPECT_EQ(error_of([&] { f.optional(t, "", "d", narrow); }),
+            "t.toml:4:5: 'd' must be an integer");
 }
 
 TEST(TomlFields, NumbersStringsBooleansAndTriples) {
   const TomlFields f{"t.toml"};
-  const toml::table t =
-      f.parse("n = 3\nx = 2.5\ns = \"hi\"\nb = true\nv = [1, 2.5, 3]\nw = [1, 2]\nz = [1, 2.0, 3]\n");
+  const toml::table t = f.parse(
+      "n = 3\nx = 2.5\ns = \"hi\"\nb = true\nv = [1, 2.5, 3]\nw = [1, 2]\nz = [1, 2.0, 3]\n");
   EXPECT_EQ(f.number(*t.get("n"), "", "n"), 3.0);
   EXPECT_EQ(f.number(*t.get("x"), "", "x"), 2.5);
   EXPECT_EQ(error_of([&] { f.number(*t.get("s"), "", "s"); }), "t.toml:3:5: 's' must be a number");
@@ -66,7 +68,9 @@ TEST(TomlFields, UnknownAndMissingKeys) {
   const TomlFields f{"t.toml"};
   const toml::table t = f.parse("[build]\nsoler = 1\n");
   const toml::table& b = *t.get("build")->as_table();
-  EXPECT_EQ(error_of([&] { f.reject_unknown_keys(b, "[build]", {"solver", "kind"}); }),
+  EXPECT_EQ(error_of([&] {
+              f.reject_unknown_keys(b, "[build]", {"solver", "kind"});
+            }),
             "t.toml:2:1: [build]: unknown key 'soler' (expected one of: solver, kind)");
   EXPECT_EQ(error_of([&] { f.required(b, "[build]", "kind"); }),
             "t.toml:1:1: [build]: missing key 'kind'");

@@ -80,8 +80,8 @@ struct Scene {
     grid_ranges(grid.data(), s, ranges.data());
     table.resize(256);
     for (int v = 0; v < 256; ++v)
-      table[v] = v < 90 ? Rgba{0.3f, 0.3f, 0.3f, 0.0f}
-                        : Rgba{1.0f, 0.6f, 0.2f, 0.02f * float(v - 89)};
+      table[v] =
+          v < 90 ? Rgba{0.3f, 0.3f, 0.3f, 0.0f} : Rgba{1.0f, 0.6f, 0.2f, 0.02f * float(v - 89)};
     visible_below.assign(257, 0);
     all_visible.assign(257, 0);
     for (int v = 0; v < 256; ++v) {
@@ -136,9 +136,9 @@ TEST(EmptySpaceSkipping, ChangesNoBitOfAnyPixelOrCounter) {
   const float c = 6.5f;
   const CameraView views[] = {
       make_camera({-20, -14, 25}, {c, c, c}, {0, 0, 1}, 40, 48, 40),
-      make_camera({c, c, -30}, {c, c, c}, {0, 1, 0}, 30, 33, 33),      // along +z
+      make_camera({c, c, -30}, {c, c, c}, {0, 1, 0}, 30, 33, 33),                 // along +z
       make_camera({40, c + 0.25f, c}, {c, c + 0.25f, c}, {0, 0, 1}, 30, 33, 33),  // along −x
-      make_camera({4, 4, 4}, {12, 9, 11}, {0, 0, 1}, 70, 40, 40),      // inside the brick
+      make_camera({4, 4, 4}, {12, 9, 11}, {0, 0, 1}, 70, 40, 40),        // inside the brick
       make_camera({c, -30, 4.5f}, {c, c, 4.5f}, {0, 0, 1}, 20, 32, 32),  // on a macro face
   };
   for (const CameraView& cam : views) {

@@ -126,6 +126,8 @@ TEST(InteractionScript, BadLinesNameFileAndLine) {
   EXPECT_NE(error_of("zoom 0\n").find("zoom factor must be positive"), std::string::npos);
   EXPECT_NE(error_of("tf visible 2 maybe\n").find("expected on or off"), std::string::npos);
   EXPECT_NE(error_of("tf label 2.5 1 1 1\n").find("integer 0..65535"), std::string::npos);
+  // NaN compares false both ways: refused too, never converted (UB before).
+  EXPECT_NE(error_of("tf label nan 1 1 1\n").find("integer 0..65535"), std::string::npos);
   EXPECT_NE(error_of("reconstruction cubic\n").find("split, nearest or trilinear"),
             std::string::npos);
   EXPECT_NE(error_of("camera spin\n").find("unknown 'camera spin'"), std::string::npos);
