@@ -230,64 +230,28 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
   }
 }
 
-// One axis of a trilinear lookup in a grid brick: the two neighbouring cells (clamped at the
-// brick's borders), as offsets already multiplied by the axis' stride, and the weight of the
-// second.
+// One axis of a trilinear lookup in a grid brick at grid coordinate g (cell centres at the
+// integers): the two neighbouring cells (clamped at the brick's borders), as offsets already
+// multiplied by the axis' stride, the weight of the second, and the first's index.
 struct TrilinearAxis {
   uint64_t o0, o1;
   float f;
-  int i0;  // the lower cell's index (its macro cell is i0 / kRangeCells)
+  int i0;  // its macro cell is i0 / kRangeCells (render/grid_ranges.h)
 };
 
-SVX_INLINE TrilinearAxis trilinear_axis(float p, float origin, float cell, int s, uint64_t stride) {
-  const float gc = (p - origin) / cell - 0.5f;
-  const float fl = floorf(gc);
-  const int c = int(fl);
+// ⌊g⌋ for g > −2 (every lookup of a sample inside its brick, g ≥ −1 − ε): truncation of a
+// positive value, which baseline x86-64 does in one instruction where floorf is a library
+// call or a compare-and-fix sequence. Below −2 it can differ from ⌊g⌋, but only where every
+// cell it names clamps to cell 0, so the lookup is the same.
+SVX_INLINE int floor_cell(float g) {
+  return int(g + 2.0f) - 2;
+}
+
+SVX_INLINE TrilinearAxis trilinear_axis(float g, int s, uint64_t stride) {
+  const int c = floor_cell(g);
   const int i0 = c < 0 ? 0 : (c >= s ? s - 1 : c);
   const int i1 = c + 1 < 0 ? 0 : (c + 1 >= s ? s - 1 : c + 1);
-  return {uint64_t(i0) * stride, uint64_t(i1) * stride, gc - fl, i0};
-}
-
-// The macro cell (render/grid_ranges.h) holding a lookup's lower cells, as its index in the slot.
-SVX_INLINE uint32_t macro_of(const TrilinearAxis (&ax)[3], uint32_t e) {
-  return (uint32_t(ax[2].i0 / kRangeCells) * e + uint32_t(ax[1].i0 / kRangeCells)) * e +
-         uint32_t(ax[0].i0 / kRangeCells);
-}
-
-// Whether every trilinear value in a macro cell is transparent. The range is widened by one
-// entry each side so that float rounding of the interpolation, and transfer_linear's blend
-// with the next entry, stay inside it: transfer_linear of any value in [lo, hi] reads only
-// entries in [lo - 1, hi + 1] and blends two non-positive extinctions to a non-positive one,
-// which composite skips, so stepping over these samples is exact.
-SVX_INLINE bool macro_transparent(const FrameView& v, uint64_t range_base, uint32_t macro) {
-  const uint16_t lo = v.pool.grid_ranges[2 * (range_base + macro)];
-  const uint16_t hi = v.pool.grid_ranges[2 * (range_base + macro) + 1];
-  const uint32_t a = lo > 0 ? uint32_t(lo) - 1u : 0u;
-  const uint32_t b = uint32_t(hi) + 2u < v.tf.size ? uint32_t(hi) + 2u : v.tf.size;
-  return a >= b || v.tf.visible_below[b] == v.tf.visible_below[a];
-}
-
-// The ray parameter where it leaves the world box of the lookups whose lower cell along each
-// axis lies in the macro cell of `ax` (the box is open at the brick's borders, where lookups
-// clamp into the first or last macro cell).
-SVX_INLINE float macro_exit(const BrickFrame& bf, const Ray& ray, const TrilinearAxis (&ax)[3],
-                            uint32_t e) {
-  float t = kInf;
-  for (int a = 0; a < 3; ++a) {
-    const int m = ax[a].i0 / kRangeCells;
-    float bound;
-    if (ray.dir[a] > 0.0f) {
-      if (m + 1 >= int(e)) continue;
-      bound = bf.origin[a] + (float((m + 1) * kRangeCells) + 0.5f) * bf.cell[a];
-    } else if (ray.dir[a] < 0.0f) {
-      if (m == 0) continue;
-      bound = bf.origin[a] + (float(m * kRangeCells) + 0.5f) * bf.cell[a];
-    } else {
-      continue;
-    }
-    t = min_f(t, (bound - ray.origin[a]) / ray.dir[a]);
-  }
-  return t;
+  return {uint64_t(i0) * stride, uint64_t(i1) * stride, g - float(c), i0};
 }
 
 SVX_INLINE float trilinear_at(const FrameView& v, uint64_t base, const TrilinearAxis& x,
@@ -308,14 +272,96 @@ SVX_INLINE float trilinear_at(const FrameView& v, uint64_t base, const Trilinear
   return c0 + (c1 - c0) * z.f;
 }
 
+// The central difference of the trilinear value along one axis, value(g + ½) − value(g − ½),
+// the other two axes (u, w) at the sample's cells and weights. Both lookups read the cells
+// c, c + 1, c + 2 (c = ⌊g − ½⌋, each clamped to the brick) of the same four rows and share
+// their weight, and the difference is linear in the rows: per row (b − a) + ((c − b) − (b − a))·f,
+// then bilinear over u and w. 12 reads instead of two lookups' 16.
+SVX_INLINE float central_difference(const FrameView& v, uint64_t base, float g, int s,
+                                    uint64_t stride, const TrilinearAxis& u,
+                                    const TrilinearAxis& w) {
+  const float lower = g - 0.5f;
+  const int c = floor_cell(lower);
+  const float f = lower - float(c);
+  auto clamp_cell = [s](int i) { return i < 0 ? 0 : (i >= s ? s - 1 : i); };
+  const uint64_t o0 = uint64_t(clamp_cell(c)) * stride;
+  const uint64_t o1 = uint64_t(clamp_cell(c + 1)) * stride;
+  const uint64_t o2 = uint64_t(clamp_cell(c + 2)) * stride;
+  auto row = [&](uint64_t ou, uint64_t ow) {
+    const uint16_t* r = v.pool.grid + base + ou + ow;
+    const float a = float(r[o0]), b = float(r[o1]), cc = float(r[o2]);
+    const float d0 = b - a, d1 = cc - b;
+    return d0 + (d1 - d0) * f;
+  };
+  const float r00 = row(u.o0, w.o0), r10 = row(u.o1, w.o0);
+  const float r01 = row(u.o0, w.o1), r11 = row(u.o1, w.o1);
+  const float r0 = r00 + (r10 - r00) * u.f;
+  const float r1 = r01 + (r11 - r01) * u.f;
+  return r0 + (r1 - r0) * w.f;
+}
+
+// The macro cell (render/grid_ranges.h) holding a lookup's lower cells, as its index in the slot.
+SVX_INLINE uint32_t macro_of(const TrilinearAxis (&ax)[3], uint32_t e) {
+  constexpr uint32_t r = kRangeCells;  // i0 ≥ 0 (clamped): unsigned division, a shift
+  return (uint32_t(ax[2].i0) / r * e + uint32_t(ax[1].i0) / r) * e + uint32_t(ax[0].i0) / r;
+}
+
+// Whether every trilinear value in a macro cell is transparent, i.e. composite would skip each
+// sample there. A constant macro cell's lookups are exactly its value (x + (x − x)·f = x) and
+// transfer_linear reads that one entry (its blend weight is 0). Otherwise the range is widened
+// by one entry each side, so that float rounding of the interpolation and transfer_linear's
+// blend with the next entry stay inside it; a blend of two non-positive extinctions is
+// non-positive, which composite skips. Either way stepping over the samples is exact.
+SVX_INLINE bool macro_transparent(const FrameView& v, uint64_t range_base, uint32_t macro) {
+  const uint32_t lo = v.pool.grid_ranges[2 * (range_base + macro)];
+  const uint32_t hi = v.pool.grid_ranges[2 * (range_base + macro) + 1];
+  const uint32_t top = v.tf.size - 1;  // transfer_linear clamps values to [0, top]
+  uint32_t a = lo < top ? lo : top, b = hi < top ? hi : top;
+  if (lo != hi) {
+    a = a > 0 ? a - 1 : 0;
+    b = b < top ? b + 1 : top;
+  }
+  return v.tf.visible_below[b + 1] == v.tf.visible_below[a];
+}
+
+// The ray parameter where the grid coordinates g0 + gd·t leave the box of lookups whose lower
+// cell along each axis lies in the macro cell of `ax` (open at the brick's borders, where
+// lookups clamp into the first or last macro cell).
+SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const float (&inv_gd)[3],
+                            const TrilinearAxis (&ax)[3], uint32_t e) {
+  float t = kInf;
+  for (int a = 0; a < 3; ++a) {
+    const int m = ax[a].i0 / kRangeCells;
+    float bound;
+    if (gd[a] > 0.0f) {
+      if (m + 1 >= int(e)) continue;
+      bound = float((m + 1) * kRangeCells);
+    } else if (gd[a] < 0.0f) {
+      if (m == 0) continue;
+      bound = float(m * kRangeCells);
+    } else {
+      continue;
+    }
+    t = min_f(t, (bound - g0[a]) * inv_gd[a]);
+  }
+  return t;
+}
+
 // Fixed-step trilinear sampling over [t0, t1]: n = ⌈l / h⌉ equal steps of the leaf interval,
 // each sample at its step's middle standing for the whole step (opacity from the step length),
 // so consecutive leaves tile the ray without gaps or overlaps. Values are trilinear in one grid
 // brick, clamped at its borders (the neighbouring bricks are not fetched: the stated
 // approximation of the linear baseline, a half-cell band at brick faces reconstructs with the
-// nearest value along that axis). The gradient is the central difference over ± half a cell
-// along each axis; those six lookups share the other two axes' cells and weights with the
-// sample's own, so each axis is located once per offset.
+// nearest value along that axis). Positions are in the brick's grid coordinates, g0 + gd·t per
+// axis (one multiply-add). The gradient is the central difference over ± half a cell along
+// each axis (central_difference: 12 reads an axis).
+//
+// Empty-space skipping: where the macro cell holding a sample's lower cells is transparent
+// (macro_transparent), every sample in it is. The lower cells' indices are monotone along the
+// ray, so when sample j lies in that macro cell so does every sample between; the last such j
+// is estimated from the macro cell's exit and checked (stepping back at most twice, then
+// giving up on the jump). The
+// skipped samples count as steps, so images and counters equal a sample-by-sample walk.
 template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {
@@ -323,37 +369,34 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
   const uint64_t base = uint64_t(leaf.slot) * v.pool.cells_per_slot;
   const int s = v.geometry.brick_size;
   const uint64_t stride[3] = {1, uint64_t(s), uint64_t(s) * uint64_t(s)};
+  float g0[3], gd[3], inv_gd[3];
+  for (int a = 0; a < 3; ++a) {
+    g0[a] = (ray.origin[a] - bf.origin[a]) / bf.cell[a] - 0.5f;
+    gd[a] = ray.dir[a] / bf.cell[a];
+    inv_gd[a] = gd[a] != 0.0f ? 1.0f / gd[a] : 0.0f;  // macro_exit skips axes with gd = 0
+  }
   const float h0 = max_f(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
   const float l = t1 - t0;
   const int n = int(max_f(1.0f, ceilf(l / h0)));
   const float h = l / float(n);
+  const float inv_h = float(n) / l;
   const uint32_t e = v.pool.range_edge;
   const uint64_t range_base = uint64_t(leaf.slot) * v.pool.ranges_per_slot;
   auto locate = [&](int k, TrilinearAxis(&ax)[3]) {
-    const Float3 p = ray.origin + ray.dir * (t0 + (float(k) + 0.5f) * h);
-    for (int a = 0; a < 3; ++a)
-      ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
+    const float t = t0 + (float(k) + 0.5f) * h;
+    for (int a = 0; a < 3; ++a) ax[a] = trilinear_axis(g0[a] + gd[a] * t, s, stride[a]);
+    return t;
   };
   uint32_t visible_macro = ~0u;  // the last macro cell found to hold visible values
   for (int k = 0; k < n; ++k) {
-    const float t = t0 + (float(k) + 0.5f) * h;
-    const Float3 p = ray.origin + ray.dir * t;
     TrilinearAxis ax[3];
-    for (int a = 0; a < 3; ++a)
-      ax[a] = trilinear_axis(p[a], bf.origin[a], bf.cell[a], s, stride[a]);
-    // Empty-space skipping: the lower cells' indices are monotone along the ray, so when sample
-    // j lies in this sample's transparent macro cell, so does every sample between them. The
-    // last such j is estimated from the macro cell's exit and checked (stepping back at most
-    // twice); the skipped samples count as steps, so the counters match a sample-by-sample walk.
+    const float t = locate(k, ax);
     const uint32_t macro = macro_of(ax, e);
     if (macro != visible_macro) {
       if (macro_transparent(v, range_base, macro)) {
-        const float te = macro_exit(bf, ray, ax, e);
-        int j = n - 1;
-        if (te < kInf) {
-          const float last = ceilf((te - t0) / h - 0.5f) - 1.0f;
-          j = last < float(k) ? k : (last < float(n - 1) ? int(last) : n - 1);
-        }
+        // Sample j's middle is t0 + (j + ½)·h: the last before the exit is about ⌊x⌋.
+        const float x = (macro_exit(g0, gd, inv_gd, ax, e) - t0) * inv_h - 0.5f;
+        int j = x < float(k) ? k : (x < float(n - 1) ? int(x) : n - 1);
         for (int tries = 0; j > k; --j, ++tries) {
           TrilinearAxis q[3];
           locate(j, q);
@@ -374,16 +417,10 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
     const Rgba m = transfer_linear(v.tf, value);
     if constexpr ((E & (kShading | kSpecular | kBoundary)) != 0) {
       if (m.a > 0.0f) {
-        Float3 grad;
-        for (int a = 0; a < 3; ++a) {
-          const float d = 0.5f * bf.cell[a];
-          TrilinearAxis q[3] = {ax[0], ax[1], ax[2]};
-          q[a] = trilinear_axis(p[a] + d, bf.origin[a], bf.cell[a], s, stride[a]);
-          const float above = trilinear_at(v, base, q[0], q[1], q[2]);
-          q[a] = trilinear_axis(p[a] - d, bf.origin[a], bf.cell[a], s, stride[a]);
-          const float below = trilinear_at(v, base, q[0], q[1], q[2]);
-          grad[a] = (above - below) / bf.cell[a];
-        }
+        const Float3 grad{
+            central_difference(v, base, g0[0] + gd[0] * t, s, stride[0], ax[1], ax[2]) / bf.cell.x,
+            central_difference(v, base, g0[1] + gd[1] * t, s, stride[1], ax[0], ax[2]) / bf.cell.y,
+            central_difference(v, base, g0[2] + gd[2] * t, s, stride[2], ax[0], ax[1]) / bf.cell.z};
         const float gl = length(grad);
         if (gl > 0.0f) {
           const Float3 normal = grad * (1.0f / gl);

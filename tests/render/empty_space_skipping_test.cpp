@@ -47,7 +47,8 @@ TEST(GridRanges, EachMacroCellHoldsTheCellsItsLookupsRead) {
 }
 
 // One grid brick of S = 13 (the last macro cell is partial) with a dim noise floor, two bright
-// blobs and single bright cells; the transfer function hides the floor, so most macro cells are
+// blobs and single bright cells; the transfer function hides the floor and 0 but not 1 (a
+// constant macro cell of zeros is transparent, one reaching 1 is not), so most macro cells are
 // skipped.
 struct Scene {
   static constexpr std::array<std::array<float, 3>, 2> kBlobs{{{3, 4, 9}, {10, 10, 2}}};
@@ -65,7 +66,8 @@ struct Scene {
     for (int z = 0; z < s; ++z)
       for (int y = 0; y < s; ++y)
         for (int x = 0; x < s; ++x) {
-          float v = float(rng() % 40u);
+          // The floor (2..39) in the lower half, exact zeros above: both kinds of macro cell.
+          float v = z < 6 ? float(2u + rng() % 38u) : 0.0f;
           for (const auto& c : kBlobs) {
             const float dx = float(x) - c[0], dy = float(y) - c[1], dz = float(z) - c[2];
             v += 220.0f * std::exp(-(dx * dx + dy * dy + dz * dz) / 8.0f);
@@ -80,8 +82,8 @@ struct Scene {
     grid_ranges(grid.data(), s, ranges.data());
     table.resize(256);
     for (int v = 0; v < 256; ++v)
-      table[v] =
-          v < 90 ? Rgba{0.3f, 0.3f, 0.3f, 0.0f} : Rgba{1.0f, 0.6f, 0.2f, 0.02f * float(v - 89)};
+      table[v] = v == 1 || v >= 90 ? Rgba{1.0f, 0.6f, 0.2f, 0.02f * float(v > 89 ? v - 89 : 3)}
+                                   : Rgba{0.3f, 0.3f, 0.3f, 0.0f};
     visible_below.assign(257, 0);
     all_visible.assign(257, 0);
     for (int v = 0; v < 256; ++v) {
