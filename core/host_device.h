@@ -8,5 +8,8 @@
 #define SVX_INLINE __host__ __device__ __forceinline__
 #else
 #define SVX_HOST_DEVICE
-#define SVX_INLINE inline
+// Forced on the host as under nvcc: the per-ray functions are small and called per cell or per
+// sample, and GCC's size heuristics stopped inlining them into the march once it grew (perf:
+// decode_plane, composite and normalize as calls, a quarter of a split frame).
+#define SVX_INLINE inline __attribute__((always_inline))
 #endif

@@ -1,8 +1,9 @@
 #pragma once
-// The brick pool of a render backend: `slots` bricks of `cells` cells, slot-major, in whatever
+// The brick pool of a render backend: `slots` bricks of S³ cells, slot-major, in whatever
 // memory the buffer policy owns (NanoVDB's buffer-policy pattern). Split pools keep the on-disk
-// structure of arrays — plane codes, F, B — grid pools one value per cell. One class for both
-// backends; only the buffer differs:
+// structure of arrays — plane codes, F, B — grid pools one value per cell; both keep each
+// brick's macro-cell value ranges (render/macro_ranges.h) for empty-space skipping. One class for
+// both backends; only the buffer differs:
 //
 //   render/host_buffer.h         HostBuffer<T>:   host memory (the CPU backend)
 //   render/cuda/device_buffer.cuh DeviceBuffer<T>: device memory (the CUDA backend)
@@ -15,7 +16,7 @@
 #include <vector>
 
 #include "render/frame_view.h"
-#include "render/grid_ranges.h"
+#include "render/macro_ranges.h"
 
 namespace svx::render {
 
@@ -32,35 +33,41 @@ class BrickPool {
     front_.resize(split ? n : 0, "brick pool (front values)");
     back_.resize(split ? n : 0, "brick pool (back values)");
     grid_.resize(split ? 0 : n, "brick pool (grid values)");
-    grid_ranges_.resize(split ? 0 : std::size_t(slots) * ranges_ * 2, "brick pool (grid ranges)");
-    scratch_.resize(split ? 0 : std::size_t(ranges_) * 2);
+    macro_ranges_.resize(std::size_t(slots) * ranges_ * 2, "brick pool (macro-cell ranges)");
+    scratch_.resize(std::size_t(ranges_) * 2);
   }
+  // Both uploads also compute the brick's macro-cell ranges on the host and upload them beside it.
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                     const uint16_t* back) {
     const std::size_t o = std::size_t(slot) * cells_;
     codes_.upload(codes, cells_, o, "brick upload (plane codes)");
     front_.upload(front, cells_, o, "brick upload (front values)");
     back_.upload(back, cells_, o, "brick upload (back values)");
+    split_ranges(front, back, brick_size_, scratch_.data());
+    upload_ranges(slot);
   }
-  // Also computes the brick's macro-cell ranges on the host and uploads them beside it.
   void upload_grid(uint32_t slot, const uint16_t* values) {
     grid_.upload(values, cells_, std::size_t(slot) * cells_, "brick upload (grid values)");
     grid_ranges(values, brick_size_, scratch_.data());
-    grid_ranges_.upload(scratch_.data(), scratch_.size(), std::size_t(slot) * scratch_.size(),
-                        "brick upload (grid ranges)");
+    upload_ranges(slot);
   }
   BrickPoolView view() const {
-    return {codes_.data(),       front_.data(), back_.data(), grid_.data(),
-            grid_ranges_.data(), cells_,        ranges_,      range_edge_};
+    return {codes_.data(),        front_.data(), back_.data(), grid_.data(),
+            macro_ranges_.data(), cells_,        ranges_,      range_edge_};
   }
 
  private:
+  void upload_ranges(uint32_t slot) {
+    macro_ranges_.upload(scratch_.data(), scratch_.size(), std::size_t(slot) * scratch_.size(),
+                         "brick upload (macro-cell ranges)");
+  }
+
   int brick_size_ = 0;
   uint64_t cells_ = 0;
   uint64_t ranges_ = 0;  // macro cells a slot
   uint32_t range_edge_ = 0;
   Buffer<uint32_t> codes_;
-  Buffer<uint16_t> front_, back_, grid_, grid_ranges_;
+  Buffer<uint16_t> front_, back_, grid_, macro_ranges_;
   std::vector<uint16_t> scratch_;  // one brick's ranges, on the host
 };
 

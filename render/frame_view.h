@@ -38,14 +38,14 @@ struct VolumeGeometry {
 
 // The brick pool: `slots` bricks of S³ cells, slot-major. Split bricks keep the on-disk
 // structure of arrays (plane code u32, F u16, B u16: 8 bytes a cell, planes decoded per visit);
-// grid bricks one u16 a cell, and the (min, max) of each 4³ macro cell (render/grid_ranges.h:
-// range_edge³ pairs a slot) for the trilinear march's empty-space skipping.
+// grid bricks one u16 a cell. Both keep the (min, max) of each 4³ macro cell
+// (render/macro_ranges.h: range_edge³ pairs a slot) for empty-space skipping.
 struct BrickPoolView {
   const uint32_t* plane_codes = nullptr;
   const uint16_t* front = nullptr;
   const uint16_t* back = nullptr;
   const uint16_t* grid = nullptr;
-  const uint16_t* grid_ranges = nullptr;
+  const uint16_t* macro_ranges = nullptr;
   uint64_t cells_per_slot = 0;
   uint64_t ranges_per_slot = 0;  // range_edge³
   uint32_t range_edge = 0;       // macro cells per brick edge, ⌈S / 4⌉
@@ -70,7 +70,8 @@ struct RenderParams {
 
 // Per-ray counters, written per pixel when the pointer is set.
 struct RayCounters {
-  uint32_t dda_steps = 0;  // cells (split/nearest) or samples (trilinear) visited
+  uint32_t dda_steps = 0;  // cells (split/nearest) or samples (trilinear) read: those in
+                           // transparent macro cells are stepped over, not counted
   uint32_t leaves = 0;     // cut leaves entered
 };
 

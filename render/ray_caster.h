@@ -36,7 +36,7 @@
 #include "core/host_device.h"
 #include "core/plane_codec.h"
 #include "render/frame_view.h"
-#include "render/grid_ranges.h"
+#include "render/macro_ranges.h"
 #include "render/vec_math.h"
 
 namespace svx::render {
@@ -131,13 +131,16 @@ SVX_INLINE void composite(Rgba& acc, const RenderParams& p, const Ray& ray, Rgba
 // The world box of a brick's cells and the size of one cell, for the node (depth, x, y, z).
 struct BrickFrame {
   Float3 origin;
-  Float3 cell;  // world size of one cell per axis
+  Float3 cell;      // world size of one cell per axis
+  Float3 inv_cell;  // its reciprocal: per-cell and per-sample code multiplies
 };
 SVX_INLINE BrickFrame brick_frame(const VolumeGeometry& g, uint32_t depth, uint32_t x, uint32_t y,
                                   uint32_t z) {
   const Float3 cell = g.spacing * g.cell_voxels(depth);
   const float s = float(g.brick_size);
-  return {{float(x) * s * cell.x, float(y) * s * cell.y, float(z) * s * cell.z}, cell};
+  return {{float(x) * s * cell.x, float(y) * s * cell.y, float(z) * s * cell.z},
+          cell,
+          {1.0f / cell.x, 1.0f / cell.y, 1.0f / cell.z}};
 }
 
 // One split cell over [t_in, t_out].
@@ -160,11 +163,11 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
                       bf.origin.z + (float(cell[2]) + 0.5f) * bf.cell.z};
   const Float3 pin = ray.origin + ray.dir * t_in - centre;
   const Float3 pout = ray.origin + ray.dir * t_out - centre;
-  const float f_in =
-      pl.nx * pin.x / bf.cell.x + pl.ny * pin.y / bf.cell.y + pl.nz * pin.z / bf.cell.z + pl.d;
-  const float f_out =
-      pl.nx * pout.x / bf.cell.x + pl.ny * pout.y / bf.cell.y + pl.nz * pout.z / bf.cell.z + pl.d;
-  const Float3 normal = normalize(Float3{pl.nx / bf.cell.x, pl.ny / bf.cell.y, pl.nz / bf.cell.z});
+  // The plane in world units about the centre: f(p) = nc · p + d, its normal nc / |nc|.
+  const Float3 nc{pl.nx * bf.inv_cell.x, pl.ny * bf.inv_cell.y, pl.nz * bf.inv_cell.z};
+  const float f_in = nc.x * pin.x + nc.y * pin.y + nc.z * pin.z + pl.d;
+  const float f_out = nc.x * pout.x + nc.y * pout.y + nc.z * pout.z + pl.d;
+  const Float3 normal = normalize(nc);
   const bool front_first = f_in > 0.0f;
   const bool front_last = f_out > 0.0f;
   if (front_first == front_last) {
@@ -178,7 +181,37 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
                &normal);
 }
 
+// Whether every sample in a macro cell (render/macro_ranges.h) is transparent, i.e. composite
+// would skip each. Exact lookups (transfer(): split and nearest cells) read the entries of the
+// range. Interpolated ones (trilinear): a constant macro cell's lookups are exactly its value
+// (x + (x − x)·f = x) and transfer_linear reads that one entry (its blend weight is 0);
+// otherwise the range is widened by one entry each side, so that float rounding of the
+// interpolation and transfer_linear's blend with the next entry stay inside it, and a blend of
+// two non-positive extinctions is non-positive. Either way stepping over the samples is exact.
+SVX_INLINE bool macro_transparent(const FrameView& v, uint64_t range_base, uint32_t macro,
+                                  bool interpolated) {
+  const uint32_t lo = v.pool.macro_ranges[2 * (range_base + macro)];
+  const uint32_t hi = v.pool.macro_ranges[2 * (range_base + macro) + 1];
+  const uint32_t top = v.tf.size - 1;  // both lookups clamp values to [0, top]
+  uint32_t a = lo < top ? lo : top, b = hi < top ? hi : top;
+  if (interpolated && lo != hi) {
+    a = a > 0 ? a - 1 : 0;
+    b = b < top ? b + 1 : top;
+  }
+  return v.tf.visible_below[b + 1] == v.tf.visible_below[a];
+}
+
 // 3D DDA over the cells of a brick inside [t0, t1] (split or nearest cells).
+//
+// Empty-space skipping: in a macro cell whose values the transfer function leaves transparent
+// (macro_transparent), the walk jumps to where it would leave the macro cell without visiting
+// its cells, which would composite nothing. The walk visits cell boundaries in the order of
+// (exit time, axis) — the exit times of each axis are monotone in the cell index and ties go
+// to the lower axis — so the macro cell is left along the axis A of the least (time, axis) of
+// the three macro-cell borders, at that border's exit time T_A, and every other axis has by
+// then crossed exactly its boundaries that come before (T_A, A). The jump sets that state
+// directly, with exit times from the same expression as the walk's, so the cells visited after
+// it, their entry and exit times and the image are those of the cell-by-cell walk.
 template <uint32_t E, bool kSplitCells>
 SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& ray, Float3 inv,
                             float t0, float t1, Rgba& acc, RayCounters& counters) {
@@ -196,21 +229,54 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     cell[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
     step[a] = ray.dir[a] > 0.0f ? 1 : (ray.dir[a] < 0.0f ? -1 : 0);
   }
+  // When the ray leaves cell c along axis a (recomputed from the index, no accumulated error).
+  auto exit_time = [&](int a, int c) {
+    return step[a] == 0
+               ? kInf
+               : (bf.origin[a] + float(c + (step[a] > 0 ? 1 : 0)) * bf.cell[a] - ray.origin[a]) *
+                     inv[a];
+  };
+  auto least = [](const float(&t)[3]) {
+    return t[0] <= t[1] ? (t[0] <= t[2] ? 0 : 2) : (t[1] <= t[2] ? 1 : 2);
+  };
   const uint64_t base = uint64_t(leaf.slot) * v.pool.cells_per_slot;
   const float cutoff = v.params.opacity_cutoff;
+  const uint32_t e = v.pool.range_edge;
+  const uint64_t range_base = uint64_t(leaf.slot) * v.pool.ranges_per_slot;
+  uint32_t visible_macro = ~0u;  // the macro cell last found to hold visible values
   float t_in = t0;
   for (;;) {
-    // Exit times recomputed from the cell index each step (no accumulated error).
-    float t_exit[3];
-    for (int a = 0; a < 3; ++a) {
-      t_exit[a] = step[a] == 0
-                      ? kInf
-                      : (bf.origin[a] + float(cell[a] + (step[a] > 0 ? 1 : 0)) * bf.cell[a] -
-                         ray.origin[a]) *
-                            inv[a];
+    constexpr int r = kRangeCells;
+    const int mc[3] = {cell[0] / r, cell[1] / r, cell[2] / r};  // cells are ≥ 0
+    const uint32_t m = (uint32_t(mc[2]) * e + uint32_t(mc[1])) * e + uint32_t(mc[0]);
+    if (m != visible_macro && !macro_transparent(v, range_base, m, false)) visible_macro = m;
+    if (m != visible_macro) {
+      // The macro cell's last cell along each axis in the ray's direction, and its exit.
+      int last[3];
+      float t_border[3];
+      for (int a = 0; a < 3; ++a) {
+        last[a] = step[a] > 0 ? ((mc[a] + 1) * r < s ? (mc[a] + 1) * r : s) - 1 : mc[a] * r;
+        t_border[a] = exit_time(a, last[a]);
+      }
+      const int axis = least(t_border);
+      for (int b = 0; b < 3; ++b) {
+        if (b == axis) continue;
+        while (cell[b] != last[b]) {
+          const float tb = exit_time(b, cell[b]);
+          if (!(tb < t_border[axis] || (tb == t_border[axis] && b < axis))) break;
+          cell[b] += step[b];
+        }
+      }
+      const float t_out = min_f(max_f(t_border[axis], t_in), t1);
+      if (t_out >= t1) return;
+      t_in = t_out;
+      cell[axis] = last[axis] + step[axis];
+      if (cell[axis] < 0 || cell[axis] >= s) return;
+      continue;
     }
-    const int axis = t_exit[0] <= t_exit[1] ? (t_exit[0] <= t_exit[2] ? 0 : 2)
-                                            : (t_exit[1] <= t_exit[2] ? 1 : 2);
+    float t_exit[3];
+    for (int a = 0; a < 3; ++a) t_exit[a] = exit_time(a, cell[a]);
+    const int axis = least(t_exit);
     const float t_out = min_f(max_f(t_exit[axis], t_in), t1);
     if (t_out > t_in) {
       const uint64_t index = base + uint64_t(cell[0]) +
@@ -236,7 +302,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
 struct TrilinearAxis {
   uint64_t o0, o1;
   float f;
-  int i0;  // its macro cell is i0 / kRangeCells (render/grid_ranges.h)
+  int i0;  // its macro cell is i0 / kRangeCells (render/macro_ranges.h)
 };
 
 // ⌊g⌋ for g > −2 (every lookup of a sample inside its brick, g ≥ −1 − ε): truncation of a
@@ -300,28 +366,10 @@ SVX_INLINE float central_difference(const FrameView& v, uint64_t base, float g, 
   return r0 + (r1 - r0) * w.f;
 }
 
-// The macro cell (render/grid_ranges.h) holding a lookup's lower cells, as its index in the slot.
+// The macro cell (render/macro_ranges.h) holding a lookup's lower cells, as its index in the slot.
 SVX_INLINE uint32_t macro_of(const TrilinearAxis (&ax)[3], uint32_t e) {
   constexpr uint32_t r = kRangeCells;  // i0 ≥ 0 (clamped): unsigned division, a shift
   return (uint32_t(ax[2].i0) / r * e + uint32_t(ax[1].i0) / r) * e + uint32_t(ax[0].i0) / r;
-}
-
-// Whether every trilinear value in a macro cell is transparent, i.e. composite would skip each
-// sample there. A constant macro cell's lookups are exactly its value (x + (x − x)·f = x) and
-// transfer_linear reads that one entry (its blend weight is 0). Otherwise the range is widened
-// by one entry each side, so that float rounding of the interpolation and transfer_linear's
-// blend with the next entry stay inside it; a blend of two non-positive extinctions is
-// non-positive, which composite skips. Either way stepping over the samples is exact.
-SVX_INLINE bool macro_transparent(const FrameView& v, uint64_t range_base, uint32_t macro) {
-  const uint32_t lo = v.pool.grid_ranges[2 * (range_base + macro)];
-  const uint32_t hi = v.pool.grid_ranges[2 * (range_base + macro) + 1];
-  const uint32_t top = v.tf.size - 1;  // transfer_linear clamps values to [0, top]
-  uint32_t a = lo < top ? lo : top, b = hi < top ? hi : top;
-  if (lo != hi) {
-    a = a > 0 ? a - 1 : 0;
-    b = b < top ? b + 1 : top;
-  }
-  return v.tf.visible_below[b + 1] == v.tf.visible_below[a];
 }
 
 // The ray parameter where the grid coordinates g0 + gd·t leave the box of lookups whose lower
@@ -360,8 +408,8 @@ SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const fl
 // (macro_transparent), every sample in it is. The lower cells' indices are monotone along the
 // ray, so when sample j lies in that macro cell so does every sample between; the last such j
 // is estimated from the macro cell's exit and checked (stepping back at most twice, then
-// giving up on the jump). The
-// skipped samples count as steps, so images and counters equal a sample-by-sample walk.
+// giving up on the jump). The image equals a sample-by-sample walk's; the counters count the
+// samples read.
 template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {
@@ -371,8 +419,8 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
   const uint64_t stride[3] = {1, uint64_t(s), uint64_t(s) * uint64_t(s)};
   float g0[3], gd[3], inv_gd[3];
   for (int a = 0; a < 3; ++a) {
-    g0[a] = (ray.origin[a] - bf.origin[a]) / bf.cell[a] - 0.5f;
-    gd[a] = ray.dir[a] / bf.cell[a];
+    g0[a] = (ray.origin[a] - bf.origin[a]) * bf.inv_cell[a] - 0.5f;
+    gd[a] = ray.dir[a] * bf.inv_cell[a];
     inv_gd[a] = gd[a] != 0.0f ? 1.0f / gd[a] : 0.0f;  // macro_exit skips axes with gd = 0
   }
   const float h0 = max_f(v.params.step_cells, 1e-3f) * min3(bf.cell.x, bf.cell.y, bf.cell.z);
@@ -393,7 +441,7 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
     const float t = locate(k, ax);
     const uint32_t macro = macro_of(ax, e);
     if (macro != visible_macro) {
-      if (macro_transparent(v, range_base, macro)) {
+      if (macro_transparent(v, range_base, macro, true)) {
         // Sample j's middle is t0 + (j + ½)·h: the last before the exit is about ⌊x⌋.
         const float x = (macro_exit(g0, gd, inv_gd, ax, e) - t0) * inv_h - 0.5f;
         int j = x < float(k) ? k : (x < float(n - 1) ? int(x) : n - 1);
@@ -406,7 +454,6 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
             break;
           }
         }
-        counters.dda_steps += uint32_t(j - k + 1);
         k = j;
         continue;
       }
@@ -418,9 +465,12 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
     if constexpr ((E & (kShading | kSpecular | kBoundary)) != 0) {
       if (m.a > 0.0f) {
         const Float3 grad{
-            central_difference(v, base, g0[0] + gd[0] * t, s, stride[0], ax[1], ax[2]) / bf.cell.x,
-            central_difference(v, base, g0[1] + gd[1] * t, s, stride[1], ax[0], ax[2]) / bf.cell.y,
-            central_difference(v, base, g0[2] + gd[2] * t, s, stride[2], ax[0], ax[1]) / bf.cell.z};
+            central_difference(v, base, g0[0] + gd[0] * t, s, stride[0], ax[1], ax[2]) *
+                bf.inv_cell.x,
+            central_difference(v, base, g0[1] + gd[1] * t, s, stride[1], ax[0], ax[2]) *
+                bf.inv_cell.y,
+            central_difference(v, base, g0[2] + gd[2] * t, s, stride[2], ax[0], ax[1]) *
+                bf.inv_cell.z};
         const float gl = length(grad);
         if (gl > 0.0f) {
           const Float3 normal = grad * (1.0f / gl);

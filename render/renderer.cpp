@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "render/grid_ranges.h"
+#include "render/macro_ranges.h"
 #include "render/render_names.h"
 
 namespace svx::render {
@@ -19,13 +19,12 @@ double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Pool bytes per brick: split cells keep u32 code + u16 F + u16 B, grid cells one u16 and each
-// 4³ macro cell a (min, max) pair of u16 (render/grid_ranges.h).
+// Pool bytes per brick: split cells keep u32 code + u16 F + u16 B, grid cells one u16; each 4³
+// macro cell a (min, max) pair of u16 (render/macro_ranges.h).
 uint64_t pool_bytes_per_brick(const DatabaseHeader& h) {
   const uint64_t cells = uint64_t(h.brick_size) * h.brick_size * h.brick_size;
-  if (h.reconstruction == Reconstruction::kSplit) return cells * 8u;
   const uint64_t e = uint64_t(range_edge(int(h.brick_size)));
-  return cells * 2u + e * e * e * 4u;
+  return cells * (h.reconstruction == Reconstruction::kSplit ? 8u : 2u) + e * e * e * 4u;
 }
 
 std::unique_ptr<DatabaseReader> open_reader(const std::filesystem::path& p) {

@@ -1,19 +1,22 @@
-// Empty-space skipping in the trilinear march (render/grid_ranges.h, render/ray_caster.h): the
-// macro-cell ranges hold every value a lookup can read, and skipping transparent macro cells
-// changes no bit of any pixel and no counter. The reference walk is the same code with a
-// visible-entry count that never reports a transparent range (every entry counted visible), so
-// nothing is skipped.
+// Empty-space skipping (render/macro_ranges.h, render/ray_caster.h): the macro-cell ranges hold
+// every value a lookup can read, and skipping transparent macro cells changes no bit of any
+// pixel, in the trilinear march and in the cell walk of split and nearest bricks. The reference
+// walk is the same code with a visible-entry count that never reports a transparent range
+// (every entry counted visible), so nothing is skipped.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <utility>
 #include <vector>
 
-#include "render/grid_ranges.h"
+#include "core/plane_codec.h"
+#include "render/macro_ranges.h"
 #include "render/ray_caster.h"
 
 namespace svx::render {
@@ -56,6 +59,9 @@ struct Scene {
       {{4, 6, 6}, {6, 4, 6}, {6, 6, 4}, {8, 2, 10}, {12, 12, 12}, {0, 12, 5}}};
   int s = 13;
   std::vector<uint16_t> grid, ranges;
+  // The split brick: F the grid's value, B its +x neighbour's, split by one tilted plane.
+  std::vector<uint16_t> back, split_ranges_;
+  std::vector<uint32_t> codes;
   std::vector<Rgba> table;
   std::vector<uint32_t> visible_below, all_visible;
   CutNode leaf;
@@ -66,11 +72,11 @@ struct Scene {
     for (int z = 0; z < s; ++z)
       for (int y = 0; y < s; ++y)
         for (int x = 0; x < s; ++x) {
-          // The floor (2..39) in the lower half, exact zeros above: both kinds of macro cell.
-          float v = z < 6 ? float(2u + rng() % 38u) : 0.0f;
+          // The floor (3..39) in the lower half, exact zeros above: both kinds of macro cell.
+          float v = z < 6 ? float(3u + rng() % 37u) : 0.0f;
           for (const auto& c : kBlobs) {
             const float dx = float(x) - c[0], dy = float(y) - c[1], dz = float(z) - c[2];
-            v += 220.0f * std::exp(-(dx * dx + dy * dy + dz * dz) / 8.0f);
+            v += 220.0f * std::exp(-(dx * dx + dy * dy + dz * dz) / 3.0f);
           }
           grid[(std::size_t(z) * s + y) * s + x] = uint16_t(std::min(v, 255.0f));
         }
@@ -78,8 +84,15 @@ struct Scene {
     // at the brick's last cells: a range one cell short along any axis misses them.
     for (const auto& c : kSparks)
       grid[(std::size_t(c[2]) * s + std::size_t(c[1])) * s + std::size_t(c[0])] = 250;
-    ranges.resize(std::size_t(2) * range_edge(s) * range_edge(s) * range_edge(s));
+    const std::size_t e3 = std::size_t(range_edge(s)) * range_edge(s) * range_edge(s);
+    ranges.resize(2 * e3);
     grid_ranges(grid.data(), s, ranges.data());
+    back.resize(grid.size());
+    for (std::size_t i = 0; i < grid.size(); ++i)
+      back[i] = grid[i % std::size_t(s) + 1 < std::size_t(s) ? i + 1 : i];
+    codes.assign(grid.size(), encode_plane(Plane{0.48f, -0.6f, 0.64f, 0.1f}));
+    split_ranges_.resize(2 * e3);
+    split_ranges(grid.data(), back.data(), s, split_ranges_.data());
     table.resize(256);
     for (int v = 0; v < 256; ++v)
       table[v] = v == 1 || v >= 90 ? Rgba{1.0f, 0.6f, 0.2f, 0.02f * float(v > 89 ? v - 89 : 3)}
@@ -93,7 +106,7 @@ struct Scene {
     leaf.kind = kBrick;
   }
 
-  FrameView view(const CameraView& cam, bool skipping) const {
+  FrameView view(const CameraView& cam, Mode mode, bool skipping) const {
     FrameView v;
     v.camera = cam;
     v.geometry.spacing = {1.0f, 1.0f, 1.0f};
@@ -101,12 +114,19 @@ struct Scene {
     v.geometry.brick_size = s;
     v.geometry.depth_count = 1;
     v.geometry.block_width = 1;
-    v.params.mode = Mode::kTrilinear;
+    v.params.mode = mode;
     v.params.step_cells = 0.37f;
     v.nodes = &leaf;
     v.node_count = 1;
-    v.pool.grid = grid.data();
-    v.pool.grid_ranges = ranges.data();
+    if (mode == Mode::kSplit) {
+      v.pool.plane_codes = codes.data();
+      v.pool.front = grid.data();
+      v.pool.back = back.data();
+      v.pool.macro_ranges = split_ranges_.data();
+    } else {
+      v.pool.grid = grid.data();
+      v.pool.macro_ranges = ranges.data();
+    }
     v.pool.cells_per_slot = grid.size();
     v.pool.ranges_per_slot = ranges.size() / 2;
     v.pool.range_edge = uint32_t(range_edge(s));
@@ -115,25 +135,33 @@ struct Scene {
   }
 };
 
+// Renders the view with and without skipping; returns the samples or cells read by each.
 template <uint32_t E>
-void expect_identical(const Scene& scene, const CameraView& cam) {
-  const FrameView skip = scene.view(cam, true), walk = scene.view(cam, false);
+std::pair<uint64_t, uint64_t> expect_identical(const Scene& scene, const CameraView& cam,
+                                               Mode mode) {
+  const FrameView skip = scene.view(cam, mode, true), walk = scene.view(cam, mode, false);
   int lit = 0;
+  uint64_t read_skip = 0, read_walk = 0;
   for (int py = 0; py < cam.height; ++py)
     for (int px = 0; px < cam.width; ++px) {
       RayCounters cs, cw;
       const Rgba a = trace_ray<E>(skip, skip.camera.ray(px, py), cs);
       const Rgba b = trace_ray<E>(walk, walk.camera.ray(px, py), cw);
-      ASSERT_EQ(std::memcmp(&a, &b, sizeof(Rgba)), 0) << "pixel " << px << "," << py;
-      ASSERT_EQ(cs.dda_steps, cw.dda_steps) << "pixel " << px << "," << py;
-      ASSERT_EQ(cs.leaves, cw.leaves);
+      EXPECT_EQ(std::memcmp(&a, &b, sizeof(Rgba)), 0)
+          << "mode " << int(mode) << " pixel " << px << "," << py;
+      if (std::memcmp(&a, &b, sizeof(Rgba)) != 0) return {0, 0};
+      EXPECT_LE(cs.dda_steps, cw.dda_steps);
+      EXPECT_EQ(cs.leaves, cw.leaves);
+      read_skip += cs.dda_steps;
+      read_walk += cw.dda_steps;
       lit += a.a > 0.0f ? 1 : 0;
     }
   // The scene is not empty from this view (the comparison would be vacuous).
   EXPECT_GT(lit, 25) << "eye " << cam.eye.x << "," << cam.eye.y << "," << cam.eye.z;
+  return {read_skip, read_walk};
 }
 
-TEST(EmptySpaceSkipping, ChangesNoBitOfAnyPixelOrCounter) {
+TEST(EmptySpaceSkipping, ChangesNoBitOfAnyPixelInEveryMode) {
   const Scene scene;
   const float c = 6.5f;
   const CameraView views[] = {
@@ -143,11 +171,51 @@ TEST(EmptySpaceSkipping, ChangesNoBitOfAnyPixelOrCounter) {
       make_camera({4, 4, 4}, {12, 9, 11}, {0, 0, 1}, 70, 40, 40),        // inside the brick
       make_camera({c, -30, 4.5f}, {c, c, 4.5f}, {0, 0, 1}, 20, 32, 32),  // on a macro face
   };
-  for (const CameraView& cam : views) {
-    expect_identical<0>(scene, cam);
-    expect_identical<kShading | kSpecular>(scene, cam);
-    expect_identical<kShading | kFog | kBoundary>(scene, cam);
+  for (Mode mode : {Mode::kTrilinear, Mode::kNearest, Mode::kSplit}) {
+    uint64_t read_skip = 0, read_walk = 0;
+    for (const CameraView& cam : views) {
+      for (auto [a, b] : {expect_identical<0>(scene, cam, mode),
+                          expect_identical<kShading | kSpecular>(scene, cam, mode),
+                          expect_identical<kShading | kFog | kBoundary>(scene, cam, mode)}) {
+        read_skip += a;
+        read_walk += b;
+      }
+    }
+    // Skipping happened: well under the walk's reads (most of the brick is transparent).
+    EXPECT_LT(double(read_skip), 0.8 * double(read_walk)) << "mode " << int(mode);
+    std::printf("[measured] mode %d: %llu of %llu reads with skipping\n", int(mode),
+                (unsigned long long)read_skip, (unsigned long long)read_walk);
   }
+}
+
+// Rays along the diagonals of the macro-cell grid cross two or three macro-cell borders at the
+// same exit time (the cell walk's ties: the lower axis first): exact ties, since the borders'
+// distances are small integers plus one half and the direction's components are equal.
+TEST(EmptySpaceSkipping, RaysCrossingMacroBordersTogetherAreUnchanged) {
+  const Scene scene;
+  const CameraView cam = make_camera({-20, -14, 25}, {6.5f, 6.5f, 6.5f}, {0, 0, 1}, 40, 8, 8);
+  int checked = 0;
+  for (Mode mode : {Mode::kTrilinear, Mode::kNearest, Mode::kSplit}) {
+    const FrameView skip = scene.view(cam, mode, true), walk = scene.view(cam, mode, false);
+    for (float sx : {1.0f, -1.0f})
+      for (float sy : {1.0f, -1.0f})
+        for (float sz : {0.0f, 1.0f, -1.0f})
+          for (float o = -5.5f; o <= 5.5f; o += 1.0f) {
+            const float n = 1.0f / std::sqrt(sx * sx + sy * sy + sz * sz);
+            const Float3 dir{sx * n, sy * n, sz * n};
+            // Start outside, on the line through (6.5 + o, 6.5, 6.5 ∓ o): the borders x = 4i,
+            // y = 4j (and z = 4k) are met at equal t for many (i, j, k).
+            const Float3 through{6.5f + o, 6.5f, sz == 0.0f ? 4.0f + 0.5f * o : 6.5f - o};
+            const Ray ray{through - dir * 30.0f, dir};
+            RayCounters cs, cw;
+            const Rgba a = trace_ray<kShading>(skip, ray, cs);
+            const Rgba b = trace_ray<kShading>(walk, ray, cw);
+            EXPECT_EQ(std::memcmp(&a, &b, sizeof(Rgba)), 0)
+                << "mode " << int(mode) << " dir " << sx << "," << sy << "," << sz << " o " << o;
+            checked += a.a > 0.0f ? 1 : 0;
+          }
+  }
+  EXPECT_GT(checked, 20);  // rays that met visible values
 }
 
 }  // namespace

@@ -71,7 +71,8 @@ TEST_F(Streaming, CacheSmallerThanDatabase) {
   Renderer all(*db_, big);
   all.set_transfer_function(tf);
   RendererOptions small;
-  small.cache_bytes = 12 * 8 * 8 * 8 * 8;  // 12 bricks of 8³ split voxels (8 bytes each)
+  // 12 bricks of 8³ split voxels (8 bytes each) and their 2³ macro-cell ranges (4 bytes each).
+  small.cache_bytes = 12 * (8 * 8 * 8 * 8 + 2 * 2 * 2 * 4);
   Renderer few(*db_, small);
   few.set_transfer_function(tf);
   const DatabaseStats stats = few.database().scan();
