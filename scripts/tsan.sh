@@ -23,9 +23,15 @@ if [ ! -f "$tbb_prefix/lib/cmake/TBB/TBBConfig.cmake" ]; then
     mkdir -p "$fetch"
     if ! (cd "$fetch" && apt-get source --download-only "onetbb=$version" > fetch.log 2>&1); then
       [ "$(id -u)" -eq 0 ] || { echo "tsan: need root to add a deb-src entry, or SVX_TBB_SOURCE" >&2; exit 2; }
-      # Debian 12's deb822 sources: the same mirror and suites, for source packages.
-      sed -n '/^Types: deb$/,/^$/p' /etc/apt/sources.list.d/debian.sources |
-        sed 's/^Types: deb$/Types: deb-src/' > /etc/apt/sources.list.d/svx-deb-src.sources
+      # The same mirrors and suites, for source packages: from Debian 12's deb822 sources,
+      # or from one-line entries in sources.list.
+      if [ -f /etc/apt/sources.list.d/debian.sources ]; then
+        sed -n '/^Types: deb$/,/^$/p' /etc/apt/sources.list.d/debian.sources |
+          sed 's/^Types: deb$/Types: deb-src/' > /etc/apt/sources.list.d/svx-deb-src.sources
+      else
+        grep -h '^deb ' /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null |
+          sed 's/^deb /deb-src /' > /etc/apt/sources.list.d/svx-deb-src.list
+      fi
       apt-get update -q > "$fetch/update.log" 2>&1
       (cd "$fetch" && apt-get source --download-only "onetbb=$version" > fetch.log 2>&1)
     fi
