@@ -15,13 +15,28 @@
 namespace svx::render {
 namespace {
 
-// The whole frame loop is instantiated per effect set, so the per-ray call inlines into it.
+// One ray, compiled twice with GCC on x86-64: for x86-64-v3 (AVX2, FMA, BMI2: every x86 server
+// of the last decade) and for the baseline, picked once at load time (an ifunc). The per-ray
+// code is scalar, but v3's single-instruction rounding, wider register file and better
+// scheduling made bonsai's trilinear frames 10–15 % faster (docs/RENDERING.md). No contraction
+// into FMA either way (ISO C++ mode), so both clones compute the same floats.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SVX_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define SVX_CPU_CLONES
+#endif
+template <uint32_t E>
+SVX_CPU_CLONES void trace_item(const FrameView& view, uint64_t i) {
+  render_item<E>(view, i);
+}
+
+// The whole frame loop is instantiated per effect set.
 template <uint32_t E>
 struct CpuFrame {
   static void run(const FrameView& view, KernelTimer& timer) {
     parallel_for(
         "trace_rays", work_items(view.camera.width, view.camera.height),
-        [&view](uint64_t i) { render_item<E>(view, i); }, &timer);
+        [&view](uint64_t i) { trace_item<E>(view, i); }, &timer);
   }
 };
 
