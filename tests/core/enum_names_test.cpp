@@ -9,18 +9,12 @@
 #include "core/error.h"
 #include "core/split_names.h"
 #include "core/voxel_type.h"
+#include "tests/support/error_of.h"
 
 namespace svx {
 namespace {
 
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using svx::testing::error_of;
 
 TEST(CoreEnumNames, EveryNameRoundTrips) {
   for (TwoMeansSolver v : {TwoMeansSolver::kLloyd, TwoMeansSolver::kExact})

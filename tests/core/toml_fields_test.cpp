@@ -5,19 +5,12 @@
 #include <string>
 
 #include "core/error.h"
+#include "tests/support/error_of.h"
 
 namespace svx {
 namespace {
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using svx::testing::error_of;
 
 TEST(TomlFields, SyntaxErrorsNameLineAndColumn) {
   const TomlFields f{"job.toml"};

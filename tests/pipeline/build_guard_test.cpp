@@ -20,24 +20,18 @@
 #include "pipeline/unit_file.h"
 #include "pipeline/work_directory.h"
 #include "test_volume.h"
+#include "tests/support/error_of.h"
 
 namespace svx {
 namespace {
+
+using svx::testing::error_of;
 
 namespace fs = std::filesystem;
 using svx::testing::fresh_temp_dir;
 
 void touch(const fs::path& p, const std::string& text = "x") {
   std::ofstream(p) << text;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return {};
 }
 
 TEST(BuildLock, OneHolderAtATimeAndTheHolderIsNamed) {
@@ -49,7 +43,7 @@ TEST(BuildLock, OneHolderAtATimeAndTheHolderIsNamed) {
     // A second build (here a child process: flock is per open file) is refused at once.
     const pid_t child = ::fork();
     if (child == 0) {
-      const std::string e = error_of([&] { BuildLock second(lock_path); });
+      const std::string e = error_of<Error>([&] { BuildLock second(lock_path); });
       const bool ok = e.find("another build is writing") != std::string::npos &&
                       e.find("pid " + std::to_string(::getppid())) != std::string::npos;
       ::_exit(ok ? 0 : 1);
@@ -84,32 +78,32 @@ TEST(OutputGuard, RefusesAnOutputThatIsOrAliasesAnInput) {
   const fs::path input = dir / "x.nii";
   touch(input);
   const std::vector<std::string> inputs{input.string()};
-  EXPECT_NE(error_of([&] { check_output_path(input, inputs); }).find("is the input file"),
+  EXPECT_NE(error_of<Error>([&] { check_output_path(input, inputs); }).find("is the input file"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { check_output_path(dir / "." / "x.nii", inputs); }).find("input"),
+  EXPECT_NE(error_of<Error>([&] { check_output_path(dir / "." / "x.nii", inputs); }).find("input"),
             std::string::npos);
   fs::create_hard_link(input, dir / "hard.svxdb");
-  EXPECT_NE(error_of([&] { check_output_path(dir / "hard.svxdb", inputs); }).find("input"),
+  EXPECT_NE(error_of<Error>([&] { check_output_path(dir / "hard.svxdb", inputs); }).find("input"),
             std::string::npos);
   fs::create_symlink(input, dir / "soft.svxdb");
-  EXPECT_NE(error_of([&] { check_output_path(dir / "soft.svxdb", inputs); }).find("input"),
+  EXPECT_NE(error_of<Error>([&] { check_output_path(dir / "soft.svxdb", inputs); }).find("input"),
             std::string::npos);
   // The lock or the partial database would be the input.
   touch(dir / "y.svxdb.partial");
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(error_of<Error>([&] {
               check_output_path(dir / "y.svxdb", {(dir / "y.svxdb.partial").string()});
             }).find("y.svxdb.partial"),
             std::string::npos);
   // An input inside the work directory, which --restart and the final cleanup remove.
   fs::create_directories(dir / "z.svxdb.work");
   touch(dir / "z.svxdb.work" / "in.raw");
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(error_of<Error>([&] {
               check_output_path(dir / "z.svxdb", {(dir / "z.svxdb.work/in.raw").string()});
             }).find("inside the work directory"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { check_output_path(dir, inputs); }).find("is a directory"),
+  EXPECT_NE(error_of<Error>([&] { check_output_path(dir, inputs); }).find("is a directory"),
             std::string::npos);
-  EXPECT_EQ(error_of([&] { check_output_path(dir / "fine.svxdb", inputs); }), "");
+  EXPECT_EQ(error_of<Error>([&] { check_output_path(dir / "fine.svxdb", inputs); }), "");
 }
 
 // Flips one byte of `unit`'s record payload in its segment.
@@ -146,7 +140,7 @@ TEST(WorkDirectoryRecovery, DamagedUnitsAreNotTakenAndOrphansDiscarded) {
 
   // A different build: refused without --restart/--overwrite; --overwrite discards it.
   const nlohmann::json other = {{"input", "b"}};
-  EXPECT_NE(error_of([&] { work.prepare(other, false); }).find("different build"),
+  EXPECT_NE(error_of<Error>([&] { work.prepare(other, false); }).find("different build"),
             std::string::npos);
   EXPECT_EQ(work.prepare(other, false, /*discard_other_build=*/true), 0u);
   EXPECT_FALSE(work.has_unit(units[1]));
@@ -180,7 +174,7 @@ TEST(WorkDirectoryRecovery, AnotherLayoutIsRefusedNeverRead) {
     const std::string text = old.dump(2) + "\n";
     write_file_atomically(work.root() / "plan.json",
                           std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
-    const std::string what = error_of([&] { work.prepare(fp, false); });
+    const std::string what = error_of<Error>([&] { work.prepare(fp, false); });
     EXPECT_NE(what.find(work.root().string()), std::string::npos) << what;
     EXPECT_NE(what.find(fmt::format("layout version {}", version)), std::string::npos) << what;
     EXPECT_NE(what.find(fmt::format("reads version {} only", kWorkLayoutVersion)),

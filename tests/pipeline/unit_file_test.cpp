@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "pipeline/work_directory.h"
 #include "test_volume.h"
+#include "tests/support/error_of.h"
 
 namespace svx {
 namespace {
@@ -55,12 +56,7 @@ void expect_same(const UnitFile& a, const UnitFile& b) {
 
 // The FormatError that parsing `bytes` as `path` raises (empty when none).
 std::string parse_error(const std::vector<uint8_t>& bytes, const std::string& path) {
-  try {
-    parse_unit(bytes, path);
-  } catch (const FormatError& e) {
-    return e.what();
-  }
-  return {};
+  return svx::testing::error_of<FormatError>([&] { parse_unit(bytes, path); });
 }
 
 TEST(UnitFile, RoundTripsEveryField) {

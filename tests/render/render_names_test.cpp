@@ -10,22 +10,16 @@
 #include "core/error.h"
 #include "core/voxel_type.h"
 #include "db/database_header.h"
+#include "tests/support/error_of.h"
 
 namespace {
+
+using svx::testing::error_of;
 
 using svx::InputError;
 using svx::Reconstruction;
 using svx::ValueKind;
 using svx::render::Mode;
-
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(EnumNames, ValueKind) {
   EXPECT_EQ(svx::parse_value_kind("label", "--kind"), ValueKind::kLabel);

@@ -16,21 +16,15 @@
 #include "render/render_flags.h"
 #include "render/settings_file.h"
 #include "render/transfer_resolve.h"
+#include "tests/support/error_of.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
+using svx::testing::error_of;
+
 namespace fs = std::filesystem;
 using namespace svx::render;
-
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const svx::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // The flags as CLI11 parses them for `program args…`.
 RenderSettings settings_from(const std::vector<std::string>& args,

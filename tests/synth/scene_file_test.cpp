@@ -10,18 +10,14 @@
 
 #include "core/error.h"
 #include "synth/presets.h"
+#include "tests/support/error_of.h"
 
 namespace svx::synth {
 namespace {
 
 // The message of the InputError that parsing `text` throws ("" if none).
 std::string parse_error(const std::string& text) {
-  try {
-    parse_scene(text, "bad.toml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return svx::testing::error_of([&] { parse_scene(text, "bad.toml"); });
 }
 
 const char* kHeader = "[volume]\ndims = [16, 16, 16]\n";

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "tests/support/error_of.h"
 
 namespace {
 
@@ -19,12 +20,7 @@ std::vector<svx::viewer::ScriptCommand> parse(const std::string& text) {
 }
 
 std::string error_of(const std::string& text) {
-  try {
-    parse(text);
-  } catch (const svx::InputError& e) {
-    return e.what();
-  }
-  return "";
+  return svx::testing::error_of([&] { parse(text); });
 }
 
 TEST(InteractionScript, ParsesEveryCommand) {
