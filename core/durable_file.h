@@ -3,6 +3,7 @@
 // <path>, and the directory fsynced. A crash at any instant leaves either the old file (or none)
 // or the new one, never a torn file under the final name.
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -24,5 +25,8 @@ int write_all_at(int fd, std::span<const uint8_t> bytes, uint64_t offset);
 // Reads up to out.size() bytes at `offset`, looping over short reads and EINTR; `done` says how
 // many were read (fewer only at the end of the file). Returns 0, or the errno of the failure.
 int read_all_at(int fd, std::span<uint8_t> out, uint64_t offset, std::size_t& done);
+inline int read_all_at(int fd, std::span<std::byte> out, uint64_t offset, std::size_t& done) {
+  return read_all_at(fd, {reinterpret_cast<uint8_t*>(out.data()), out.size()}, offset, done);
+}
 
 }  // namespace svx

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 
+#include "core/durable_file.h"
 #include "core/error.h"
 
 namespace svx {
@@ -33,22 +34,15 @@ FileByteSource::~FileByteSource() {
 
 void FileByteSource::read_at(uint64_t offset, std::span<std::byte> dst) const {
   std::size_t done = 0;
-  while (done < dst.size()) {
-    const ssize_t n =
-        ::pread(fd_, dst.data() + done, dst.size() - done, static_cast<off_t>(offset + done));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw IoError(describe_errno(
-          path_, fmt::format("read of {} bytes at byte {} failed", dst.size(), offset + done),
-          errno));
-    }
-    if (n == 0) {
-      throw InputError(describe_at(
-          path_, offset + done,
-          fmt::format("file ends here, expected {} more bytes of voxel data (file has {} bytes)",
-                      dst.size() - done, offset + done)));
-    }
-    done += static_cast<std::size_t>(n);
+  if (const int err = read_all_at(fd_, dst, offset, done)) {
+    throw IoError(describe_errno(
+        path_, fmt::format("read of {} bytes at byte {} failed", dst.size(), offset + done), err));
+  }
+  if (done < dst.size()) {
+    throw InputError(describe_at(
+        path_, offset + done,
+        fmt::format("file ends here, expected {} more bytes of voxel data (file has {} bytes)",
+                    dst.size() - done, offset + done)));
   }
 }
 

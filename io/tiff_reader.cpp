@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 
+#include "core/durable_file.h"
 #include "core/error.h"
 #include "io/byte_order.h"
 #include "io/dense_volume_reader.h"
@@ -254,20 +255,13 @@ std::vector<std::string> slice_files(const std::string& spec) {
 
 void pread_exact(int fd, const std::string& path, uint64_t offset, std::span<std::byte> dst) {
   std::size_t done = 0;
-  while (done < dst.size()) {
-    const ssize_t n =
-        ::pread(fd, dst.data() + done, dst.size() - done, static_cast<off_t>(offset + done));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw IoError(describe_errno(path, fmt::format("read at byte {}", offset + done), errno));
-    }
-    if (n == 0) {
-      throw InputError(describe_at(path, offset + done,
-                                   fmt::format("file ends inside the image data ({} more bytes "
-                                               "expected)",
-                                               dst.size() - done)));
-    }
-    done += static_cast<std::size_t>(n);
+  if (const int err = read_all_at(fd, dst, offset, done))
+    throw IoError(describe_errno(path, fmt::format("read at byte {}", offset + done), err));
+  if (done < dst.size()) {
+    throw InputError(
+        describe_at(path, offset + done,
+                    fmt::format("file ends inside the image data ({} more bytes expected)",
+                                dst.size() - done)));
   }
 }
 

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/durable_file.h"
 #include "core/error.h"
 #include "io/byte_order.h"
 #include "io/dense_volume_reader.h"
@@ -262,18 +263,10 @@ bool read_whole_file(const std::string& path, std::vector<std::byte>& out) {
   }
   out.resize(static_cast<std::size_t>(st.st_size));
   std::size_t done = 0;
-  while (done < out.size()) {
-    const ssize_t n = ::pread(fd, out.data() + done, out.size() - done, off_t(done));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      if (n == 0) throw InputError(describe_at(path, done, "chunk file shrank while read"));
-      throw IoError(describe_errno(path, "read failed", e));
-    }
-    done += std::size_t(n);
-  }
+  const int err = read_all_at(fd, std::span<std::byte>(out), 0, done);
   ::close(fd);
+  if (err != 0) throw IoError(describe_errno(path, "read failed", err));
+  if (done < out.size()) throw InputError(describe_at(path, done, "chunk file shrank while read"));
   return true;
 }
 
@@ -371,15 +364,9 @@ class ZarrReader final : public VolumeReader {
       std::size_t done = 0;
       const std::size_t first = std::size_t(z0) * plane, count = std::size_t(z1 - z0) * plane;
       int error = 0;
-      while (sized && std::size_t(st.st_size) == expected && done < count) {
-        const ssize_t n =
-            ::pread(fd, chunk.data() + first + done, count - done, off_t(first + done));
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-          error = n < 0 ? errno : EIO;
-          break;
-        }
-        done += std::size_t(n);
+      if (sized && std::size_t(st.st_size) == expected) {
+        error = read_all_at(fd, std::span<std::byte>(chunk).subspan(first, count), first, done);
+        if (error == 0 && done < count) error = EIO;  // the file shrank while read
       }
       ::close(fd);
       if (!sized || error) throw IoError(describe_errno(path, "cannot read the chunk", error));
