@@ -97,9 +97,7 @@ UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path) {
   if (bytes.size() < 4 + 4 || std::memcmp(bytes.data(), kMagic, 4) != 0) {
     throw FormatError(describe(path, "not an svx unit file (no SVXU magic)"));
   }
-  const uint32_t stored_crc =
-      uint32_t(bytes[bytes.size() - 4]) | uint32_t(bytes[bytes.size() - 3]) << 8 |
-      uint32_t(bytes[bytes.size() - 2]) << 16 | uint32_t(bytes[bytes.size() - 1]) << 24;
+  const uint32_t stored_crc = dbformat::get_le32(bytes.data() + bytes.size() - 4);
   if (dbformat::crc32_of(bytes.first(bytes.size() - 4)) != stored_crc) {
     throw FormatError(describe(path, "unit file checksum mismatch (damaged or truncated)"));
   }
