@@ -245,9 +245,14 @@ kill_rank_after() {
   wait "$job"
   RC=$?
   expect_failure "$name"
-  expect_no_output "$out"
-  [ ! -e "$out.partial" ] || fail "$name: $out.partial exists"
-  note "$name: rank $rank killed at $(units_of "$out") committed units (target $target)"
+  [ ! -e "$out" ] || fail "$name: $out exists after a failed build"
+  # A kill that lands in the assembly (every unit committed before the poll saw the target, on a
+  # busy machine) leaves the database's temporary file <out>.partial, as any SIGKILL there must;
+  # it never carries the final name, and the next run writes it anew (the caller checks that the
+  # resumed build leaves none).
+  local partial=""
+  [ ! -e "$out.partial" ] || partial=", in the assembly ($out.partial left)"
+  note "$name: rank $rank killed at $(units_of "$out") committed units (target $target)$partial"
 }
 
 case_kill_external() {
@@ -279,6 +284,7 @@ EOF
   run resumed "${MPI2[@]}" "$BUILD" "$T/big.nhdr" "${cfg[@]}" -o "$T/big.svxdb"
   expect_ok resumed
   expect_log resumed "resuming: $found units already committed"
+  [ ! -e "$T/big.svxdb.partial" ] || fail "the resumed build left big.svxdb.partial"
   [ "$(crc "$T/big.svxdb")" = "$ref" ] || fail "build resumed after two kill -9 differs from an uninterrupted one"
 }
 
