@@ -20,6 +20,14 @@
 
 namespace svx::render {
 
+// Bytes one slot holds: split cells a u32 plane code, u16 F and u16 B; grid cells one u16; and
+// each macro cell a (min, max) pair of u16.
+inline uint64_t pool_slot_bytes(int brick_size, bool split) {
+  const uint64_t cells = uint64_t(brick_size) * uint64_t(brick_size) * uint64_t(brick_size);
+  const uint64_t e = uint64_t(range_edge(brick_size));
+  return cells * (split ? 8u : 2u) + e * e * e * 4u;
+}
+
 template <template <typename> class Buffer>
 class BrickPool {
  public:

@@ -143,6 +143,18 @@ SVX_INLINE BrickFrame brick_frame(const VolumeGeometry& g, uint32_t depth, uint3
           {1.0f / cell.x, 1.0f / cell.y, 1.0f / cell.z}};
 }
 
+// Cell index c clamped to a brick of s cells per edge.
+SVX_INLINE int clamp_cell(int c, int s) {
+  return c < 0 ? 0 : (c >= s ? s - 1 : c);
+}
+
+// Index in the slot of the macro cell (render/macro_ranges.h) holding cell (x, y, z), e macro
+// cells per edge (cells are ≥ 0: unsigned division, a shift).
+SVX_INLINE uint32_t macro_index(int x, int y, int z, uint32_t e) {
+  constexpr uint32_t r = kRangeCells;
+  return (uint32_t(z) / r * e + uint32_t(y) / r) * e + uint32_t(x) / r;
+}
+
 // One split cell over [t_in, t_out].
 template <uint32_t E>
 SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame& bf,
@@ -226,7 +238,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
   int step[3];
   for (int a = 0; a < 3; ++a) {
     int c = int(floorf(p[a] / bf.cell[a]));
-    cell[a] = c < 0 ? 0 : (c >= s ? s - 1 : c);
+    cell[a] = clamp_cell(c, s);
     step[a] = ray.dir[a] > 0.0f ? 1 : (ray.dir[a] < 0.0f ? -1 : 0);
   }
   // When the ray leaves cell c along axis a (recomputed from the index, no accumulated error).
@@ -248,7 +260,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
   for (;;) {
     constexpr int r = kRangeCells;
     const int mc[3] = {cell[0] / r, cell[1] / r, cell[2] / r};  // cells are ≥ 0
-    const uint32_t m = (uint32_t(mc[2]) * e + uint32_t(mc[1])) * e + uint32_t(mc[0]);
+    const uint32_t m = macro_index(cell[0], cell[1], cell[2], e);
     if (m != visible_macro && !macro_transparent(v, range_base, m, false)) visible_macro = m;
     if (m != visible_macro) {
       // The macro cell's last cell along each axis in the ray's direction, and its exit.
@@ -315,8 +327,8 @@ SVX_INLINE int floor_cell(float g) {
 
 SVX_INLINE TrilinearAxis trilinear_axis(float g, int s, uint64_t stride) {
   const int c = floor_cell(g);
-  const int i0 = c < 0 ? 0 : (c >= s ? s - 1 : c);
-  const int i1 = c + 1 < 0 ? 0 : (c + 1 >= s ? s - 1 : c + 1);
+  const int i0 = clamp_cell(c, s);
+  const int i1 = clamp_cell(c + 1, s);
   return {uint64_t(i0) * stride, uint64_t(i1) * stride, g - float(c), i0};
 }
 
@@ -349,10 +361,9 @@ SVX_INLINE float central_difference(const FrameView& v, uint64_t base, float g, 
   const float lower = g - 0.5f;
   const int c = floor_cell(lower);
   const float f = lower - float(c);
-  auto clamp_cell = [s](int i) { return i < 0 ? 0 : (i >= s ? s - 1 : i); };
-  const uint64_t o0 = uint64_t(clamp_cell(c)) * stride;
-  const uint64_t o1 = uint64_t(clamp_cell(c + 1)) * stride;
-  const uint64_t o2 = uint64_t(clamp_cell(c + 2)) * stride;
+  const uint64_t o0 = uint64_t(clamp_cell(c, s)) * stride;
+  const uint64_t o1 = uint64_t(clamp_cell(c + 1, s)) * stride;
+  const uint64_t o2 = uint64_t(clamp_cell(c + 2, s)) * stride;
   auto row = [&](uint64_t ou, uint64_t ow) {
     const uint16_t* r = v.pool.grid + base + ou + ow;
     const float a = float(r[o0]), b = float(r[o1]), cc = float(r[o2]);
@@ -366,10 +377,9 @@ SVX_INLINE float central_difference(const FrameView& v, uint64_t base, float g, 
   return r0 + (r1 - r0) * w.f;
 }
 
-// The macro cell (render/macro_ranges.h) holding a lookup's lower cells, as its index in the slot.
+// The macro cell holding a lookup's lower cells, as its index in the slot.
 SVX_INLINE uint32_t macro_of(const TrilinearAxis (&ax)[3], uint32_t e) {
-  constexpr uint32_t r = kRangeCells;  // i0 ≥ 0 (clamped): unsigned division, a shift
-  return (uint32_t(ax[2].i0) / r * e + uint32_t(ax[1].i0) / r) * e + uint32_t(ax[0].i0) / r;
+  return macro_index(ax[0].i0, ax[1].i0, ax[2].i0, e);
 }
 
 // The ray parameter where the grid coordinates g0 + gd·t leave the box of lookups whose lower

@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "render/macro_ranges.h"
+#include "render/brick_pool.h"
 #include "render/render_names.h"
 
 namespace svx::render {
@@ -19,20 +19,13 @@ double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Pool bytes per brick: split cells keep u32 code + u16 F + u16 B, grid cells one u16; each 4³
-// macro cell a (min, max) pair of u16 (render/macro_ranges.h).
-uint64_t pool_bytes_per_brick(const DatabaseHeader& h) {
-  const uint64_t cells = uint64_t(h.brick_size) * h.brick_size * h.brick_size;
-  const uint64_t e = uint64_t(range_edge(int(h.brick_size)));
-  return cells * (h.reconstruction == Reconstruction::kSplit ? 8u : 2u) + e * e * e * 4u;
-}
-
 std::unique_ptr<DatabaseReader> open_reader(const std::filesystem::path& p) {
   return std::make_unique<DatabaseReader>(p);
 }
 
 uint32_t slot_count(const DatabaseHeader& h, uint64_t budget, const std::filesystem::path& p) {
-  const uint64_t per = pool_bytes_per_brick(h);
+  const uint64_t per =
+      pool_slot_bytes(int(h.brick_size), h.reconstruction == Reconstruction::kSplit);
   if (budget < per)
     throw InputError(
         fmt::format("{}: a brick cache of {} bytes holds no brick (one brick takes {} bytes)",
