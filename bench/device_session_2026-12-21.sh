@@ -1,34 +1,64 @@
 #!/usr/bin/env bash
-# One short device call (session of 2026-12-21, 240 s of device time left): the empty-space
-# skipping of render/ray_caster.h on the GPU. First the CUDA instances of the stability suite
-# (every CUDA frame compared with the CPU backend's) and svx_cuda_tests (bench/gpu_stability.sh,
-# FILTER *Cuda*:Cuda*), then the bonsai databases of bench/vtk_peer.sh with svx-render
-# --backend cuda at 1920×1080 and 3840×2160, split at tolerance 1 and trilinear on the full
-# pyramid (median of the frames after the first). Pack here:
-#   scripts/package-device.sh && mkdir -p device-pack &&
-#   tar -cJf device-pack/gpu-check.tar.xz --exclude=device/glibc device \
-#     out/vtk-peer/bonsai-split.svxdb out/vtk-peer/bonsai-linear.svxdb out/vtk-peer/scene.toml
-# then run(command="tar -xJf device-pack/gpu-check.tar.xz && bash bench/device_session_2026-12-21.sh",
-#          carry=["device-pack/gpu-check.tar.xz"])
+# The device session of 2026-12-21 (1 800 s of device time): three back-to-back calls to one
+# warm machine, PART=1, 2, 3 (each ≤ 600 s; the work directory /tmp/svx-ws survives between
+# calls on the warm machine, so part 2 reuses part 1's databases).
+#   part 1  the card; the CUDA instances of the stability suite and svx_cuda_tests (every CUDA
+#           frame compared with the CPU backend's: the empty-space skipping of
+#           render/ray_caster.h on the GPU); the bonsai databases of bench/vtk_peer.sh with
+#           svx-render --backend cuda at 1080p and 4K (split tolerance 1, trilinear on the full
+#           pyramid); then bench/gpu_workstation.sh SECTIONS="machine build" (2048³ labels and
+#           16-bit intensities, split and linear)
+#   part 2  bench/gpu_workstation.sh SECTIONS="render viewer large ncu tests" and its summary
+#   part 3  the rank scaling of issue 13 on the host's 16 cores (bench/rank_scaling_session.sh)
+# Pack here:
+#   scripts/package-device.sh --workstation     (device-pack/workstation.tar.xz)
+#   bash bench/vtk_peer.sh                      (out/vtk-peer: the bonsai databases and scene)
+# then, for P in 1 2 3:
+#   run(command="tar -xJf device-pack/workstation.tar.xz && PART=P bash bench/device_session_2026-12-21.sh",
+#       carry=["device-pack/workstation.tar.xz", "out/vtk-peer"])
+# Everything goes to $OUT (the folder that comes back).
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 OUT=${OUT:-$ROOT/out/device-session}
+PART=${PART:-1}
 mkdir -p "$OUT"
 export LD_LIBRARY_PATH=$ROOT/device/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
-FILTER='*Cuda*:Cuda*' TIMEOUT=${STABILITY_S:-90} OUT="$OUT/stability" \
-  bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
-echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
-cd "$ROOT/out/vtk-peer" || exit 2
-for size in 1920x1080 3840x2160; do
-  w=${size%x*} h=${size#*x}
-  timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-split.svxdb \
-    --width "$w" --height "$h" \
-    --effects shading --tolerance 1 --repeat 11 -o "$OUT/split-$size.png" \
-    --stats "$OUT/split-$size.json" >>"$OUT/render.log" 2>&1
-  echo "split $size: exit $?" >>"$OUT/render.log"
-  timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-linear.svxdb \
-    --reconstruction linear --width "$w" --height "$h" --effects shading --tolerance 0.5 \
-    --repeat 11 -o "$OUT/trilinear-$size.png" --stats "$OUT/trilinear-$size.json" >>"$OUT/render.log" 2>&1
-  echo "trilinear $size: exit $?" >>"$OUT/render.log"
-done
-echo "done at ${SECONDS}s" >>"$OUT/render.log"
+ws() { bash "$ROOT/bench/gpu_workstation.sh"; }
+case $PART in
+  1)
+    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
+    FILTER='*Cuda*:Cuda*' TIMEOUT=${STABILITY_S:-90} OUT="$OUT/stability" \
+      bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
+    echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+    mkdir -p "$OUT/bonsai"
+    (
+      cd "$ROOT/out/vtk-peer" || exit 2
+      sed -i "s|^database = .*|database = \"$PWD/bonsai-split.svxdb\"|" scene.toml
+      for size in 1920x1080 3840x2160; do
+        w=${size%x*} h=${size#*x}
+        timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-split.svxdb \
+          --width "$w" --height "$h" --effects shading --tolerance 1 --repeat 11 \
+          -o "$OUT/bonsai/split-$size.png" --stats "$OUT/bonsai/split-$size.json"
+        echo "split $size: exit $?"
+        timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-linear.svxdb \
+          --reconstruction linear --width "$w" --height "$h" --effects shading --tolerance 0.5 \
+          --repeat 11 -o "$OUT/bonsai/trilinear-$size.png" --stats "$OUT/bonsai/trilinear-$size.json"
+        echo "trilinear $size: exit $?"
+      done
+    ) >"$OUT/bonsai/log.txt" 2>&1
+    echo "bonsai done at ${SECONDS}s" >>"$OUT/bonsai/log.txt"
+    SECTIONS="machine build" BUDGET_S=$((585 - SECONDS)) OUT="$OUT/ws" ws >"$OUT/ws-build.log" 2>&1
+    echo "build: exit $? at ${SECONDS}s" >>"$OUT/ws-build.log"
+    ;;
+  2)
+    SECTIONS="machine render viewer large ncu tests" BUDGET_S=${BUDGET_S:-580} OUT="$OUT/ws" ws \
+      >"$OUT/ws-render.log" 2>&1
+    echo "render: exit $? at ${SECONDS}s" >>"$OUT/ws-render.log"
+    ;;
+  3)
+    timeout "${RS_S:-560}" env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
+      >"$OUT/rank-scaling.log" 2>&1
+    echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+    ;;
+  *) echo "PART must be 1, 2 or 3" >&2; exit 2 ;;
+esac
