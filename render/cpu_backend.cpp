@@ -16,10 +16,13 @@ namespace svx::render {
 namespace {
 
 // One ray, compiled twice with GCC on x86-64: for x86-64-v3 (AVX2, FMA, BMI2: every x86 server
-// of the last decade) and for the baseline, picked once at load time (an ifunc). The per-ray
-// code is scalar, but v3's single-instruction rounding, wider register file and better
-// scheduling made bonsai's trilinear frames 10–15 % faster (docs/RENDERING.md). No contraction
-// into FMA either way (ISO C++ mode), so both clones compute the same floats.
+// of the last decade) and for the baseline, picked once at load time (an ifunc). The whole
+// per-ray code is inlined into each clone (render/ray_caster.h forces it: a trace_ray of its own
+// would be compiled once, for the baseline, and the clones would only call it). The code is
+// scalar; what v3 buys is single-instruction rounding and GCC's contraction of a·b + c into
+// FMA (its default in C++, as nvcc's on the GPU): bonsai's trilinear frames 1.13× faster
+// (docs/RENDERING.md). A frame is byte-identical run to run on one machine; on a machine without
+// AVX2 the baseline clone's unfused rounding may move a pixel by one level.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SVX_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else

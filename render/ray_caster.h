@@ -505,7 +505,7 @@ struct TraversalEntry {
 
 // Traces the ray of pixel (px, py) and returns its premultiplied colour and opacity.
 template <uint32_t E>
-SVX_HOST_DEVICE inline Rgba trace_ray(const FrameView& v, const Ray& ray, RayCounters& counters) {
+SVX_INLINE Rgba trace_ray(const FrameView& v, const Ray& ray, RayCounters& counters) {
   Rgba acc;
   if (v.node_count == 0) return acc;
   const Float3 inv{ray.dir.x != 0.0f ? 1.0f / ray.dir.x : kInf,
@@ -586,7 +586,7 @@ SVX_HOST_DEVICE inline Rgba trace_ray(const FrameView& v, const Ray& ray, RayCou
 
 // One work item of the frame (render/frame_view.h's tile order): trace and store.
 template <uint32_t E>
-SVX_HOST_DEVICE inline void render_item(const FrameView& v, uint64_t item) {
+SVX_INLINE void render_item(const FrameView& v, uint64_t item) {
   int px, py;
   if (!pixel_of(item, v.camera.width, v.camera.height, px, py)) return;
   RayCounters counters;
