@@ -91,7 +91,11 @@ void use_zeroed_allocations() {
 // byte(s) ... created by a stack allocation at __bam_iitem"). Those bytes are whatever the stack
 // held there, so two builds of one input differed in bytes under AddressSanitizer, whose frames
 // differ from run to run (tests/app LabelCli.EqualBuilds…, issue 14). Zeroing the stack that
-// Db::put's frames will occupy, just before each put, makes them zero.
+// Db::put's frames will occupy, just before a put, makes them zero. Only a put that stores an
+// overflow item builds a BOVERFLOW: an item over the btree's overflow size, about a quarter
+// page with the default minimum of 2 keys a page (B_MINKEY_TO_OVFLSIZE: 16 365 bytes of a 64 KiB
+// page); BdbFile::put zeroes for every item of a sixteenth of a page or more, a margin of 4×.
+// (Zeroing before every put — node summaries are tens of bytes — cost 13 % of an assembly.)
 [[gnu::noinline]] void zero_stack_below() {
   uint8_t below[65536];
   std::memset(below, 0, sizeof below);
@@ -187,7 +191,7 @@ void BdbFile::check(int rc, const std::string& what) const {
 void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) {
   Dbt k = input_dbt(key);
   Dbt v = input_dbt(value);
-  zero_stack_below();
+  if (key.size() + value.size() >= kPageSize / 16) zero_stack_below();
   check(db_->put(nullptr, &k, &v, 0), "cannot write record");
   // Order-independent digests of what was put, for the file id (close()).
   const uint64_t h = mix64((uint64_t(crc32_of(key)) << 32) | crc32_of(value));

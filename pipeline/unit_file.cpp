@@ -93,12 +93,12 @@ std::vector<uint8_t> serialize_unit(const UnitFile& u) {
   return std::move(w.bytes);
 }
 
-UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path) {
+UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path, UnitCrc crc) {
   if (bytes.size() < 4 + 4 || std::memcmp(bytes.data(), kMagic, 4) != 0) {
     throw FormatError(describe(path, "not an svx unit file (no SVXU magic)"));
   }
   const uint32_t stored_crc = dbformat::get_le32(bytes.data() + bytes.size() - 4);
-  if (dbformat::crc32_of(bytes.first(bytes.size() - 4)) != stored_crc) {
+  if (crc == UnitCrc::kVerify && dbformat::crc32_of(bytes.first(bytes.size() - 4)) != stored_crc) {
     throw FormatError(describe(path, "unit file checksum mismatch (damaged or truncated)"));
   }
   Reader r(bytes.first(bytes.size() - 4), path);

@@ -45,7 +45,12 @@ struct UnitFile {
 };
 
 std::vector<uint8_t> serialize_unit(const UnitFile& unit);
+// Whether parse_unit computes the unit's trailer CRC: kAlreadyVerified where the caller has just
+// checked a CRC over exactly these bytes (a work-directory segment record's payload CRC covers
+// the whole unit file, trailer included), so the bytes are what serialize_unit wrote.
+enum class UnitCrc { kVerify, kAlreadyVerified };
 // FormatError naming `path` when the bytes are not a complete, intact unit file.
-UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path);
+UnitFile parse_unit(std::span<const uint8_t> bytes, const std::string& path,
+                    UnitCrc crc = UnitCrc::kVerify);
 
 }  // namespace svx

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <memory>
 #include <optional>
 
 #include "core/durable_file.h"
@@ -300,7 +301,7 @@ WorkInspection WorkDirectory::inspect() const {
         bad = "checksum mismatch";
       } else {
         try {
-          const UnitFile u = parse_unit(r->payload, path.string());
+          const UnitFile u = parse_unit(r->payload, path.string(), UnitCrc::kAlreadyVerified);
           if (!(u.unit == r->header.unit)) bad = "holds " + to_string(u.unit);
         } catch (const Error& e) {
           bad = e.what();
@@ -587,7 +588,10 @@ UnitFile WorkDirectory::load_unit(const WorkUnit& unit) const {
   auto reader = st.readers.find(loc.segment);
   if (reader == st.readers.end()) reader = st.readers.emplace(loc.segment, open_read(path)).first;
   const int fd = reader->second.get();
-  std::vector<uint8_t> bytes(kRecordHeaderBytes + std::size_t(loc.length));
+  // Not value-initialised: the read fills every byte (zeroing it first was 9 % of an assembly).
+  const std::size_t size = kRecordHeaderBytes + std::size_t(loc.length);
+  const std::unique_ptr<uint8_t[]> buffer(new uint8_t[size]);
+  const std::span<uint8_t> bytes(buffer.get(), size);
   auto damaged = [&](const std::string& what) {
     return FormatError(
         describe_at(path.string(), loc.offset, "unit " + to_string(unit) + ": " + what));
@@ -597,12 +601,13 @@ UnitFile WorkDirectory::load_unit(const WorkUnit& unit) const {
   if (!header || !(header->unit == unit) || header->length != loc.length) {
     throw damaged("damaged record header");
   }
-  const std::span<const uint8_t> payload = std::span(bytes).subspan(kRecordHeaderBytes);
+  const std::span<const uint8_t> payload = bytes.subspan(kRecordHeaderBytes);
   if (dbformat::crc32_of(payload) != header->payload_crc) {
     throw damaged("unit checksum mismatch (damaged)");
   }
   UnitFile u =
-      parse_unit(payload, fmt::format("{} (record at byte {})", path.string(), loc.offset));
+      parse_unit(payload, fmt::format("{} (record at byte {})", path.string(), loc.offset),
+                 UnitCrc::kAlreadyVerified);
   if (!(u.unit == unit)) throw damaged("holds " + to_string(u.unit));
   return u;
 }
