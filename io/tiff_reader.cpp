@@ -28,6 +28,8 @@ namespace {
 
 // The largest tile the reader decodes (tiles are decoded one at a time into a buffer this size).
 constexpr uint64_t kMaxTileBytes = uint64_t(256) << 20;
+// A compressed strip is decoded whole: room for a 16384² 32-bit float slice in one strip.
+constexpr uint64_t kMaxStripBytes = uint64_t(1) << 30;
 
 namespace fs = std::filesystem;
 
@@ -192,6 +194,17 @@ SliceLayout read_layout(TiffHandle& h, uint32_t page) {
   } else {
     TIFFGetFieldDefaulted(tif, TIFFTAG_ROWSPERSTRIP, &l.rows_per_strip);
     l.rows_per_strip = std::clamp<uint32_t>(l.rows_per_strip, 1, l.height);
+    // A compressed strip is decoded into memory whole (uncompressed ones are read in place):
+    // a bound like a tile's (a 2 TB strip from a header of a few bytes: fuzz/fuzz_tiff).
+    const uint64_t strip_bytes = uint64_t(l.rows_per_strip) * l.width * voxel_type_size(l.type);
+    if (!raw_strips(l) && strip_bytes > kMaxStripBytes) {
+      fail(
+          fmt::format("{} strips of {} rows of {} pixels ({} bytes) are over the {} MiB a "
+                      "compressed strip may hold (rewrite with fewer rows per strip, e.g. "
+                      "tiffcp -r 64)",
+                      compression_name(l.compression), l.rows_per_strip, l.width, strip_bytes,
+                      kMaxStripBytes >> 20));
+    }
   }
   // A file cut short usually loses its last strip or tile: check it now, so the error comes
   // before the build rather than hours into it.

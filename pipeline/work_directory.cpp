@@ -605,9 +605,8 @@ UnitFile WorkDirectory::load_unit(const WorkUnit& unit) const {
   if (dbformat::crc32_of(payload) != header->payload_crc) {
     throw damaged("unit checksum mismatch (damaged)");
   }
-  UnitFile u =
-      parse_unit(payload, fmt::format("{} (record at byte {})", path.string(), loc.offset),
-                 UnitCrc::kAlreadyVerified);
+  UnitFile u = parse_unit(payload, fmt::format("{} (record at byte {})", path.string(), loc.offset),
+                          UnitCrc::kAlreadyVerified);
   if (!(u.unit == unit)) throw damaged("holds " + to_string(u.unit));
   return u;
 }

@@ -118,7 +118,9 @@ void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
         f.fail(*tf->get("source"), "[transfer_function]",
                "'source' must be \"inline\" or \"database\"");
       const std::string where = path.string() + ": transfer_function";
-      s.transfer.inline_tf = TransferFunction::from_json(to_json(*tf), where.c_str());
+      nlohmann::json j = to_json(*tf);
+      j.erase("source");  // the scene's key, not the transfer function's
+      s.transfer.inline_tf = TransferFunction::from_json(j, where.c_str());
       s.transfer.inline_file = path;
     }
   }

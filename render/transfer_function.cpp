@@ -4,19 +4,61 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "core/error.h"
 
 namespace svx::render {
 namespace {
 
+// Typed reads of a transfer function's JSON (a .json file, the database metadata, a scene's
+// [transfer_function] table, a Python dict): a key of the wrong type or one the format does not
+// have is an InputError naming `where` and the key, never a JSON library exception (the fuzz
+// campaign's finding: "opacity.5 = 0" in a scene made 'opacity' a table, and j.value() threw
+// nlohmann's type_error).
+void reject_unknown_keys(const nlohmann::json& j, std::initializer_list<std::string_view> known,
+                         const std::string& where) {
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    std::string list;
+    for (const std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    throw InputError(fmt::format("{}: unknown key '{}' (expected {})", where, key, list));
+  }
+}
+
+double number_or(const nlohmann::json& j, const char* key, double fallback,
+                 const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) return fallback;
+  if (!it->is_number()) throw InputError(fmt::format("{}: '{}' must be a number", where, key));
+  const double v = it->get<double>();
+  if (!std::isfinite(v)) throw InputError(fmt::format("{}: '{}' must be finite", where, key));
+  return v;
+}
+
+bool bool_or(const nlohmann::json& j, const char* key, bool fallback, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) return fallback;
+  if (!it->is_boolean())
+    throw InputError(fmt::format("{}: '{}' must be true or false", where, key));
+  return it->get<bool>();
+}
+
+const nlohmann::json& array_at(const nlohmann::json& j, const char* key, const std::string& what) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_array()) throw InputError(what);
+  return *it;
+}
+
 std::array<float, 3> parse_color(const nlohmann::json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 3)
     throw InputError(fmt::format("{}: 'color' must be [r, g, b]", where));
   std::array<float, 3> c{};
   for (std::size_t i = 0; i < 3; ++i) {
-    if (!j[i].is_number()) throw InputError(fmt::format("{}: 'color' must hold numbers", where));
+    if (!j[i].is_number() || !std::isfinite(j[i].get<double>()))
+      throw InputError(fmt::format("{}: 'color' must hold finite numbers", where));
     c[i] = j[i].get<float>();
   }
   return c;
@@ -34,44 +76,58 @@ TransferFunction TransferFunction::from_json(const nlohmann::json& j, const char
   if (!j.is_object())
     throw InputError(fmt::format("{}: transfer function must be an object", source));
   TransferFunction tf;
-  const std::string type = j.value("type", std::string{});
+  const auto type_it = j.find("type");
+  const std::string type =
+      type_it != j.end() && type_it->is_string() ? type_it->get<std::string>() : std::string{};
   if (type == "label") {
     tf.kind = ValueKind::kLabel;
-    const double length = j.value("opacity_length", 1.0);
+    reject_unknown_keys(j, {"type", "opacity_length", "labels"}, source);
+    const double length = number_or(j, "opacity_length", 1.0, source);
     if (!(length > 0.0))
       throw InputError(fmt::format("{}: 'opacity_length' must be positive", source));
-    if (!j.contains("labels") || !j["labels"].is_array())
-      throw InputError(fmt::format("{}: a label transfer function needs a 'labels' array", source));
-    for (const auto& e : j["labels"]) {
-      const std::string where = fmt::format("{}: label entry", source);
+    const nlohmann::json& labels = array_at(
+        j, "labels", fmt::format("{}: a label transfer function needs a 'labels' array", source));
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      const nlohmann::json& e = labels[i];
+      const std::string where = fmt::format("{}: label entry {}", source, i);
+      if (!e.is_object()) throw InputError(where + ": must be a table / object");
+      reject_unknown_keys(e, {"value", "label", "color", "opacity", "extinction", "visible"},
+                          where);
       if (!e.contains("value") || !e["value"].is_number_integer() ||
           e["value"].get<int64_t>() < 0 || e["value"].get<int64_t>() > 65535)
         throw InputError(where + ": 'value' must be an integer label 0..65535");
       Label l;
       l.value = e["value"].get<uint32_t>();
       if (e.contains("color")) l.color = parse_color(e["color"], where);
-      l.visible = e.value("visible", true);
+      l.visible = bool_or(e, "visible", true, where);
       if (e.contains("extinction")) {
-        l.extinction = e["extinction"].get<float>();
+        l.extinction = float(number_or(e, "extinction", 0.0, where));
       } else {
-        l.extinction = opacity_to_extinction(e.value("opacity", 1.0), length);
+        l.extinction = opacity_to_extinction(number_or(e, "opacity", 1.0, where), length);
       }
       if (!(l.extinction >= 0.0f)) throw InputError(where + ": extinction must be ≥ 0");
       tf.labels.push_back(l);
     }
   } else if (type == "intensity") {
     tf.kind = ValueKind::kIntensity;
-    if (!j.contains("points") || !j["points"].is_array() || j["points"].empty())
+    reject_unknown_keys(j, {"type", "points"}, source);
+    const nlohmann::json& points = array_at(
+        j, "points",
+        fmt::format("{}: an intensity transfer function needs a non-empty 'points' array", source));
+    if (points.empty())
       throw InputError(fmt::format(
           "{}: an intensity transfer function needs a non-empty 'points' array", source));
-    for (const auto& e : j["points"]) {
-      const std::string where = fmt::format("{}: control point", source);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const nlohmann::json& e = points[i];
+      const std::string where = fmt::format("{}: control point {}", source, i);
+      if (!e.is_object()) throw InputError(where + ": must be a table / object");
+      reject_unknown_keys(e, {"value", "color", "extinction"}, where);
       if (!e.contains("value") || !e["value"].is_number())
         throw InputError(where + ": 'value' must be a number");
       Point p;
-      p.value = e["value"].get<double>();
+      p.value = number_or(e, "value", 0.0, where);
       if (e.contains("color")) p.color = parse_color(e["color"], where);
-      p.extinction = e.value("extinction", 0.0f);
+      p.extinction = float(number_or(e, "extinction", 0.0, where));
       if (!(p.extinction >= 0.0f)) throw InputError(where + ": extinction must be ≥ 0");
       tf.points.push_back(p);
     }

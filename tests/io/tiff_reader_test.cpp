@@ -305,17 +305,25 @@ TEST(TiffReader, HugeTilesAndWidthsAreRefusedAtOpen) {
   SVX_EXPECT_THROW_WITH(open_volume(file), InputError, "huge_tile_regression.tif",
                         "tiles of 16x2147483664", "over the 256 MiB a tile may hold");
   // Its second: a 4 KiB Deflate file claiming 3 422 552 072 × 8 pixels (a read asked for a
-  // 6.8 GB strip). Every format is held to the per-axis limit of io/volume_limits.h now.
+  // 6.8 GB strip). Every format is held to the per-axis limit of io/volume_limits.h, and since
+  // 2026-12-21 a compressed strip to 1 GiB, which this file's first strip meets first.
   const std::string wide =
       std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/wide_strip_regression.tif";
   SVX_EXPECT_THROW_WITH(open_volume(wide), InputError, "wide_strip_regression.tif",
-                        "x size 3422552072 is above the limit");
+                        "strips of 1 rows of 3422552072 pixels (6845104144 bytes)");
   // Its third: a tile offset array shorter than the tile count aborted the process inside
   // libtiff's on-demand offset loading (an assertion); the offsets are loaded at open now.
   const std::string offsets =
       std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/short_offsets_regression.tif";
   SVX_EXPECT_THROW_WITH(open_volume(offsets), InputError, "short_offsets_regression.tif",
                         "cannot open as TIFF");
+  // The long campaign's (2026-12-21): a 340-byte file of compressed strips of 63 239 rows of
+  // 16 776 968 pixels made a read ask for a 2 TB strip buffer; refused at open now.
+  const std::string tall =
+      std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/tall_strip_regression.tif";
+  SVX_EXPECT_THROW_WITH(open_volume(tall), InputError, "tall_strip_regression.tif",
+                        "strips of 63239 rows of 16776968 pixels",
+                        "over the 1024 MiB a compressed strip may hold");
 }
 
 TEST(TiffReader, BoxOutsideTheVolumeIsRefused) {

@@ -249,4 +249,57 @@ TEST(TransferResolve, RefusesTheOtherKindNamingFileAndKinds) {
             std::string::npos);
 }
 
+// The fuzz campaign's finding (2026-12-21): "opacity.5 = 0" in a scene's label entry makes
+// 'opacity' a table, and the JSON reading under it threw nlohmann's type_error, not an svx
+// error. Every key of the wrong type, and every key the format does not have, is an InputError
+// naming the entry and the key.
+TEST(TransferFunctionJson, WrongTypesAndUnknownKeysAreInputErrors) {
+  using nlohmann::json;
+  auto error = [](const json& j) {
+    return error_of<svx::InputError>([&] { TransferFunction::from_json(j, "tf"); });
+  };
+  const json one = {{"value", 1}, {"color", {1, 0, 0}}};
+  auto labels = [&](const json& entry) {
+    return json{{"type", "label"}, {"labels", {one, entry}}};
+  };
+  EXPECT_EQ(error(labels({{"value", 3}, {"opacity", {{"5", 0}}}})),
+            "tf: label entry 1: 'opacity' must be a number");
+  EXPECT_EQ(error(labels({{"value", 3}, {"extinction", "dense"}})),
+            "tf: label entry 1: 'extinction' must be a number");
+  EXPECT_EQ(error(labels({{"value", 3}, {"visible", 1}})),
+            "tf: label entry 1: 'visible' must be true or false");
+  EXPECT_EQ(error(labels({{"value", 3}, {"oapicty", 0.5}})),
+            "tf: label entry 1: unknown key 'oapicty' (expected value, label, color, opacity, "
+            "extinction, visible)");
+  EXPECT_EQ(error(labels(json::array({1, 2}))), "tf: label entry 1: must be a table / object");
+  EXPECT_EQ(error({{"type", "label"}, {"opacity_length", "1"}, {"labels", {one}}}),
+            "tf: 'opacity_length' must be a number");
+  EXPECT_EQ(error({{"type", "label"}, {"opacity_length0", 1.0}, {"labels", {one}}}),
+            "tf: unknown key 'opacity_length0' (expected type, opacity_length, labels)");
+  EXPECT_EQ(error({{"type", "label"}, {"labels", {{"value", 1}}}}),
+            "tf: a label transfer function needs a 'labels' array");
+  EXPECT_EQ(error({{"type", "intensity"}, {"points", {{{"value", 0}, {"extinction", true}}}}}),
+            "tf: control point 0: 'extinction' must be a number");
+  EXPECT_EQ(error({{"type", 7}}),
+            "tf: transfer function 'type' must be \"label\" or \"intensity\"");
+  // What svx writes reads back: to_json's keys, the build's default (with 'label' for signed
+  // label sources), and a scene's inline table beside its 'source' key.
+  EXPECT_EQ(TransferFunction::from_json(label_tf().to_json(), "t").labels.size(), 1u);
+  EXPECT_EQ(
+      TransferFunction::from_json(
+          json{{"type", "label"}, {"labels", {{{"value", 2}, {"label", -5}, {"opacity", 1}}}}}, "t")
+          .labels.size(),
+      1u);
+}
+
+TEST(TransferFunctionJson, SceneFileEntryOfTheWrongTypeNamesTheFile) {
+  const svx::testing::TempDir dir("tf-scene");
+  const fs::path scene = dir.path() / "scene.toml";
+  std::ofstream(scene) << "database = \"x.svxdb\"\n[transfer_function]\nsource = \"inline\"\n"
+                          "type = \"label\"\nlabels = [\n  { value = 1, opacity = 0.5 },\n"
+                          "  { value = 3, color = [0.25, 0.45, 0.95], opacity.5 = 0 },\n]\n";
+  EXPECT_EQ(error_of<svx::InputError>([&] { load_settings_file(scene); }),
+            scene.string() + ": transfer_function: label entry 1: 'opacity' must be a number");
+}
+
 }  // namespace
