@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# The device session of 2026-12-21 (1 800 s of device time): three back-to-back calls to one
-# warm machine, PART=1, 2, 3 (each ≤ 600 s; the work directory /tmp/svx-ws survives between
-# calls on the warm machine, so part 2 reuses part 1's databases).
+# The device session of 2026-12-21 (1 800 s of device time, ~1 300 s left after refusals): two
+# back-to-back calls to one warm machine, PART=1 and 2 (each ≤ 600 s; the work directory
+# /tmp/svx-ws survives between calls on the warm machine, so part 2 reuses part 1's databases),
+# and PART=3 if time is left.
 #   part 1  the card; the CUDA instances of the stability suite and svx_cuda_tests (every CUDA
 #           frame compared with the CPU backend's: the empty-space skipping of
 #           render/ray_caster.h on the GPU); the bonsai databases of bench/vtk_peer.sh with
 #           svx-render --backend cuda at 1080p and 4K (split tolerance 1, trilinear on the full
-#           pyramid); then bench/gpu_workstation.sh SECTIONS="machine build" (2048³ labels and
-#           16-bit intensities, split and linear)
+#           pyramid); then bench/gpu_workstation.sh SECTIONS="machine build" on the 2048³ labels
+#           (split and linear; BUILD_VOLUMES, default "labels"), then the rank scaling of issue 13
+#           on the host's 16 cores (bench/rank_scaling_session.sh) in what is left of 585 s
 #   part 2  bench/gpu_workstation.sh SECTIONS="render viewer large ncu tests" and its summary
-#   part 3  the rank scaling of issue 13 on the host's 16 cores (bench/rank_scaling_session.sh)
+#   part 3  the rank scaling again, whole (RS_S, 560 s)
 # Pack here:
 #   scripts/package-device.sh --workstation     (device-pack/workstation.tar.xz)
 #   bash bench/vtk_peer.sh                      (out/vtk-peer: the bonsai databases and scene)
@@ -47,8 +49,12 @@ case $PART in
       done
     ) >"$OUT/bonsai/log.txt" 2>&1
     echo "bonsai done at ${SECONDS}s" >>"$OUT/bonsai/log.txt"
-    SECTIONS="machine build" BUDGET_S=$((585 - SECONDS)) OUT="$OUT/ws" ws >"$OUT/ws-build.log" 2>&1
+    BUILD_VOLUMES=${BUILD_VOLUMES:-labels} SECTIONS="machine build" BUDGET_S=$((400 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws-build.log" 2>&1
     echo "build: exit $? at ${SECONDS}s" >>"$OUT/ws-build.log"
+    timeout $((585 - SECONDS)) env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
+      >"$OUT/rank-scaling.log" 2>&1
+    echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
     ;;
   2)
     SECTIONS="machine render viewer large ncu tests" BUDGET_S=${BUDGET_S:-580} OUT="$OUT/ws" ws \
