@@ -130,8 +130,7 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
     throw InputError(describe_at(
         path, 72, fmt::format("bitpix {} does not match datatype {}", h.bitpix, h.datatype)));
   }
-  const uint64_t data_bytes =
-      checked_volume_bytes(describe_at(path, 40, "dim"), info.dims, info.type);
+  checked_volume_bytes(describe_at(path, 40, "dim"), info.dims, info.type);  // limits, at byte 40
   info.byte_order = h.byte_order;
   info.spacing =
       checked_spacing(path, "pixdim",
@@ -150,12 +149,7 @@ std::unique_ptr<VolumeReader> open_nifti_volume(const std::string& path) {
         describe_at(path, 108, fmt::format("vox_offset {} must be at least 348", h.vox_offset)));
   }
   const auto offset = static_cast<uint64_t>(h.vox_offset);
-  if (!gz && file->size() < offset + data_bytes) {
-    throw InputError(
-        describe(path, fmt::format("file has {} bytes, expected {} ({} bytes of "
-                                   "voxel data from vox_offset {})",
-                                   file->size(), offset + data_bytes, data_bytes, offset)));
-  }
+  // DenseVolumeReader checks that the file holds the voxel data from vox_offset.
   return std::make_unique<DenseVolumeReader>(std::move(info), std::move(source), offset);
 }
 

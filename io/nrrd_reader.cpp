@@ -278,13 +278,7 @@ std::unique_ptr<VolumeReader> open_nrrd_volume(const std::string& path) {
     }
     offset = data_file->size() - data_bytes;
   }
-  if (data_file->size() < offset + data_bytes) {
-    throw InputError(
-        describe(data_file->path(),
-                 fmt::format("file has {} bytes, expected {} ({} bytes of voxel data "
-                             "from byte {})",
-                             data_file->size(), offset + data_bytes, data_bytes, offset)));
-  }
+  // DenseVolumeReader checks that the file holds the voxel data from `offset`.
   return std::make_unique<DenseVolumeReader>(std::move(info), std::move(data_file), offset);
 }
 

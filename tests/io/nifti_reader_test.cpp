@@ -111,7 +111,7 @@ TEST(NiftiReader, BadFilesAreReported) {
   SVX_EXPECT_THROW_WITH(open_volume(path), InputError, path, "sizeof_hdr");
   test::write_file(
       path, test::concat(nifti_header(kDims, 512, 16, ByteOrder::kLittle), Bytes(10 * 7 * 6)));
-  SVX_EXPECT_THROW_WITH(open_volume(path), InputError, path, "expected 1192");
+  SVX_EXPECT_THROW_WITH(open_volume(path), InputError, path, "expected at least 1192");
   test::write_file(path, Bytes(100));
   SVX_EXPECT_THROW_WITH(open_volume(path), InputError, path, "348");
 
