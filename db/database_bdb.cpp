@@ -199,6 +199,11 @@ void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) 
   content_xor_ ^= mix64(h);
 }
 
+void BdbFile::remove_file(const std::filesystem::path& path, std::error_code& ec) {
+  std::filesystem::remove(path, ec);
+  if (!ec) std::filesystem::remove(path.parent_path() / ("__db." + path.filename().string()), ec);
+}
+
 void BdbFile::remove(std::span<const uint8_t> key) {
   Dbt k = input_dbt(key);
   check(db_->del(nullptr, &k, 0), "cannot delete record");

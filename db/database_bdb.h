@@ -14,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <system_error>
 
 class Db;
 
@@ -55,6 +56,11 @@ class BdbFile {
   void visit_from(std::span<const uint8_t> start, const Visitor& visit) const;
 
   void sync();
+  // Removes a file and what a create of it may have left: Berkeley DB creates under a
+  // temporary name, "__db.<name>" beside it, and renames; a create that failed at that rename
+  // leaves the temporary behind, and every later create of the name then fails ("File exists",
+  // after Berkeley DB's 100 retries; found by tests/fault). Missing files are no error.
+  static void remove_file(const std::filesystem::path& path, std::error_code& ec);
   // Closes the handle; afterwards only the destructor may be called. A file this handle
   // created then gets a file id derived from its records instead of Berkeley DB's unique one,
   // so that equal builds give byte-identical files (docs/FORMAT.md §2.1).

@@ -23,13 +23,6 @@ using namespace dbformat;
 
 namespace {
 
-// Berkeley DB creates a file under a temporary name, "__db.<name>" beside it, and renames it; a
-// create that failed at that rename leaves the temporary behind, and every later create of the
-// name then fails ("File exists", after BDB's 100 retries). Found by tests/fault.
-std::filesystem::path bdb_create_temporary(const std::filesystem::path& file) {
-  return file.parent_path() / ("__db." + file.filename().string());
-}
-
 std::filesystem::path partial_path(const std::filesystem::path& path) {
   std::filesystem::path partial = path;
   partial += ".partial";
@@ -114,8 +107,7 @@ DatabaseWriter::DatabaseWriter(const std::filesystem::path& path, const Database
     throw IoError(describe(path.string(), "database already exists (overwrite to replace it)"));
   }
   std::error_code ec;
-  std::filesystem::remove(impl_->partial, ec);  // stale file of a crashed run
-  if (!ec) std::filesystem::remove(bdb_create_temporary(impl_->partial), ec);
+  BdbFile::remove_file(impl_->partial, ec);  // stale file of a crashed run
   if (ec) {
     throw IoError(describe_errno(impl_->partial.string(), "cannot remove stale partial database",
                                  ec.value()));
@@ -127,8 +119,7 @@ DatabaseWriter::~DatabaseWriter() {
   if (impl_ && !impl_->committed) {
     impl_->db.reset();  // closes, ignoring errors: we are discarding the file anyway
     std::error_code ec;
-    std::filesystem::remove(impl_->partial, ec);
-    std::filesystem::remove(bdb_create_temporary(impl_->partial), ec);
+    BdbFile::remove_file(impl_->partial, ec);
   }
 }
 

@@ -8,8 +8,11 @@
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 runs=${RUNS:-1000000} seconds=${SECONDS_CAP:-1800}
-if [ $# -eq 0 ]; then
-  set -- record job_toml scene_toml raw nrrd metaimage nifti inflate zarr tiff
+if [ $# -eq 0 ]; then  # the targets CTest labels fuzz (fuzz/CMakeLists.txt), as CI runs them
+  # shellcheck disable=SC2046
+  set -- $(ctest --test-dir "$root/build-fuzz" -L '^fuzz$' -N 2>/dev/null |
+    sed -n 's/^ *Test *#[0-9]*: fuzz\.//p')
+  [ $# -gt 0 ] || { echo "campaign.sh: no fuzz targets in build-fuzz (scripts/fuzz.sh)" >&2; exit 2; }
 fi
 echo "| target | executions | seconds | peak RSS MB | result |"
 echo "|---|---|---|---|---|"
