@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The scale run of issue 13 on one many-core host (the lent 16-core machine; its CPUs and disk
 # are the point, no GPU): labels and 8-bit intensities from the procedural input (svx-build
-# synth:preset=intersecting, evaluated on the fly: no input disk), under --memory-limit, on
+# synth:preset=$PRESET, evaluated on the fly: no input disk), under --memory-limit, on
 # RANKS MPI ranks × THREADS threads. Per build: wall time, time per voxel, peak RSS per rank
 # against the limit, the work directory's bytes (scratch) and files at the assembly, the
 # database's bytes, the share of time in the assembly, the assembly's MB/s against `dd
@@ -10,7 +10,10 @@
 #
 #   bench/scale_run.sh SIZES [KINDS]    e.g. bench/scale_run.sh "512 1024 2048"
 #                                             bench/scale_run.sh 4096 label
-#   env: RANKS (16), THREADS (1), LIMIT (per rank, 512M), BIN (build/app), OUT (out/scale-run),
+#   env: PRESET (intersecting; tiled: the same content per voxel at every size, so time per
+#        voxel measures the system, not the scene's surface-to-volume ratio, which falls as 1/D
+#        for intersecting), RANKS (16), THREADS (1), LIMIT (per rank, 512M), BIN (build/app),
+#        OUT (out/scale-run),
 #        WORK (scratch on the disk under test: out/scale-work), DD_MIB (2048), CALL_S (570: a
 #        build still running then is stopped — its committed units stay — and the next call of
 #        the same command resumes it; the seconds of every attempt add up)
@@ -24,6 +27,7 @@ SIZES=${1:?usage: bench/scale_run.sh SIZES [KINDS]}
 KINDS=${2:-label intensity}
 RANKS=${RANKS:-16}
 THREADS=${THREADS:-1}
+PRESET=${PRESET:-intersecting}
 LIMIT=${LIMIT:-512M}
 BIN=$(cd "${BIN:-$ROOT/build/app}" && pwd)
 OUT=${OUT:-$ROOT/out/scale-run}
@@ -45,7 +49,7 @@ echo "scale_run: dd conv=fsync $DD_MIB MiB on $WORK: $dd_mbps MB/s ($dd_out)"
 
 for size in $SIZES; do
   for kind in $KINDS; do
-    id=$kind-$size
+    id=$PRESET-$kind-$size
     db=$WORK/$id.svxdb
     attempts=$WORK/$id.attempts
     left=$((CALL_S - ($(date +%s) - start)))
@@ -56,7 +60,7 @@ for size in $SIZES; do
     t0=$(date +%s.%N)
     set +e
     timeout -k 15 "$left" mpirun -np "$RANKS" "${oversubscribe[@]}" --bind-to none -x LD_LIBRARY_PATH \
-      "$BIN/svx-build" "synth:preset=intersecting:dims=$size:kind=$kind:type=u8" --kind "$kind" \
+      "$BIN/svx-build" "synth:preset=$PRESET:dims=$size:kind=$kind:type=u8" --kind "$kind" \
       -o "$db" --overwrite -q --threads "$THREADS" --memory-limit "$LIMIT" \
       --summary-json "$WORK/$id.json" >>"$OUT/log.txt" 2>&1
     rc=$?
@@ -72,17 +76,17 @@ for size in $SIZES; do
     fi
     crc=$("$BIN/svx" info "$db" --verify --json |
       python3 -c 'import json,sys; print(json.load(sys.stdin)["verify"]["content_crc"])')
-    python3 - "$kind" "$size" "$RANKS" "$THREADS" "$LIMIT" "$WORK/$id.json" "$attempts" "$crc" "$dd_mbps" \
+    python3 - "$kind" "$size" "$RANKS" "$THREADS" "$LIMIT" "$WORK/$id.json" "$attempts" "$crc" "$dd_mbps" "$PRESET" \
       >>"$OUT/results.jsonl" <<'PY'
 import json, sys
-kind, size, ranks, threads, limit, summary, attempts, crc, dd_mbps = sys.argv[1:]
+kind, size, ranks, threads, limit, summary, attempts, crc, dd_mbps, preset = sys.argv[1:]
 s = json.load(open(summary))
 walls = [float(l) for l in open(attempts) if l.strip()]
 voxels = int(size) ** 3
 ph = s["phase_seconds"]
 wall = sum(walls)
 print(json.dumps({
-    "kind": kind, "dims": int(size), "voxels": voxels, "ranks": int(ranks), "threads": int(threads),
+    "preset": preset, "kind": kind, "dims": int(size), "voxels": voxels, "ranks": int(ranks), "threads": int(threads),
     "memory_limit_mib": s["memory_limit_mib"], "attempts": len(walls), "wall_seconds": wall,
     "build_seconds": s["seconds"], "ns_per_voxel": wall / voxels * 1e9,
     "ns_per_voxel_core": wall * int(ranks) * int(threads) / voxels * 1e9,
@@ -101,23 +105,26 @@ done
 python3 - "$OUT/results.jsonl" "$cores" <<'PY' | tee "$OUT/table.md"
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-print(f"{sys.argv[2]} cores; mpirun -np R svx-build synth:preset=intersecting:dims=D:kind=K:type=u8 "
+print(f"{sys.argv[2]} cores; mpirun -np R svx-build synth:preset=P:dims=D:kind=K:type=u8 "
       "--threads T --memory-limit L. wall: every attempt's mpirun; ns/voxel·core: wall × R × T / "
       "voxels; RSS: the largest rank's peak (limit + 150 MiB is the target); scratch: the work "
       "directory at the assembly; assembly MB/s: database bytes / assembly seconds, against dd "
       "conv=fsync on the same disk in the same call\n")
-print("| kind | volume | R × T | limit MiB | wall s | ns/voxel·core | max RSS MiB | scratch GB | work files | files/Tvoxel | database GB | assembly share | assembly MB/s | dd MB/s | balance | CRC |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("| preset | kind | volume | R × T | limit MiB | wall s | ns/voxel·core | max RSS MiB | scratch GB | work files | files/Tvoxel | database GB | assembly share | assembly MB/s | dd MB/s | balance | CRC |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
-    print(f"| {r['kind']} | {r['dims']}³ | {r['ranks']} × {r['threads']} | {r['memory_limit_mib']:.0f} | "
+    print(f"| {r.get('preset', 'intersecting')} | {r['kind']} | {r['dims']}³ | {r['ranks']} × {r['threads']} | {r['memory_limit_mib']:.0f} | "
           f"{r['wall_seconds']:.1f}{' (' + str(r['attempts']) + ' calls)' if r['attempts'] > 1 else ''} | "
           f"{r['ns_per_voxel_core']:.1f} | {max(r['peak_rss_mib']):.0f} | {r['work_bytes'] / 1e9:.2f} | "
           f"{r['work_files']} | {r['work_files'] / r['voxels'] * 1e12:.0f} | {r['output_bytes'] / 1e9:.2f} | "
           f"{r['assembly_share']:.0%} | {r['assembly_mbps']:.0f} | {r['dd_fsync_mbps']:.0f} | "
           f"{r['rank_balance']:.0%} | {r['content_crc']} |")
-for kind in ("label", "intensity"):
-    ks = {r["dims"]: r for r in rows if r["kind"] == kind}
-    if 1024 in ks and 4096 in ks:
-        a, b = ks[1024]["ns_per_voxel_core"], ks[4096]["ns_per_voxel_core"]
-        print(f"\n{kind}: time per voxel 4096³ / 1024³ = {b / a:.2f} (target within ±15 %)")
+for preset in sorted({r.get("preset", "intersecting") for r in rows}):
+    for kind in ("label", "intensity"):
+        ks = {r["dims"]: r for r in rows
+              if r["kind"] == kind and r.get("preset", "intersecting") == preset}
+        if 1024 in ks and max(ks) > 1024:
+            a, d = ks[1024]["ns_per_voxel_core"], max(ks)
+            print(f"\n{preset} {kind}: time per voxel {d}³ / 1024³ = "
+                  f"{ks[d]['ns_per_voxel_core'] / a:.2f} (target within ±15 %)")
 PY

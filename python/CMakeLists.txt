@@ -7,9 +7,10 @@ svx_require(Python3_FOUND "Python 3 (interpreter and headers)" "python3-dev")
 find_package(pybind11 CONFIG QUIET)
 svx_require(pybind11_FOUND "pybind11" "pybind11-dev")
 
-# The libraries go into a shared object: compile them position-independent.
-set_target_properties(svx_core svx_io svx_db svx_partition svx_pipeline svx_merge svx_render
-                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The libraries go into a shared object: compile them position-independent (every one it links:
+# GCC's default PIE hid svx_toml and svx_synth missing here; clang, the fuzz build, did not).
+set_target_properties(svx_core svx_toml svx_io svx_db svx_partition svx_pipeline svx_merge
+                      svx_render svx_synth PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 pybind11_add_module(svx_python MODULE NO_EXTRAS level_sampler.cpp svx_module.cpp)
 set_target_properties(svx_python PROPERTIES OUTPUT_NAME svx

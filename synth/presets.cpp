@@ -20,7 +20,14 @@ constexpr std::array kPresets{
     PresetInfo{"thin-shells",
                "concentric and crossing one-voxel shells, a one-voxel oblique slab and a thin "
                "torus"},
+    PresetInfo{"tiled",
+               "intersecting's bounded shapes (no slab) on tiles of 256 voxels repeated over the "
+               "volume: the same content per voxel at every size (cost-per-voxel scaling runs)"},
 };
+
+// The tiled preset's tile edge (voxels; smaller volumes get one tile) and shapes per tile.
+constexpr double kTileEdge = 256.0;
+constexpr std::size_t kShapesPerTile = 5;
 
 // Geometry in units of the volume: c the centre, s half the smallest extent.
 struct Frame {
@@ -38,6 +45,27 @@ Shell thin_shell(Vec3 center, double radius) {
 void add_slab_through(Scene& scene, Vec3 normal, Vec3 point, double thickness) {
   const Vec3 n = normalized(normal);
   scene.shapes.push_back({Slab{n, dot(n, point), thickness}, 0.0});
+}
+
+// intersecting without its slab (which spans the whole volume): kShapesPerTile shapes in the
+// cube of half-edge f.s about f.c.
+void add_tile(const Frame& f, Scene& scene) {
+  auto add = [&](Shape shape) { scene.shapes.push_back({shape, 0.0}); };
+  add(Box{f.at(-0.6, -0.35, -0.5), f.at(0.1, 0.35, 0.5)});
+  add(Sphere{f.at(0.2, 0.1, 0.0), 0.45 * f.s});
+  add(Torus{f.at(-0.1, -0.1, 0.1), normalized({1.0, 1.0, 2.0}), 0.5 * f.s, 0.12 * f.s});
+  add(thin_shell(f.at(0.2, 0.1, 0.0), 0.6 * f.s));
+  add(Sphere{f.at(-0.45, 0.3, -0.3), 0.15 * f.s});
+}
+
+// Tiles of edge min(kTileEdge, the least extent) from the origin, covering the volume (the last
+// ones cut by its faces).
+void add_tiles(Vec3 extent, Scene& scene) {
+  const double t = std::min({kTileEdge, extent.x, extent.y, extent.z});
+  for (double z = 0.0; z < extent.z; z += t)
+    for (double y = 0.0; y < extent.y; y += t)
+      for (double x = 0.0; x < extent.x; x += t)
+        add_tile(Frame{Vec3{x, y, z} + Vec3{t, t, t} * 0.5, 0.5 * t}, scene);
 }
 
 void build(std::string_view name, const Frame& f, Scene& scene) {
@@ -87,12 +115,19 @@ Scene make_preset(std::string_view name, Index3 dims, ValueKind kind, VoxelType 
   scene.type = type;
   const Vec3 extent{static_cast<double>(dims.x), static_cast<double>(dims.y),
                     static_cast<double>(dims.z)};
-  build(name, Frame{extent * 0.5, 0.5 * std::min({extent.x, extent.y, extent.z})}, scene);
+  const bool tiled = name == "tiled";
+  if (tiled) {
+    add_tiles(extent, scene);
+  } else {
+    build(name, Frame{extent * 0.5, 0.5 * std::min({extent.x, extent.y, extent.z})}, scene);
+  }
 
   const double max = scene.max_value();
-  const auto count = static_cast<double>(scene.shapes.size());
+  // Tiles repeat their shapes' values, so every size has the same labels / levels.
+  const std::size_t pattern = tiled ? kShapesPerTile : scene.shapes.size();
+  const auto count = static_cast<double>(pattern);
   for (std::size_t n = 0; n < scene.shapes.size(); ++n) {
-    const auto level = static_cast<double>(n + 1);
+    const auto level = static_cast<double>(n % pattern + 1);
     // Intensity levels spread over [0.25, 0.9] of the range (whole numbers, so they survive
     // a write/read of the scene file unchanged and quantise exactly when sharp).
     scene.shapes[n].value =
