@@ -30,6 +30,9 @@ struct LoadedBrick {
   NodeKey key;
   std::optional<SplitBrick> split;  // split databases
   std::optional<GridBrick> grid;    // grid (nearest/linear) databases
+  // Its macro cells' (min, max) values (render/macro_ranges.h) for empty-space skipping, computed
+  // by the loader thread that decoded it (off the render thread, in parallel).
+  std::vector<uint16_t> ranges;
   // Why the brick could not be loaded: the database has no record under its key (kAbsent), or
   // the record is unreadable (kCorrupt: `error` says why — checksum, decoding, ...).
   enum class Failure : uint8_t { kNone, kAbsent, kCorrupt };

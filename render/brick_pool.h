@@ -42,22 +42,20 @@ class BrickPool {
     back_.resize(split ? n : 0, "brick pool (back values)");
     grid_.resize(split ? 0 : n, "brick pool (grid values)");
     macro_ranges_.resize(std::size_t(slots) * ranges_ * 2, "brick pool (macro-cell ranges)");
-    scratch_.resize(std::size_t(ranges_) * 2);
   }
-  // Both uploads also compute the brick's macro-cell ranges on the host and upload them beside it.
+  // Both uploads take the brick's macro-cell ranges beside it (2 × range_edge³ values, from
+  // split_ranges / grid_ranges: the brick loader's threads compute them, not the render thread).
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
-                    const uint16_t* back) {
+                    const uint16_t* back, const uint16_t* ranges) {
     const std::size_t o = std::size_t(slot) * cells_;
     codes_.upload(codes, cells_, o, "brick upload (plane codes)");
     front_.upload(front, cells_, o, "brick upload (front values)");
     back_.upload(back, cells_, o, "brick upload (back values)");
-    split_ranges(front, back, brick_size_, scratch_.data());
-    upload_ranges(slot);
+    upload_ranges(slot, ranges);
   }
-  void upload_grid(uint32_t slot, const uint16_t* values) {
+  void upload_grid(uint32_t slot, const uint16_t* values, const uint16_t* ranges) {
     grid_.upload(values, cells_, std::size_t(slot) * cells_, "brick upload (grid values)");
-    grid_ranges(values, brick_size_, scratch_.data());
-    upload_ranges(slot);
+    upload_ranges(slot, ranges);
   }
   BrickPoolView view() const {
     return {codes_.data(),        front_.data(), back_.data(), grid_.data(),
@@ -65,9 +63,9 @@ class BrickPool {
   }
 
  private:
-  void upload_ranges(uint32_t slot) {
-    macro_ranges_.upload(scratch_.data(), scratch_.size(), std::size_t(slot) * scratch_.size(),
-                         "brick upload (macro-cell ranges)");
+  void upload_ranges(uint32_t slot, const uint16_t* ranges) {
+    const std::size_t n = std::size_t(ranges_) * 2;
+    macro_ranges_.upload(ranges, n, std::size_t(slot) * n, "brick upload (macro-cell ranges)");
   }
 
   int brick_size_ = 0;
@@ -76,7 +74,6 @@ class BrickPool {
   uint32_t range_edge_ = 0;
   Buffer<uint32_t> codes_;
   Buffer<uint16_t> front_, back_, grid_, macro_ranges_;
-  std::vector<uint16_t> scratch_;  // one brick's ranges, on the host
 };
 
 }  // namespace svx::render

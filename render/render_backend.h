@@ -57,9 +57,10 @@ class RenderBackend {
   // (Re)creates the pool: `slots` bricks of brick_size³ cells; split pools keep plane codes, F
   // and B, grid pools one value per cell and their macro cells' value ranges.
   virtual void allocate(uint32_t slots, int brick_size, bool split) = 0;
+  // `ranges`: the brick's macro-cell value ranges (render/macro_ranges.h, LoadedBrick::ranges).
   virtual void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
-                            const uint16_t* back) = 0;
-  virtual void upload_grid(uint32_t slot, const uint16_t* values) = 0;
+                            const uint16_t* back, const uint16_t* ranges) = 0;
+  virtual void upload_grid(uint32_t slot, const uint16_t* values, const uint16_t* ranges) = 0;
   // The transfer table and its count of visible entries below each value (size + 1 entries,
   // TransferTable::visible_below()).
   virtual void set_transfer(const std::vector<Rgba>& table,

@@ -96,9 +96,9 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
     }
     if (b.split) {
       backend_->upload_split(*slot, b.split->plane_codes().data(), b.split->front().data(),
-                             b.split->back().data());
+                             b.split->back().data(), b.ranges.data());
     } else {
-      backend_->upload_grid(*slot, b.grid->values().data());
+      backend_->upload_grid(*slot, b.grid->values().data(), b.ranges.data());
     }
     ++uploaded;
   }

@@ -54,11 +54,11 @@ class CudaBackend final : public RenderBackend {
     pool_.allocate(slots, brick_size, split);
   }
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
-                    const uint16_t* back) override {
-    pool_.upload_split(slot, codes, front, back);
+                    const uint16_t* back, const uint16_t* ranges) override {
+    pool_.upload_split(slot, codes, front, back, ranges);
   }
-  void upload_grid(uint32_t slot, const uint16_t* values) override {
-    pool_.upload_grid(slot, values);
+  void upload_grid(uint32_t slot, const uint16_t* values, const uint16_t* ranges) override {
+    pool_.upload_grid(slot, values, ranges);
   }
   void set_transfer(const std::vector<Rgba>& table,
                     const std::vector<uint32_t>& visible_below) override {
