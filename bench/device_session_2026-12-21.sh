@@ -10,6 +10,7 @@
 #           pyramid); then bench/gpu_workstation.sh SECTIONS="machine build" on the 2048³ labels
 #           (split and linear; BUILD_VOLUMES, default "labels"), then the rank scaling of issue 13
 #           on the host's 16 cores (bench/rank_scaling_session.sh) in what is left of 585 s
+#           (RS=0: not, when the device time left must go to part 2)
 #   part 2  bench/gpu_workstation.sh SECTIONS="render viewer large ncu tests" and its summary
 #   part 3  the rank scaling again, whole (RS_S, 560 s)
 # Pack here:
@@ -52,9 +53,11 @@ case $PART in
     BUILD_VOLUMES=${BUILD_VOLUMES:-labels} SECTIONS="machine build" BUDGET_S=$((400 - SECONDS)) \
       OUT="$OUT/ws" ws >"$OUT/ws-build.log" 2>&1
     echo "build: exit $? at ${SECONDS}s" >>"$OUT/ws-build.log"
-    timeout $((585 - SECONDS)) env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
-      >"$OUT/rank-scaling.log" 2>&1
-    echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+    if [[ ${RS:-1} == 1 ]]; then
+      timeout $((585 - SECONDS)) env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
+        >"$OUT/rank-scaling.log" 2>&1
+      echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+    fi
     ;;
   2)
     SECTIONS="machine render viewer large ncu tests" BUDGET_S=${BUDGET_S:-580} OUT="$OUT/ws" ws \
