@@ -19,18 +19,25 @@ namespace {
 
 hid_t file_type(svx::VoxelType t) {
   switch (t) {
-    case svx::VoxelType::kU8: return H5T_STD_U8LE;
-    case svx::VoxelType::kU16: return H5T_STD_U16LE;
-    case svx::VoxelType::kI16: return H5T_STD_I16LE;
-    default: throw std::runtime_error("svx_hdf5_write: only u8, u16 and i16 voxels");
+    case svx::VoxelType::kU8:
+      return H5T_STD_U8LE;
+    case svx::VoxelType::kU16:
+      return H5T_STD_U16LE;
+    case svx::VoxelType::kI16:
+      return H5T_STD_I16LE;
+    default:
+      throw std::runtime_error("svx_hdf5_write: only u8, u16 and i16 voxels");
   }
 }
 
 hid_t memory_type(svx::VoxelType t) {
   switch (t) {
-    case svx::VoxelType::kU8: return H5T_NATIVE_UINT8;
-    case svx::VoxelType::kU16: return H5T_NATIVE_UINT16;
-    default: return H5T_NATIVE_INT16;
+    case svx::VoxelType::kU8:
+      return H5T_NATIVE_UINT8;
+    case svx::VoxelType::kU16:
+      return H5T_NATIVE_UINT16;
+    default:
+      return H5T_NATIVE_INT16;
   }
 }
 
@@ -66,8 +73,8 @@ int main(int argc, char** argv) {
     const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     check(H5Pset_chunk(dcpl, 3, c), "H5Pset_chunk");
     if (deflate > 0) check(H5Pset_deflate(dcpl, unsigned(deflate)), "H5Pset_deflate");
-    const hid_t ds = H5Dcreate2(f, dataset.c_str(), file_type(info.type), space, H5P_DEFAULT,
-                                dcpl, H5P_DEFAULT);
+    const hid_t ds =
+        H5Dcreate2(f, dataset.c_str(), file_type(info.type), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     if (ds < 0) throw std::runtime_error("svx_hdf5_write: cannot create dataset " + dataset);
     // One slab of chunk layers at a time: memory is edge² × chunk voxels.
     std::vector<std::byte> slab;
