@@ -7,7 +7,9 @@
 #   RUNS=100000 fuzz/campaign.sh nrrd raw
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-runs=${RUNS:-1000000} seconds=${SECONDS_CAP:-1800}
+# TIMEOUT_S: the per-input limit (libFuzzer -timeout). 60 s, not run_fuzzer.sh's 10: a niced campaign
+# starved by a CI run beside it reported a 12-second "timeout" on an input that takes 0.6 s.
+runs=${RUNS:-1000000} seconds=${SECONDS_CAP:-1800} timeout=${TIMEOUT_S:-60}
 if [ $# -eq 0 ]; then  # the targets CTest labels fuzz (fuzz/CMakeLists.txt), as CI runs them
   # shellcheck disable=SC2046
   set -- $(ctest --test-dir "$root/build-fuzz" -L '^fuzz$' -N 2>/dev/null |
@@ -19,7 +21,7 @@ echo "|---|---|---|---|---|"
 for t in "$@"; do
   start=$(date +%s)
   out=$(SVX_FUZZ_SEED=0 bash "$root/fuzz/run_fuzzer.sh" "$root/build-fuzz/fuzz/fuzz_$t" \
-    "$root/fuzz/corpus/$t" "$seconds" -runs="$runs" 2>&1)
+    "$root/fuzz/corpus/$t" "$seconds" -runs="$runs" -timeout="$timeout" 2>&1)
   status=$?
   execs=$(grep -m1 -o 'number_of_executed_units: [0-9]*' <<<"$out" | grep -o '[0-9]*$')
   rss=$(grep -m1 -o 'peak_rss_mb: *[0-9]*' <<<"$out" | grep -o '[0-9]*$')
