@@ -27,29 +27,33 @@ PART=${PART:-1}
 mkdir -p "$OUT"
 export LD_LIBRARY_PATH=$ROOT/device/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 ws() { bash "$ROOT/bench/gpu_workstation.sh"; }
+# The bonsai databases of bench/vtk_peer.sh, CUDA, 1080p and 4K: split tolerance 1, trilinear.
+bonsai() {
+  mkdir -p "$OUT/bonsai"
+  (
+    cd "$ROOT/out/vtk-peer" || exit 2
+    sed -i "s|^database = .*|database = \"$PWD/bonsai-split.svxdb\"|" scene.toml
+    for size in 1920x1080 3840x2160; do
+      w=${size%x*} h=${size#*x}
+      timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-split.svxdb \
+        --width "$w" --height "$h" --effects shading --tolerance 1 --repeat 11 \
+        -o "$OUT/bonsai/split-$size.png" --stats "$OUT/bonsai/split-$size.json"
+      echo "split $size: exit $?"
+      timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-linear.svxdb \
+        --reconstruction linear --width "$w" --height "$h" --effects shading --tolerance 0.5 \
+        --repeat 11 -o "$OUT/bonsai/trilinear-$size.png" --stats "$OUT/bonsai/trilinear-$size.json"
+      echo "trilinear $size: exit $?"
+    done
+  ) >"$OUT/bonsai/log.txt" 2>&1
+  echo "bonsai done at ${SECONDS}s" >>"$OUT/bonsai/log.txt"
+}
 case $PART in
   1)
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
     FILTER='*Cuda*:Cuda*' TIMEOUT=${STABILITY_S:-90} OUT="$OUT/stability" \
       bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
     echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
-    mkdir -p "$OUT/bonsai"
-    (
-      cd "$ROOT/out/vtk-peer" || exit 2
-      sed -i "s|^database = .*|database = \"$PWD/bonsai-split.svxdb\"|" scene.toml
-      for size in 1920x1080 3840x2160; do
-        w=${size%x*} h=${size#*x}
-        timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-split.svxdb \
-          --width "$w" --height "$h" --effects shading --tolerance 1 --repeat 11 \
-          -o "$OUT/bonsai/split-$size.png" --stats "$OUT/bonsai/split-$size.json"
-        echo "split $size: exit $?"
-        timeout 40 "$ROOT/device/app/svx-render" scene.toml --backend cuda --database bonsai-linear.svxdb \
-          --reconstruction linear --width "$w" --height "$h" --effects shading --tolerance 0.5 \
-          --repeat 11 -o "$OUT/bonsai/trilinear-$size.png" --stats "$OUT/bonsai/trilinear-$size.json"
-        echo "trilinear $size: exit $?"
-      done
-    ) >"$OUT/bonsai/log.txt" 2>&1
-    echo "bonsai done at ${SECONDS}s" >>"$OUT/bonsai/log.txt"
+    bonsai
     BUILD_VOLUMES=${BUILD_VOLUMES:-labels} SECTIONS="machine build" BUDGET_S=$((400 - SECONDS)) \
       OUT="$OUT/ws" ws >"$OUT/ws-build.log" 2>&1
     echo "build: exit $? at ${SECONDS}s" >>"$OUT/ws-build.log"
@@ -69,5 +73,19 @@ case $PART in
       >"$OUT/rank-scaling.log" 2>&1
     echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
     ;;
-  *) echo "PART must be 1, 2 or 3" >&2; exit 2 ;;
+  short)
+    # One call when less than one part's worth of device time is left: the CUDA stability
+    # cases, the bonsai frames, the 2048³ labels built, rendered and orbited by the headless
+    # viewer, and the packaged headless test, all inside 560 s (the workstation script caps
+    # each step by what is left).
+    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
+    FILTER='*Cuda*:Cuda*' TIMEOUT=60 OUT="$OUT/stability" \
+      bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
+    echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+    bonsai
+    BUILD_VOLUMES=labels SECTIONS="machine build render viewer tests" BUDGET_S=$((560 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    ;;
+  *) echo "PART must be 1, 2, 3 or short" >&2; exit 2 ;;
 esac
