@@ -87,5 +87,16 @@ case $PART in
       OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
     echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
     ;;
-  *) echo "PART must be 1, 2, 3 or short" >&2; exit 2 ;;
+  check)
+    # Less still (under 300 s of device time): the CUDA stability cases and the bonsai frames —
+    # the GPU's check of the empty-space skipping — and the packaged headless viewer test.
+    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
+    FILTER='*Cuda*:Cuda*' TIMEOUT=60 OUT="$OUT/stability" \
+      bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
+    echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+    bonsai
+    SECTIONS="machine tests" BUDGET_S=120 OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    ;;
+  *) echo "PART must be 1, 2, 3, short or check" >&2; exit 2 ;;
 esac
