@@ -1,8 +1,12 @@
 // A corrupt brick record is never a silent wrong image (issue 14): the frame says it is not
-// complete, names the record and why, and draws the nearest resident ancestor's brick instead.
+// complete, names the record and why, and draws the nearest resident ancestor's brick instead —
+// its pixels are checked too (an earlier renderer drew the stand-in from a stale cache slot).
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "render/renderer.h"
@@ -55,7 +59,29 @@ TEST(CorruptRecord, IsReportedWithKeyAndReasonAndDrawnFromItsAncestor) {
   EXPECT_EQ(coarse.cut.max_depth, 0);
   EXPECT_TRUE(coarse.complete);
   EXPECT_EQ(coarse.broken, 0u);
+  const std::vector<Rgba> root_image = image;
   const FrameStats fine = frame(r, 0.25f, image, true);
+  // The stand-in's pixels: every finer brick is broken, so the fine frame draws the root's brick
+  // over each leaf's part of the ray — the coarse frame's image, up to the float rounding of
+  // compositing a cell in pieces and the leaves the fine cut draws exactly from their summaries
+  // (constant and empty nodes).
+  double worst = 0.0;
+  uint64_t covered = 0, lost = 0;
+  for (std::size_t i = 0; i < image.size(); ++i) {
+    worst = std::max({worst, double(std::abs(image[i].r - root_image[i].r)),
+                      double(std::abs(image[i].g - root_image[i].g)),
+                      double(std::abs(image[i].b - root_image[i].b)),
+                      double(std::abs(image[i].a - root_image[i].a))});
+    if (root_image[i].a > 0.05f) {
+      ++covered;
+      if (!(image[i].a > 0.0f)) ++lost;
+    }
+  }
+  std::printf("[measured] stand-in frame vs root frame: max |d| %.3g, %llu covered, %llu lost\n",
+              worst, (unsigned long long)covered, (unsigned long long)lost);
+  EXPECT_GT(covered, 0u);
+  EXPECT_EQ(lost, 0u) << "pixels the root covers that the stand-ins left empty";
+  EXPECT_LE(worst, 1e-5) << "the stand-ins did not draw the root's brick";
   std::printf(
       "[measured] fine: depth %d, %llu brick leaves, loaded %llu errors %llu missing %llu, "
       "corrupted %d\n",
