@@ -148,6 +148,23 @@ TEST(FillRows, LabelPresetsUseEveryLabel) {
   }
 }
 
+// The tiled preset repeats one 256-voxel tile (its shapes stay inside it), so every size has
+// the same content per voxel (docs/SCALING.md): two neighbouring tiles hold the same bytes.
+TEST(FillRows, TiledPresetRepeatsItsTile) {
+  const Scene s = make_preset("tiled", {512, 256, 256}, ValueKind::kLabel, VoxelType::kU8);
+  EXPECT_EQ(s.shapes.size(), 2u * 5u);
+  std::vector<std::byte> a(256 * 256 * 16), b(a.size());
+  fill_box(s, {{0, 0, 120}, {256, 256, 136}}, a);
+  fill_box(s, {{256, 0, 120}, {512, 256, 136}}, b);
+  EXPECT_EQ(a, b);
+  int labelled = 0;
+  for (std::byte v : a) labelled += v != std::byte{0} ? 1 : 0;
+  EXPECT_GT(labelled, 256 * 256 * 16 / 10);  // the tile's middle slab holds its shapes
+  // Smaller than a tile: one tile of the volume's least extent.
+  EXPECT_EQ(make_preset("tiled", {100, 80, 60}, ValueKind::kLabel, VoxelType::kU8).shapes.size(),
+            2u * 2u * 1u * 5u);
+}
+
 TEST_F(VolumeGeneratorTest, SameBytesForAnyThreadsAndSlabs) {
   for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
     const Scene s = busy_scene(kind, VoxelType::kU16);
