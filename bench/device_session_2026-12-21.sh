@@ -47,20 +47,28 @@ bonsai() {
   ) >"$OUT/bonsai/log.txt" 2>&1
   echo "bonsai done at ${SECONDS}s" >>"$OUT/bonsai/log.txt"
 }
+# The card, then the CUDA instances of the stability suite and svx_cuda_tests, capped at $1 s.
+stability() {
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
+  FILTER='*Cuda*:Cuda*' TIMEOUT=$1 OUT="$OUT/stability" \
+    bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
+  echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+}
+# The rank scaling of issue 13 on the host's cores, capped at $1 s.
+rank_scaling() {
+  timeout "$1" env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
+    >"$OUT/rank-scaling.log" 2>&1
+  echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+}
 case $PART in
   1)
-    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
-    FILTER='*Cuda*:Cuda*' TIMEOUT=${STABILITY_S:-90} OUT="$OUT/stability" \
-      bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
-    echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+    stability "${STABILITY_S:-90}"
     bonsai
     BUILD_VOLUMES=${BUILD_VOLUMES:-labels} SECTIONS="machine build" BUDGET_S=$((400 - SECONDS)) \
       OUT="$OUT/ws" ws >"$OUT/ws-build.log" 2>&1
     echo "build: exit $? at ${SECONDS}s" >>"$OUT/ws-build.log"
     if [[ ${RS:-1} == 1 ]]; then
-      timeout $((585 - SECONDS)) env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
-        >"$OUT/rank-scaling.log" 2>&1
-      echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+      rank_scaling $((585 - SECONDS))
     fi
     ;;
   2)
@@ -69,19 +77,14 @@ case $PART in
     echo "render: exit $? at ${SECONDS}s" >>"$OUT/ws-render.log"
     ;;
   3)
-    timeout "${RS_S:-560}" env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
-      >"$OUT/rank-scaling.log" 2>&1
-    echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+    rank_scaling "${RS_S:-560}"
     ;;
   short)
     # One call when less than one part's worth of device time is left: the CUDA stability
     # cases, the bonsai frames, the 2048³ labels built, rendered and orbited by the headless
     # viewer, and the packaged headless test, all inside 560 s (the workstation script caps
     # each step by what is left).
-    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
-    FILTER='*Cuda*:Cuda*' TIMEOUT=60 OUT="$OUT/stability" \
-      bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
-    echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+    stability 60
     bonsai
     BUILD_VOLUMES=labels SECTIONS="machine build render viewer tests" BUDGET_S=$((560 - SECONDS)) \
       OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
@@ -90,10 +93,7 @@ case $PART in
   check)
     # Less still (under 300 s of device time): the CUDA stability cases and the bonsai frames —
     # the GPU's check of the empty-space skipping — and the packaged headless viewer test.
-    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >"$OUT/gpu.txt" 2>&1
-    FILTER='*Cuda*:Cuda*' TIMEOUT=60 OUT="$OUT/stability" \
-      bash "$ROOT/bench/gpu_stability.sh" >"$OUT/stability.log" 2>&1
-    echo "stability: exit $? at ${SECONDS}s" >>"$OUT/stability.log"
+    stability 60
     bonsai
     SECTIONS="machine tests" BUDGET_S=120 OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
     echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"

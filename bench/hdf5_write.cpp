@@ -17,27 +17,20 @@
 
 namespace {
 
-hid_t file_type(svx::VoxelType t) {
+// The dataset's file type and the matching native type of the voxels in memory.
+struct Types {
+  hid_t file, memory;
+};
+Types types_of(svx::VoxelType t) {
   switch (t) {
     case svx::VoxelType::kU8:
-      return H5T_STD_U8LE;
+      return {H5T_STD_U8LE, H5T_NATIVE_UINT8};
     case svx::VoxelType::kU16:
-      return H5T_STD_U16LE;
+      return {H5T_STD_U16LE, H5T_NATIVE_UINT16};
     case svx::VoxelType::kI16:
-      return H5T_STD_I16LE;
+      return {H5T_STD_I16LE, H5T_NATIVE_INT16};
     default:
       throw std::runtime_error("svx_hdf5_write: only u8, u16 and i16 voxels");
-  }
-}
-
-hid_t memory_type(svx::VoxelType t) {
-  switch (t) {
-    case svx::VoxelType::kU8:
-      return H5T_NATIVE_UINT8;
-    case svx::VoxelType::kU16:
-      return H5T_NATIVE_UINT16;
-    default:
-      return H5T_NATIVE_INT16;
   }
 }
 
@@ -62,6 +55,7 @@ int main(int argc, char** argv) {
     const svx::VolumeInfo& info = reader->info();
     const svx::Index3 d = info.dims;
     const std::size_t esize = svx::voxel_type_size(info.type);
+    const Types types = types_of(info.type);
     // HDF5 order is slowest first: (z, y, x).
     const hsize_t dims[3] = {hsize_t(d.z), hsize_t(d.y), hsize_t(d.x)};
     const hsize_t c[3] = {std::min<hsize_t>(hsize_t(chunk), dims[0]),
@@ -74,7 +68,7 @@ int main(int argc, char** argv) {
     check(H5Pset_chunk(dcpl, 3, c), "H5Pset_chunk");
     if (deflate > 0) check(H5Pset_deflate(dcpl, unsigned(deflate)), "H5Pset_deflate");
     const hid_t ds =
-        H5Dcreate2(f, dataset.c_str(), file_type(info.type), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+        H5Dcreate2(f, dataset.c_str(), types.file, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     if (ds < 0) throw std::runtime_error("svx_hdf5_write: cannot create dataset " + dataset);
     // One slab of chunk layers at a time: memory is edge² × chunk voxels.
     std::vector<std::byte> slab;
@@ -88,7 +82,7 @@ int main(int argc, char** argv) {
       check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, count, nullptr),
             "H5Sselect_hyperslab");
       const hid_t mem_space = H5Screate_simple(3, count, nullptr);
-      check(H5Dwrite(ds, memory_type(info.type), mem_space, file_space, H5P_DEFAULT, slab.data()),
+      check(H5Dwrite(ds, types.memory, mem_space, file_space, H5P_DEFAULT, slab.data()),
             "H5Dwrite");
       H5Sclose(mem_space);
       H5Sclose(file_space);

@@ -79,16 +79,17 @@ void BrickLoader::run() {
         b.grid = reader_.grid_brick(key);
         if (b.grid) bytes = b.grid->count() * ((reader_.header().value_bits + 7) / 8);
       }
-      const int s = reader_.header().brick_size;
-      const uint64_t e = uint64_t(range_edge(s));
-      if (b.split) {
-        b.ranges.resize(std::size_t(e * e * e * 2));
-        split_ranges(b.split->front().data(), b.split->back().data(), s, b.ranges.data());
-      } else if (b.grid) {
-        b.ranges.resize(std::size_t(e * e * e * 2));
-        grid_ranges(b.grid->values().data(), s, b.ranges.data());
-      } else {
+      if (b.missing()) {
         b.failure = LoadedBrick::Failure::kAbsent;
+      } else {
+        const int s = reader_.header().brick_size;
+        const uint64_t e = uint64_t(range_edge(s));
+        b.ranges.resize(std::size_t(e * e * e * 2));
+        if (b.split) {
+          split_ranges(b.split->front().data(), b.split->back().data(), s, b.ranges.data());
+        } else {
+          grid_ranges(b.grid->values().data(), s, b.ranges.data());
+        }
       }
     } catch (const std::exception& e) {
       b.split.reset();

@@ -111,12 +111,10 @@ TransferFunction TransferFunction::from_json(const nlohmann::json& j, const char
   } else if (type == "intensity") {
     tf.kind = ValueKind::kIntensity;
     reject_unknown_keys(j, {"type", "points"}, source);
-    const nlohmann::json& points = array_at(
-        j, "points",
-        fmt::format("{}: an intensity transfer function needs a non-empty 'points' array", source));
-    if (points.empty())
-      throw InputError(fmt::format(
-          "{}: an intensity transfer function needs a non-empty 'points' array", source));
+    const std::string needs =
+        fmt::format("{}: an intensity transfer function needs a non-empty 'points' array", source);
+    const nlohmann::json& points = array_at(j, "points", needs);
+    if (points.empty()) throw InputError(needs);
     for (std::size_t i = 0; i < points.size(); ++i) {
       const nlohmann::json& e = points[i];
       const std::string where = fmt::format("{}: control point {}", source, i);
