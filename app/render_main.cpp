@@ -70,14 +70,23 @@ int run(const Options& o) {
       {"level", settings.draw.level ? nlohmann::json(*settings.draw.level) : nlohmann::json()},
       {"cache_bytes", settings.renderer.cache_bytes},
       {"frames", nlohmann::json::array()}};
+  // Frames go to the PNG as 8-bit pixels (composited where they were rendered: a quarter of the
+  // float frame's bytes leave the GPU); the float frame only when it is written too.
+  const bool float_frames = !o.float_output.empty();
   std::vector<Rgba> pixels;
+  std::vector<Rgba8> pixels8(float_frames ? 0
+                                          : std::size_t(image.width) * std::size_t(image.height));
+  const Rgba8Target target{reinterpret_cast<uint8_t*>(pixels8.data()), 4 * std::size_t(image.width),
+                           Float3{image.background[0], image.background[1], image.background[2]},
+                           true};
   uint64_t broken_frames = 0;
   std::optional<BrokenBrick> first_broken;
   std::unordered_set<svx::NodeKey, NodeKeyHash> reported;
   for (int f = 0; f < frames; ++f) {
     fs.camera = path_camera(settings, f, h);
     for (int r = 0; r < std::max(1, o.repeat); ++r) {
-      const FrameStats s = renderer.render(fs, pixels);
+      const FrameStats s =
+          float_frames ? renderer.render(fs, pixels) : renderer.render_rgba8(fs, target);
       nlohmann::json j = to_json(s);
       j["path_frame"] = f;
       if (f == 0 && r == 0)
@@ -111,9 +120,13 @@ int run(const Options& o) {
             "parts are drawn coarser (raise --cache-mb)\n",
             *fs.level);
     }
-    write_png(frame_path(o.output, f, frames), pixels, image.width, image.height, image.background);
-    if (!o.float_output.empty())
+    if (float_frames) {
+      write_png(frame_path(o.output, f, frames), pixels, image.width, image.height,
+                image.background);
       write_float_image(frame_path(o.float_output, f, frames), pixels, image.width, image.height);
+    } else {
+      write_png(frame_path(o.output, f, frames), pixels8, image.width, image.height);
+    }
   }
   nlohmann::json kernels = nlohmann::json::object();
   for (const auto& [name, t] : renderer.backend().timer().times())

@@ -13,6 +13,10 @@
 #           (RS=0: not, when the device time left must go to part 2)
 #   part 2  bench/gpu_workstation.sh SECTIONS="render viewer large ncu tests" and its summary
 #   part 3  the rank scaling again, whole (RS_S, 560 s)
+#   render  the stability cases, the interop test, bonsai, and the labels and CT built and
+#           rendered (svx-render rows only), in one call
+# What comes back is one archive, $OUT/results.tgz (a call returns at most 8 files), and the
+# workstation summary ($OUT/ws/summary.md); BUNDLE=0 leaves $OUT as it is.
 # Pack here:
 #   scripts/package-device.sh --workstation     (device-pack/workstation.tar.xz)
 #   bash bench/vtk_peer.sh                      (out/vtk-peer: the bonsai databases and scene)
@@ -98,5 +102,26 @@ case $PART in
     SECTIONS="machine tests" BUDGET_S=120 OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
     echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short or check" >&2; exit 2 ;;
+  render)
+    # Issue 16's svx-render rows again after the 8-bit frames (composited on the device, a
+    # quarter of the float frame's bytes copied back) and the device-summed ray counters: the
+    # CUDA stability cases, the interop test (its host-target case on the GPU), the bonsai
+    # frames, then the 2048³ labels and 16-bit CT built and rendered, split vs trilinear.
+    stability 45
+    timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
+    echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
+    bonsai
+    BUILD_VOLUMES="labels ct" SECTIONS="machine build render" BUDGET_S=$((575 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    ;;
+  *) echo "PART must be 1, 2, 3, short, check or render" >&2; exit 2 ;;
 esac
+# At most 8 files come back from $OUT: everything but the images in one
+# archive, the workstation summary beside it.
+if [[ ${BUNDLE:-1} == 1 ]]; then
+  tar -czf /tmp/results.tgz -C "$OUT" --exclude='*.png' . &&
+    find "$OUT" -mindepth 1 -delete && mv /tmp/results.tgz "$OUT/" &&
+    tar -xzf "$OUT/results.tgz" -C "$OUT" ./ws/summary.md 2>/dev/null
+  ls -la "$OUT"
+fi

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "render/brick_pool.h"
+#include "render/display_pixel.h"
 #include "render/effect_dispatch.h"
 #include "render/host_buffer.h"
 #include "render/parallel_for.h"
@@ -65,19 +66,42 @@ class CpuBackend final : public RenderBackend {
     visible_below_ = visible_below;
   }
   void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
-              std::vector<Rgba>& image, std::vector<RayCounters>* counters) override {
+              std::vector<Rgba>& image, RayTotals* totals) override {
     const std::size_t pixels = std::size_t(view.camera.width) * std::size_t(view.camera.height);
     image.assign(pixels, Rgba{});
-    if (counters != nullptr) counters->assign(pixels, RayCounters{});
+    if (totals != nullptr) counters_.assign(pixels, RayCounters{});
     view = bind_frame(view, nodes.data(), nodes.size(), pool_.view(), tf_.data(),
                       visible_below_.data(), tf_.size(), image.data(),
-                      counters != nullptr ? counters->data() : nullptr);
+                      totals != nullptr ? counters_.data() : nullptr);
     effect_launcher<CpuFrame>(effects)(view, timer_);
+    if (totals != nullptr) {
+      *totals = {};
+      for (const RayCounters& c : counters_) {
+        totals->dda_steps += c.dda_steps;
+        totals->leaves += c.leaves;
+      }
+    }
+  }
+  void render_rgba8(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
+                    const Rgba8Target& target, RayTotals* totals) override {
+    if (!target.host) throw DeviceError("the cpu backend renders into host memory only");
+    const int width = view.camera.width;
+    check_rgba8_target(target, width);
+    render(view, nodes, effects, image_, totals);
+    const Rgba* src = image_.data();
+    parallel_for(
+        "display_rgba8", image_.size(),
+        [&](uint64_t i) {
+          store_display_pixel(src, target.pixels, target.pitch, width, i, target.background);
+        },
+        &timer_);
   }
   KernelTimer& timer() override { return timer_; }
 
  private:
   BrickPool<HostBuffer> pool_;
+  std::vector<Rgba> image_;  // render_rgba8's float frame
+  std::vector<RayCounters> counters_;
   std::vector<Rgba> tf_;
   std::vector<uint32_t> visible_below_;
   KernelTimer timer_;

@@ -6,6 +6,7 @@
 // path) all run this one function, so svx-render's files and both viewer paths are
 // byte-identical.
 
+#include <cstddef>
 #include <cstdint>
 
 #include "render/vec_math.h"
@@ -41,6 +42,14 @@ SVX_INLINE Rgba8 display_pixel(Rgba p, Float3 background) {
   return {quantize_unit(mul_add_unfused(shows_through, background.x, p.r)),
           quantize_unit(mul_add_unfused(shows_through, background.y, p.g)),
           quantize_unit(mul_add_unfused(shows_through, background.z, p.b)), 255};
+}
+
+// Pixel i of a `width`-wide float frame, displayed, into an 8-bit frame of `pitch` bytes a row
+// (render/render_backend.h's Rgba8Target): one 32-bit store.
+SVX_INLINE void store_display_pixel(const Rgba* src, uint8_t* dst, std::size_t pitch, int width,
+                                    uint64_t i, Float3 background) {
+  const uint64_t y = i / uint64_t(width), x = i % uint64_t(width);
+  *reinterpret_cast<Rgba8*>(dst + y * pitch + 4 * x) = display_pixel(src[i], background);
 }
 
 }  // namespace svx::render

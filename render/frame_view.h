@@ -75,6 +75,13 @@ struct RayCounters {
   uint32_t leaves = 0;     // cut leaves entered
 };
 
+// A frame's counters summed over its rays (what the stats report), reduced where the rays ran:
+// the per-ray counters never leave the device.
+struct RayTotals {
+  uint64_t dda_steps = 0;
+  uint64_t leaves = 0;
+};
+
 struct FrameView {
   CameraView camera;
   VolumeGeometry geometry;
@@ -115,6 +122,7 @@ static_assert(std::is_trivially_copyable_v<TransferView> &&
 static_assert(std::is_trivially_copyable_v<RenderParams> &&
               std::is_standard_layout_v<RenderParams>);
 static_assert(std::is_trivially_copyable_v<RayCounters> && sizeof(RayCounters) == 8);
+static_assert(std::is_trivially_copyable_v<RayTotals> && sizeof(RayTotals) == 16);
 static_assert(std::is_trivially_copyable_v<FrameView> && std::is_standard_layout_v<FrameView>);
 static_assert(sizeof(Rgba) == 16 && sizeof(Float3) == 12);
 

@@ -24,8 +24,8 @@ void put_le_float(std::vector<char>& out, float v) {
 
 }  // namespace
 
-void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
-               int height, std::array<float, 3> bg) {
+void write_png(const std::filesystem::path& path, const std::vector<Rgba8>& pixels, int width,
+               int height) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) throw IoError(describe_errno(path.string(), "cannot create PNG", errno));
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
@@ -46,9 +46,7 @@ void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
-      // The viewer's rule (render/display_pixel.h), so its screenshots equal these files.
-      const Rgba8 p = display_pixel(image[std::size_t(y) * std::size_t(width) + std::size_t(x)],
-                                    Float3{bg[0], bg[1], bg[2]});
+      const Rgba8 p = pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)];
       row[3 * std::size_t(x) + 0] = p.r;
       row[3 * std::size_t(x) + 1] = p.g;
       row[3 * std::size_t(x) + 2] = p.b;
@@ -58,6 +56,15 @@ void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   if (std::fclose(f) != 0) throw IoError(describe_errno(path.string(), "cannot finish PNG", errno));
+}
+
+void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
+               int height, std::array<float, 3> bg) {
+  // The viewer's rule (render/display_pixel.h), so its screenshots equal these files.
+  std::vector<Rgba8> pixels(image.size());
+  for (std::size_t i = 0; i < image.size(); ++i)
+    pixels[i] = display_pixel(image[i], Float3{bg[0], bg[1], bg[2]});
+  write_png(path, pixels, width, height);
 }
 
 void write_float_image(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,

@@ -13,13 +13,17 @@
 #include <filesystem>
 #include <vector>
 
+#include "render/display_pixel.h"
 #include "render/vec_math.h"
 
 namespace svx::render {
 
-// Throws IoError naming the file.
+// Throws IoError naming the file. The float frame is displayed over `background` first
+// (render/display_pixel.h); an 8-bit frame (Renderer::render_rgba8's) is written as it is.
 void write_png(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
                int height, std::array<float, 3> background);
+void write_png(const std::filesystem::path& path, const std::vector<Rgba8>& pixels, int width,
+               int height);
 void write_float_image(const std::filesystem::path& path, const std::vector<Rgba>& image, int width,
                        int height);
 // Reads what write_float_image wrote (tests, bench comparisons). Throws InputError.

@@ -39,16 +39,27 @@ inline FrameView bind_frame(FrameView view, const CutNode* nodes, std::size_t no
   return view;
 }
 
-// A frame's destination other than host memory: 8-bit RGBA composited over `background` and
-// quantised by render/display_pixel.h (what viewer/frame_pixels.h makes on the host), `pitch`
-// bytes a row (a multiple of 4, ≥ 4 × width), row 0 at the top, in the backend's own memory —
-// for CUDA a device pointer, e.g. an OpenGL pixel buffer mapped by the viewer's interop path
-// (viewer/cuda_gl_buffer.h). The float frame then never leaves the device.
+// A frame as 8-bit RGBA composited over `background` and quantised by render/display_pixel.h
+// (the rule svx-render's PNGs and viewer/frame_pixels.h follow), `pitch` bytes a row (a
+// multiple of 4, ≥ 4 × width), row 0 at the top. `host`: the pixels are in host memory (every
+// backend writes those; the CUDA backend composites on the device and copies the 8-bit frame,
+// a quarter of the float frame's bytes). Otherwise they are in the backend's own memory — for
+// CUDA a device pointer, e.g. an OpenGL pixel buffer mapped by the viewer's interop path
+// (viewer/cuda_gl_buffer.h) — and the frame never leaves the device.
 struct Rgba8Target {
   uint8_t* pixels = nullptr;
   std::size_t pitch = 0;
   Float3 background;
+  bool host = false;
 };
+
+// Throws DeviceError unless `target` can take a frame `width` pixels wide.
+inline void check_rgba8_target(const Rgba8Target& target, int width) {
+  if (target.pixels == nullptr || target.pitch % 4 != 0 || target.pitch < 4 * std::size_t(width))
+    throw DeviceError(
+        "render_rgba8: the target needs a pixel pointer and a pitch of a multiple of 4 bytes, at "
+        "least 4 × width");
+}
 
 class RenderBackend {
  public:
@@ -66,20 +77,17 @@ class RenderBackend {
   virtual void set_transfer(const std::vector<Rgba>& table,
                             const std::vector<uint32_t>& visible_below) = 0;
   // Renders one frame: `view` carries camera, geometry and parameters (its pointers are filled
-  // by the backend), `effects` picks the specialised kernel. image (and counters, when not
-  // null) are resized to width × height and filled.
+  // by the backend), `effects` picks the specialised kernel. image is resized to width × height
+  // and filled; totals, when not null, receives the rays' counters summed.
   virtual void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
-                      std::vector<Rgba>& image, std::vector<RayCounters>* counters) = 0;
-  // Whether render_rgba8 works: only where the backend's memory is not host memory (CUDA). The
-  // CPU backend's frames are already on the host, and its callers convert them there.
+                      std::vector<Rgba>& image, RayTotals* totals) = 0;
+  // Whether render_rgba8 writes into targets in the backend's own memory (target.host false):
+  // only where that memory is not host memory (CUDA). Host targets work on every backend.
   virtual bool renders_rgba8() const { return false; }
-  // Renders as render does but writes the frame into `target` (counters still come back to
-  // the host). Throws DeviceError where renders_rgba8() is false.
-  virtual void render_rgba8(FrameView /*view*/, const std::vector<CutNode>& /*nodes*/,
-                            uint32_t /*effects*/, const Rgba8Target& /*target*/,
-                            std::vector<RayCounters>* /*counters*/) {
-    throw DeviceError("the " + name() + " backend renders into host memory only");
-  }
+  // Renders as render does but writes the 8-bit frame into `target`. Throws DeviceError for a
+  // device target where renders_rgba8() is false.
+  virtual void render_rgba8(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
+                            const Rgba8Target& target, RayTotals* totals) = 0;
   virtual KernelTimer& timer() = 0;
   virtual std::string device_description() const = 0;
 };

@@ -111,7 +111,7 @@ FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& im
 }
 
 FrameStats Renderer::render_rgba8(const FrameSettings& settings, const Rgba8Target& target) {
-  if (!backend_->renders_rgba8())  // before the cut: no brick is requested for nothing
+  if (!target.host && !backend_->renders_rgba8())  // before the cut: nothing requested for nothing
     throw DeviceError("the " + backend_->name() + " backend renders into host memory only");
   return render_frame(settings, nullptr, &target);
 }
@@ -231,20 +231,17 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   view.camera = settings.camera;
   view.geometry = volume_geometry(header());
   view.params = settings.params;
-  std::vector<RayCounters> counters;
+  RayTotals totals;
   const auto kernel_start = Clock::now();
-  std::vector<RayCounters>* counted = settings.count_steps ? &counters : nullptr;
+  RayTotals* counted = settings.count_steps ? &totals : nullptr;
   if (target != nullptr) {
     backend_->render_rgba8(view, cut.nodes, settings.effects, *target, counted);
   } else {
     backend_->render(view, cut.nodes, settings.effects, *image, counted);
   }
   stats.kernel_seconds = since(kernel_start);
-
-  for (const RayCounters& c : counters) {
-    stats.dda_steps += c.dda_steps;
-    stats.leaves_entered += c.leaves;
-  }
+  stats.dda_steps = totals.dda_steps;
+  stats.leaves_entered = totals.leaves;
   stats.rays = uint64_t(settings.camera.width) * uint64_t(settings.camera.height);
   stats.cut = cut.stats;
   stats.summaries_read = summaries_.reads();

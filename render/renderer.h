@@ -71,7 +71,7 @@ struct FrameStats {
   double cut_seconds = 0.0;     // cut selection
   double wait_seconds = 0.0;    // blocked on the loader (wait_complete)
   double upload_seconds = 0.0;  // bricks into the pool
-  double kernel_seconds = 0.0;  // the ray-casting launch
+  double kernel_seconds = 0.0;  // the backend's frame: ray casting, display, copy to the host
   CutStats cut;
   uint64_t summaries_read = 0;  // node summaries read from the database so far
   uint32_t cache_slots = 0;
@@ -113,9 +113,10 @@ class Renderer {
   const TransferTable& transfer_table() const { return table_; }
 
   FrameStats render(const FrameSettings& settings, std::vector<Rgba>& image);
-  // The same frame written by the backend into `target` (8-bit, in the backend's memory)
-  // instead of a host image: the viewer's CUDA–OpenGL interop path. Needs
-  // backend().renders_rgba8() (DeviceError otherwise).
+  // The same frame written by the backend into `target` (8-bit, displayed over its
+  // background) instead of a float image: svx-render's PNG frames (a host target, any
+  // backend) and the viewer's CUDA–OpenGL interop path (a device target: needs
+  // backend().renders_rgba8(), DeviceError otherwise).
   FrameStats render_rgba8(const FrameSettings& settings, const Rgba8Target& target);
 
   LoaderCounters loader_counters() const { return loader_->counters(); }

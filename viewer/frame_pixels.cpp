@@ -22,12 +22,10 @@ std::vector<uint8_t> composite_rgba8(const std::vector<render::Rgba>& image,
 
 void write_rgb8_png(const std::filesystem::path& path, const std::vector<uint8_t>& rgb, int width,
                     int height) {
-  // Through the renderer's PNG writer: opaque pixels of k/255 quantise back to k exactly.
-  std::vector<render::Rgba> image(std::size_t(width) * std::size_t(height));
-  for (std::size_t i = 0; i < image.size(); ++i)
-    image[i] = {float(rgb[3 * i]) / 255.0f, float(rgb[3 * i + 1]) / 255.0f,
-                float(rgb[3 * i + 2]) / 255.0f, 1.0f};
-  render::write_png(path, image, width, height, {0.0f, 0.0f, 0.0f});
+  std::vector<render::Rgba8> pixels(std::size_t(width) * std::size_t(height));
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    pixels[i] = {rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], 255};
+  render::write_png(path, pixels, width, height);
 }
 
 }  // namespace svx::viewer

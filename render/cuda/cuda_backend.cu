@@ -1,9 +1,11 @@
 // The CUDA backend: the brick pool in device memory (one allocation per array, slot-major),
 // the cut index and the transfer table uploaded per frame (the table only when it changes),
 // one launch per frame of the kernel specialised for the scene's effect set, the image copied
-// back — or, for render_rgba8, composited and quantised on the device into the caller's 8-bit
-// buffer (render/display_pixel.h, the host path's rule) by a second launch, so the float frame
-// stays on the device. The per-ray code is render/ray_caster.h, the same the CPU backend runs.
+// back — or, for render_rgba8, composited and quantised on the device (render/display_pixel.h,
+// the host path's rule) by a second launch into the caller's 8-bit buffer, or for a host target
+// into a device frame copied back at 4 bytes a pixel. The per-ray counters are summed on the
+// device; only their totals are copied back. The per-ray code is render/ray_caster.h, the same the
+// CPU backend runs.
 
 #include <cuda_runtime.h>
 
@@ -32,6 +34,25 @@ struct CudaFrame {
         [view] __device__(uint64_t i) { render_item<E>(view, i); }, &timer);
   }
 };
+
+// The per-ray counters c[0, n) added to *out on the device: one 64-bit atomic per warp.
+void sum_counters(const RayCounters* c, uint64_t n, RayTotals* out, KernelTimer& timer) {
+  // Whole warps (every lane takes part in the shuffles; those past the frame add 0).
+  cuda::parallel_for(
+      "sum_counters", (n + 31) / 32 * 32,
+      [=] __device__(uint64_t i) {
+        unsigned long long steps = i < n ? c[i].dda_steps : 0, leaves = i < n ? c[i].leaves : 0;
+        for (int d = 16; d > 0; d /= 2) {
+          steps += __shfl_down_sync(0xFFFFFFFFu, steps, d);
+          leaves += __shfl_down_sync(0xFFFFFFFFu, leaves, d);
+        }
+        if ((threadIdx.x & 31u) == 0) {
+          atomicAdd(reinterpret_cast<unsigned long long*>(&out->dda_steps), steps);
+          atomicAdd(reinterpret_cast<unsigned long long*>(&out->leaves), leaves);
+        }
+      },
+      &timer);
+}
 
 class CudaBackend final : public RenderBackend {
  public:
@@ -69,58 +90,62 @@ class CudaBackend final : public RenderBackend {
                           "transfer table (visible counts) upload");
   }
   void render(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
-              std::vector<Rgba>& image, std::vector<RayCounters>* counters) override {
-    const std::size_t pixels = trace(view, nodes, effects, counters);
+              std::vector<Rgba>& image, RayTotals* totals) override {
+    const std::size_t pixels = trace(view, nodes, effects, totals);
     image.resize(pixels);
     check(cudaMemcpy(image.data(), image_.data(), pixels * sizeof(Rgba), cudaMemcpyDeviceToHost),
           "image download");
-    download_counters(pixels, counters);
+    download_totals(totals);
   }
   bool renders_rgba8() const override { return true; }
   void render_rgba8(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
-                    const Rgba8Target& target, std::vector<RayCounters>* counters) override {
-    const int width = view.camera.width;
-    if (target.pixels == nullptr || target.pitch % 4 != 0 || target.pitch < 4 * std::size_t(width))
-      throw DeviceError(
-          "render_rgba8: the target needs a device pointer and a pitch of a "
-          "multiple of 4 bytes, at least 4 × width");
-    const std::size_t pixels = trace(view, nodes, effects, counters);
+                    const Rgba8Target& target, RayTotals* totals) override {
+    const int width = view.camera.width, height = view.camera.height;
+    check_rgba8_target(target, width);
+    const std::size_t pixels = trace(view, nodes, effects, totals);
+    // A host target: composited into a packed device frame, then one copy of 4 bytes a pixel.
+    const std::size_t pitch = target.host ? 4 * std::size_t(width) : target.pitch;
+    if (target.host) rgba8_.resize(pixels, "8-bit frame");
+    uint8_t* dst = target.host ? reinterpret_cast<uint8_t*>(rgba8_.data()) : target.pixels;
     const Rgba* src = image_.data();
-    uint8_t* dst = target.pixels;
-    const std::size_t pitch = target.pitch;
     const Float3 background = target.background;
     cuda::parallel_for(
         "display_rgba8", pixels,
-        [=] __device__(uint64_t i) {
-          const uint64_t y = i / uint64_t(width), x = i % uint64_t(width);
-          *reinterpret_cast<Rgba8*>(dst + y * pitch + 4 * x) = display_pixel(src[i], background);
-        },
+        [=] __device__(uint64_t i) { store_display_pixel(src, dst, pitch, width, i, background); },
         &timer_);
-    download_counters(pixels, counters);
+    if (target.host)
+      check(cudaMemcpy2D(target.pixels, target.pitch, dst, pitch, pitch, std::size_t(height),
+                         cudaMemcpyDeviceToHost),
+            "8-bit frame download");
+    download_totals(totals);
   }
   KernelTimer& timer() override { return timer_; }
 
  private:
-  // The ray-casting launch into image_ (and counters_); returns the pixel count.
+  // The ray-casting launch into image_ (and, when totals are asked for, the per-ray counters
+  // and their sum in totals_); returns the pixel count.
   std::size_t trace(FrameView view, const std::vector<CutNode>& nodes, uint32_t effects,
-                    std::vector<RayCounters>* counters) {
+                    RayTotals* totals) {
     const std::size_t pixels = std::size_t(view.camera.width) * std::size_t(view.camera.height);
     nodes_.resize(nodes.size(), "cut index");
     nodes_.upload(nodes.data(), nodes.size(), 0, "cut index upload");
     image_.resize(pixels, "image");
-    if (counters != nullptr) counters_.resize(pixels, "ray counters");
+    if (totals != nullptr) counters_.resize(pixels, "ray counters");
     view = bind_frame(view, nodes_.data(), nodes.size(), pool_.view(), tf_.data(),
                       visible_below_.data(), tf_.size(), image_.data(),
-                      counters != nullptr ? counters_.data() : nullptr);
+                      totals != nullptr ? counters_.data() : nullptr);
     effect_launcher<CudaFrame>(effects)(view, timer_);
+    if (totals != nullptr) {
+      totals_.resize(1, "ray totals");
+      check(cudaMemset(totals_.data(), 0, sizeof(RayTotals)), "ray totals reset");
+      sum_counters(counters_.data(), pixels, totals_.data(), timer_);
+    }
     return pixels;
   }
-  void download_counters(std::size_t pixels, std::vector<RayCounters>* counters) {
-    if (counters == nullptr) return;
-    counters->resize(pixels);
-    check(cudaMemcpy(counters->data(), counters_.data(), pixels * sizeof(RayCounters),
-                     cudaMemcpyDeviceToHost),
-          "counter download");
+  void download_totals(RayTotals* totals) {
+    if (totals == nullptr) return;
+    check(cudaMemcpy(totals, totals_.data(), sizeof(RayTotals), cudaMemcpyDeviceToHost),
+          "ray totals download");
   }
 
   std::string description_;
@@ -130,6 +155,8 @@ class CudaBackend final : public RenderBackend {
   DeviceBuffer<CutNode> nodes_;
   DeviceBuffer<Rgba> image_;
   DeviceBuffer<RayCounters> counters_;
+  DeviceBuffer<RayTotals> totals_;
+  DeviceBuffer<Rgba8> rgba8_;  // a host target's frame before its download
   KernelTimer timer_;
 };
 

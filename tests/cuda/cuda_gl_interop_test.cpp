@@ -221,6 +221,47 @@ TEST(InteropDevice, Rgba8TargetEqualsHostComposite) {
   EXPECT_EQ(r->backend().timer().times().count("display_rgba8"), 1u);
 }
 
+// A host target (svx-render's PNG frames), on every backend here: the 8-bit frame equals the
+// host's composite of the same backend's float frame byte for byte, honours the pitch and
+// leaves the padding; the ray totals equal the float frame's, and CUDA's (summed on the device)
+// the CPU's to 0.1 % (the backends' roundings may move a ray's exit by a cell).
+TEST(InteropDevice, HostRgba8TargetEqualsHostComposite) {
+  double cpu_steps = 0.0;
+  std::vector<render::BackendKind> kinds{render::BackendKind::kCpu};
+  if (have_cuda_device()) kinds.push_back(render::BackendKind::kCuda);
+  for (render::BackendKind kind : kinds) {
+    auto r = open_renderer(kind);
+    SCOPED_TRACE(r->backend().name());
+    render::FrameSettings s = settings(kWidth, kHeight, 1.0f);
+    s.count_steps = true;
+    std::vector<Rgba> image;
+    const render::FrameStats float_stats = r->render(s, image);
+    const std::vector<uint8_t> host = composite_rgba8(image, kBackground);
+
+    const std::size_t row = std::size_t(kWidth) * 4, pitch = row + 12;
+    std::vector<uint8_t> padded(pitch * kHeight, 0xAB);
+    const render::FrameStats stats =
+        r->render_rgba8(s, {padded.data(), pitch, kBackground3, /*host=*/true});
+    std::vector<uint8_t> got(host.size());
+    bool padding_kept = true;
+    for (int y = 0; y < kHeight; ++y) {
+      const uint8_t* src = padded.data() + std::size_t(y) * pitch;
+      std::copy_n(src, row, got.data() + std::size_t(y) * row);
+      padding_kept =
+          padding_kept && std::all_of(src + row, src + pitch, [](uint8_t b) { return b == 0xAB; });
+    }
+    EXPECT_TRUE(got == host);
+    EXPECT_TRUE(padding_kept);
+    EXPECT_GT(covered(rgb_of(host)), std::size_t(kWidth * kHeight) / 10);
+    EXPECT_GT(float_stats.dda_steps, 0u);
+    EXPECT_GT(float_stats.leaves_entered, 0u);
+    EXPECT_EQ(stats.dda_steps, float_stats.dda_steps);
+    EXPECT_EQ(stats.leaves_entered, float_stats.leaves_entered);
+    if (kind == render::BackendKind::kCpu) cpu_steps = double(stats.dda_steps);
+    EXPECT_NEAR(double(stats.dda_steps), cpu_steps, 1e-3 * cpu_steps);
+  }
+}
+
 // The CPU backend has no device output: the viewer must take the host path.
 TEST(InteropDevice, CpuBackendRendersIntoHostMemoryOnly) {
   auto r = open_renderer(render::BackendKind::kCpu);
