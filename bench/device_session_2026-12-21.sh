@@ -15,6 +15,8 @@
 #   part 3  the rank scaling again, whole (RS_S, 560 s)
 #   render  the stability cases, the interop test, bonsai, and the labels and CT built and
 #           rendered (svx-render rows only), in one call
+#   upload  the stability cases, the interop test, the labels' first and steady frames, then the
+#           rank scaling, in one call
 # What comes back is one archive, $OUT/results.tgz (a call returns at most 8 files), and the
 # workstation summary ($OUT/ws/summary.md); BUNDLE=0 leaves $OUT as it is.
 # Pack here:
@@ -60,7 +62,8 @@ stability() {
 }
 # The rank scaling of issue 13 on the host's cores, capped at $1 s.
 rank_scaling() {
-  timeout "$1" env OUT="$OUT/rank-scaling" bash "$ROOT/bench/rank_scaling_session.sh" \
+  timeout "$1" env OUT="$OUT/rank-scaling" UNIFORM_RANKS="${UNIFORM_RANKS:-1 16}" \
+    SKEWED_RANKS="${SKEWED_RANKS:-1 2 4 8 16}" bash "$ROOT/bench/rank_scaling_session.sh" \
     >"$OUT/rank-scaling.log" 2>&1
   echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
 }
@@ -115,7 +118,35 @@ case $PART in
       OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
     echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check or render" >&2; exit 2 ;;
+  upload)
+    # What is left of a session's device time (~450 s): the CUDA stability cases and the
+    # interop test (the frames with the parallel, pinned uploads), the 2048³ labels built as
+    # split voxels from the procedural input, the first and steady frames at 1080p tolerance 1
+    # and 2 and 4K tolerance 1 (issue 16's first-frame row), then the rank scaling (issue 13,
+    # the leaf level's tail claimed unit by unit) in what is left of 575 s.
+    stability 45
+    timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
+    echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
+    mkdir -p "$OUT/first"
+    db=/tmp/svx-labels-2048.svxdb
+    [[ -f $db ]] || timeout 200 "$ROOT/device/app/svx-build" synth:preset=intersecting:dims=2048:kind=label \
+      --threads "$(nproc)" -o "$db" >"$OUT/first/build.log" 2>&1
+    echo "build: exit $? at ${SECONDS}s" >>"$OUT/first/build.log"
+    sed -e "s|^database = .*|database = \"$db\"|" "$ROOT/configs/scenes/intersecting-labels.toml" \
+      >"$OUT/first/labels.toml"
+    for run in 1920x1080:1 1920x1080:2 3840x2160:1; do
+      size=${run%:*} tol=${run#*:}
+      timeout 40 "$ROOT/device/app/svx-render" "$OUT/first/labels.toml" --backend cuda \
+        --width "${size%x*}" --height "${size#*x}" --tolerance "$tol" --repeat 11 --cache-mb 16384 \
+        -o "/tmp/first-$size-$tol.png" --stats "$OUT/first/split-$size-tol$tol.json" \
+        >>"$OUT/first/render.log" 2>&1
+      echo "render $run: exit $? at ${SECONDS}s" >>"$OUT/first/render.log"
+    done
+    # The 1-rank baselines were measured by part 1 (unchanged by the tail's grain): 16 ranks of
+    # the uniform volume, 2–16 of the skewed one.
+    UNIFORM_RANKS=16 SKEWED_RANKS="2 4 8 16" rank_scaling $((575 - SECONDS))
+    ;;
+  *) echo "PART must be 1, 2, 3, short, check, render or upload" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

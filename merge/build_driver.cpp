@@ -155,7 +155,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
     if (run.merge_only && depth == leaf) continue;
     if (run.leaves_only && depth < leaf) break;
     const auto before = io_counters();
-    build_level(reader, context, work, depth, on_unit, mine);
+    build_level(reader, context, work, depth, transport.size(), on_unit, mine);
     if (depth == leaf) {
       const auto after = io_counters();
       read_bytes = after.first - before.first;

@@ -1,5 +1,6 @@
 #include "pipeline/level_builds.h"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 
@@ -9,22 +10,27 @@
 namespace svx {
 namespace {
 
-// The claimable items of a level: one unit each, except at the leaves, where the units of rows
-// y and y + 1 (y even) of one layer and x tile go together, to read their input as one box.
+// The claimable items of a level, in claim order: one unit each, except at the leaves, where
+// the units of rows y and y + 1 (y even) of one layer and x tile go together, to read their
+// input as one box — but not among the level's last 2 × `ranks` units: there each is claimed
+// alone, so the level's tail, where ranks run out of work one by one, is cut in half-size
+// pieces (a pair at the end kept its rank busy up to a pair's time after the others).
 std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int depth, bool leaf,
-                                                   const std::vector<WorkUnit>& units) {
+                                                   const std::vector<WorkUnit>& units, int ranks) {
   std::vector<std::vector<std::size_t>> groups;
   const Index3 n = plan.layout().node_counts(depth);
   const std::size_t tiles = std::size_t((n.x + plan.tile_width() - 1) / plan.tile_width());
+  const std::size_t tail = 2 * std::size_t(std::max(ranks, 1));
+  const std::size_t paired_below = units.size() > tail ? units.size() - tail : 0;
+  std::vector<bool> taken(units.size(), false);  // the second unit of a pair
   for (std::size_t i = 0; i < units.size(); ++i) {
-    if (!leaf) {
+    if (taken[i]) continue;
+    // units come in (z, y, x) order: i + tiles is row y + 1 of the same layer and tile
+    if (leaf && units[i].y % 2 == 0 && units[i].y + 1 < n.y && i + tiles < paired_below) {
+      groups.push_back({i, i + tiles});
+      taken[i + tiles] = true;
+    } else {
       groups.push_back({i});
-    } else if (units[i].y % 2 == 0) {
-      if (units[i].y + 1 < n.y) {
-        groups.push_back({i, i + tiles});  // units come in (z, y, x) order
-      } else {
-        groups.push_back({i});
-      }
     }
   }
   return groups;
@@ -33,13 +39,14 @@ std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int de
 }  // namespace
 
 void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirectory& work, int depth,
-                 const UnitCallback& on_unit, RankWork& stats) {
+                 int ranks, const UnitCallback& on_unit, RankWork& stats) {
   using Clock = std::chrono::steady_clock;
   const BuildPlan& plan = c.plan;
   const OctreeLayout& layout = plan.layout();
   const bool leaf = depth == layout.leaf_depth();
   const std::vector<WorkUnit> units = plan.units(depth);
-  const std::vector<std::vector<std::size_t>> groups = claim_groups(plan, depth, leaf, units);
+  const std::vector<std::vector<std::size_t>> groups =
+      claim_groups(plan, depth, leaf, units, ranks);
   UnitQueue queue(work.root(), depth);
   work.refresh();  // after the barrier: every unit of the level below is committed
   std::optional<ChildLevel> children;  // made on the first inner unit this rank builds

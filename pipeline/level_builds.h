@@ -27,7 +27,8 @@ struct RankWork {
 };
 
 // Builds the units of `depth` that this rank claims, until the level's queue is exhausted.
+// `ranks`: how many draw from the queue (the grain of the level's tail; never the content).
 void build_level(const VolumeReader& reader, const BuildContext& context, WorkDirectory& work,
-                 int depth, const UnitCallback& on_unit, RankWork& stats);
+                 int depth, int ranks, const UnitCallback& on_unit, RankWork& stats);
 
 }  // namespace svx
