@@ -20,12 +20,6 @@ class ThreadStage {
     for (cudaEvent_t& e : sent_)
       check(cudaEventCreateWithFlags(&e, cudaEventDisableTiming), "upload event");
   }
-  ~ThreadStage() {  // at thread exit; errors ignored (the runtime may be shut down already)
-    cudaStreamSynchronize(stream_);
-    for (cudaEvent_t e : sent_) cudaEventDestroy(e);
-    cudaStreamDestroy(stream_);
-    cudaFreeHost(pinned_);
-  }
   ThreadStage(const ThreadStage&) = delete;
   ThreadStage& operator=(const ThreadStage&) = delete;
 
@@ -58,8 +52,11 @@ void staged_upload(void* device_dst, const void* host_src, std::size_t bytes, co
     check(cudaMemcpy(device_dst, host_src, bytes, cudaMemcpyHostToDevice), what);
     return;
   }
-  thread_local ThreadStage stage;
-  stage.copy(device_dst, host_src, bytes, what);
+  // Never destroyed: a destructor at thread exit would call the CUDA runtime after its own
+  // teardown at process exit (svx-render crashed there on the H200); the process's exit
+  // releases the pinned memory. One per thread that uploads (the renderer's and TBB's).
+  thread_local ThreadStage* stage = new ThreadStage;
+  stage->copy(device_dst, host_src, bytes, what);
 }
 
 }  // namespace svx::render::cuda
