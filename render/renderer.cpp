@@ -1,7 +1,6 @@
 #include "render/renderer.h"
 
 #include <fmt/format.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -81,10 +80,7 @@ void Renderer::set_transfer_function(const TransferFunction& tf) {
 uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
                              const std::unordered_set<NodeKey, NodeKeyHash>* only) {
   const auto start = Clock::now();
-  // The cache's bookkeeping in order, then the copies into the pool side by side: one thread's
-  // copies run at a few GB/s (a host memcpy per array, and for CUDA the staging into pinned
-  // memory), a first frame's cut holds gigabytes.
-  std::vector<std::pair<uint32_t, const LoadedBrick*>> to_upload;
+  uint64_t uploaded = 0;
   for (LoadedBrick& b : bricks) {
     if (b.missing()) {
       absent_.emplace(b.key, b.reason());
@@ -98,19 +94,16 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
       if (only != nullptr) throw Error("brick cache: no free slot for a brick of the cut");
       continue;  // progressive: every slot is drawn this frame; dropped, requested again later
     }
-    to_upload.emplace_back(*slot, &b);
-  }
-  tbb::parallel_for(std::size_t(0), to_upload.size(), [&](std::size_t i) {
-    const auto [slot, b] = to_upload[i];
-    if (b->split) {
-      backend_->upload_split(slot, b->split->plane_codes().data(), b->split->front().data(),
-                             b->split->back().data(), b->ranges.data());
+    if (b.split) {
+      backend_->upload_split(*slot, b.split->plane_codes().data(), b.split->front().data(),
+                             b.split->back().data(), b.ranges.data());
     } else {
-      backend_->upload_grid(slot, b->grid->values().data(), b->ranges.data());
+      backend_->upload_grid(*slot, b.grid->values().data(), b.ranges.data());
     }
-  });
+    ++uploaded;
+  }
   upload_seconds_ += since(start);
-  return to_upload.size();
+  return uploaded;
 }
 
 FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& image) {
