@@ -120,17 +120,19 @@ case $PART in
     ;;
   upload)
     # What is left of a session's device time (~450 s): the CUDA stability cases and the
-    # interop test (the frames with the parallel, pinned uploads), the 2048³ labels built as
-    # split voxels from the procedural input, the first and steady frames at 1080p tolerance 1
-    # and 2 and 4K tolerance 1 (issue 16's first-frame row), then the rank scaling (issue 13,
-    # the leaf level's tail claimed unit by unit) in what is left of 575 s.
+    # interop test, the 2048³ labels built as split voxels from the procedural input, the first
+    # and steady frames at 1080p tolerance 1 and 2 and 4K tolerance 1 (issue 16's first-frame
+    # row), then the rank scaling (issue 13, the leaf level's tail claimed unit by unit) in what
+    # is left of 575 s.
     stability 45
     timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
     echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
     mkdir -p "$OUT/first"
     db=/tmp/svx-labels-2048.svxdb
-    [[ -f $db ]] || timeout 200 "$ROOT/device/app/svx-build" synth:preset=intersecting:dims=2048:kind=label \
-      --threads "$(nproc)" -o "$db" >"$OUT/first/build.log" 2>&1
+    # svx-build is an MPI program even on one rank: Open MPI's runtime from the pack.
+    [[ -f $db ]] || (source "$ROOT/device/mpi/env.sh" && timeout 200 "$ROOT/device/app/svx-build" \
+      synth:preset=intersecting:dims=2048:kind=label --threads "$(nproc)" -o "$db") \
+      >"$OUT/first/build.log" 2>&1
     echo "build: exit $? at ${SECONDS}s" >>"$OUT/first/build.log"
     sed -e "s|^database = .*|database = \"$db\"|" "$ROOT/configs/scenes/intersecting-labels.toml" \
       >"$OUT/first/labels.toml"
