@@ -7,5 +7,6 @@ add_library(svx_io STATIC
   volume_reader.cpp zarr_reader.cpp)
 target_link_libraries(svx_io
   PUBLIC svx_core
-  PRIVATE svx_warnings svx_hdf5 TIFF::TIFF PkgConfig::BLOSC svx_gdcm ZLIB::ZLIB nlohmann_json::nlohmann_json
+  PRIVATE svx_warnings svx_hdf5 TIFF::TIFF TBB::tbb PkgConfig::BLOSC svx_gdcm ZLIB::ZLIB
+          nlohmann_json::nlohmann_json
           svx_toml)

@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <glob.h>
 #include <sys/stat.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tiffio.h>
 #include <unistd.h>
 
@@ -306,15 +308,27 @@ class TiffStackReader final : public VolumeReader {
   void read_box(const Box3& box, std::span<std::byte> dst) const override {
     check_box(info_, box, dst.size());
     if (box.empty()) return;
-    const std::size_t esize = voxel_type_size(info_.type);
     const Index3 s = box.size();
-    const std::size_t plane = static_cast<std::size_t>(s.x * s.y) * esize;
+    const std::size_t plane = static_cast<std::size_t>(s.x * s.y) * voxel_type_size(info_.type);
+    // The slices side by side: a compressed stack's read is its decoding (docs/INPUTS.md), and
+    // slices decode independently. Each task opens its own files; an error in any slice is the
+    // read's error (TBB rethrows it here).
+    tbb::parallel_for(tbb::blocked_range<int64_t>(box.lo.z, box.hi.z),
+                      [&](const tbb::blocked_range<int64_t>& zs) {
+                        read_planes(box, zs.begin(), zs.end(), dst, plane);
+                      });
+  }
+
+ private:
+  // Planes [z0, z1) of `box` into their place in dst (`plane` bytes each).
+  void read_planes(const Box3& box, int64_t z0, int64_t z1, std::span<std::byte> dst,
+                   std::size_t plane) const {
     std::unique_ptr<TiffHandle> handle;
     uint32_t open_file = std::numeric_limits<uint32_t>::max();
     uint32_t page = 0;
     std::vector<std::byte> scratch;
     FileDescriptor fd;
-    for (int64_t z = box.lo.z; z < box.hi.z; ++z) {
+    for (int64_t z = z0; z < z1; ++z) {
       const Slice& slice = slices_[static_cast<std::size_t>(z)];
       const std::span<std::byte> out =
           dst.subspan(static_cast<std::size_t>(z - box.lo.z) * plane, plane);
@@ -345,7 +359,6 @@ class TiffStackReader final : public VolumeReader {
     }
   }
 
- private:
   [[noreturn]] void decode_error(TiffHandle& h, const Slice& slice, const char* what,
                                  uint32_t index) const {
     throw InputError(describe(h.path(), fmt::format("page {}: cannot decode {} {}: {}", slice.page,

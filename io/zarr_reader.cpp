@@ -4,6 +4,8 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/stat.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -295,51 +297,59 @@ class ZarrReader final : public VolumeReader {
       cstride[d] = stride[std::size_t(a_.axis[d])];
     }
     const Index3 bs = box.size();
-    std::vector<std::byte> compressed, chunk(chunk_bytes);
-    std::vector<int64_t> index(n, 0);
-    for (int64_t cz = lo[2] / clen[2]; cz * clen[2] < hi[2]; ++cz) {
-      for (int64_t cy = lo[1] / clen[1]; cy * clen[1] < hi[1]; ++cy) {
-        for (int64_t cx = lo[0] / clen[0]; cx * clen[0] < hi[0]; ++cx) {
-          index[std::size_t(a_.axis[0])] = cx;
-          index[std::size_t(a_.axis[1])] = cy;
-          index[std::size_t(a_.axis[2])] = cz;
-          const std::string key = join(index, a_.separator == '/' ? "/" : ".");
-          const std::array<int64_t, 3> c0{cx * clen[0], cy * clen[1], cz * clen[2]};
-          const std::array<int64_t, 3> o0{std::max(lo[0], c0[0]), std::max(lo[1], c0[1]),
-                                          std::max(lo[2], c0[2])};
-          const std::array<int64_t, 3> o1{std::min(hi[0], c0[0] + clen[0]),
-                                          std::min(hi[1], c0[1] + clen[1]),
-                                          std::min(hi[2], c0[2] + clen[2])};
-          const bool present = load_chunk(key, compressed, chunk, o0[2] - c0[2], o1[2] - c0[2]);
-          for (int64_t z = o0[2]; z < o1[2]; ++z) {
-            for (int64_t y = o0[1]; y < o1[1]; ++y) {
-              std::byte* out = dst.data() + static_cast<std::size_t>(
-                                                ((z - box.lo.z) * bs.y + (y - box.lo.y)) * bs.x +
-                                                (o0[0] - box.lo.x)) *
-                                                esize;
-              const std::size_t count = static_cast<std::size_t>(o1[0] - o0[0]);
-              if (!present) {
-                for (std::size_t i = 0; i < count; ++i) {
-                  std::memcpy(out + i * esize, a_.fill.data(), esize);
+    // The chunks the box touches, decoded side by side (each writes its own part of dst): a
+    // compressed chunk's read is its decompression.
+    std::vector<std::array<int64_t, 3>> touched;
+    for (int64_t cz = lo[2] / clen[2]; cz * clen[2] < hi[2]; ++cz)
+      for (int64_t cy = lo[1] / clen[1]; cy * clen[1] < hi[1]; ++cy)
+        for (int64_t cx = lo[0] / clen[0]; cx * clen[0] < hi[0]; ++cx)
+          touched.push_back({cx, cy, cz});
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, touched.size()),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          std::vector<std::byte> compressed, chunk(chunk_bytes);
+          std::vector<int64_t> index(n, 0);
+          for (std::size_t t = r.begin(); t != r.end(); ++t) {
+            const auto [cx, cy, cz] = touched[t];
+            index[std::size_t(a_.axis[0])] = cx;
+            index[std::size_t(a_.axis[1])] = cy;
+            index[std::size_t(a_.axis[2])] = cz;
+            const std::string key = join(index, a_.separator == '/' ? "/" : ".");
+            const std::array<int64_t, 3> c0{cx * clen[0], cy * clen[1], cz * clen[2]};
+            const std::array<int64_t, 3> o0{std::max(lo[0], c0[0]), std::max(lo[1], c0[1]),
+                                            std::max(lo[2], c0[2])};
+            const std::array<int64_t, 3> o1{std::min(hi[0], c0[0] + clen[0]),
+                                            std::min(hi[1], c0[1] + clen[1]),
+                                            std::min(hi[2], c0[2] + clen[2])};
+            const bool present = load_chunk(key, compressed, chunk, o0[2] - c0[2], o1[2] - c0[2]);
+            for (int64_t z = o0[2]; z < o1[2]; ++z) {
+              for (int64_t y = o0[1]; y < o1[1]; ++y) {
+                std::byte* out = dst.data() + static_cast<std::size_t>(
+                                                  ((z - box.lo.z) * bs.y + (y - box.lo.y)) * bs.x +
+                                                  (o0[0] - box.lo.x)) *
+                                                  esize;
+                const std::size_t count = static_cast<std::size_t>(o1[0] - o0[0]);
+                if (!present) {
+                  for (std::size_t i = 0; i < count; ++i) {
+                    std::memcpy(out + i * esize, a_.fill.data(), esize);
+                  }
+                  continue;
                 }
-                continue;
-              }
-              const int64_t base = (z - c0[2]) * cstride[2] + (y - c0[1]) * cstride[1] +
-                                   (o0[0] - c0[0]) * cstride[0];
-              const std::byte* in = chunk.data() + static_cast<std::size_t>(base) * esize;
-              if (cstride[0] == 1) {
-                std::memcpy(out, in, count * esize);
-              } else {
-                const std::size_t step = static_cast<std::size_t>(cstride[0]) * esize;
-                for (std::size_t i = 0; i < count; ++i) {
-                  std::memcpy(out + i * esize, in + i * step, esize);
+                const int64_t base = (z - c0[2]) * cstride[2] + (y - c0[1]) * cstride[1] +
+                                     (o0[0] - c0[0]) * cstride[0];
+                const std::byte* in = chunk.data() + static_cast<std::size_t>(base) * esize;
+                if (cstride[0] == 1) {
+                  std::memcpy(out, in, count * esize);
+                } else {
+                  const std::size_t step = static_cast<std::size_t>(cstride[0]) * esize;
+                  for (std::size_t i = 0; i < count; ++i) {
+                    std::memcpy(out + i * esize, in + i * step, esize);
+                  }
                 }
               }
             }
           }
-        }
-      }
-    }
+        });
     to_host_order(dst, esize, a_.order);
   }
 
