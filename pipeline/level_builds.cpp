@@ -8,13 +8,7 @@
 #include "pipeline/unit_queue.h"
 
 namespace svx {
-namespace {
 
-// The claimable items of a level, in claim order: one unit each, except at the leaves, where
-// the units of rows y and y + 1 (y even) of one layer and x tile go together, to read their
-// input as one box — but not among the level's last 2 × `ranks` units: there each is claimed
-// alone, so the level's tail, where ranks run out of work one by one, is cut in half-size
-// pieces (a pair at the end kept its rank busy up to a pair's time after the others).
 std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int depth, bool leaf,
                                                    const std::vector<WorkUnit>& units, int ranks) {
   std::vector<std::vector<std::size_t>> groups;
@@ -35,8 +29,6 @@ std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int de
   }
   return groups;
 }
-
-}  // namespace
 
 void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirectory& work, int depth,
                  int ranks, const UnitCallback& on_unit, RankWork& stats) {

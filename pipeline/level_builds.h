@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "io/volume_reader.h"
 #include "pipeline/unit_builder.h"
@@ -25,6 +26,15 @@ struct RankWork {
   uint64_t units_skipped = 0;
   uint64_t own_input_bytes = 0;  // leaf units built: voxels of their own boxes (no halo) × size
 };
+
+// The claimable items of a level (indices into `units`, plan.units(depth)), in claim order:
+// one unit each, except at the leaves, where the units of rows y and y + 1 (y even) of one layer
+// and x tile go together, to read their input as one box — but not among the level's last
+// 2 × `ranks` units: there each is claimed alone, so the level's tail, where ranks run out of
+// work one by one, has half the grain (a pair at the end kept its rank busy up to a pair's time
+// after the others).
+std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int depth, bool leaf,
+                                                   const std::vector<WorkUnit>& units, int ranks);
 
 // Builds the units of `depth` that this rank claims, until the level's queue is exhausted.
 // `ranks`: how many draw from the queue (the grain of the level's tail; never the content).

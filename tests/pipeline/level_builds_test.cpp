@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <optional>
 
 #include "db/database_reader.h"
@@ -74,6 +75,41 @@ struct Fixture {
     return crc_of(out);
   }
 };
+
+// The leaf level's claim order: every unit in exactly one group; pairs are rows y, y + 1 (y
+// even) of one layer and tile; the last 2 × ranks units are claimed one by one (the tail's
+// grain), and the inner levels one by one throughout.
+TEST(LevelBuilds, ClaimGroupsPairRowsAndEndInSingles) {
+  const Fixture f("claim_groups", {96, 80, 72}, ValueKind::kLabel, 2, 1);
+  const BuildPlan plan(make_plan_inputs(f.reader->info(), f.config, 0));
+  const int leaf = plan.layout().leaf_depth();
+  const std::vector<WorkUnit> units = plan.units(leaf);
+  ASSERT_GT(units.size(), 12u);
+  for (int ranks : {1, 2, 3}) {
+    const auto groups = claim_groups(plan, leaf, true, units, ranks);
+    std::vector<int> seen(units.size(), 0);
+    std::size_t pairs = 0;
+    for (const auto& g : groups) {
+      ASSERT_TRUE(g.size() == 1 || g.size() == 2);
+      for (std::size_t i : g) ++seen[i];
+      if (g.size() == 2) {
+        ++pairs;
+        const WorkUnit &a = units[g[0]], &b = units[g[1]];
+        EXPECT_EQ(a.y % 2, 0);
+        EXPECT_EQ(b.y, a.y + 1);
+        EXPECT_EQ(b.z, a.z);
+        EXPECT_EQ(b.x_begin, a.x_begin);
+      }
+    }
+    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int k) { return k == 1; }));
+    EXPECT_GT(pairs, 0u);
+    const std::size_t tail = 2 * std::size_t(ranks);
+    for (std::size_t k = groups.size() - tail; k < groups.size(); ++k)
+      EXPECT_EQ(groups[k].size(), 1u) << ranks << " ranks, group " << k;
+  }
+  for (const auto& g : claim_groups(plan, leaf - 1, false, plan.units(leaf - 1), 2))
+    EXPECT_EQ(g.size(), 1u);
+}
 
 TEST(LevelBuilds, MemoryLimitedTilesGiveTheSameContent) {
   for (ValueKind kind : {ValueKind::kLabel, ValueKind::kIntensity}) {
