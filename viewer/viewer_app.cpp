@@ -98,7 +98,7 @@ class ViewerApp {
   std::string presentation_;               // which path, for the overlay and `stats`
 
   // Frame state
-  std::vector<render::Rgba> image_;
+  std::vector<uint8_t> frame8_;             // the host path's frame, 8-bit RGBA
   std::vector<render::Rgba> coarse_image_;  // the coarse prefetch's frame (not shown)
   render::FrameStats last_;
   int last_width_ = 0, last_height_ = 0;
@@ -345,7 +345,7 @@ void ViewerApp::maybe_render(double now) {
   if (interop_) {
     presenter_->upload_buffer(interop_->gl_buffer(), w, h, blend, now);
   } else {
-    presenter_->upload(composite_rgba8(image_, settings_.image.background), w, h, blend, now);
+    presenter_->upload(frame8_, w, h, blend, now);
   }
   log_frame(now, w, h, reduced, blend, true, settings.cut.pixel_tolerance);
   ++frames_rendered_;
@@ -395,7 +395,11 @@ render::FrameStats ViewerApp::render_shown(const render::FrameSettings& settings
                 << "\n";
     }
   }
-  return session_->render(settings, image_);
+  // The host path: the backend composites (on the device for CUDA) and hands over 8-bit pixels.
+  frame8_.resize(std::size_t(w) * std::size_t(h) * 4);
+  const render::Float3 bg{settings_.image.background[0], settings_.image.background[1],
+                          settings_.image.background[2]};
+  return session_->render_rgba8(settings, {frame8_.data(), 4 * std::size_t(w), bg, true});
 }
 
 void ViewerApp::prefetch_coarse(const render::FrameSettings& fine, int w, int h, double now,
