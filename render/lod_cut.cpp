@@ -151,57 +151,95 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
       return size < o.size || (size == o.size && index > o.index);
     }
   };
-  std::priority_queue<Item> heap;
-
-  const NodeKey root{0, 0, 0, 0};
-  cut.nodes.push_back(classify(root));
-  hidden.push_back(last_hidden ? 1 : 0);
-  keys.push_back(root);
   // refine_constant: constant nodes, and nodes transparent at their own level, may hold visible
   // detail below (their summary describes their own cells only), so they are refined too.
   auto refinable = [&](const CutNode& n, bool transparent) {
     return n.kind == kBrick || (settings.refine_constant && (n.kind == kConstant || transparent));
   };
-  uint64_t bricks = cut.nodes[0].kind == kBrick ? 1 : 0;
-  if (refinable(cut.nodes[0], hidden[0] != 0)) heap.push({projected(root), 0});
-  if (bricks > settings.max_bricks) cut.stats.budget_limited = true;
+  const NodeKey root{0, 0, 0, 0};
 
-  while (!heap.empty()) {
-    const Item it = heap.top();
-    heap.pop();
-    const NodeKey k = keys[it.index];
-    if (k.depth >= leaf_depth || k.depth >= settings.max_depth ||
-        it.size <= settings.pixel_tolerance)
-      continue;
-    const uint64_t own = cut.nodes[it.index].kind == kBrick ? 1 : 0;
-    if (own == 0) {  // a constant node (refine_constant): only if its children were stored
-      bool any = false;
-      for (unsigned c = 0; c < 8 && !any; ++c)
-        any = exists(k.child(c)) && summaries.find(k.child(c)) != nullptr;
-      if (!any) continue;
-    }
-    CutNode children[8];
-    bool child_hidden[8];
-    uint64_t child_bricks = 0;
-    for (unsigned c = 0; c < 8; ++c) {
-      children[c] = classify(k.child(c));
-      child_hidden[c] = last_hidden;
-      if (children[c].kind == kBrick) ++child_bricks;
-    }
-    if (bricks - own + child_bricks > settings.max_bricks) {
+  // Refines the cut from the root, taking the nodes to refine from `frontier`. Unless the brick
+  // budget stops a refinement, the order does not matter — every node whose cells project larger
+  // than the tolerance is refined, whichever comes first — so a stack does it without a heap's
+  // cost (a third of the cut's time in the profile). The budget needs largest-first: a run that
+  // meets it with `give_up_at_budget` returns false, and the caller starts again with the heap.
+  auto refine = [&](auto& frontier, bool give_up_at_budget) {
+    cut = LodCut{};
+    keys.clear();
+    hidden.clear();
+    cut.nodes.push_back(classify(root));
+    hidden.push_back(last_hidden ? 1 : 0);
+    keys.push_back(root);
+    uint64_t bricks = cut.nodes[0].kind == kBrick ? 1 : 0;
+    if (bricks > settings.max_bricks) {
+      if (give_up_at_budget) return false;
       cut.stats.budget_limited = true;
-      continue;
     }
-    bricks = bricks - own + child_bricks;
-    const uint32_t first = uint32_t(cut.nodes.size());
-    cut.nodes[it.index].kind = kInner;
-    cut.nodes[it.index].first_child = first;
-    for (unsigned c = 0; c < 8; ++c) {
-      cut.nodes.push_back(children[c]);
-      hidden.push_back(child_hidden[c] ? 1 : 0);
-      keys.push_back(k.child(c));
-      if (refinable(children[c], child_hidden[c])) heap.push({projected(k.child(c)), first + c});
+    if (refinable(cut.nodes[0], hidden[0] != 0)) frontier.push({projected(root), 0});
+    while (!frontier.empty()) {
+      const Item it = frontier.take();
+      const NodeKey k = keys[it.index];
+      if (k.depth >= leaf_depth || k.depth >= settings.max_depth ||
+          it.size <= settings.pixel_tolerance)
+        continue;
+      const uint64_t own = cut.nodes[it.index].kind == kBrick ? 1 : 0;
+      if (own == 0) {  // a constant node (refine_constant): only if its children were stored
+        bool any = false;
+        for (unsigned c = 0; c < 8 && !any; ++c)
+          any = exists(k.child(c)) && summaries.find(k.child(c)) != nullptr;
+        if (!any) continue;
+      }
+      CutNode children[8];
+      bool child_hidden[8];
+      uint64_t child_bricks = 0;
+      for (unsigned c = 0; c < 8; ++c) {
+        children[c] = classify(k.child(c));
+        child_hidden[c] = last_hidden;
+        if (children[c].kind == kBrick) ++child_bricks;
+      }
+      if (bricks - own + child_bricks > settings.max_bricks) {
+        if (give_up_at_budget) return false;
+        cut.stats.budget_limited = true;
+        continue;
+      }
+      bricks = bricks - own + child_bricks;
+      const uint32_t first = uint32_t(cut.nodes.size());
+      cut.nodes[it.index].kind = kInner;
+      cut.nodes[it.index].first_child = first;
+      for (unsigned c = 0; c < 8; ++c) {
+        cut.nodes.push_back(children[c]);
+        hidden.push_back(child_hidden[c] ? 1 : 0);
+        keys.push_back(k.child(c));
+        if (refinable(children[c], child_hidden[c]))
+          frontier.push({projected(k.child(c)), first + c});
+      }
     }
+    return true;
+  };
+  struct Stack {
+    std::vector<Item> items;
+    bool empty() const { return items.empty(); }
+    void push(Item i) { items.push_back(i); }
+    Item take() {
+      const Item i = items.back();
+      items.pop_back();
+      return i;
+    }
+  };
+  struct Heap {
+    std::priority_queue<Item> items;
+    bool empty() const { return items.empty(); }
+    void push(Item i) { items.push(i); }
+    Item take() {
+      const Item i = items.top();
+      items.pop();
+      return i;
+    }
+  };
+  Stack stack;
+  if (!refine(stack, true)) {
+    Heap heap;
+    refine(heap, false);
   }
 
   for (uint32_t i = 0; i < cut.nodes.size(); ++i) {
