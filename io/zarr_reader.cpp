@@ -290,70 +290,82 @@ class ZarrReader final : public VolumeReader {
       s *= a_.chunks[i];
     }
     const std::size_t chunk_bytes = static_cast<std::size_t>(s) * esize;
-    const std::array<int64_t, 3> lo{box.lo.x, box.lo.y, box.lo.z}, hi{box.hi.x, box.hi.y, box.hi.z};
-    std::array<int64_t, 3> clen{}, cstride{};
+    Placement p{.esize = esize,
+                .lo = {box.lo.x, box.lo.y, box.lo.z},
+                .hi = {box.hi.x, box.hi.y, box.hi.z},
+                .size = box.size()};
     for (int d = 0; d < 3; ++d) {
-      clen[d] = a_.chunks[std::size_t(a_.axis[d])];
-      cstride[d] = stride[std::size_t(a_.axis[d])];
+      p.clen[d] = a_.chunks[std::size_t(a_.axis[d])];
+      p.cstride[d] = stride[std::size_t(a_.axis[d])];
     }
-    const Index3 bs = box.size();
     // The chunks the box touches, decoded side by side (each writes its own part of dst): a
     // compressed chunk's read is its decompression.
     std::vector<std::array<int64_t, 3>> touched;
-    for (int64_t cz = lo[2] / clen[2]; cz * clen[2] < hi[2]; ++cz)
-      for (int64_t cy = lo[1] / clen[1]; cy * clen[1] < hi[1]; ++cy)
-        for (int64_t cx = lo[0] / clen[0]; cx * clen[0] < hi[0]; ++cx)
+    for (int64_t cz = p.lo[2] / p.clen[2]; cz * p.clen[2] < p.hi[2]; ++cz)
+      for (int64_t cy = p.lo[1] / p.clen[1]; cy * p.clen[1] < p.hi[1]; ++cy)
+        for (int64_t cx = p.lo[0] / p.clen[0]; cx * p.clen[0] < p.hi[0]; ++cx)
           touched.push_back({cx, cy, cz});
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, touched.size()),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-          std::vector<std::byte> compressed, chunk(chunk_bytes);
-          std::vector<int64_t> index(n, 0);
-          for (std::size_t t = r.begin(); t != r.end(); ++t) {
-            const auto [cx, cy, cz] = touched[t];
-            index[std::size_t(a_.axis[0])] = cx;
-            index[std::size_t(a_.axis[1])] = cy;
-            index[std::size_t(a_.axis[2])] = cz;
-            const std::string key = join(index, a_.separator == '/' ? "/" : ".");
-            const std::array<int64_t, 3> c0{cx * clen[0], cy * clen[1], cz * clen[2]};
-            const std::array<int64_t, 3> o0{std::max(lo[0], c0[0]), std::max(lo[1], c0[1]),
-                                            std::max(lo[2], c0[2])};
-            const std::array<int64_t, 3> o1{std::min(hi[0], c0[0] + clen[0]),
-                                            std::min(hi[1], c0[1] + clen[1]),
-                                            std::min(hi[2], c0[2] + clen[2])};
-            const bool present = load_chunk(key, compressed, chunk, o0[2] - c0[2], o1[2] - c0[2]);
-            for (int64_t z = o0[2]; z < o1[2]; ++z) {
-              for (int64_t y = o0[1]; y < o1[1]; ++y) {
-                std::byte* out = dst.data() + static_cast<std::size_t>(
-                                                  ((z - box.lo.z) * bs.y + (y - box.lo.y)) * bs.x +
-                                                  (o0[0] - box.lo.x)) *
-                                                  esize;
-                const std::size_t count = static_cast<std::size_t>(o1[0] - o0[0]);
-                if (!present) {
-                  for (std::size_t i = 0; i < count; ++i) {
-                    std::memcpy(out + i * esize, a_.fill.data(), esize);
-                  }
-                  continue;
-                }
-                const int64_t base = (z - c0[2]) * cstride[2] + (y - c0[1]) * cstride[1] +
-                                     (o0[0] - c0[0]) * cstride[0];
-                const std::byte* in = chunk.data() + static_cast<std::size_t>(base) * esize;
-                if (cstride[0] == 1) {
-                  std::memcpy(out, in, count * esize);
-                } else {
-                  const std::size_t step = static_cast<std::size_t>(cstride[0]) * esize;
-                  for (std::size_t i = 0; i < count; ++i) {
-                    std::memcpy(out + i * esize, in + i * step, esize);
-                  }
-                }
-              }
-            }
-          }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, touched.size()),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        std::vector<std::byte> compressed, chunk(chunk_bytes);
+                        std::vector<int64_t> index(n, 0);
+                        for (std::size_t t = r.begin(); t != r.end(); ++t)
+                          copy_chunk(p, touched[t], index, compressed, chunk, dst);
+                      });
     to_host_order(dst, esize, a_.order);
   }
 
  private:
+  // Where a box lies in the chunk grid: its corners, the chunk edge and element stride per box
+  // axis (x, y, z), its size and the element size.
+  struct Placement {
+    std::size_t esize = 0;
+    std::array<int64_t, 3> lo{}, hi{}, clen{}, cstride{};
+    Index3 size;
+  };
+
+  // Chunk c (grid coordinates, box axes) loaded and its part of the box copied into dst (fill
+  // values where the chunk's file does not exist). index, compressed and chunk are the calling
+  // task's buffers.
+  void copy_chunk(const Placement& p, std::array<int64_t, 3> c, std::vector<int64_t>& index,
+                  std::vector<std::byte>& compressed, std::vector<std::byte>& chunk,
+                  std::span<std::byte> dst) const {
+    const std::size_t esize = p.esize;
+    for (int d = 0; d < 3; ++d) index[std::size_t(a_.axis[d])] = c[std::size_t(d)];
+    const std::string key = join(index, a_.separator == '/' ? "/" : ".");
+    std::array<int64_t, 3> c0{}, o0{}, o1{};
+    for (std::size_t d = 0; d < 3; ++d) {
+      c0[d] = c[d] * p.clen[d];
+      o0[d] = std::max(p.lo[d], c0[d]);
+      o1[d] = std::min(p.hi[d], c0[d] + p.clen[d]);
+    }
+    const bool present = load_chunk(key, compressed, chunk, o0[2] - c0[2], o1[2] - c0[2]);
+    const std::size_t count = static_cast<std::size_t>(o1[0] - o0[0]);
+    for (int64_t z = o0[2]; z < o1[2]; ++z) {
+      for (int64_t y = o0[1]; y < o1[1]; ++y) {
+        std::byte* out = dst.data() + static_cast<std::size_t>(
+                                          ((z - p.lo[2]) * p.size.y + (y - p.lo[1])) * p.size.x +
+                                          (o0[0] - p.lo[0])) *
+                                          esize;
+        if (!present) {
+          for (std::size_t i = 0; i < count; ++i)
+            std::memcpy(out + i * esize, a_.fill.data(), esize);
+          continue;
+        }
+        const int64_t base = (z - c0[2]) * p.cstride[2] + (y - c0[1]) * p.cstride[1] +
+                             (o0[0] - c0[0]) * p.cstride[0];
+        const std::byte* in = chunk.data() + static_cast<std::size_t>(base) * esize;
+        if (p.cstride[0] == 1) {
+          std::memcpy(out, in, count * esize);
+        } else {
+          const std::size_t step = static_cast<std::size_t>(p.cstride[0]) * esize;
+          for (std::size_t i = 0; i < count; ++i)
+            std::memcpy(out + i * esize, in + i * step, esize);
+        }
+      }
+    }
+  }
+
   // Fills chunk with the decompressed chunk `key`; false when its file does not exist.
   // Uncompressed C-order chunks whose z-planes are contiguous (every array axis before z has
   // chunk length 1) are read only for the planes [z0, z1) the box needs.

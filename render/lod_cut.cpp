@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <queue>
 
 #include "core/error.h"
 
@@ -158,12 +157,24 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
   };
   const NodeKey root{0, 0, 0, 0};
 
-  // Refines the cut from the root, taking the nodes to refine from `frontier`. Unless the brick
-  // budget stops a refinement, the order does not matter — every node whose cells project larger
-  // than the tolerance is refined, whichever comes first — so a stack does it without a heap's
-  // cost (a third of the cut's time in the profile). The budget needs largest-first: a run that
-  // meets it with `give_up_at_budget` returns false, and the caller starts again with the heap.
-  auto refine = [&](auto& frontier, bool give_up_at_budget) {
+  // Refines the cut from the root. Unless the brick budget stops a refinement, the order does
+  // not matter — every node whose cells project larger than the tolerance is refined, whichever
+  // comes first — so the frontier is a plain stack, without a heap's cost (a third of the cut's
+  // time in the profile). The budget needs largest first: a stack run that meets it returns
+  // false, and the caller starts again with the frontier kept as a heap (`largest_first`).
+  std::vector<Item> frontier;
+  auto refine = [&](bool largest_first) {
+    auto push = [&](Item item) {
+      frontier.push_back(item);
+      if (largest_first) std::push_heap(frontier.begin(), frontier.end());
+    };
+    auto take = [&] {
+      if (largest_first) std::pop_heap(frontier.begin(), frontier.end());
+      const Item item = frontier.back();
+      frontier.pop_back();
+      return item;
+    };
+    frontier.clear();
     cut = LodCut{};
     keys.clear();
     hidden.clear();
@@ -172,12 +183,12 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
     keys.push_back(root);
     uint64_t bricks = cut.nodes[0].kind == kBrick ? 1 : 0;
     if (bricks > settings.max_bricks) {
-      if (give_up_at_budget) return false;
+      if (!largest_first) return false;
       cut.stats.budget_limited = true;
     }
-    if (refinable(cut.nodes[0], hidden[0] != 0)) frontier.push({projected(root), 0});
+    if (refinable(cut.nodes[0], hidden[0] != 0)) push({projected(root), 0});
     while (!frontier.empty()) {
-      const Item it = frontier.take();
+      const Item it = take();
       const NodeKey k = keys[it.index];
       if (k.depth >= leaf_depth || k.depth >= settings.max_depth ||
           it.size <= settings.pixel_tolerance)
@@ -198,7 +209,7 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
         if (children[c].kind == kBrick) ++child_bricks;
       }
       if (bricks - own + child_bricks > settings.max_bricks) {
-        if (give_up_at_budget) return false;
+        if (!largest_first) return false;
         cut.stats.budget_limited = true;
         continue;
       }
@@ -210,37 +221,12 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
         cut.nodes.push_back(children[c]);
         hidden.push_back(child_hidden[c] ? 1 : 0);
         keys.push_back(k.child(c));
-        if (refinable(children[c], child_hidden[c]))
-          frontier.push({projected(k.child(c)), first + c});
+        if (refinable(children[c], child_hidden[c])) push({projected(k.child(c)), first + c});
       }
     }
     return true;
   };
-  struct Stack {
-    std::vector<Item> items;
-    bool empty() const { return items.empty(); }
-    void push(Item i) { items.push_back(i); }
-    Item take() {
-      const Item i = items.back();
-      items.pop_back();
-      return i;
-    }
-  };
-  struct Heap {
-    std::priority_queue<Item> items;
-    bool empty() const { return items.empty(); }
-    void push(Item i) { items.push(i); }
-    Item take() {
-      const Item i = items.top();
-      items.pop();
-      return i;
-    }
-  };
-  Stack stack;
-  if (!refine(stack, true)) {
-    Heap heap;
-    refine(heap, false);
-  }
+  if (!refine(false)) refine(true);
 
   for (uint32_t i = 0; i < cut.nodes.size(); ++i) {
     const CutNode& n = cut.nodes[i];

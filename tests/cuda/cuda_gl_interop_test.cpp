@@ -133,6 +133,22 @@ std::size_t differing(const std::vector<uint8_t>& a, const std::vector<uint8_t>&
   return n;
 }
 
+// The rows of a frame written `pitch` bytes apart (`row` bytes each) packed together;
+// padding_kept: every byte between the rows still 0xAB, as the test filled them.
+std::vector<uint8_t> unpadded(const std::vector<uint8_t>& padded, std::size_t row,
+                              std::size_t pitch, bool& padding_kept) {
+  const std::size_t rows = padded.size() / pitch;
+  std::vector<uint8_t> got(rows * row);
+  padding_kept = true;
+  for (std::size_t y = 0; y < rows; ++y) {
+    const uint8_t* src = padded.data() + y * pitch;
+    std::copy_n(src, row, got.data() + y * row);
+    padding_kept =
+        padding_kept && std::all_of(src + row, src + pitch, [](uint8_t b) { return b == 0xAB; });
+  }
+  return got;
+}
+
 // The host path: the frame to host memory, composited there, uploaded from a host pointer.
 void show_host(render::Renderer& r, GlPresenter& p, const render::FrameSettings& s, bool blend,
                double now) {
@@ -206,14 +222,8 @@ TEST(InteropDevice, Rgba8TargetEqualsHostComposite) {
   std::vector<uint8_t> padded(pitch * kHeight);
   ASSERT_EQ(cudaMemcpy(padded.data(), device, padded.size(), cudaMemcpyDeviceToHost), cudaSuccess);
   cudaFree(device);
-  std::vector<uint8_t> got(host.size());
-  bool padding_kept = true;
-  for (int y = 0; y < kHeight; ++y) {
-    const uint8_t* src = padded.data() + std::size_t(y) * pitch;
-    std::copy_n(src, row, got.data() + std::size_t(y) * row);
-    padding_kept =
-        padding_kept && std::all_of(src + row, src + pitch, [](uint8_t b) { return b == 0xAB; });
-  }
+  bool padding_kept = false;
+  const std::vector<uint8_t> got = unpadded(padded, row, pitch, padding_kept);
   EXPECT_EQ(differing(rgb_of(got), rgb_of(host)), 0u);
   EXPECT_TRUE(got == host);  // alpha too
   EXPECT_TRUE(padding_kept);
@@ -242,14 +252,8 @@ TEST(InteropDevice, HostRgba8TargetEqualsHostComposite) {
     std::vector<uint8_t> padded(pitch * kHeight, 0xAB);
     const render::FrameStats stats =
         r->render_rgba8(s, {padded.data(), pitch, kBackground3, /*host=*/true});
-    std::vector<uint8_t> got(host.size());
-    bool padding_kept = true;
-    for (int y = 0; y < kHeight; ++y) {
-      const uint8_t* src = padded.data() + std::size_t(y) * pitch;
-      std::copy_n(src, row, got.data() + std::size_t(y) * row);
-      padding_kept =
-          padding_kept && std::all_of(src + row, src + pitch, [](uint8_t b) { return b == 0xAB; });
-    }
+    bool padding_kept = false;
+    const std::vector<uint8_t> got = unpadded(padded, row, pitch, padding_kept);
     EXPECT_TRUE(got == host);
     EXPECT_TRUE(padding_kept);
     EXPECT_GT(covered(rgb_of(host)), std::size_t(kWidth * kHeight) / 10);
