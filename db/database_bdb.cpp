@@ -4,11 +4,13 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <malloc.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <mutex>
+#include <vector>
 
 #include "core/durable_file.h"
 #include "core/error.h"
@@ -85,22 +87,23 @@ void use_zeroed_allocations() {
 }
 
 // Reproducible files, the stack side: Berkeley DB 5.3 builds an overflow item's reference
-// (BOVERFLOW: unused1, type, unused2, pgno, tlen) in a local variable of __bam_iitem and copies
-// it into the leaf page with its three unused bytes never set (they are set only in builds
-// configured --enable-umrw; valgrind: "Syscall param pwrite64(buf) points to uninitialised
-// byte(s) ... created by a stack allocation at __bam_iitem"). Those bytes are whatever the stack
-// held there, so two builds of one input differed in bytes under AddressSanitizer, whose frames
-// differ from run to run (tests/app LabelCli.EqualBuilds…, issue 14). Zeroing the stack that
-// Db::put's frames will occupy, just before a put, makes them zero. Only a put that stores an
-// overflow item builds a BOVERFLOW: an item over the btree's overflow size, about a quarter
-// page with the default minimum of 2 keys a page (B_MINKEY_TO_OVFLSIZE: 16 365 bytes of a 64 KiB
-// page); BdbFile::put zeroes for every item of a sixteenth of a page or more, a margin of 4×.
-// (Zeroing before every put — node summaries are tens of bytes — cost 13 % of an assembly.)
-[[gnu::noinline]] void zero_stack_below() {
-  uint8_t below[65536];
-  std::memset(below, 0, sizeof below);
-  asm volatile("" : : "r"(below) : "memory");  // the zeros are "used": the stores stay
-}
+// (BOVERFLOW: unused1 u16, type u8, unused2 u8, pgno u32, tlen u32) in a local variable of
+// __bam_ovput and copies it into the leaf page with its three unused bytes never set (they are
+// set only in builds configured --enable-umrw; valgrind: "Syscall param pwrite64(buf) points to
+// uninitialised byte(s) ... created by a stack allocation at __bam_iitem"). Those bytes are
+// whatever the stack held there — left by the calls the same put made before (the search, the
+// page cache), so zeroing the stack before each put was not enough (it held by luck with
+// 64 KiB pages; with 8 KiB pages the root brick's reference kept 0x1a bytes from one run and not
+// the other: LabelCli.EqualBuilds…). After the file is closed, BdbFile walks the btree's leaf
+// pages (from the root down the leftmost children, then along the leaves' next-page links) and
+// zeroes those three bytes of every overflow reference: a few pages per thousand bricks.
+constexpr std::size_t kPageHeaderBytes =
+    26;                                    // lsn, pgno, prev, next, entries, hf_offset, level, type
+constexpr off_t kMetaPageSizeOffset = 20;  // DBMETA.pagesize
+constexpr off_t kMetaRootOffset = 88;      // BTMETA.root
+constexpr uint8_t kPageInternal = 3;       // P_IBTREE
+constexpr uint8_t kPageLeaf = 5;           // P_LBTREE
+constexpr uint8_t kItemOverflow = 3;       // B_OVERFLOW
 
 // The Berkeley DB meta page (page 0) holds a 20-byte file id at offset 52 (DBMETA.uid, after
 // lsn, pgno, magic, version, pagesize, encrypt_alg, type, metaflags, unused, free, last_pgno,
@@ -191,7 +194,6 @@ void BdbFile::check(int rc, const std::string& what) const {
 void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) {
   Dbt k = input_dbt(key);
   Dbt v = input_dbt(value);
-  if (key.size() + value.size() >= kPageSize / 16) zero_stack_below();
   check(db_->put(nullptr, &k, &v, 0), "cannot write record");
   // Order-independent digests of what was put, for the file id (close()).
   const uint64_t h = mix64((uint64_t(crc32_of(key)) << 32) | crc32_of(value));
@@ -257,29 +259,92 @@ void BdbFile::close() {
   delete db_;  // the handle is gone whatever close returned
   db_ = nullptr;
   check(rc, "cannot close the database");
-  if (creating_) write_file_id();
+  if (creating_) make_bytes_reproducible();
 }
 
-void BdbFile::write_file_id() const {
+void BdbFile::make_bytes_reproducible() const {
+  const int fd = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0)
+    throw IoError(describe_errno(path_, "cannot reopen to make its bytes reproducible", errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  const auto fail = [&](const std::string& what, int err) {
+    return err != 0 ? IoError(describe_errno(path_, what, err))
+                    : IoError(describe(path_, what + " (not the btree Berkeley DB just wrote)"));
+  };
+  // The meta page's fields are in the host's byte order (Berkeley DB swaps on open when not).
+  uint8_t meta[kMetaRootOffset + 4];
+  if (::pread(fd, meta, sizeof meta, 0) != ssize_t(sizeof meta))
+    throw fail("cannot read the meta page", errno);
+  const auto u16 = [](const uint8_t* p) {
+    uint16_t v;
+    std::memcpy(&v, p, 2);
+    return v;
+  };
+  const auto u32 = [](const uint8_t* p) {
+    uint32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+  };
+  if (u32(meta + kMetaMagicOffset) != kBtreeMagic) throw fail("unexpected meta page magic", 0);
+  const uint32_t page_size = u32(meta + kMetaPageSizeOffset);
+  if (page_size < 512 || page_size > 65536) throw fail("unexpected page size", 0);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw fail("cannot stat", errno);
+  const uint64_t pages = uint64_t(st.st_size) / page_size;
+
+  std::vector<uint8_t> page(page_size);
+  const auto read_page = [&](uint32_t pgno) {
+    if (pgno == 0 || pgno >= pages) throw fail(fmt::format("page number {} out of range", pgno), 0);
+    std::size_t done = 0;
+    if (const int err = read_all_at(fd, page, uint64_t(pgno) * page_size, done))
+      throw fail("cannot read a page", err);
+    if (done != page.size()) throw fail("a page past the end of the file", 0);
+  };
+  // Down the leftmost children to the first leaf.
+  uint32_t pgno = u32(meta + kMetaRootOffset);
+  for (uint64_t steps = 0;; ++steps) {
+    read_page(pgno);
+    if (page[25] == kPageLeaf) break;
+    if (page[25] != kPageInternal || u16(&page[20]) == 0 || steps > 64)
+      throw fail("unexpected btree page", 0);
+    const uint16_t item = u16(&page[kPageHeaderBytes]);  // BINTERNAL: len, type, unused, pgno, …
+    if (std::size_t(item) + 8 > page_size) throw fail("unexpected btree item", 0);
+    pgno = u32(&page[item + 4]);
+  }
+  // Along the leaves.
+  for (uint64_t visited = 0;; ++visited) {
+    if (visited > pages) throw fail("a loop in the btree's leaf pages", 0);
+    const uint16_t entries = u16(&page[20]);
+    if (kPageHeaderBytes + 2 * std::size_t(entries) > page_size)
+      throw fail("unexpected leaf page", 0);
+    bool changed = false;
+    for (uint16_t i = 0; i < entries; ++i) {
+      const uint16_t item = u16(&page[kPageHeaderBytes + 2 * std::size_t(i)]);
+      if (std::size_t(item) + 12 > page_size) throw fail("unexpected leaf item", 0);
+      uint8_t* b = &page[item];
+      if ((b[2] & 0x7f) != kItemOverflow || (b[0] | b[1] | b[3]) == 0) continue;
+      b[0] = b[1] = b[3] = 0;
+      changed = true;
+    }
+    if (changed) {
+      if (const int err = write_all_at(fd, page, off_t(pgno) * page_size))
+        throw fail("cannot write a page", err);
+    }
+    pgno = u32(&page[16]);  // next_pgno
+    if (pgno == 0) break;
+    read_page(pgno);
+    if (page[25] != kPageLeaf) throw fail("unexpected page on the leaf chain", 0);
+  }
   // "SVXD", then the two 64-bit digests of the records put: equal files for equal builds, and
   // files of different content keep different ids.
   uint8_t id[20] = {'S', 'V', 'X', 'D'};
   put_le64(id + 4, content_sum_);
   put_le64(id + 12, content_xor_);
-  const int fd = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd < 0) throw IoError(describe_errno(path_, "cannot reopen to set the file id", errno));
-  uint8_t magic[4] = {};
-  bool ok = ::pread(fd, magic, 4, kMetaMagicOffset) == 4;
-  // The magic is in the host's byte order (Berkeley DB swaps on open when it differs).
-  uint32_t value = 0;
-  std::memcpy(&value, magic, 4);
-  int saved = ok ? 0 : errno;
-  if (ok && value == kBtreeMagic) {
-    saved = write_all_at(fd, id, kMetaUidOffset);
-    ok = saved == 0;
-  }
-  ::close(fd);
-  if (!ok) throw IoError(describe_errno(path_, "cannot write the file id", saved));
+  if (const int err = write_all_at(fd, id, kMetaUidOffset))
+    throw fail("cannot write the file id", err);
 }
 
 }  // namespace svx::dbformat

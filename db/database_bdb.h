@@ -34,7 +34,7 @@ struct BdbBuffer {
 class BdbFile {
  public:
   enum class Mode {
-    kCreate,    // new file (must not exist), 64 KiB pages, large cache
+    kCreate,    // new file (must not exist), 8 KiB pages, large cache
     kReadOnly,  // DB_RDONLY | DB_THREAD: shared by threads here and by other processes
     kUpdate,    // read-write on an existing file (tests that corrupt records use it)
   };
@@ -70,7 +70,8 @@ class BdbFile {
   // Throws for rc != 0; `what` says what was being done.
   void check(int rc, const std::string& what) const;
 
-  void write_file_id() const;
+  // After close: zeroes what Berkeley DB left unset in overflow references, writes the file id.
+  void make_bytes_reproducible() const;
 
   std::string path_;
   Db* db_ = nullptr;

@@ -218,9 +218,11 @@ static_assert(split_brick_payload_size(32, 16) == 8 * 32 * 32 * 32);
 static_assert(split_brick_payload_size(kMaxBrickSize, 16) <= UINT32_MAX);
 
 // ---- Berkeley DB parameters ---------------------------------------------------------------
-// 64 KiB is Berkeley DB's largest page: a compressed brick (tens of KiB) then needs few or no
-// overflow pages, and a sequential reader does few page reads per brick.
-inline constexpr uint32_t kPageSize = 64 * 1024;
+// 8 KiB pages. A compressed brick (tens of KiB) is an overflow item: a chain of pages of its
+// own, whose last page is partly empty. With 64 KiB pages that slack was 55–75 % of the bricks'
+// bytes (a 17 KB brick alone on a 64 KiB page); with 8 KiB it is 9–20 %, and reads and the
+// assembly take the same time (docs/SCALING.md, "Database bytes").
+inline constexpr uint32_t kPageSize = 8 * 1024;
 inline constexpr uint32_t kWriterCacheBytes = 64u << 20;  // absorbs key-ordered bulk puts
 inline constexpr uint32_t kReaderCacheBytes = 16u << 20;  // the renderer keeps its own LRU
 

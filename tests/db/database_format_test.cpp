@@ -40,7 +40,7 @@ TEST(DatabaseFormat, SizesMatchSpec) {
   EXPECT_EQ(split_brick_payload_size(32, 16), 8u * 32 * 32 * 32);
   EXPECT_EQ(grid_brick_payload_size(32, 8), 32u * 32 * 32);
   EXPECT_EQ(grid_brick_payload_size(32, 16), 2u * 32 * 32 * 32);
-  EXPECT_EQ(kPageSize, 65536u);
+  EXPECT_EQ(kPageSize, 8192u);
 
   DatabaseHeader v1_1;
   v1_1.format_major = 1;
