@@ -124,14 +124,15 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
   }
   const auto& leaf = r.levels.back();
   nlohmann::json rss = nlohmann::json::array(), busy = nlohmann::json::array(),
-                 read = nlohmann::json::array(), storage = nlohmann::json::array(),
-                 own = nlohmann::json::array(), ratio = nlohmann::json::array(),
-                 built = nlohmann::json::array();
+                 wait = nlohmann::json::array(), read = nlohmann::json::array(),
+                 storage = nlohmann::json::array(), own = nlohmann::json::array(),
+                 ratio = nlohmann::json::array(), built = nlohmann::json::array();
   uint64_t built_units = 0, resumed_units = 0;
   double busiest = 0, least_busy = 1e300;
   for (const svx::RankReport& k : r.ranks) {
     rss.push_back(k.peak_rss_mib);
     busy.push_back(k.busy_seconds);
+    wait.push_back(k.wait_seconds);
     read.push_back(k.input_read_bytes);
     storage.push_back(k.input_storage_bytes);
     own.push_back(k.own_input_bytes);
@@ -167,7 +168,10 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
           {"work_files", r.work_files},
           {"work_bytes", r.work_bytes},
           {"phase_seconds",
-           {{"levels", r.level_seconds}, {"rank_busy", busy}, {"assembly", r.assembly_seconds}}}};
+           {{"levels", r.level_seconds},
+            {"rank_busy", busy},
+            {"rank_wait", wait},
+            {"assembly", r.assembly_seconds}}}};
 }
 
 // Fault injection for the checkpoint tests: SIGKILL this process after it committed N units.

@@ -74,7 +74,7 @@ print(json.dumps({"kind": kind, "scene": scene, "input": source, "dims": int(dim
                   "ranks": int(ranks), "threads": int(threads),
                   "wall_seconds": float(t1) - float(t0), "seconds": s["seconds"],
                   "mvoxels_per_s": voxels / s["seconds"] / 1e6,
-                  "levels": ph["levels"], "rank_busy": ph["rank_busy"],
+                  "levels": ph["levels"], "rank_busy": ph["rank_busy"], "rank_wait": ph.get("rank_wait"),
                   "rank_balance": s["rank_balance"], "assembly": ph["assembly"],
                   "input_read_ratio": s["input_read_ratio"],
                   "peak_rss_mib": max(s["peak_rss_mib"]), "output_bytes": s["output_bytes"],

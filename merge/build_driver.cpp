@@ -147,26 +147,35 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
     if (root) absorb();
   };
 
-  // The levels, from the leaves up; a barrier after each so the next finds every child.
+  // The levels, from the leaves up, one barrier after the last: a rank out of units of one level
+  // starts on the next, whose units wait for the children other ranks are still building.
   const auto levels_start = Clock::now();
   RankWork mine;
   uint64_t read_bytes = 0, storage_bytes = 0;
+  const std::function<void()> while_waiting = [&] {
+    poll();
+    transport.check_peers();
+  };
+  bool below_in_this_run = false;  // the level below was built by this run (maybe still is)
   for (int depth = leaf; depth >= 0; --depth) {
     if (run.merge_only && depth == leaf) continue;
     if (run.leaves_only && depth < leaf) break;
     const auto before = io_counters();
-    build_level(reader, context, work, depth, transport.size(), on_unit, mine);
+    build_level(reader, context, work, depth, transport.size(), on_unit, mine,
+                below_in_this_run ? while_waiting : std::function<void()>());
+    below_in_this_run = true;
     if (depth == leaf) {
       const auto after = io_counters();
       read_bytes = after.first - before.first;
       storage_bytes = after.second - before.second;
     }
-    transport.barrier(poll);
   }
+  transport.barrier(poll);
   const double level_seconds = since(levels_start);
 
   // Every rank's share, on the root.
   const std::vector<double> busy = transport.gather(mine.busy_seconds);
+  const std::vector<double> waited = transport.gather(mine.wait_seconds);
   const std::vector<double> rss = transport.gather(peak_rss_mib());
   const std::vector<double> built = transport.gather(double(mine.units_built));
   const std::vector<double> skipped = transport.gather(double(mine.units_skipped));
@@ -183,7 +192,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   report.resumed_units_found = found_units;
   report.level_seconds = level_seconds;
   for (std::size_t r = 0; r < busy.size(); ++r) {
-    report.ranks.push_back({busy[r], rss[r], uint64_t(built[r]), uint64_t(skipped[r]),
+    report.ranks.push_back({busy[r], waited[r], rss[r], uint64_t(built[r]), uint64_t(skipped[r]),
                             uint64_t(read[r]), uint64_t(storage[r]), uint64_t(own[r])});
   }
   std::tie(report.work_files, report.work_bytes) = tree_size(work.root());

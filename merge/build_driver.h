@@ -2,7 +2,9 @@
 // The one build sequence, for every program that builds a database (svx-build, on MPI ranks or
 // alone; svx_fixture_build; svx-accuracy; the tests): plan, work directory, the levels from the
 // leaves up — every rank claiming units of a level from the shared queue
-// (pipeline/level_builds.h), a barrier after each — then, on the root, the assembly into the one
+// (pipeline/level_builds.h), going on to the next level when the queue is empty (an inner unit
+// waits for its children, not for the whole level), one barrier after the last — then, on the
+// root, the assembly into the one
 // database, its metadata, and the BuildReport. The ranks talk only through a Transport
 // (pipeline/transport.h): MPI between processes, a loopback between threads.
 
@@ -27,6 +29,7 @@ namespace svx {
 // One rank's share of a build, as the root gathers it.
 struct RankReport {
   double busy_seconds = 0;  // building units, not waiting at barriers
+  double wait_seconds = 0;  // waiting for units of the level below that other ranks built
   double peak_rss_mib = 0;
   uint64_t units_built = 0, units_skipped = 0;
   // Input read by this rank's leaf level: bytes its read calls returned (/proc/self/io rchar),

@@ -40,16 +40,35 @@ void ChildLevel::load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi) {
   }
 }
 
-void ChildLevel::prepare_for(const WorkUnit& parent) {
+ChildLevel::Reach ChildLevel::reach_of(const WorkUnit& parent) const {
   const Index3 n = plan_.layout().node_counts(depth_);
   // Children 2·(parent) and 2·(parent)+1, plus one node either side for the overlap.
   const int64_t reach = header_.inner_overlap > 0 ? 1 : 0;
-  const int64_t x_lo = std::max<int64_t>(0, 2 * parent.x_begin - reach);
-  const int64_t x_hi = std::min(n.x - 1, 2 * parent.x_end - 1 + reach);
-  const int64_t y_lo = std::max<int64_t>(0, 2 * parent.y - reach);
-  const int64_t y_hi = std::min(n.y - 1, 2 * parent.y + 1 + reach);
-  const int64_t z_lo = std::max<int64_t>(0, 2 * parent.z - reach);
-  const int64_t z_hi = std::min(n.z - 1, 2 * parent.z + 1 + reach);
+  return Reach{std::max<int64_t>(0, 2 * parent.x_begin - reach),
+               std::min(n.x - 1, 2 * parent.x_end - 1 + reach),
+               std::max<int64_t>(0, 2 * parent.y - reach),
+               std::min(n.y - 1, 2 * parent.y + 1 + reach),
+               std::max<int64_t>(0, 2 * parent.z - reach),
+               std::min(n.z - 1, 2 * parent.z + 1 + reach)};
+}
+
+std::vector<WorkUnit> ChildLevel::units_for(const WorkUnit& parent) const {
+  const Index3 n = plan_.layout().node_counts(depth_);
+  const Reach r = reach_of(parent);
+  const int64_t tile = plan_.tile_width();
+  std::vector<WorkUnit> units;
+  for (int64_t z = r.z_lo; z <= r.z_hi; ++z) {
+    for (int64_t y = r.y_lo; y <= r.y_hi; ++y) {
+      for (int64_t x0 = (r.x_lo / tile) * tile; x0 <= r.x_hi; x0 += tile)
+        units.push_back(WorkUnit{depth_, z, y, x0, std::min(n.x, x0 + tile)});
+    }
+  }
+  return units;
+}
+
+void ChildLevel::prepare_for(const WorkUnit& parent) {
+  const Index3 n = plan_.layout().node_counts(depth_);
+  const auto [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] = reach_of(parent);
   std::erase_if(nodes_, [&](const auto& e) {
     const NodeKey& k = e.first;
     return int64_t(k.x) < x_lo || int64_t(k.x) > x_hi || int64_t(k.y) < y_lo ||

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "core/node_key.h"
 #include "core/node_summary.h"
@@ -21,11 +22,14 @@ namespace svx {
 
 class ChildLevel {
  public:
-  // `depth` is the child depth; every unit of it must be committed in `work`.
+  // `depth` is the child depth, read from the units committed in `work`.
   ChildLevel(const BuildPlan& plan, const DatabaseHeader& header, const WorkDirectory& work,
              int depth);
 
   int depth() const { return depth_; }
+  // The units of this depth that parent unit `parent` reads: its children's and their overlap
+  // neighbours'. prepare_for needs every one committed.
+  std::vector<WorkUnit> units_for(const WorkUnit& parent) const;
   // Makes the children (and their overlap neighbours) of parent unit `parent` resident and
   // drops what it does not need.
   void prepare_for(const WorkUnit& parent);
@@ -47,6 +51,10 @@ class ChildLevel {
   const Node& node(int64_t x, int64_t y, int64_t z) const;
 
  private:
+  struct Reach {  // the child nodes a parent unit reads, inclusive
+    int64_t x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;
+  };
+  Reach reach_of(const WorkUnit& parent) const;
   void load_unit(const WorkUnit& unit, int64_t x_lo, int64_t x_hi);
 
   const BuildPlan& plan_;

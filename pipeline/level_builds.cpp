@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <optional>
+#include <thread>
 
 #include "pipeline/box_cache_reader.h"
 #include "pipeline/unit_queue.h"
@@ -30,8 +31,34 @@ std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int de
   return groups;
 }
 
+namespace {
+
+// Until every unit in `units` is committed: the directory refreshed, `while_waiting` called and a
+// pause (0.2 ms, doubling to 5 ms) between looks.
+void wait_for_units(WorkDirectory& work, const std::vector<WorkUnit>& units,
+                    const std::function<void()>& while_waiting, RankWork& stats) {
+  const auto all_committed = [&] {
+    return std::all_of(units.begin(), units.end(),
+                       [&](const WorkUnit& u) { return work.has_unit(u); });
+  };
+  if (all_committed()) return;
+  const auto start = std::chrono::steady_clock::now();
+  for (auto pause = std::chrono::microseconds(200);;
+       pause = std::min(2 * pause, decltype(pause)(5000))) {
+    work.refresh();
+    if (all_committed()) break;
+    while_waiting();
+    std::this_thread::sleep_for(pause);
+  }
+  stats.wait_seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
 void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirectory& work, int depth,
-                 int ranks, const UnitCallback& on_unit, RankWork& stats) {
+                 int ranks, const UnitCallback& on_unit, RankWork& stats,
+                 const std::function<void()>& while_waiting) {
   using Clock = std::chrono::steady_clock;
   const BuildPlan& plan = c.plan;
   const OctreeLayout& layout = plan.layout();
@@ -40,11 +67,18 @@ void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirector
   const std::vector<std::vector<std::size_t>> groups =
       claim_groups(plan, depth, leaf, units, ranks);
   UnitQueue queue(work.root(), depth);
-  work.refresh();  // after the barrier: every unit of the level below is committed
-  std::optional<ChildLevel> children;  // made on the first inner unit this rank builds
+  work.refresh();                      // what the other ranks committed so far
+  std::optional<ChildLevel> children;  // made on the first inner unit this rank claims
   std::optional<BoxCacheReader> cache;
   if (leaf) cache.emplace(reader);
   for (uint64_t g = queue.claim(); g < groups.size(); g = queue.claim()) {
+    if (!leaf) {
+      if (!children) children.emplace(plan, c.header, work, depth + 1);
+      for (std::size_t i : groups[std::size_t(g)]) {
+        if (while_waiting && !work.has_unit(units[i]))
+          wait_for_units(work, children->units_for(units[i]), while_waiting, stats);
+      }
+    }
     const auto start = Clock::now();
     std::vector<bool> skipped;
     for (std::size_t i : groups[std::size_t(g)]) skipped.push_back(work.has_unit(units[i]));
@@ -64,7 +98,6 @@ void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirector
                                      Box3{{0, 0, 0}, layout.dims()});
           stats.own_input_bytes += uint64_t(own.volume()) * voxel_type_size(reader.info().type);
         } else {
-          if (!children) children.emplace(plan, c.header, work, depth + 1);
           children->prepare_for(unit);
           work.commit_unit(build_inner_unit(*children, c, unit));
         }

@@ -4,7 +4,10 @@
 // their input box, inner units their children's committed units (pipeline/child_level.h). A
 // claimed unit already committed is skipped, so running a level again after a crash redoes only
 // the units that were in flight. The build driver (merge/build_driver.h) runs the levels from
-// the leaves up with a barrier after each: the next level then finds every child committed.
+// the leaves up without a barrier between them: a rank that finds a level's queue empty goes on
+// to the level above while other ranks still build the last units below, and an inner unit
+// waits only for the units it reads. Every unit below was claimed before any rank could leave
+// the level, so each is committed soon; the waits are at the levels' tails, not at every unit.
 
 #include <cstdint>
 #include <functional>
@@ -22,6 +25,7 @@ using UnitCallback = std::function<void(const WorkUnit& unit, bool skipped)>;
 // What one rank did in the levels it ran.
 struct RankWork {
   double busy_seconds = 0;  // building units (reading, constructing, committing), not waiting
+  double wait_seconds = 0;  // waiting for units of the level below that other ranks build
   uint64_t units_built = 0;
   uint64_t units_skipped = 0;
   uint64_t own_input_bytes = 0;  // leaf units built: voxels of their own boxes (no halo) × size
@@ -38,7 +42,12 @@ std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int de
 
 // Builds the units of `depth` that this rank claims, until the level's queue is exhausted.
 // `ranks`: how many draw from the queue (the grain of the level's tail; never the content).
+// `while_waiting`: empty when every unit of the level below is committed already (a merge-only
+// run); otherwise the level below was built in this run, perhaps still by other ranks, and an
+// inner unit whose children are not all committed yet waits for them, calling `while_waiting`
+// between looks (it may throw to end the wait: another rank failed).
 void build_level(const VolumeReader& reader, const BuildContext& context, WorkDirectory& work,
-                 int depth, int ranks, const UnitCallback& on_unit, RankWork& stats);
+                 int depth, int ranks, const UnitCallback& on_unit, RankWork& stats,
+                 const std::function<void()>& while_waiting);
 
 }  // namespace svx

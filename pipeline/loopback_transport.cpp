@@ -84,6 +84,11 @@ void LoopbackTransport::report_progress(uint64_t work, uint64_t resumed) {
   hub_.progress_.second += resumed;
 }
 
+void LoopbackTransport::check_peers() {
+  std::lock_guard lock(hub_.mutex_);
+  if (hub_.failed_) throw RankFailed("another rank of the build failed");
+}
+
 std::pair<uint64_t, uint64_t> LoopbackTransport::drain_progress() {
   std::lock_guard lock(hub_.mutex_);
   return std::exchange(hub_.progress_, {0, 0});

@@ -52,6 +52,7 @@ class LoopbackTransport final : public Transport {
   void barrier(const std::function<void()>& poll) override;
   void report_progress(uint64_t work, uint64_t resumed) override;
   std::pair<uint64_t, uint64_t> drain_progress() override;
+  void check_peers() override;  // RankFailed once another rank's body threw
 
  private:
   LoopbackHub& hub_;

@@ -32,6 +32,10 @@ class Transport {
   virtual void report_progress(uint64_t work, uint64_t resumed) = 0;
   // Root: {work, resumed} the other ranks reported since the last call.
   virtual std::pair<uint64_t, uint64_t> drain_progress() = 0;
+  // Not collective: throws when another rank of the build has failed, where only this call can
+  // tell (a rank waiting outside a collective, e.g. for a unit another rank builds). An MPI job
+  // needs none: a failed rank ends the job (MPI_Abort).
+  virtual void check_peers() {}
 };
 
 }  // namespace svx

@@ -562,9 +562,11 @@ void WorkDirectory::commit_unit(const UnitFile& unit) {
   const std::vector<uint8_t> payload = serialize_unit(unit);
   const std::vector<uint8_t> header = record_header(unit.unit, payload);
   // The record counts once it is complete and synced: a crash before leaves a torn tail that
-  // every reader ignores, and this run never writes after a failed write.
-  int err = write_all_at(st.fd, header, st.end);
-  if (err == 0) err = write_all_at(st.fd, payload, st.end + header.size());
+  // every reader ignores, and this run never writes after a failed write. The payload goes
+  // first: another rank reading the segment meanwhile (refresh) finds no header, or a header
+  // whose payload is already in place.
+  int err = write_all_at(st.fd, payload, st.end + header.size());
+  if (err == 0) err = write_all_at(st.fd, header, st.end);
   if (err != 0) {
     st.broken = true;
     throw IoError(describe_errno(path.string(), "cannot write", err));

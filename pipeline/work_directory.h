@@ -82,8 +82,8 @@ class WorkDirectory {
                       bool discard_other_build = false, std::vector<std::string>* notes = nullptr);
   // Every other rank, after the root's prepare: reads the index, commits as `rank`.
   void attach(int rank);
-  // Learns the units this run's other ranks committed so far (call after a barrier: the records
-  // of the level before are then complete).
+  // Learns the units this run's other ranks committed so far. Safe while they append: a record
+  // is taken once its header is intact, and commit_unit writes the header after the payload.
   void refresh();
 
   bool has_unit(const WorkUnit& unit) const;

@@ -9,7 +9,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <mutex>
 #include <optional>
+#include <stdexcept>
+#include <thread>
 
 #include "db/database_reader.h"
 #include "db/database_writer.h"
@@ -209,6 +214,88 @@ TEST(LevelBuilds, ResumingAfterAnInterruptedLeafPhaseGivesTheSameContent) {
   // Ranks stop after 2 of their units (the others are released from the next barrier), then the
   // whole build runs again and skips what was committed.
   EXPECT_EQ(multi_rank(f, 2, "two", 2), one);
+}
+
+// No barrier between levels: a rank out of leaf units builds inner units while another rank is
+// still busy with its last leaf unit, and the content is that of one rank.
+TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
+  const Fixture f("overlap", {40, 36, 96}, ValueKind::kLabel, 2, 2);
+  const uint32_t one = f.single("one");
+  const fs::path out = f.dir / "two.svxdb";
+  using Clock = std::chrono::steady_clock;
+  std::mutex m;
+  std::optional<Clock::time_point> first_inner_on_0, last_leaf_done_on_1;
+  int leaf_depth = -1;  // the deepest unit seen: every rank's first unit is a leaf unit
+  run_loopback_ranks(2, [&](Transport& transport) {
+    BuildRun run;
+    run.input = "v.raw";
+    run.output = out;
+    run.overwrite = true;
+    const int rank = transport.rank();
+    run.after_unit = [&, rank](const WorkUnit& unit, bool) {
+      int leaf_now;
+      {
+        std::lock_guard lock(m);
+        leaf_now = leaf_depth = std::max(leaf_depth, unit.depth);
+      }
+      if (rank == 1 && unit.depth == leaf_now) {
+        // A slow rank: long after each of its leaf units is committed.
+        std::this_thread::sleep_for(std::chrono::milliseconds(150));
+        std::lock_guard lock(m);
+        last_leaf_done_on_1 = Clock::now();
+      } else if (rank == 0 && unit.depth < leaf_now) {
+        std::lock_guard lock(m);
+        if (!first_inner_on_0) first_inner_on_0 = Clock::now();
+      }
+    };
+    std::optional<DatabaseWriter> writer;
+    if (transport.root()) writer.emplace(out, f.header(), true);
+    run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
+    if (writer) writer->commit();
+  });
+  ASSERT_TRUE(last_leaf_done_on_1.has_value()) << "rank 1 built no leaf unit";
+  ASSERT_TRUE(first_inner_on_0.has_value()) << "rank 0 built no inner unit";
+  EXPECT_LT(*first_inner_on_0, *last_leaf_done_on_1)
+      << "rank 0 waited for rank 1's last leaf unit before building the level above";
+  EXPECT_EQ(f.crc_of(out), one);
+}
+
+// A rank that fails leaves a claimed unit unbuilt (the second of its pair of rows); the rank
+// waiting for it in the level above is released (the build fails with the first rank's error,
+// no hang), and the next run resumes to the same content.
+TEST(LevelBuilds, ARankWaitingForAFailedRanksUnitIsReleased) {
+  const Fixture f("failed", {40, 36, 96}, ValueKind::kLabel, 2, 2);
+  const uint32_t one = f.single("one");
+  const fs::path out = f.dir / "two.svxdb";
+  auto build = [&](bool fail) {
+    run_loopback_ranks(2, [&](Transport& transport) {
+      BuildRun run;
+      run.input = "v.raw";
+      run.output = out;
+      run.overwrite = true;
+      const int rank = transport.rank();
+      std::atomic<int> units{0};
+      run.after_unit = [&, rank](const WorkUnit&, bool) {
+        if (fail && rank == 1 && ++units == 1) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));  // rank 0 runs ahead
+          throw std::runtime_error("rank 1 broke down");
+        }
+      };
+      std::optional<DatabaseWriter> writer;
+      if (transport.root()) writer.emplace(out, f.header(), true);
+      run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
+      if (writer) writer->commit();
+    });
+  };
+  try {
+    build(true);
+    ADD_FAILURE() << "the build went through without rank 1";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "rank 1 broke down");
+  }
+  EXPECT_FALSE(fs::exists(out)) << "a failed build leaves no database";
+  build(false);
+  EXPECT_EQ(f.crc_of(out), one);
 }
 
 }  // namespace
