@@ -17,8 +17,20 @@
 
 namespace svx::render::cuda {
 
+// SVX_CUDA_MIN_BLOCKS (a build option, default 0: no bound): at least that many blocks of 128
+// threads resident per multiprocessor, which caps the registers a thread may use (65 536 / (128 ·
+// blocks)) — the register-cap experiment of docs/RENDERING.md (the split ray kernel took 140
+// registers a thread: 3 blocks, 18.75 % occupancy).
+#ifndef SVX_CUDA_MIN_BLOCKS
+#define SVX_CUDA_MIN_BLOCKS 0
+#endif
+
 template <typename F>
+#if SVX_CUDA_MIN_BLOCKS > 0
+__global__ void __launch_bounds__(128, SVX_CUDA_MIN_BLOCKS) for_each_item(uint64_t n, F f) {
+#else
 __global__ void for_each_item(uint64_t n, F f) {
+#endif
   const uint64_t i = uint64_t(blockIdx.x) * blockDim.x + threadIdx.x;
   if (i < n) f(i);
 }
