@@ -16,7 +16,7 @@ target_link_libraries(svx_render_flags PUBLIC svx_render PRIVATE CLI11::CLI11 fm
 if(SVX_HAVE_CUDA)
   # Device translation units are C++17 (see core/host_device.h); the launch wrapper passes
   # lambdas to kernels, hence extended lambdas.
-  add_library(svx_render_cuda STATIC cuda/cuda_backend.cu)
+  add_library(svx_render_cuda STATIC cuda/cuda_backend.cu cuda/staged_upload.cu)
   target_link_libraries(svx_render_cuda PUBLIC svx_core CUDA::cudart PRIVATE svx_warnings)
   set_target_properties(svx_render_cuda PROPERTIES CUDA_STANDARD 17 CUDA_SEPARABLE_COMPILATION OFF
                                                    POSITION_INDEPENDENT_CODE ON)

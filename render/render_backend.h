@@ -69,6 +69,8 @@ class RenderBackend {
   // and B, grid pools one value per cell and their macro cells' value ranges.
   virtual void allocate(uint32_t slots, int brick_size, bool split) = 0;
   // `ranges`: the brick's macro-cell value ranges (render/macro_ranges.h, LoadedBrick::ranges).
+  // Both uploads may run on several threads at once, each into its own slot; what they copy
+  // is in the pool when the next frame is rendered.
   virtual void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                             const uint16_t* back, const uint16_t* ranges) = 0;
   virtual void upload_grid(uint32_t slot, const uint16_t* values, const uint16_t* ranges) = 0;

@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -80,7 +81,10 @@ void Renderer::set_transfer_function(const TransferFunction& tf) {
 uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
                              const std::unordered_set<NodeKey, NodeKeyHash>* only) {
   const auto start = Clock::now();
-  uint64_t uploaded = 0;
+  // The cache's bookkeeping in order, then the copies into the pool side by side: one thread's
+  // copies run at a few GB/s (a host memcpy per array, and for CUDA the staging into pinned
+  // memory), a first frame's cut holds gigabytes.
+  std::vector<std::pair<uint32_t, const LoadedBrick*>> to_upload;
   for (LoadedBrick& b : bricks) {
     if (b.missing()) {
       absent_.emplace(b.key, b.reason());
@@ -94,16 +98,19 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
       if (only != nullptr) throw Error("brick cache: no free slot for a brick of the cut");
       continue;  // progressive: every slot is drawn this frame; dropped, requested again later
     }
-    if (b.split) {
-      backend_->upload_split(*slot, b.split->plane_codes().data(), b.split->front().data(),
-                             b.split->back().data(), b.ranges.data());
-    } else {
-      backend_->upload_grid(*slot, b.grid->values().data(), b.ranges.data());
-    }
-    ++uploaded;
+    to_upload.emplace_back(*slot, &b);
   }
+  tbb::parallel_for(std::size_t(0), to_upload.size(), [&](std::size_t i) {
+    const auto [slot, b] = to_upload[i];
+    if (b->split) {
+      backend_->upload_split(slot, b->split->plane_codes().data(), b->split->front().data(),
+                             b->split->back().data(), b->ranges.data());
+    } else {
+      backend_->upload_grid(slot, b->grid->values().data(), b->ranges.data());
+    }
+  });
   upload_seconds_ += since(start);
-  return uploaded;
+  return to_upload.size();
 }
 
 FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& image) {

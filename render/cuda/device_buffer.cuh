@@ -1,13 +1,15 @@
 #pragma once
 // The device-memory buffer policy of render/brick_pool.h (and the CUDA backend's per-frame
-// arrays): cudaMalloc'ed, grows and never shrinks, uploads by cudaMemcpy. Errors throw
-// DeviceError naming what was being allocated or copied.
+// arrays): cudaMalloc'ed, grows and never shrinks, uploads through the calling thread's pinned
+// staging buffer (render/cuda/staged_upload.cuh: asynchronous, complete before the next launch
+// on the default stream). Errors throw DeviceError naming what was being allocated or copied.
 
 #include <cuda_runtime.h>
 
 #include <cstddef>
 #include <string>
 
+#include "render/cuda/staged_upload.cuh"
 #include "render/render_backend.h"
 
 namespace svx::render::cuda {
@@ -35,7 +37,7 @@ class DeviceBuffer {
     capacity_ = size_ = n;
   }
   void upload(const T* src, std::size_t n, std::size_t offset, const char* what) {
-    if (n > 0) check(cudaMemcpy(ptr_ + offset, src, n * sizeof(T), cudaMemcpyHostToDevice), what);
+    staged_upload(ptr_ + offset, src, n * sizeof(T), what);
   }
   T* data() const { return size_ > 0 ? ptr_ : nullptr; }
   std::size_t size() const { return size_; }
