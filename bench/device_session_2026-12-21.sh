@@ -17,6 +17,21 @@
 #           rendered (svx-render rows only), in one call
 #   upload  the stability cases, the interop test, the labels' first and steady frames, then the
 #           rank scaling, in one call
+#   gpu     the stability cases and the interop test, the 2048³ labels built, then svx-render's
+#           first and steady frames with the parallel uploads (device/app/svx-render: must exit
+#           0) against the synchronous ones (svx-render-sync) and the register-capped kernels
+#           (svx-render-b4, -b6: SVX_CUDA_MIN_BLOCKS), an ncu occupancy line for each, then the
+#           rank scaling after the levels lost their barriers (1 and 16 ranks), in one call
+#   rows    the host's own throughput limit (a 1-rank intensity build alone, then 16 at once),
+#           then issue 16's svx-render rows (bench/gpu_workstation.sh SECTIONS="machine build
+#           render": the 2048³ labels and CT, split against trilinear, 1080p and 4K, tolerance 1
+#           and 2) with the register cap now the default (6 blocks), then the labels' 4K and
+#           1080p frames with no cap (svx-render-b0) and 8 blocks (svx-render-b8) beside it
+#   final   the host's ceiling and the rank scaling (1 and 16 ranks) on one host, then the
+#           headless viewer's orbit on the 2048³ labels, in one call
+#   scale   issue 13 on the host's CPUs only: the rank scaling whole (1-rank baselines beside 16
+#           ranks on one host), then the tiled preset's labels at 1024³, 2048³ and 4096³
+#           (bench/scale_run.sh: time per voxel at constant content per voxel), in one call
 # What comes back is one archive, $OUT/results.tgz (a call returns at most 8 files), and the
 # workstation summary ($OUT/ws/summary.md); BUNDLE=0 leaves $OUT as it is.
 # Pack here:
@@ -66,6 +81,23 @@ rank_scaling() {
     SKEWED_RANKS="${SKEWED_RANKS:-1 2 4 8 16}" bash "$ROOT/bench/rank_scaling_session.sh" \
     >"$OUT/rank-scaling.log" 2>&1
   echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
+}
+# The host's own ceiling for rank scaling: one 1-rank intensity build alone, then 16 at once
+# (their slowdown is the cores' shared clock and memory, not svx's).
+contention() {
+  (
+    source "$ROOT/device/mpi/env.sh"
+    mkdir -p "$OUT/contention"
+    src=synth:preset=intersecting:dims=384:kind=intensity:type=u8
+    "$ROOT/device/app/svx-build" -q "$src" --kind intensity --threads 1 -o /tmp/c-alone.svxdb \
+      --summary-json "$OUT/contention/alone.json"
+    for i in $(seq 0 15); do
+      "$ROOT/device/app/svx-build" -q "$src" --kind intensity --threads 1 -o "/tmp/c-$i.svxdb" \
+        --summary-json "$OUT/contention/at-once-$i.json" &
+    done
+    wait
+  ) >"$OUT/contention.log" 2>&1
+  echo "contention: exit $? at ${SECONDS}s" >>"$OUT/contention.log"
 }
 case $PART in
   1)
@@ -148,7 +180,84 @@ case $PART in
     # the uniform volume, 2–16 of the skewed one.
     UNIFORM_RANKS=16 SKEWED_RANKS="2 4 8 16" rank_scaling $((575 - SECONDS))
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render or upload" >&2; exit 2 ;;
+  gpu)
+    stability 45
+    timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
+    echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
+    mkdir -p "$OUT/first"
+    db=/tmp/svx-labels-2048.svxdb
+    [[ -f $db ]] || (source "$ROOT/device/mpi/env.sh" && timeout 200 "$ROOT/device/app/svx-build" \
+      synth:preset=intersecting:dims=2048:kind=label --threads "$(nproc)" -o "$db") \
+      >"$OUT/first/build.log" 2>&1
+    echo "build: exit $? at ${SECONDS}s" >>"$OUT/first/build.log"
+    sed -e "s|^database = .*|database = \"$db\"|" "$ROOT/configs/scenes/intersecting-labels.toml" \
+      >"$OUT/first/labels.toml"
+    # Alternated: each variant's first frame once per round, two rounds.
+    for round in 1 2; do
+      for variant in svx-render svx-render-sync svx-render-b4 svx-render-b6; do
+        [[ -x $ROOT/device/app/$variant ]] || continue
+        for run in 1920x1080:1 3840x2160:1; do
+          size=${run%:*} tol=${run#*:}
+          timeout 40 "$ROOT/device/app/$variant" "$OUT/first/labels.toml" --backend cuda \
+            --width "${size%x*}" --height "${size#*x}" --tolerance "$tol" --repeat 11 --cache-mb 16384 \
+            -o "/tmp/$variant-$size-$tol.png" --stats "$OUT/first/$variant-$size-tol$tol-r$round.json" \
+            >>"$OUT/first/render.log" 2>&1
+          echo "$variant $run round $round: exit $? at ${SECONDS}s" >>"$OUT/first/render.log"
+        done
+      done
+    done
+    for variant in svx-render svx-render-b4 svx-render-b6; do
+      cmp "/tmp/svx-render-3840x2160-1.png" "/tmp/$variant-3840x2160-1.png" >/dev/null 2>&1
+      echo "$variant 4K image equal to svx-render's: $([[ $? == 0 ]] && echo yes || echo no)" >>"$OUT/first/render.log"
+    done
+    if command -v ncu >/dev/null; then
+      for variant in svx-render svx-render-b4 svx-render-b6; do
+        timeout 60 ncu --kernel-name regex:for_each_item --launch-skip 5 --launch-count 1 \
+          --metrics launch__registers_per_thread,launch__occupancy_limit_registers,sm__warps_active.avg.pct_of_peak_sustained_active,gpu__time_duration.sum,launch__grid_size \
+          "$ROOT/device/app/$variant" "$OUT/first/labels.toml" --backend cuda --width 3840 --height 2160 \
+          --tolerance 1 --repeat 8 --cache-mb 16384 -o /tmp/ncu.png >"$OUT/first/ncu-$variant.txt" 2>&1
+        echo "ncu $variant: exit $? at ${SECONDS}s" >>"$OUT/first/render.log"
+      done
+    fi
+    UNIFORM_RANKS="1 16" SKEWED_RANKS="1 16" rank_scaling $((580 - SECONDS))
+    ;;
+  rows)
+    contention
+    BUILD_VOLUMES="labels ct" SECTIONS="machine build render" BUDGET_S=$((500 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    mkdir -p "$OUT/cap"
+    sed -e "s|^database = .*|database = \"/tmp/svx-ws/labels-2048.svxdb\"|" \
+      "$ROOT/configs/scenes/intersecting-labels.toml" >"$OUT/cap/labels.toml"
+    for round in 1 2; do
+      for variant in svx-render svx-render-b0 svx-render-b8; do
+        for size in 1920x1080 3840x2160; do
+          [[ -x $ROOT/device/app/$variant ]] && timeout 30 "$ROOT/device/app/$variant" "$OUT/cap/labels.toml" \
+            --backend cuda --width "${size%x*}" --height "${size#*x}" --tolerance 1 --repeat 11 \
+            --cache-mb 16384 -o "/tmp/cap-$variant-$size.png" --stats "$OUT/cap/$variant-$size-r$round.json" \
+            >>"$OUT/cap/log.txt" 2>&1
+          echo "$variant $size round $round: exit $? at ${SECONDS}s" >>"$OUT/cap/log.txt"
+        done
+      done
+    done
+    ;;
+  final)
+    # The host's ceiling, the rank scaling at 1 and 16 ranks on the same host, then the headless
+    # viewer's orbit on the 2048³ labels with the register cap and the parallel uploads.
+    contention
+    UNIFORM_RANKS="1 16" SKEWED_RANKS="1 16" rank_scaling 300
+    BUILD_VOLUMES=labels SECTIONS="machine build viewer" BUDGET_S=$((560 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    ;;
+  scale)
+    rank_scaling "${RS_S:-330}"
+    (source "$ROOT/device/mpi/env.sh" && PRESET=tiled BIN="$ROOT/device/app" OUT="$OUT/scale-tiled" \
+      WORK=/tmp/svx-scale-work CALL_S=$((585 - SECONDS)) \
+      bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
+    echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
+    ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

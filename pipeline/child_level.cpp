@@ -68,7 +68,10 @@ std::vector<WorkUnit> ChildLevel::units_for(const WorkUnit& parent) const {
 
 void ChildLevel::prepare_for(const WorkUnit& parent) {
   const Index3 n = plan_.layout().node_counts(depth_);
-  const auto [x_lo, x_hi, y_lo, y_hi, z_lo, z_hi] = reach_of(parent);
+  // Named copies, not a structured binding: clang before 16 cannot capture one in a lambda.
+  const Reach r = reach_of(parent);
+  const int64_t x_lo = r.x_lo, x_hi = r.x_hi, y_lo = r.y_lo, y_hi = r.y_hi, z_lo = r.z_lo,
+                z_hi = r.z_hi;
   std::erase_if(nodes_, [&](const auto& e) {
     const NodeKey& k = e.first;
     return int64_t(k.x) < x_lo || int64_t(k.x) > x_hi || int64_t(k.y) < y_lo ||

@@ -22,9 +22,9 @@ if(SVX_HAVE_CUDA)
                                                    POSITION_INDEPENDENT_CODE ON)
   target_compile_options(svx_render_cuda PRIVATE
     $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --extended-lambda -lineinfo>)
-  # The register-cap experiment (render/cuda/cuda_parallel_for.cuh): blocks per multiprocessor
-  # the kernels must fit, 0 for no bound.
-  set(SVX_CUDA_MIN_BLOCKS 0 CACHE STRING "__launch_bounds__ minimum blocks per multiprocessor (0: none)")
+  # The register cap (render/cuda/cuda_parallel_for.cuh): blocks per multiprocessor the kernels
+  # must fit, 0 for no bound.
+  set(SVX_CUDA_MIN_BLOCKS 6 CACHE STRING "__launch_bounds__ minimum blocks per multiprocessor (0: none)")
   target_compile_definitions(svx_render_cuda PRIVATE SVX_CUDA_MIN_BLOCKS=${SVX_CUDA_MIN_BLOCKS})
   target_link_libraries(svx_render PUBLIC svx_render_cuda)
   target_compile_definitions(svx_render PRIVATE SVX_RENDER_HAVE_CUDA=1)

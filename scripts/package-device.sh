@@ -27,6 +27,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 rm -rf device && mkdir -p device/app device/bench device/tests device/lib device/glibc
 cp build/app/svx build/app/svx-render build/app/svx-view device/app/
+# Variants of svx-render built for an experiment (e.g. out/cuda-variants/svx-render-b4, built
+# with -DSVX_CUDA_MIN_BLOCKS=4), carried beside it when present.
+for v in out/cuda-variants/svx-render-*; do [[ -f $v ]] && cp "$v" device/app/; done
 cp build/bench/svx_fixture_build device/bench/
 cp build/tests/cuda/svx_cuda_tests device/tests/
 cp build/tests/cuda/svx_interop_tests device/tests/  # bench/gpu_interop.sh

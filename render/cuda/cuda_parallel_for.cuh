@@ -17,10 +17,12 @@
 
 namespace svx::render::cuda {
 
-// SVX_CUDA_MIN_BLOCKS (a build option, default 0: no bound): at least that many blocks of 128
-// threads resident per multiprocessor, which caps the registers a thread may use (65 536 / (128 ·
-// blocks)) — the register-cap experiment of docs/RENDERING.md (the split ray kernel took 140
-// registers a thread: 3 blocks, 18.75 % occupancy).
+// SVX_CUDA_MIN_BLOCKS (the CMake option of that name, 6 by default; 0: no bound): at least that
+// many blocks of 128 threads resident per multiprocessor, which caps the registers a thread may
+// use at 65 536 / (128 · blocks). Without a bound the split ray kernel took 140 registers a
+// thread: 3 blocks, 18.75 % occupancy, latency-bound. Capped at 6 blocks (≤ 85 registers) the
+// steady 4K kernel on an H100 took 8.1–8.6 ms instead of 10.8, images byte-identical (4 blocks:
+// 9.4–9.5 ms; docs/RENDERING.md, "Register cap").
 #ifndef SVX_CUDA_MIN_BLOCKS
 #define SVX_CUDA_MIN_BLOCKS 0
 #endif

@@ -1,10 +1,9 @@
-#include "render/cuda/staged_upload.cuh"
-
 #include <cuda_runtime.h>
 
 #include <cstring>
 
 #include "render/cuda/device_buffer.cuh"
+#include "render/cuda/staged_upload.cuh"
 
 namespace svx::render::cuda {
 namespace {
