@@ -94,9 +94,12 @@ void use_zeroed_allocations() {
 // whatever the stack held there — left by the calls the same put made before (the search, the
 // page cache), so zeroing the stack before each put was not enough (it held by luck with
 // 64 KiB pages; with 8 KiB pages the root brick's reference kept 0x1a bytes from one run and not
-// the other: LabelCli.EqualBuilds…). After the file is closed, BdbFile walks the btree's leaf
-// pages (from the root down the leftmost children, then along the leaves' next-page links) and
-// zeroes those three bytes of every overflow reference: a few pages per thousand bricks.
+// the other: LabelCli.EqualBuilds…). Copies of such references also stay behind in a page's
+// free space when Berkeley DB moves items (a page split). After the file is closed, BdbFile
+// walks every page of the btree from the root (internal and leaf pages: a few per thousand
+// bricks; the overflow pages that hold the bricks are not read) and zeroes each page's free
+// space, the three unset bytes of every overflow reference and the padding of every item
+// (items take a multiple of 4 bytes; an internal item's last 2 held stack bytes too).
 constexpr std::size_t kPageHeaderBytes =
     26;                                    // lsn, pgno, prev, next, entries, hf_offset, level, type
 constexpr off_t kMetaPageSizeOffset = 20;  // DBMETA.pagesize
@@ -303,40 +306,47 @@ void BdbFile::make_bytes_reproducible() const {
       throw fail("cannot read a page", err);
     if (done != page.size()) throw fail("a page past the end of the file", 0);
   };
-  // Down the leftmost children to the first leaf.
-  uint32_t pgno = u32(meta + kMetaRootOffset);
-  for (uint64_t steps = 0;; ++steps) {
+  // Every page of the btree, from the root: its free space (between the item index and the
+  // lowest item, where Berkeley DB leaves copies of items it moved, stack bytes included) is
+  // zeroed, and on leaf pages the unset bytes of every overflow reference.
+  std::vector<uint32_t> todo{u32(meta + kMetaRootOffset)};
+  for (uint64_t visited = 0; !todo.empty(); ++visited) {
+    if (visited > pages) throw fail("a loop in the btree", 0);
+    const uint32_t pgno = todo.back();
+    todo.pop_back();
     read_page(pgno);
-    if (page[25] == kPageLeaf) break;
-    if (page[25] != kPageInternal || u16(&page[20]) == 0 || steps > 64)
-      throw fail("unexpected btree page", 0);
-    const uint16_t item = u16(&page[kPageHeaderBytes]);  // BINTERNAL: len, type, unused, pgno, …
-    if (std::size_t(item) + 8 > page_size) throw fail("unexpected btree item", 0);
-    pgno = u32(&page[item + 4]);
-  }
-  // Along the leaves.
-  for (uint64_t visited = 0;; ++visited) {
-    if (visited > pages) throw fail("a loop in the btree's leaf pages", 0);
-    const uint16_t entries = u16(&page[20]);
-    if (kPageHeaderBytes + 2 * std::size_t(entries) > page_size)
-      throw fail("unexpected leaf page", 0);
-    bool changed = false;
-    for (uint16_t i = 0; i < entries; ++i) {
-      const uint16_t item = u16(&page[kPageHeaderBytes + 2 * std::size_t(i)]);
-      if (std::size_t(item) + 12 > page_size) throw fail("unexpected leaf item", 0);
+    const uint8_t type = page[25];
+    if (type != kPageLeaf && type != kPageInternal) throw fail("unexpected btree page", 0);
+    const std::size_t entries = u16(&page[20]), high_free = u16(&page[22]);
+    const std::size_t index_end = kPageHeaderBytes + 2 * entries;
+    if (index_end > high_free || high_free > page_size) throw fail("unexpected btree page", 0);
+    const auto before = page;
+    std::fill(page.begin() + std::ptrdiff_t(index_end), page.begin() + std::ptrdiff_t(high_free),
+              uint8_t(0));
+    for (std::size_t i = 0; i < entries; ++i) {
+      const std::size_t item = u16(&page[kPageHeaderBytes + 2 * i]);
+      if (item < high_free || item + 8 > page_size) throw fail("unexpected btree item", 0);
       uint8_t* b = &page[item];
-      if ((b[2] & 0x7f) != kItemOverflow || (b[0] | b[1] | b[3]) == 0) continue;
-      b[0] = b[1] = b[3] = 0;
-      changed = true;
+      // An item's bytes are padded to a multiple of 4, the padding never set.
+      std::size_t used = 0;
+      if (type ==
+          kPageInternal) {  // BINTERNAL: len u16, type u8, unused u8, pgno u32, nrecs u32, key
+        todo.push_back(u32(b + 4));
+        used = 12 + std::size_t(u16(b));
+      } else if ((b[2] & 0x7f) == kItemOverflow) {  // BOVERFLOW (12 bytes)
+        b[0] = b[1] = b[3] = 0;
+        used = 12;
+      } else {  // B_KEYDATA: len u16, type u8, bytes
+        used = 3 + std::size_t(u16(b));
+      }
+      const std::size_t padded = (used + 3) & ~std::size_t(3);
+      if (item + padded > page_size) throw fail("unexpected btree item", 0);
+      std::fill(b + used, b + padded, uint8_t(0));
     }
-    if (changed) {
+    if (page != before) {
       if (const int err = write_all_at(fd, page, off_t(pgno) * page_size))
         throw fail("cannot write a page", err);
     }
-    pgno = u32(&page[16]);  // next_pgno
-    if (pgno == 0) break;
-    read_page(pgno);
-    if (page[25] != kPageLeaf) throw fail("unexpected page on the leaf chain", 0);
   }
   // "SVXD", then the two 64-bit digests of the records put: equal files for equal builds, and
   // files of different content keep different ids.

@@ -7,6 +7,9 @@
 
 #include <bit>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
 #include "db/database_payload.h"
 #include "db/record_codec.h"
@@ -291,6 +294,62 @@ TEST(DatabaseFormat, EightBitDatabaseRefusesWideValues) {
   g.values()[3] = 256;
   EXPECT_THROW(encode_grid_brick_payload(g, 8), FormatError);
   EXPECT_NO_THROW(encode_grid_brick_payload(g, 16));
+}
+
+// Stack garbage left where Berkeley DB 5.3 builds an overflow item's reference (BOVERFLOW):
+// different garbage before each put of two otherwise equal writes.
+[[gnu::noinline]] void dirty_stack(uint8_t value) {
+  volatile uint8_t junk[32768];
+  for (std::size_t i = 0; i < sizeof junk; ++i) junk[i] = uint8_t(value + i);
+}
+
+std::vector<uint8_t> bytes_of_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class BerkeleyDbBytes : public test::ScratchDir {};
+
+// Two writes of the same records with different stack garbage give byte-identical files, and
+// every overflow reference on the leaf pages has its three unused bytes zero — with enough
+// records that the btree has internal pages (the walk from the root down to the first leaf).
+TEST_F(BerkeleyDbBytes, OverflowReferencesAreZeroedAndEqualPutsGiveEqualFiles) {
+  auto write = [&](const std::string& name, uint8_t garbage) {
+    BdbFile db(file(name), BdbFile::Mode::kCreate);
+    for (uint32_t i = 0; i < 3000; ++i) {
+      std::vector<uint8_t> key(14, 0);
+      key[0] = 'B';
+      for (int b = 0; b < 4; ++b) key[10 + std::size_t(b)] = uint8_t(i >> (24 - 8 * b));
+      // Every third value is an overflow item (over a quarter of an 8 KiB page), the rest
+      // on-page.
+      std::vector<uint8_t> value(i % 3 == 0 ? 3000 + i % 500 : 40, uint8_t(i));
+      dirty_stack(uint8_t(garbage + i));
+      db.put(key, value);
+    }
+    db.close();
+    return bytes_of_file(file(name));
+  };
+  const std::vector<uint8_t> a = write("a.db", 0x11), b = write("b.db", 0xa7);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a == b) << "equal records, different stack garbage: the files differ";
+
+  const auto u16 = [&](std::size_t at) { return uint16_t(a[at] | a[at + 1] << 8); };
+  const std::size_t page = kPageSize;
+  std::size_t internal = 0, overflow_refs = 0, dirty = 0;
+  for (std::size_t p = 1; p < a.size() / page; ++p) {
+    const std::size_t base = p * page;
+    if (a[base + 25] == 3) ++internal;  // P_IBTREE
+    if (a[base + 25] != 5) continue;    // P_LBTREE
+    for (std::size_t i = 0; i < u16(base + 20); ++i) {
+      const std::size_t item = base + u16(base + 26 + 2 * i);
+      if ((a[item + 2] & 0x7f) != 3) continue;  // B_OVERFLOW
+      ++overflow_refs;
+      dirty += (a[item] | a[item + 1] | a[item + 3]) != 0;
+    }
+  }
+  EXPECT_GT(internal, 0u) << "the btree has no internal page: the descent is not exercised";
+  EXPECT_EQ(overflow_refs, 1000u);
+  EXPECT_EQ(dirty, 0u) << "overflow references with unset bytes";
 }
 
 }  // namespace
