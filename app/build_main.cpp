@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <thread>
 
 #include "app/progress_bar.h"
 #include "core/error.h"
@@ -180,6 +182,13 @@ uint64_t kill_after_units() {
   return v ? std::strtoull(v, nullptr, 10) : 0;
 }
 
+// For the tests that kill a rank from outside at a chosen unit count: a pause after each unit
+// built, so that their poll (an `svx info` every 20 ms) sees the count before the build outruns it.
+std::chrono::milliseconds unit_delay() {
+  const char* v = std::getenv("SVX_TEST_UNIT_DELAY_MS");
+  return std::chrono::milliseconds(v ? std::strtoull(v, nullptr, 10) : 0);
+}
+
 // What every rank sets up before any work: the job, its input and the kind of its values.
 struct Setup {
   explicit Setup(const Overrides& o)
@@ -278,8 +287,10 @@ int run(const Overrides& o, svx::Transport& transport) {
   };
   uint64_t built_units = 0;
   const uint64_t kill_after = kill_after_units();
+  const std::chrono::milliseconds delay = unit_delay();
   build.after_unit = [&](const svx::WorkUnit&, bool skipped) {
     if (!skipped && kill_after && ++built_units == kill_after) std::raise(SIGKILL);
+    if (!skipped && delay.count() > 0) std::this_thread::sleep_for(delay);
   };
   svx::BuildReport report = svx::run_build(*reader, job.config, build, transport);
   if (!root) return 0;

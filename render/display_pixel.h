@@ -1,9 +1,9 @@
 #pragma once
 // A frame pixel as a display shows it: premultiplied RGBA composited over an opaque background
 // and quantised to 8 bits (clamp to [0, 1], ·255, +0.5, truncate). Host and device code (C++17):
-// the PNG writer (render/image_io.cpp), the viewer's host path (viewer/frame_pixels.h) and the
-// CUDA backend's 8-bit output (RenderBackend::render_rgba8, the viewer's CUDA–OpenGL interop
-// path) all run this one function, so svx-render's files and both viewer paths are
+// the PNG writer (render/image_io.cpp) and every backend's 8-bit frames
+// (RenderBackend::render_rgba8: svx-render's PNGs, the viewer's host path and its CUDA–OpenGL
+// interop path) all run this one function, so svx-render's files and both viewer paths are
 // byte-identical.
 
 #include <cstddef>

@@ -40,7 +40,7 @@ inline FrameView bind_frame(FrameView view, const CutNode* nodes, std::size_t no
 }
 
 // A frame as 8-bit RGBA composited over `background` and quantised by render/display_pixel.h
-// (the rule svx-render's PNGs and viewer/frame_pixels.h follow), `pitch` bytes a row (a
+// (the rule svx-render's PNGs and the viewer's window follow), `pitch` bytes a row (a
 // multiple of 4, ≥ 4 × width), row 0 at the top. `host`: the pixels are in host memory (every
 // backend writes those; the CUDA backend composites on the device and copies the 8-bit frame,
 // a quarter of the float frame's bytes). Otherwise they are in the backend's own memory — for

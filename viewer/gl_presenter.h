@@ -1,7 +1,7 @@
 #pragma once
 // Puts rendered frames on the screen: each frame (8-bit RGBA) becomes a texture drawn as one
 // full-screen triangle of an OpenGL 3.3 core context. A frame comes either from host memory
-// (viewer/frame_pixels.h: the CPU backend, or CUDA without interop) or from an OpenGL pixel
+// (the backend's 8-bit frame: the CPU backend, or CUDA without interop) or from an OpenGL pixel
 // buffer the CUDA backend wrote on the device (viewer/cuda_gl_buffer.h: the interop path, no
 // host round trip); both hold the same bytes, and from here on they are treated alike. Two
 // textures: when the renderer refines the cut of an unchanged view (bricks arrived, or full

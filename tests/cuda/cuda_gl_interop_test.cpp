@@ -2,12 +2,12 @@
 // OpenGL 3.3 core context made through EGL on the CUDA device (viewer/egl_context.h, the one
 // svx-view --headless uses) drawing into a framebuffer object (viewer/gl_framebuffer.h), a
 // frame of a small split-voxel database shown once through host memory (CUDA render → float
-// frame to the host → viewer/frame_pixels.h → texture) and once through the interop buffer
-// (CUDA render → 8-bit on the device → GL pixel buffer → texture, viewer/cuda_gl_buffer.h),
-// both drawn by the viewer's GlPresenter and read back: byte-identical, also in the middle of a
-// refinement blend. Without a CUDA device, or without an EGL context on it, those cases report
-// themselves skipped with the reason; the host path through EGL (any EGL device, Mesa's
-// software one included) and the fallback are checked wherever a context can be made.
+// frame to the host → composited there, tests/support/host_composite.h → texture) and once through
+// the interop buffer (CUDA render → 8-bit on the device → GL pixel buffer → texture,
+// viewer/cuda_gl_buffer.h), both drawn by the viewer's GlPresenter and read back: byte-identical,
+// also in the middle of a refinement blend. Without a CUDA device, or without an EGL context on it,
+// those cases report themselves skipped with the reason; the host path through EGL (any EGL device,
+// Mesa's software one included) and the fallback are checked wherever a context can be made.
 //
 // InteropGpu.DISABLED_BenchHostVsInterop times both paths per frame (1920 × 1080 by default);
 // bench/gpu_interop.sh runs it on a GPU host.
@@ -26,10 +26,10 @@
 #include <vector>
 
 #include "render/renderer.h"
+#include "tests/support/host_composite.h"
 #include "tests/support/render_databases.h"
 #include "viewer/cuda_gl_buffer.h"
 #include "viewer/egl_context.h"
-#include "viewer/frame_pixels.h"
 #include "viewer/gl_framebuffer.h"
 #include "viewer/gl_presenter.h"
 
@@ -38,6 +38,7 @@ namespace {
 
 using namespace svx::render::testing;
 using render::Rgba;
+using svx::testing::composite_rgba8;
 
 constexpr int kWidth = 320, kHeight = 240;  // larger than CudaGlBuffer's first store: it grows
 constexpr int kMaxWidth = 1920, kMaxHeight = 1080;  // the framebuffer (the bench's frame size)

@@ -231,7 +231,10 @@ kill_rank_after() {
   local rank=$1 target=$2 out=$3 name=$4
   shift 4
   rm -f "$T"/rank*.pid
-  mpirun -np 2 -x SVX_PID_DIR="$T" "$T/pid.sh" "$BUILD" "$@" -o "$out" >"$T/$name.log" 2>&1 &
+  # 20 ms after each unit: the build outran the poll on a busy machine once the levels lost their
+  # barriers (a kill after the database was written, or no kill at all).
+  mpirun -np 2 -x SVX_PID_DIR="$T" -x SVX_TEST_UNIT_DELAY_MS=20 "$T/pid.sh" "$BUILD" "$@" -o "$out" \
+    >"$T/$name.log" 2>&1 &
   local job=$!
   BG_PIDS+=("$job")
   local waited=0
