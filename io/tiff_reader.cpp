@@ -220,6 +220,14 @@ SliceLayout read_layout(TiffHandle& h, uint32_t page) {
       fail(fmt::format("truncated: its last {} ends at byte {}, the file has {} bytes",
                        l.tiled ? "tile" : "strip", end, st.st_size));
     }
+    // Uncompressed pixels take their bytes in the file: a header claiming more (a 305-byte file
+    // whose strips all pointed at the same few bytes read as 2 × 2 162 824 pixels; found by
+    // fuzz/fuzz_tiff) is refused.
+    const uint64_t pixel_bytes = uint64_t(l.width) * l.height * voxel_type_size(l.type);
+    if (l.compression == COMPRESSION_NONE && pixel_bytes > static_cast<uint64_t>(st.st_size)) {
+      fail(fmt::format("{}x{} uncompressed pixels need {} bytes, the file has {}", l.width,
+                       l.height, pixel_bytes, st.st_size));
+    }
   }
   return l;
 }

@@ -324,6 +324,12 @@ TEST(TiffReader, HugeTilesAndWidthsAreRefusedAtOpen) {
   SVX_EXPECT_THROW_WITH(open_volume(tall), InputError, "tall_strip_regression.tif",
                         "strips of 63239 rows of 16776968 pixels",
                         "over the 1024 MiB a compressed strip may hold");
+  // The same campaign's, later: a 305-byte uncompressed file whose 270 353 strips all point at
+  // the same bytes read as a 2 × 2 162 824 u16 image (8.7 MB of pixels from 305 bytes).
+  const std::string phantom =
+      std::string(SVX_TEST_DATA_DIR) + "/../fuzz/corpus/tiff/phantom_pixels_regression.tif";
+  SVX_EXPECT_THROW_WITH(open_volume(phantom), InputError, "phantom_pixels_regression.tif",
+                        "2x2162824 uncompressed pixels need 8651296 bytes, the file has 305");
 }
 
 TEST(TiffReader, BoxOutsideTheVolumeIsRefused) {
