@@ -82,6 +82,25 @@ rank_scaling() {
     >"$OUT/rank-scaling.log" 2>&1
   echo "rank scaling: exit $? at ${SECONDS}s" >>"$OUT/rank-scaling.log"
 }
+# The CUDA stability cases (45 s) and the interop test.
+stability_and_interop() {
+  stability 45
+  timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
+  echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
+}
+# The 2048³ intersecting labels as split voxels from the procedural input (kept in /tmp across
+# calls to a warm machine), and $OUT/first/labels.toml, the labels scene pointed at them.
+labels_2048() {
+  mkdir -p "$OUT/first"
+  db=/tmp/svx-labels-2048.svxdb
+  # svx-build is an MPI program even on one rank: Open MPI's runtime from the pack.
+  [[ -f $db ]] || (source "$ROOT/device/mpi/env.sh" && timeout 200 "$ROOT/device/app/svx-build" \
+    synth:preset=intersecting:dims=2048:kind=label --threads "$(nproc)" -o "$db") \
+    >"$OUT/first/build.log" 2>&1
+  echo "build: exit $? at ${SECONDS}s" >>"$OUT/first/build.log"
+  sed -e "s|^database = .*|database = \"$db\"|" "$ROOT/configs/scenes/intersecting-labels.toml" \
+    >"$OUT/first/labels.toml"
+}
 # The host's own ceiling for rank scaling: one 1-rank intensity build alone, then 16 at once
 # (their slowdown is the cores' shared clock and memory, not svx's).
 contention() {
@@ -142,9 +161,7 @@ case $PART in
     # quarter of the float frame's bytes copied back) and the device-summed ray counters: the
     # CUDA stability cases, the interop test (its host-target case on the GPU), the bonsai
     # frames, then the 2048³ labels and 16-bit CT built and rendered, split vs trilinear.
-    stability 45
-    timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
-    echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
+    stability_and_interop
     bonsai
     BUILD_VOLUMES="labels ct" SECTIONS="machine build render" BUDGET_S=$((575 - SECONDS)) \
       OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
@@ -156,18 +173,8 @@ case $PART in
     # and steady frames at 1080p tolerance 1 and 2 and 4K tolerance 1 (issue 16's first-frame
     # row), then the rank scaling (issue 13, the leaf level's tail claimed unit by unit) in what
     # is left of 575 s.
-    stability 45
-    timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
-    echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
-    mkdir -p "$OUT/first"
-    db=/tmp/svx-labels-2048.svxdb
-    # svx-build is an MPI program even on one rank: Open MPI's runtime from the pack.
-    [[ -f $db ]] || (source "$ROOT/device/mpi/env.sh" && timeout 200 "$ROOT/device/app/svx-build" \
-      synth:preset=intersecting:dims=2048:kind=label --threads "$(nproc)" -o "$db") \
-      >"$OUT/first/build.log" 2>&1
-    echo "build: exit $? at ${SECONDS}s" >>"$OUT/first/build.log"
-    sed -e "s|^database = .*|database = \"$db\"|" "$ROOT/configs/scenes/intersecting-labels.toml" \
-      >"$OUT/first/labels.toml"
+    stability_and_interop
+    labels_2048
     for run in 1920x1080:1 1920x1080:2 3840x2160:1; do
       size=${run%:*} tol=${run#*:}
       timeout 40 "$ROOT/device/app/svx-render" "$OUT/first/labels.toml" --backend cuda \
@@ -181,17 +188,8 @@ case $PART in
     UNIFORM_RANKS=16 SKEWED_RANKS="2 4 8 16" rank_scaling $((575 - SECONDS))
     ;;
   gpu)
-    stability 45
-    timeout 90 env OUT="$OUT/interop" FRAMES=10 bash "$ROOT/bench/gpu_interop.sh" >"$OUT/interop.log" 2>&1
-    echo "interop: exit $? at ${SECONDS}s" >>"$OUT/interop.log"
-    mkdir -p "$OUT/first"
-    db=/tmp/svx-labels-2048.svxdb
-    [[ -f $db ]] || (source "$ROOT/device/mpi/env.sh" && timeout 200 "$ROOT/device/app/svx-build" \
-      synth:preset=intersecting:dims=2048:kind=label --threads "$(nproc)" -o "$db") \
-      >"$OUT/first/build.log" 2>&1
-    echo "build: exit $? at ${SECONDS}s" >>"$OUT/first/build.log"
-    sed -e "s|^database = .*|database = \"$db\"|" "$ROOT/configs/scenes/intersecting-labels.toml" \
-      >"$OUT/first/labels.toml"
+    stability_and_interop
+    labels_2048
     # Alternated: each variant's first frame once per round, two rounds.
     for round in 1 2; do
       for variant in svx-render svx-render-sync svx-render-b4 svx-render-b6; do

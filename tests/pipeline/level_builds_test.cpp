@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -216,6 +218,23 @@ TEST(LevelBuilds, ResumingAfterAnInterruptedLeafPhaseGivesTheSameContent) {
   EXPECT_EQ(multi_rank(f, 2, "two", 2), one);
 }
 
+// One build of `f` into `out` by `ranks` ranks as threads on the loopback transport, each rank's
+// BuildRun::after_unit made by `after_unit_of(rank)`; the root assembles into a writer of its own.
+void build_on_loopback(const Fixture& f, int ranks, const fs::path& out,
+                       const std::function<UnitCallback(int rank)>& after_unit_of) {
+  run_loopback_ranks(ranks, [&](Transport& transport) {
+    BuildRun run;
+    run.input = "v.raw";
+    run.output = out;
+    run.overwrite = true;
+    run.after_unit = after_unit_of(transport.rank());
+    std::optional<DatabaseWriter> writer;
+    if (transport.root()) writer.emplace(out, f.header(), true);
+    run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
+    if (writer) writer->commit();
+  });
+}
+
 // No barrier between levels: a rank out of leaf units builds inner units while another rank is
 // still busy with its last leaf unit, and the content is that of one rank.
 TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
@@ -226,13 +245,8 @@ TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
   std::mutex m;
   std::optional<Clock::time_point> first_inner_on_0, last_leaf_done_on_1;
   int leaf_depth = -1;  // the deepest unit seen: every rank's first unit is a leaf unit
-  run_loopback_ranks(2, [&](Transport& transport) {
-    BuildRun run;
-    run.input = "v.raw";
-    run.output = out;
-    run.overwrite = true;
-    const int rank = transport.rank();
-    run.after_unit = [&, rank](const WorkUnit& unit, bool) {
+  build_on_loopback(f, 2, out, [&](int rank) -> UnitCallback {
+    return [&, rank](const WorkUnit& unit, bool) {
       int leaf_now;
       {
         std::lock_guard lock(m);
@@ -248,10 +262,6 @@ TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
         if (!first_inner_on_0) first_inner_on_0 = Clock::now();
       }
     };
-    std::optional<DatabaseWriter> writer;
-    if (transport.root()) writer.emplace(out, f.header(), true);
-    run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
-    if (writer) writer->commit();
   });
   ASSERT_TRUE(last_leaf_done_on_1.has_value()) << "rank 1 built no leaf unit";
   ASSERT_TRUE(first_inner_on_0.has_value()) << "rank 0 built no inner unit";
@@ -268,23 +278,14 @@ TEST(LevelBuilds, ARankWaitingForAFailedRanksUnitIsReleased) {
   const uint32_t one = f.single("one");
   const fs::path out = f.dir / "two.svxdb";
   auto build = [&](bool fail) {
-    run_loopback_ranks(2, [&](Transport& transport) {
-      BuildRun run;
-      run.input = "v.raw";
-      run.output = out;
-      run.overwrite = true;
-      const int rank = transport.rank();
-      std::atomic<int> units{0};
-      run.after_unit = [&, rank](const WorkUnit&, bool) {
-        if (fail && rank == 1 && ++units == 1) {
+    build_on_loopback(f, 2, out, [&](int rank) -> UnitCallback {
+      auto units = std::make_shared<std::atomic<int>>(0);
+      return [fail, rank, units](const WorkUnit&, bool) {
+        if (fail && rank == 1 && ++*units == 1) {
           std::this_thread::sleep_for(std::chrono::milliseconds(100));  // rank 0 runs ahead
           throw std::runtime_error("rank 1 broke down");
         }
       };
-      std::optional<DatabaseWriter> writer;
-      if (transport.root()) writer.emplace(out, f.header(), true);
-      run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
-      if (writer) writer->commit();
     });
   };
   try {
