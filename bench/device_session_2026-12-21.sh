@@ -29,6 +29,10 @@
 #           1080p frames with no cap (svx-render-b0) and 8 blocks (svx-render-b8) beside it
 #   final   the host's ceiling and the rank scaling (1 and 16 ranks) on one host, then the
 #           headless viewer's orbit on the 2048³ labels, in one call
+#   loaders issue 16's first frame against the brick loader's thread count: the 2048³ labels
+#           built, then svx-render's first 1080p tolerance-1 frame with --loader-threads 4 (the
+#           automatic count on 16 cores before 2026-12-22), 8, 12, 16 and 2, alternated, three
+#           rounds, then the same at 4K (2026-12-22)
 #   scale   issue 13 on the host's CPUs only: the rank scaling whole (1-rank baselines beside 16
 #           ranks on one host), then the tiled preset's labels at 1024³, 2048³ and 4096³
 #           (bench/scale_run.sh: time per voxel at constant content per voxel), in one call
@@ -248,6 +252,22 @@ case $PART in
       OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
     echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
     ;;
+  loaders)
+    labels_2048
+    mkdir -p "$OUT/loaders"
+    for size in 1920x1080 3840x2160; do
+      rounds="1 2 3"; [[ $size == 3840x2160 ]] && rounds="1 2"
+      for round in $rounds; do
+        for lt in 4 8 12 16 2; do
+          timeout 40 "$ROOT/device/app/svx-render" "$OUT/first/labels.toml" --backend cuda \
+            --width "${size%x*}" --height "${size#*x}" --tolerance 1 --repeat 3 --cache-mb 16384 \
+            --loader-threads "$lt" -o "/tmp/loaders-$lt.png" \
+            --stats "$OUT/loaders/$size-lt$lt-r$round.json" >>"$OUT/loaders/log.txt" 2>&1
+          echo "$size loader threads $lt round $round: exit $? at ${SECONDS}s" >>"$OUT/loaders/log.txt"
+        done
+      done
+    done
+    ;;
   scale)
     rank_scaling "${RS_S:-330}"
     (source "$ROOT/device/mpi/env.sh" && PRESET=tiled BIN="$ROOT/device/app" OUT="$OUT/scale-tiled" \
@@ -255,7 +275,7 @@ case $PART in
       bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
     echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final or scale" >&2; exit 2 ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

@@ -2,7 +2,7 @@
 # durable files (written under a temporary name, fsynced, renamed). Headers marked
 # SVX_HOST_DEVICE compile under nvcc too (render/ and tests/cuda/ check that).
 add_library(svx_core STATIC
-  durable_file.cpp enum_names.cpp error.cpp exit_codes.cpp node_key.cpp plane_codec.cpp
+  cube_partitions.cpp durable_file.cpp enum_names.cpp error.cpp exit_codes.cpp node_key.cpp plane_codec.cpp
   split_construction.cpp split_names.cpp two_means.cpp voxel_type.cpp)
 target_include_directories(svx_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(svx_core PUBLIC fmt::fmt TBB::tbb PRIVATE svx_warnings)

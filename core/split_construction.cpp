@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <vector>
 
+#include "core/cube_partitions.h"
 #include "core/plane_codec.h"
 #include "core/two_means.h"
 
@@ -143,13 +145,21 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
   // eps keeps the plane farther from every own sample than the plane code's rounding can move
   // it (kClassificationBound, in block units), so the encoded plane classifies them as chosen.
   const double eps = 1.5 * double(kClassificationBound) * double(p.block_width);
-  int64_t best_error = 0;
-  bool found = false;
-  uint16_t best_f = 0, best_b = 0;
+  // Cuts are ranked by their least-squares error with side means, Q − S_B²/c_B − S_F²/c_F:
+  // with Q fixed, by the gain S_B²/c_B + S_F²/c_F (exact integers in double, below 2^53;
+  // ties → the earlier cut). The winner's exact error with rounded means decides below.
+  static const std::array<double, 65> inverse = [] {
+    std::array<double, 65> r{};
+    for (std::size_t c = 1; c < r.size(); ++c) r[c] = 1.0 / double(c);
+    return r;
+  }();
+  const double total = double(o.sum);
+  double best_gain = -1.0;
   Plane best_normal;
   double best_lo = 0, best_hi = 0;
   uint16_t best_vl = 0, best_vh = 0;
   int best_cut = 0;
+  int64_t best_below_sum = 0;
   std::array<uint8_t, 64> best_order{};
   std::array<double, 64> proj;
   std::array<uint8_t, 64> order;
@@ -166,46 +176,104 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
       return proj[l] < proj[r] || (proj[l] == proj[r] && l < r);
     });
     // Every cut between projections at least 2·eps apart: [0, c) is B (below), [c, n) is F.
-    int64_t below_sum = 0, below_squares = 0;
+    int64_t below_sum = 0;
+    bool improved = false;
     for (int c = 1; c < o.count; ++c) {
-      const uint16_t v = o.value[order[std::size_t(c - 1)]];
-      below_sum += v;
-      below_squares += int64_t(v) * v;
+      below_sum += o.value[order[std::size_t(c - 1)]];
       const double lo = proj[order[std::size_t(c - 1)]], hi = proj[order[std::size_t(c)]];
       if (!(hi - lo > 2.0 * eps)) continue;
-      const int64_t above_sum = o.sum - below_sum, above_squares = o.sum_squares - below_squares;
-      const uint16_t b = rounded_mean(below_sum, c), f = rounded_mean(above_sum, n - c);
-      const int64_t err = squared_error(c, below_sum, below_squares, b) +
-                          squared_error(n - c, above_sum, above_squares, f);
-      if (!found || err < best_error) {
-        found = true;
-        best_error = err;
-        best_f = f;
-        best_b = b;
+      const double sb = double(below_sum), sf = total - sb;
+      const double gain = sb * sb * inverse[std::size_t(c)] + sf * sf * inverse[std::size_t(n - c)];
+      if (gain > best_gain) {
+        best_gain = gain;
         best_normal = normal;
         best_lo = lo;
         best_hi = hi;
         best_vl = o.value[order[std::size_t(c - 1)]];
         best_vh = o.value[order[std::size_t(c)]];
         best_cut = c;
-        best_order = order;
+        best_below_sum = below_sum;
+        improved = true;
+      }
+    }
+    if (improved) best_order = order;
+  }
+  // N = 2: the candidate normals miss some of the ways a plane can part the eight own samples
+  // (a corner with two of its neighbours, an edge across a face's diagonal). Every such
+  // partition (core/cube_partitions.h) is ranked the same way, its lower side's sum the sum of
+  // two nibble-subset sums; one that gains strictly more than every candidate cut wins, with
+  // its integer normal (ties → the candidates').
+  if (o.count == 8) {
+    std::array<double, 16> low{}, high{};
+    for (int m = 1; m < 16; ++m) {
+      const int bit = std::countr_zero(unsigned(m));
+      low[std::size_t(m)] = low[std::size_t(m & (m - 1))] + o.value[std::size_t(bit)];
+      high[std::size_t(m)] = high[std::size_t(m & (m - 1))] + o.value[std::size_t(bit + 4)];
+    }
+    const CubePartition* better = nullptr;
+    for (const CubePartition& part : cube_partitions()) {
+      const double sb = low[part.lower_mask & 15u] + high[part.lower_mask >> 4], sf = total - sb;
+      const double gain = sb * sb * part.inverse_lower + sf * sf * part.inverse_upper;
+      if (gain > best_gain) {
+        best_gain = gain;
+        better = &part;
+      }
+    }
+    if (better) {
+      const auto& w = better->normal;
+      const double len = std::sqrt(double(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+      best_normal = Plane{float(w[0] / len), float(w[1] / len), float(w[2] / len), 0.0f};
+      // The samples next to the gap: the lower side's highest projection and the upper side's
+      // lowest, ties → as the sorted order above would have them (higher index below, lower
+      // index above). The order lists the lower side, then the upper, each by index.
+      best_lo = -1e30;
+      best_hi = 1e30;
+      best_cut = std::popcount(unsigned(better->lower_mask));
+      best_below_sum = 0;
+      int lower_at = 0, upper_at = best_cut;
+      for (int i = 0; i < 8; ++i) {
+        const auto k = std::size_t(i);
+        const double pr = double(best_normal.nx) * (o.x[k] + 0.5) +
+                          double(best_normal.ny) * (o.y[k] + 0.5) +
+                          double(best_normal.nz) * (o.z[k] + 0.5);
+        if ((better->lower_mask >> i) & 1u) {
+          best_order[std::size_t(lower_at++)] = uint8_t(i);
+          best_below_sum += o.value[k];
+          if (pr >= best_lo) {
+            best_lo = pr;
+            best_vl = o.value[k];
+          }
+        } else {
+          best_order[std::size_t(upper_at++)] = uint8_t(i);
+          if (pr < best_hi) {
+            best_hi = pr;
+            best_vh = o.value[k];
+          }
+        }
       }
     }
   }
-  // Medians instead of means (SplitValues::kMedian): the lower median of each side's values;
-  // the error is then recomputed for the decision.
-  if (found && p.side_values == SplitValues::kMedian) {
-    auto side_median = [&](int begin, int end) {
-      std::array<uint16_t, 64> v;
-      const int count = end - begin;
-      for (int i = 0; i < count; ++i)
-        v[std::size_t(i)] = o.value[best_order[std::size_t(begin + i)]];
-      std::sort(v.begin(), v.begin() + count);
-      return v[std::size_t((count - 1) / 2)];
-    };
-    best_b = side_median(0, best_cut);
-    best_f = side_median(best_cut, o.count);
-    best_error = 0;
+  // The two sides' values: rounded means (least squares), or lower medians
+  // (SplitValues::kMedian); then their exact error for the decision.
+  const bool found = best_gain >= 0.0;
+  uint16_t best_f = 0, best_b = 0;
+  int64_t best_error = 0;
+  if (found) {
+    if (p.side_values == SplitValues::kMedian) {
+      auto side_median = [&](int begin, int end) {
+        std::array<uint16_t, 64> v;
+        const int count = end - begin;
+        for (int i = 0; i < count; ++i)
+          v[std::size_t(i)] = o.value[best_order[std::size_t(begin + i)]];
+        std::sort(v.begin(), v.begin() + count);
+        return v[std::size_t((count - 1) / 2)];
+      };
+      best_b = side_median(0, best_cut);
+      best_f = side_median(best_cut, o.count);
+    } else {
+      best_b = rounded_mean(best_below_sum, best_cut);
+      best_f = rounded_mean(o.sum - best_below_sum, n - best_cut);
+    }
     for (int i = 0; i < o.count; ++i) {
       const int64_t r = i < best_cut ? best_b : best_f;
       const int64_t v = o.value[best_order[std::size_t(i)]];

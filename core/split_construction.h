@@ -18,8 +18,10 @@
 // Intensities, SplitChoice::kError (the default since 2026-12-16, docs/ACCURACY.md "Split
 // voxels on CT-like data"): the 2-means plane above only proposes a normal. The split voxel
 // is then fitted to the N³ samples it stands for (not the overlap): along that normal every
-// cut between two distinct sample projections is tried, F and B are the rounded means of the
-// samples on each side, and the cut with the least squared error wins (ties → the lowest cut).
+// cut between two distinct sample projections is tried, ranked by the least-squares error of
+// the two sides' means (ties → the lowest cut), and the winner's F and B are the rounded means
+// of the samples on each side. At N = 2 every plane partition of the eight own samples
+// (core/cube_partitions.h) is ranked too, and one that beats every candidate cut wins.
 // The split is kept only if that error is below (1 − split_margin) × the error of the uniform
 // voxel, whose value is the rounded mean of the N³ samples; otherwise the voxel is uniform
 // with that mean. Inside the winning gap the plane sits where the values of the two samples

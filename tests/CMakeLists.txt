@@ -21,7 +21,7 @@ function(svx_add_test_suite name folder)
 endfunction()
 
 svx_add_test_suite(svx_core_tests core
-  SOURCES enum_names_test.cpp plane_codec_test.cpp split_construction_test.cpp toml_fields_test.cpp two_means_test.cpp
+  SOURCES cube_partitions_test.cpp enum_names_test.cpp plane_codec_test.cpp split_construction_test.cpp toml_fields_test.cpp two_means_test.cpp
   LIBS svx_core svx_toml)
 svx_add_test_suite(svx_db_tests db
   SOURCES database_atomicity_test.cpp database_concurrency_test.cpp database_corruption_test.cpp

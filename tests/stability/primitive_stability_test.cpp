@@ -18,6 +18,7 @@
 #include <span>
 #include <vector>
 
+#include "core/cube_partitions.h"
 #include "core/dominant_value.h"
 #include "core/plane_codec.h"
 #include "core/split_construction.h"
@@ -495,6 +496,78 @@ TEST(StabilityPrimitive, ErrorChoiceOneVoxelFeatureIsReproducedExactly) {
         expect_error_rule(p, b, r);
         expect_reproduces(p, b, r);  // F = hi, B = 10, the plane cuts that one sample off
       }
+}
+
+// Every way a plane can part the eight own samples of an N = 2 split voxel (core/
+// cube_partitions.h), as a two-valued block: the fitted split voxel reproduces each exactly —
+// with the overlap repeating the nearest own sample, and with an overlap of a third value.
+TEST(StabilityPrimitive, ErrorChoiceReproducesEveryPlanePartitionOfTwoCubed) {
+  for (int m : {0, 1, 2})
+    for (bool third_value : {false, true})
+      for (const CubePartition& part : cube_partitions())
+        for (auto [lower, upper] : {std::pair<uint16_t, uint16_t>{1000, 3000}, {65535, 0}}) {
+          if (third_value && m == 0) continue;
+          const SplitParams p = params(2, m);
+          const auto b = block_of(p, [&](double x, double y, double z) {
+            const bool own = x > 0 && x < 2 && y > 0 && y < 2 && z > 0 && z < 2;
+            if (third_value && !own) return uint16_t((lower + upper) / 2 + 7);
+            const int i = (x > 1 ? 1 : 0) + (y > 1 ? 2 : 0) + (z > 1 ? 4 : 0);
+            return (part.lower_mask >> i) & 1u ? lower : upper;
+          });
+          const SplitResult r = construct_intensity_split(b, p);
+          ASSERT_EQ(r.outcome, SplitOutcome::kSplit)
+              << int(part.lower_mask) << " M " << m << " third " << third_value;
+          expect_error_rule(p, b, r);
+          expect_reproduces(p, b, r);
+          ASSERT_FALSE(::testing::Test::HasFailure())
+              << int(part.lower_mask) << " M " << m << " third " << third_value;
+        }
+}
+
+// N = 2 on noisy and random blocks: a kept split voxel fits its own samples as well as the
+// best of all 51 plane partitions with rounded side means, up to the search's ranking by
+// least squares (within 2: each side's rounded mean is at most ½ from its mean), with the
+// plane as encoded. The candidate normals alone miss that optimum: with the partitions' search
+// switched off, 40 of these blocks fail.
+TEST(StabilityPrimitive, ErrorChoiceFitsTheBestPlanePartitionOfTwoCubed) {
+  std::mt19937 rng(15);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int splits = 0;
+  for (int m : {0, 2})
+    for (int t = 0; t < 600; ++t) {
+      const SplitParams p = params(2, m);
+      const auto& parts = cube_partitions();
+      const CubePartition& part = parts[rng() % parts.size()];
+      const double sigma = t % 3 == 0 ? 20.0 : 400.0;
+      const double lower = double(1000 + rng() % 20000), upper = double(1000 + rng() % 20000);
+      const auto b = block_of(p, [&](double x, double y, double z) {
+        const int i = (x > 1 ? 1 : 0) + (y > 1 ? 2 : 0) + (z > 1 ? 4 : 0);
+        const double v = ((part.lower_mask >> i) & 1u ? lower : upper) + sigma * g(rng);
+        return uint16_t(std::clamp(std::lround(v), 0L, 65535L));
+      });
+      const SplitResult r = construct_intensity_split(b, p);
+      expect_error_rule(p, b, r);
+      if (r.voxel.is_uniform()) continue;
+      ++splits;
+      const Central c = central(p, b);
+      int64_t best = INT64_MAX;
+      for (const CubePartition& q : parts) {
+        int64_t sum[2] = {0, 0}, count[2] = {0, 0};
+        for (int i = 0; i < 8; ++i) {
+          sum[(q.lower_mask >> i) & 1u] += c.v[std::size_t(i)];
+          ++count[(q.lower_mask >> i) & 1u];
+        }
+        int64_t e = 0;
+        for (int i = 0; i < 8; ++i) {
+          const int side = (q.lower_mask >> i) & 1u;
+          const int64_t mean = (2 * sum[side] + count[side]) / (2 * count[side]);
+          e += (c.v[std::size_t(i)] - mean) * (c.v[std::size_t(i)] - mean);
+        }
+        best = std::min(best, e);
+      }
+      EXPECT_LE(own_error(p, b, r.voxel), best + 2) << "M " << m << " block " << t;
+    }
+  EXPECT_GT(splits, 1000);
 }
 
 TEST(StabilityPrimitive, ErrorChoiceExtremeValuesSplitExactlyWithoutOverflow) {
