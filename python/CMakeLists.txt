@@ -24,4 +24,9 @@ if(SVX_BUILD_TESTS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SVX_TEST_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+  # `pip install .` (pyproject.toml, setup.py) into a fresh folder, reusing this build directory.
+  add_test(NAME python.pip_install
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install_check.py)
+  set_tests_properties(python.pip_install PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT "SVX_SOURCE_DIR=${PROJECT_SOURCE_DIR};SVX_BUILD_DIR=${PROJECT_BINARY_DIR}")
 endif()

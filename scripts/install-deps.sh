@@ -24,6 +24,7 @@ packages=(
   libegl-dev libegl-mesa0               # EGL headers, Mesa's EGL: svx-view --headless and its test, the interop test
   pybind11-dev python3-dev python3-numpy  # the Python module svx (python/)
   python3-pytest python3-tifffile python3-zarr python3-matplotlib  # its tests and docs/python_example.py
+  python3-pip python3-setuptools python3-wheel python3-venv  # `pip install .` (pyproject.toml)
   clang libclang-rt-14-dev              # libFuzzer + ASan/UBSan: the fuzz and sanitizer build (scripts/fuzz.sh)
   clang-format-14                       # the formatting check (scripts/check-format.sh, ctest -L style)
 )
