@@ -33,6 +33,10 @@
 #           built, then svx-render's first 1080p tolerance-1 frame with --loader-threads 4 (the
 #           automatic count on 16 cores before 2026-12-22), 8, 12, 16 and 2, alternated, three
 #           rounds, then the same at 4K (2026-12-22)
+#   fuzz    issue 14 on the host's CPUs: fuzz_tiff and fuzz_inflate (the ASan + UBSan fuzz build,
+#           packed by scripts/package-device.sh --fuzz into device-pack/fuzz.tar.xz), each one
+#           libFuzzer run in fork mode over every core for FUZZ_S seconds (default 270), from a
+#           random seed; a failure's reproducers and log come back under fuzz-TARGET/
 #   scale   issue 13 on the host's CPUs only: the rank scaling whole (1-rank baselines beside 16
 #           ranks on one host), then the tiled preset's labels at 1024³, 2048³ and 4096³
 #           (bench/scale_run.sh: time per voxel at constant content per voxel), in one call
@@ -268,6 +272,17 @@ case $PART in
       done
     done
     ;;
+  fuzz)
+    for t in ${FUZZ_TARGETS:-tiff inflate}; do
+      LD_LIBRARY_PATH=$ROOT/device/fuzz/lib:$LD_LIBRARY_PATH SVX_FUZZ_SEED=0 \
+        bash "$ROOT/fuzz/run_fuzzer.sh" "$ROOT/device/fuzz/fuzz_$t" "$ROOT/fuzz/corpus/$t" \
+        "${FUZZ_S:-270}" -fork="$(nproc)" -timeout=60 >"$OUT/fuzz-$t.log" 2>&1
+      echo "fuzz_$t: exit $? at ${SECONDS}s on $(nproc) cores" >>"$OUT/fuzz-$t.log"
+      dir=$(grep -o 'reproducer and log in .*' "$OUT/fuzz-$t.log" | sed 's/.* in //')
+      [[ -n $dir ]] && mkdir -p "$OUT/fuzz-$t" && cp -r "$dir"/crash-* "$dir"/timeout-* \
+        "$dir"/oom-* "$dir"/log.txt "$OUT/fuzz-$t/" 2>/dev/null
+    done
+    ;;
   scale)
     rank_scaling "${RS_S:-330}"
     (source "$ROOT/device/mpi/env.sh" && PRESET=tiled BIN="$ROOT/device/app" OUT="$OUT/scale-tiled" \
@@ -275,7 +290,7 @@ case $PART in
       bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
     echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders or scale" >&2; exit 2 ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, fuzz or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

@@ -30,6 +30,8 @@ status=0
 "$binary" -seed="${SVX_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
   -print_final_stats=1 "$@" corpus > log.txt 2>&1 || status=$?
 grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+.*DONE" log.txt || true
+# -fork=N (a campaign over several cores): the parent's last status line counts every job's units.
+grep -E "^#[0-9]+: .* job: " log.txt | tail -1 || true
 if [ "$status" -ne 0 ]; then
   tail -60 log.txt
   echo "run_fuzzer: $(basename "$binary") FAILED (status $status); reproducer and log in $work"

@@ -23,8 +23,29 @@
 #                                       orted, their plugins, help texts and configuration;
 #                                       device/mpi/env.sh unpacks it beside itself and points
 #                                       Open MPI and PMIx there
+#   scripts/package-device.sh --fuzz    only fuzz_tiff and fuzz_inflate of ./build-fuzz
+#                                       (scripts/fuzz.sh) and the libraries they load, into
+#                                       device-pack/fuzz.tar.xz (device/fuzz), for
+#                                       bench/device_session_2026-12-21.sh PART=fuzz; device/
+#                                       is left as it is
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Every shared library FILES… load but the C library's, copied into DIR.
+copy_libs_to() {
+  local dir=$1
+  shift
+  for f in "$@"; do ldd "$f"; done | awk '/=>/ && $3 ~ /^\// {print $3}' | sort -u |
+    grep -vE '/(libc|libm|libpthread|libdl|librt)\.so' | xargs -r cp -L -t "$dir"/
+}
+copy_libs() { copy_libs_to device/lib "$@"; }
+if [[ ${1:-} == --fuzz ]]; then
+  rm -rf device/fuzz && mkdir -p device/fuzz/lib device-pack
+  cp build-fuzz/fuzz/fuzz_tiff build-fuzz/fuzz/fuzz_inflate device/fuzz/
+  copy_libs_to device/fuzz/lib device/fuzz/fuzz_*
+  tar -cf - device/fuzz | xz -T0 -6 >device-pack/fuzz.tar.xz
+  du -sh device-pack/fuzz.tar.xz
+  exit 0
+fi
 rm -rf device && mkdir -p device/app device/bench device/tests device/lib device/glibc
 cp build/app/svx build/app/svx-render build/app/svx-view device/app/
 # Variants of svx-render built for an experiment (e.g. out/cuda-variants/svx-render-b4, built
@@ -36,10 +57,6 @@ cp build/tests/cuda/svx_interop_tests device/tests/  # bench/gpu_interop.sh
 cp build/tests/svx_stability_tests device/tests/  # bench/gpu_stability.sh (with svx_cuda_tests)
 cp build/tests/viewer/svx_viewer_headless_tests device/tests/  # bench/gpu_workstation.sh
 # Copies into device/lib every library the given binaries load, but the C library's.
-copy_libs() {
-  for f in "$@"; do ldd "$f"; done | awk '/=>/ && $3 ~ /^\// {print $3}' | sort -u |
-    grep -vE '/(libc|libm|libpthread|libdl|librt)\.so' | xargs -r cp -L -t device/lib/
-}
 # svx_interop_tests loads libEGL.so.1 with dlopen (ldd does not list it): glvnd's dispatcher, so
 # the GPU machine needs only the driver's EGL vendor library (libEGL_nvidia.so.0).
 cp -L /lib/x86_64-linux-gnu/libEGL.so.1 /lib/x86_64-linux-gnu/libGLdispatch.so.0 device/lib/
