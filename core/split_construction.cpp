@@ -163,13 +163,15 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
   std::array<uint8_t, 64> best_order{};
   std::array<double, 64> proj;
   std::array<uint8_t, 64> order;
+  // Own sample k projected on a normal, in voxels from the split voxel's corner (centre i + 0.5).
+  const auto project = [&o](const Plane& normal, std::size_t k) {
+    return double(normal.nx) * (o.x[k] + 0.5) + double(normal.ny) * (o.y[k] + 0.5) +
+           double(normal.nz) * (o.z[k] + 0.5);
+  };
   for (const Plane& normal : candidates) {
-    // Projections on the normal, in voxels from the split voxel's corner (centre i + 0.5).
     for (int i = 0; i < o.count; ++i) {
-      const auto k = std::size_t(i);
-      proj[k] = double(normal.nx) * (o.x[k] + 0.5) + double(normal.ny) * (o.y[k] + 0.5) +
-                double(normal.nz) * (o.z[k] + 0.5);
-      order[k] = uint8_t(i);
+      proj[std::size_t(i)] = project(normal, std::size_t(i));
+      order[std::size_t(i)] = uint8_t(i);
     }
     // By projection, ties by index: a total order, so the result does not depend on the sort.
     std::sort(order.begin(), order.begin() + o.count, [&](uint8_t l, uint8_t r) {
@@ -233,9 +235,7 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
       int lower_at = 0, upper_at = best_cut;
       for (int i = 0; i < 8; ++i) {
         const auto k = std::size_t(i);
-        const double pr = double(best_normal.nx) * (o.x[k] + 0.5) +
-                          double(best_normal.ny) * (o.y[k] + 0.5) +
-                          double(best_normal.nz) * (o.z[k] + 0.5);
+        const double pr = project(best_normal, k);
         if ((better->lower_mask >> i) & 1u) {
           best_order[std::size_t(lower_at++)] = uint8_t(i);
           best_below_sum += o.value[k];
