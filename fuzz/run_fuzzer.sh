@@ -9,12 +9,14 @@
 set -euo pipefail
 binary=$1 seeds=$2 seconds=$3
 shift 3
+# Before the cd below: a relative $0 (bash fuzz/run_fuzzer.sh) names the repository from here.
+root=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d "${TMPDIR:-/tmp}/svx-fuzz-$(basename "$binary").XXXXXX")
 mkdir -p "$work/corpus"
 cp -r "$seeds"/. "$work/corpus/" 2>/dev/null || true
 cd "$work"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
-export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$(cd "$(dirname "$0")/.." && pwd)/scripts/lsan.supp}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp}
 # libhdf5 itself asks malloc for sizes read from a damaged file (up to terabytes) and handles a
 # NULL return as an error, which is what malloc gives it in production: let ASan return NULL
 # there too, and keep libFuzzer's malloc limit out of the way, for that target only.
