@@ -505,8 +505,9 @@ TEST(StabilityPrimitive, ErrorChoiceReproducesEveryPlanePartitionOfTwoCubed) {
   for (int m : {0, 1, 2})
     for (bool third_value : {false, true})
       for (const CubePartition& part : cube_partitions())
-        for (auto [lower, upper] : {std::pair<uint16_t, uint16_t>{1000, 3000}, {65535, 0}}) {
+        for (const auto& values : {std::pair<uint16_t, uint16_t>{1000, 3000}, {65535, 0}}) {
           if (third_value && m == 0) continue;
+          const uint16_t lower = values.first, upper = values.second;  // captured below
           const SplitParams p = params(2, m);
           const auto b = block_of(p, [&](double x, double y, double z) {
             const bool own = x > 0 && x < 2 && y > 0 && y < 2 && z > 0 && z < 2;
