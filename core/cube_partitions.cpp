@@ -35,8 +35,7 @@ std::vector<CubePartition> enumerate_partitions() {
       if ((mask & 1u) == 0) continue;
       if (seen[mask]) continue;
       seen[mask] = true;
-      const int lower = std::popcount(unsigned(mask));
-      parts.push_back({mask, n, 1.0 / lower, 1.0 / (8 - lower)});
+      parts.push_back({mask, n, uint8_t(std::popcount(unsigned(mask)))});
     }
   }
   return parts;

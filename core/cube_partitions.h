@@ -19,8 +19,7 @@ namespace svx {
 struct CubePartition {
   uint8_t lower_mask = 0;          // bit i: sample i is on the lower (B) side
   std::array<int8_t, 3> normal{};  // integer normal separating the two sides
-  double inverse_lower = 0.0;      // 1 / the lower side's sample count
-  double inverse_upper = 0.0;      // 1 / the upper side's
+  uint8_t lower_count = 0;         // samples on the lower side (the mask's set bits)
 };
 
 std::span<const CubePartition> cube_partitions();

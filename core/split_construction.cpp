@@ -215,7 +215,8 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
     const CubePartition* better = nullptr;
     for (const CubePartition& part : cube_partitions()) {
       const double sb = low[part.lower_mask & 15u] + high[part.lower_mask >> 4], sf = total - sb;
-      const double gain = sb * sb * part.inverse_lower + sf * sf * part.inverse_upper;
+      const double gain =
+          sb * sb * inverse[part.lower_count] + sf * sf * inverse[8u - part.lower_count];
       if (gain > best_gain) {
         best_gain = gain;
         better = &part;
@@ -230,7 +231,7 @@ SplitResult fit_to_own_samples(const OwnSamples& o, std::span<const Plane> candi
       // index above). The order lists the lower side, then the upper, each by index.
       best_lo = -1e30;
       best_hi = 1e30;
-      best_cut = std::popcount(unsigned(better->lower_mask));
+      best_cut = better->lower_count;
       best_below_sum = 0;
       int lower_at = 0, upper_at = best_cut;
       for (int i = 0; i < 8; ++i) {
