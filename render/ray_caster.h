@@ -242,11 +242,14 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     step[a] = ray.dir[a] > 0.0f ? 1 : (ray.dir[a] < 0.0f ? -1 : 0);
   }
   // When the ray leaves cell c along axis a (recomputed from the index, no accumulated error).
+  // Per axis the walk keeps the exit time of its current cell; a step recomputes only the axis
+  // it advanced, from the same expression, so every time is that of the cell's index.
+  float boundary[3];  // the cell's far side along a, from the index: c + boundary[a]
+  for (int a = 0; a < 3; ++a) boundary[a] = step[a] > 0 ? 1.0f : 0.0f;
   auto exit_time = [&](int a, int c) {
     return step[a] == 0
                ? kInf
-               : (bf.origin[a] + float(c + (step[a] > 0 ? 1 : 0)) * bf.cell[a] - ray.origin[a]) *
-                     inv[a];
+               : (bf.origin[a] + (float(c) + boundary[a]) * bf.cell[a] - ray.origin[a]) * inv[a];
   };
   auto least = [](const float(&t)[3]) {
     return t[0] <= t[1] ? (t[0] <= t[2] ? 0 : 2) : (t[1] <= t[2] ? 1 : 2);
@@ -256,10 +259,11 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
   const uint32_t e = v.pool.range_edge;
   const uint64_t range_base = uint64_t(leaf.slot) * v.pool.ranges_per_slot;
   uint32_t visible_macro = ~0u;  // the macro cell last found to hold visible values
+  float t_exit[3];
+  for (int a = 0; a < 3; ++a) t_exit[a] = exit_time(a, cell[a]);
   float t_in = t0;
   for (;;) {
     constexpr int r = kRangeCells;
-    const int mc[3] = {cell[0] / r, cell[1] / r, cell[2] / r};  // cells are ≥ 0
     const uint32_t m = macro_index(cell[0], cell[1], cell[2], e);
     if (m != visible_macro && !macro_transparent(v, range_base, m, false)) visible_macro = m;
     if (m != visible_macro) {
@@ -267,7 +271,8 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
       int last[3];
       float t_border[3];
       for (int a = 0; a < 3; ++a) {
-        last[a] = step[a] > 0 ? ((mc[a] + 1) * r < s ? (mc[a] + 1) * r : s) - 1 : mc[a] * r;
+        const int mc = cell[a] / r;  // cells are ≥ 0
+        last[a] = step[a] > 0 ? ((mc + 1) * r < s ? (mc + 1) * r : s) - 1 : mc * r;
         t_border[a] = exit_time(a, last[a]);
       }
       const int axis = least(t_border);
@@ -284,10 +289,9 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
       t_in = t_out;
       cell[axis] = last[axis] + step[axis];
       if (cell[axis] < 0 || cell[axis] >= s) return;
+      for (int a = 0; a < 3; ++a) t_exit[a] = exit_time(a, cell[a]);
       continue;
     }
-    float t_exit[3];
-    for (int a = 0; a < 3; ++a) t_exit[a] = exit_time(a, cell[a]);
     const int axis = least(t_exit);
     const float t_out = min_f(max_f(t_exit[axis], t_in), t1);
     if (t_out > t_in) {
@@ -305,6 +309,7 @@ SVX_INLINE void march_cells(const FrameView& v, const CutNode& leaf, const Ray& 
     t_in = t_out;
     cell[axis] += step[axis];
     if (cell[axis] < 0 || cell[axis] >= s) return;
+    t_exit[axis] = exit_time(axis, cell[axis]);
   }
 }
 
