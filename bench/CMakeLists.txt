@@ -8,7 +8,8 @@ target_link_libraries(svx_fixture_build PRIVATE svx_merge svx_io svx_db CLI11::C
 
 # Box reads through the TIFF-stack and Zarr readers against raw (docs/INPUTS.md).
 add_executable(svx_reader_bench reader_bench.cpp)
-target_link_libraries(svx_reader_bench PRIVATE svx_io TIFF::TIFF PkgConfig::BLOSC CLI11::CLI11 fmt::fmt svx_warnings)
+target_link_libraries(svx_reader_bench PRIVATE svx_io TIFF::TIFF PkgConfig::BLOSC PkgConfig::LIBDEFLATE
+  TBB::tbb CLI11::CLI11 fmt::fmt svx_warnings)
 
 # Any readable volume as a chunked HDF5 dataset (the HDF5 input of docs/SCALING.md's bytes read).
 add_executable(svx_hdf5_write hdf5_write.cpp)

@@ -7,9 +7,19 @@
 // slice), DIR/tiff_deflate/ (Deflate, 16-row strips), DIR/zarr_raw/ and DIR/zarr_blosc/ (64³
 // chunks, uncompressed / Blosc lz4 + shuffle), reads each once to warm the page cache, then
 // times R reads of each box and prints the best time and its ratio to raw.
+//
+// For the compressed layouts it also times the codec alone: the compressed strips (chunks) the
+// box needs, loaded into memory beforehand, decompressed side by side on the same TBB threads
+// the readers use — libdeflate, libtiff's own Deflate codec, for the TIFF strips,
+// blosc_decompress_ctx for the chunks — with no file opened, no header parsed and nothing
+// copied into the box. No reader of these files can be faster than that; the "x codec" column
+// is what the reader costs beyond it.
 
 #include <blosc.h>
 #include <fmt/format.h>
+#include <libdeflate.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tiffio.h>
 
 #include <CLI/CLI.hpp>
@@ -104,6 +114,81 @@ double best_seconds(const svx::VolumeReader& r, const svx::Box3& box, int repeat
   return best;
 }
 
+// The compressed units a box needs, each in memory, and the bytes each decompresses to.
+struct CompressedUnits {
+  std::vector<std::vector<char>> units;
+  std::size_t unit_bytes = 0;
+};
+
+std::vector<char> read_file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// The Deflate strips of the box's rows in each of its slices (16-row strips, as written).
+CompressedUnits tiff_strips(const std::string& dir, const svx::Box3& box) {
+  CompressedUnits c;
+  for (int64_t z = box.lo.z; z < box.hi.z; ++z) {
+    TIFF* tif = TIFFOpen(fmt::format("{}/slice_{:04d}.tif", dir, z).c_str(), "r");
+    uint32_t rps = 0;
+    TIFFGetField(tif, TIFFTAG_ROWSPERSTRIP, &rps);
+    c.unit_bytes = std::size_t(TIFFStripSize(tif));
+    for (uint32_t s = uint32_t(box.lo.y) / rps; s * rps < uint32_t(box.hi.y); ++s) {
+      std::vector<char> raw(std::size_t(TIFFRawStripSize(tif, s)));
+      TIFFReadRawStrip(tif, s, raw.data(), tmsize_t(raw.size()));
+      c.units.push_back(std::move(raw));
+    }
+    TIFFClose(tif);
+  }
+  return c;
+}
+
+// The Blosc chunks (64³, files z.y.x) the box touches.
+CompressedUnits zarr_chunks(const std::string& dir, const svx::Box3& box, int64_t edge) {
+  CompressedUnits c;
+  c.unit_bytes = std::size_t(edge * edge * edge) * 2;
+  for (int64_t z = box.lo.z / edge; z * edge < box.hi.z; ++z)
+    for (int64_t y = box.lo.y / edge; y * edge < box.hi.y; ++y)
+      for (int64_t x = box.lo.x / edge; x * edge < box.hi.x; ++x)
+        c.units.push_back(read_file_bytes(fmt::format("{}/{}.{}.{}", dir, z, y, x)));
+  return c;
+}
+
+// Best of `repeat` parallel decompressions of every unit; exits if one fails.
+double codec_seconds(const CompressedUnits& c, bool deflate, int repeat) {
+  struct Scratch {
+    libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+    std::vector<char> out;
+    ~Scratch() { libdeflate_free_decompressor(d); }
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  auto once = [&] {
+    tbb::parallel_for(std::size_t(0), c.units.size(), [&](std::size_t i) {
+      Scratch& s = scratch.local();
+      s.out.resize(c.unit_bytes);
+      const std::vector<char>& in = c.units[i];
+      std::size_t got = 0;
+      const bool ok = deflate ? libdeflate_zlib_decompress(s.d, in.data(), in.size(), s.out.data(),
+                                                           s.out.size(), &got) == LIBDEFLATE_SUCCESS
+                              : blosc_decompress_ctx(in.data(), s.out.data(), s.out.size(), 1) ==
+                                    int(c.unit_bytes);
+      if (!ok) {
+        std::fprintf(stderr, "codec: unit %zu did not decompress\n", i);
+        std::exit(1);
+      }
+    });
+  };
+  once();
+  double best = 1e30;
+  for (int i = 0; i < repeat; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    once();
+    best = std::min(best,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,7 +220,8 @@ int main(int argc, char** argv) {
   std::vector<std::byte> buf, ref;
   std::printf("volume %lldx%lldx%lld u16, best of %d reads after one warm-up read\n",
               (long long)d.x, (long long)d.y, (long long)d.z, repeat);
-  std::printf("%-24s %-14s %10s %8s\n", "box", "reader", "ms", "x raw");
+  std::printf("%-24s %-14s %10s %8s %10s %8s\n", "box", "reader", "ms", "x raw", "codec ms",
+              "x codec");
   for (const auto& [name, box] : boxes) {
     const double t_raw = best_seconds(*raw, box, repeat, ref);
     std::printf("%-24s %-14s %10.2f %8.2f\n", name, "raw", t_raw * 1e3, 1.0);
@@ -146,7 +232,19 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s: voxels differ from raw\n", sub);
         return 1;
       }
-      std::printf("%-24s %-14s %10.2f %8.2f\n", name, sub, t * 1e3, t / t_raw);
+      const std::string path = dir + "/" + sub;
+      double t_codec = 0.0;
+      if (std::strcmp(sub, "tiff_deflate") == 0) {
+        t_codec = codec_seconds(tiff_strips(path, box), true, repeat);
+      } else if (std::strcmp(sub, "zarr_blosc") == 0) {
+        t_codec = codec_seconds(zarr_chunks(path, box, 64), false, repeat);
+      }
+      if (t_codec > 0.0) {
+        std::printf("%-24s %-14s %10.2f %8.2f %10.2f %8.2f\n", name, sub, t * 1e3, t / t_raw,
+                    t_codec * 1e3, t / t_codec);
+      } else {
+        std::printf("%-24s %-14s %10.2f %8.2f\n", name, sub, t * 1e3, t / t_raw);
+      }
     }
   }
   return 0;

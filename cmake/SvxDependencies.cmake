@@ -40,8 +40,11 @@ svx_require(TIFF_FOUND "libtiff" "libtiff-dev")
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(BLOSC QUIET IMPORTED_TARGET blosc)
+  # libtiff's own Deflate codec; bench/reader_bench.cpp times it alone on the same strips.
+  pkg_check_modules(LIBDEFLATE QUIET IMPORTED_TARGET libdeflate)
 endif()
 svx_require(BLOSC_FOUND "c-blosc" "libblosc-dev")
+svx_require(LIBDEFLATE_FOUND "libdeflate" "libdeflate-dev")
 
 # GDCM's own CMake package also imports its command-line tools (warnings when libgdcm-tools is
 # absent): find the libraries directly.

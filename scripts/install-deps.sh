@@ -11,6 +11,7 @@ packages=(
   slurmctld slurmd slurm-client munge   # the tests' one-node Slurm cluster (slurm/*.sbatch)
   libhdf5-dev                           # HDF5 input
   libtiff-dev                           # TIFF stack input
+  libdeflate-dev                        # libtiff's Deflate codec, timed alone by bench/reader_bench
   libblosc-dev                          # Zarr input: Blosc-compressed chunks
   libgdcm-dev                           # DICOM series input
   liblzo2-dev                           # brick compression
