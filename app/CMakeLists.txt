@@ -18,3 +18,10 @@ if(TARGET svx_viewer)
   add_executable(svx-view view_main.cpp)
   target_link_libraries(svx-view PRIVATE svx_viewer svx_render_flags CLI11::CLI11 svx_warnings)
 endif()
+
+# The process DICOM series and HDF5 datasets are read in (io/isolated_reader.h): GDCM aborts and
+# libhdf5 overruns a buffer on some damaged files, and that must end the read, not svx.
+add_executable(svx-read-worker read_worker_main.cpp)
+target_link_libraries(svx-read-worker PRIVATE svx_io svx_warnings)
+# Found beside the running program, else at this build's path (tests, the Python module).
+target_compile_definitions(svx_io PRIVATE SVX_READ_WORKER_BUILT="$<TARGET_FILE:svx-read-worker>")

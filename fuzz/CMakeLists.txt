@@ -8,6 +8,7 @@ set(SVX_FUZZ_SECONDS 15 CACHE STRING "seconds each target runs under ctest -L fu
 set(SVX_FUZZ_TARGETS nrrd metaimage nifti raw hdf5 tiff zarr dicom inflate record scene_toml job_toml)
 # scripts/fuzz.sh builds them all through this one target (the list above is the only one).
 add_custom_target(svx_fuzzers)
+add_dependencies(svx_fuzzers svx-read-worker)  # fuzz_hdf5 and fuzz_dicom read through it
 foreach(name ${SVX_FUZZ_TARGETS})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE svx_render svx_synth svx_pipeline svx_io svx_db svx_hdf5)

@@ -2,7 +2,7 @@
 # database is db/.
 add_library(svx_io STATIC
   byte_source.cpp dense_volume_reader.cpp dicom_reader.cpp hdf5_reader.cpp header_text.cpp
-  inflate_index.cpp metaimage_reader.cpp natural_order.cpp nifti_reader.cpp nrrd_reader.cpp
+  inflate_index.cpp isolated_reader.cpp metaimage_reader.cpp natural_order.cpp nifti_reader.cpp nrrd_reader.cpp
   raw_reader.cpp tiff_reader.cpp value_kind_guess.cpp value_mapping.cpp volume_limits.cpp
   volume_reader.cpp zarr_reader.cpp)
 target_link_libraries(svx_io

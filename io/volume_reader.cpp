@@ -8,6 +8,7 @@
 #include "io/dicom_reader.h"
 #include "io/hdf5_reader.h"
 #include "io/header_text.h"
+#include "io/isolated_reader.h"
 #include "io/metaimage_reader.h"
 #include "io/nifti_reader.h"
 #include "io/nrrd_reader.h"
@@ -24,14 +25,13 @@ bool ends_with(const std::string& s, std::string_view suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// `isolate`: DICOM and HDF5 through svx-read-worker (io/isolated_reader.h).
 std::unique_ptr<VolumeReader> open_by_format(const std::string& spec,
-                                             const VolumeOpenOptions& options);
+                                             const VolumeOpenOptions& options, bool isolate);
 
-}  // namespace
-
-std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
-                                          const VolumeOpenOptions& options) {
-  std::unique_ptr<VolumeReader> reader = open_by_format(spec, options);
+std::unique_ptr<VolumeReader> open_checked(const std::string& spec,
+                                           const VolumeOpenOptions& options, bool isolate) {
+  std::unique_ptr<VolumeReader> reader = open_by_format(spec, options, isolate);
   // The limits of io/volume_limits.h for every format, the TIFF, Zarr and DICOM readers too (a
   // 4 KiB TIFF claiming 3 422 552 072 × 8 pixels made a read ask for a 6.8 GB strip; found by
   // fuzz/fuzz_tiff).
@@ -40,18 +40,33 @@ std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
   return reader;
 }
 
+}  // namespace
+
+std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
+                                          const VolumeOpenOptions& options) {
+  return open_checked(spec, options, true);
+}
+
+std::unique_ptr<VolumeReader> open_volume_in_process(const std::string& spec,
+                                                     const VolumeOpenOptions& options) {
+  return open_checked(spec, options, false);
+}
+
 namespace {
 
 std::unique_ptr<VolumeReader> open_by_format(const std::string& spec,
-                                             const VolumeOpenOptions& options) {
-  // "file.h5:/dataset" first: the ':' part would hide the extension.
+                                             const VolumeOpenOptions& options, bool isolate) {
+  // GDCM aborts and libhdf5 overruns a heap buffer on some damaged files: those two formats
+  // are read by svx-read-worker (io/isolated_reader.h), which opens them here with isolate off.
+  // "file.h5:/dataset" counts as HDF5 whatever its extension.
+  const std::string name = header_text::lower(spec);
+  const bool hdf5 =
+      !split_hdf5_spec(spec).second.empty() || ends_with(name, ".h5") || ends_with(name, ".hdf5");
+  if (hdf5 && isolate) return open_isolated_volume(spec, options, "libhdf5");
   if (auto [file, dataset] = split_hdf5_spec(spec); !dataset.empty()) {
     return open_hdf5_volume(file, dataset);
   }
-  const std::string name = header_text::lower(spec);
-  if (ends_with(name, ".h5") || ends_with(name, ".hdf5")) {
-    return open_hdf5_volume(spec, options.hdf5_dataset);
-  }
+  if (hdf5) return open_hdf5_volume(spec, options.hdf5_dataset);
   if (ends_with(name, ".raw") || ends_with(name, ".bin") || ends_with(name, ".dat")) {
     return open_raw_volume(spec, options);
   }
@@ -66,7 +81,9 @@ std::unique_ptr<VolumeReader> open_by_format(const std::string& spec,
   if ((folder && folder_has_tiff(spec)) || (!folder && looks_like_tiff_spec(spec))) {
     return open_tiff_volume(spec, options);
   }
-  if (folder || !split_dicom_spec(spec).second.empty()) return open_dicom_volume(spec);
+  if (folder || !split_dicom_spec(spec).second.empty()) {
+    return isolate ? open_isolated_volume(spec, options, "GDCM") : open_dicom_volume(spec);
+  }
   throw InputError(describe(
       spec,
       "unknown volume format: supported are .raw/.bin/.dat (with a .toml sidecar or "

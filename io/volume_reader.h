@@ -74,7 +74,13 @@ struct VolumeOpenOptions {
 // Chooses by extension: .raw/.bin/.dat (raw, dims/type from options or "<file>.toml" sidecar),
 // .nrrd/.nhdr, .nii/.nii.gz, .mhd/.mha, .h5/.hdf5 ("file.h5:/dataset" also accepted).
 // Throws InputError naming the file and what was wrong or missing.
+// DICOM series and HDF5 datasets are read in a process of their own (io/isolated_reader.h).
 std::unique_ptr<VolumeReader> open_volume(const std::string& spec,
                                           const VolumeOpenOptions& options = {});
+
+// As open_volume, every format in this process: svx-read-worker's own reader (and the fallback
+// where there is no worker). Everything else calls open_volume.
+std::unique_ptr<VolumeReader> open_volume_in_process(const std::string& spec,
+                                                     const VolumeOpenOptions& options = {});
 
 }  // namespace svx

@@ -13,6 +13,8 @@ set_target_properties(svx_core svx_toml svx_io svx_db svx_partition svx_pipeline
                       svx_render svx_synth PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 pybind11_add_module(svx_python MODULE NO_EXTRAS level_sampler.cpp svx_module.cpp)
+# DICOM and HDF5 inputs are read by svx-read-worker (io/isolated_reader.h): built with the module.
+add_dependencies(svx_python svx-read-worker)
 set_target_properties(svx_python PROPERTIES OUTPUT_NAME svx
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(svx_python PRIVATE svx_render svx_merge svx_pipeline svx_io svx_db svx_core

@@ -18,6 +18,10 @@ function(svx_add_test_suite name folder)
     SVX_TEST_DATA_DIR="${SVX_TEST_DATA_DIR}"
     SVX_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  # DICOM and HDF5 inputs are read by svx-read-worker (io/isolated_reader.h).
+  if(TARGET svx-read-worker)
+    add_dependencies(${name} svx-read-worker)
+  endif()
 endfunction()
 
 svx_add_test_suite(svx_core_tests core
@@ -29,7 +33,7 @@ svx_add_test_suite(svx_db_tests db
   LIBS svx_db)
 svx_add_test_suite(svx_io_tests io
   SOURCES bad_input_test.cpp byte_order_test.cpp dicom_reader_test.cpp hdf5_reader_test.cpp
-          inflate_index_test.cpp metaimage_reader_test.cpp nifti_reader_test.cpp
+          inflate_index_test.cpp isolated_reader_test.cpp metaimage_reader_test.cpp nifti_reader_test.cpp
           nrrd_reader_test.cpp raw_reader_test.cpp real_volumes_test.cpp tiff_reader_test.cpp
           value_mapping_test.cpp volume_reader_test.cpp zarr_reader_test.cpp
   LIBS svx_io svx_hdf5 ZLIB::ZLIB TIFF::TIFF PkgConfig::BLOSC svx_gdcm)

@@ -236,8 +236,9 @@ TEST(BadInput, Hdf5StorageMustHoldTheDataset) {
   write_hdf5(p, {0, 32, 16}, false);
   SVX_EXPECT_THROW_WITH(open_volume(p + ":/v"), InputError, p, "z size 0");
   write_hdf5(p, {4, 8, 16}, true);
-  const auto reader = open_volume(p + ":/v");
-  EXPECT_EQ(reader->info().dims, (Index3{16, 8, 4}));
+  // Each reader closed before the file is rewritten: its svx-read-worker holds libhdf5's lock
+  // on the file while open, as any other process reading it would.
+  EXPECT_EQ(open_volume(p + ":/v")->info().dims, (Index3{16, 8, 4}));
   write_hdf5(p, {4, 8, 16}, true, true);
   EXPECT_EQ(open_volume(p + ":/v")->info().dims, (Index3{16, 8, 4}));
 }
