@@ -42,10 +42,14 @@ NodeKey key_of(const CutNode& n) {
 
 namespace {
 
+// Automatic: three quarters of the cores, at most 12. Measured on a 16-core H100 host, the first
+// 1080p frame of the 2048³ labels (7 057 bricks) took 1.22 s with 2 loaders, 0.65 s with 4 (the
+// automatic count before), 0.36 with 8, 0.32 with 12 and 0.31–0.41 with 16 (docs/RENDERING.md):
+// the loaders decode LZO, the render and upload threads need the rest.
 int resolve_loader_threads(int requested) {
   if (requested > 0) return requested;
   const int cores = int(std::thread::hardware_concurrency());
-  return std::clamp(cores / 2, 1, 4);
+  return std::clamp(cores * 3 / 4, 1, 12);
 }
 
 }  // namespace
