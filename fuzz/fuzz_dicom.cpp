@@ -3,6 +3,14 @@
 // svx orders them along the slice normal and checks spacing and sizes).
 #include "fuzz_support.h"
 
+// The reader in this process, not in svx-read-worker (io/isolated_reader.h): libFuzzer's coverage
+// sees only this process, and the target is the reader's own code. GDCM's known crashes are
+// then findings here (label known-libgdcm); in svx they end in the worker, as an error.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  ::setenv("SVX_READ_WORKER", "none", 1);
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const auto slices = svx::fuzz::split_input(data, size, "SVX|");
   if (slices.size() > 16) return 0;  // a series of a few slices is enough to reach every check

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,6 +27,7 @@ using json = nlohmann::json;
 namespace fs = std::filesystem;
 
 constexpr int kWorkerSocket = 3;  // the worker's end of the socket pair
+constexpr int kWorkerMemory = 4;  // the memfd the boxes cross in
 
 // ---- the messages: options and volume info as JSON ------------------------------------------
 
@@ -113,9 +115,9 @@ json error_reply(const std::exception& e) {
   throw std::runtime_error(message);
 }
 
-// ---- the socket: lines of JSON, then raw bytes ----------------------------------------------
+// ---- the socket: lines of JSON ----------------------------------------------
 
-// false when the peer has gone (EOF, reset) before everything was sent or received.
+// false when the peer has gone (EOF, reset) before everything was sent.
 bool send_all(int fd, const void* data, std::size_t size) {
   const char* p = static_cast<const char*>(data);
   while (size > 0) {
@@ -127,31 +129,34 @@ bool send_all(int fd, const void* data, std::size_t size) {
   }
   return true;
 }
-bool recv_all(int fd, void* data, std::size_t size) {
-  char* p = static_cast<char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::recv(fd, p, size, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    size -= std::size_t(n);
-  }
-  return true;
-}
 bool send_line(int fd, const json& j) {
   const std::string s = j.dump() + "\n";
   return send_all(fd, s.data(), s.size());
 }
-// One line (without its newline); false on EOF before a newline. Byte by byte: a reply line is
-// short and is followed by raw bytes that must stay unread.
-bool recv_line(int fd, std::string& line) {
-  line.clear();
-  for (char c;;) {
-    if (!recv_all(fd, &c, 1)) return false;
-    if (c == '\n') return true;
-    line.push_back(c);
+// Lines from a socket, read in blocks (a request or reply is one short line).
+class LineReader {
+ public:
+  explicit LineReader(int fd) : fd_(fd) {}
+  // The next line without its newline; false on EOF (or an error) before a newline.
+  bool next(std::string& line) {
+    for (;;) {
+      if (const std::size_t nl = pending_.find('\n'); nl != std::string::npos) {
+        line.assign(pending_, 0, nl);
+        pending_.erase(0, nl + 1);
+        return true;
+      }
+      char block[4096];
+      const ssize_t n = ::recv(fd_, block, sizeof block, 0);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return false;
+      pending_.append(block, std::size_t(n));
+    }
   }
-}
+
+ private:
+  int fd_;
+  std::string pending_;
+};
 
 std::string box_text(const Box3& b) {
   return fmt::format("[{}, {}) x [{}, {}) x [{}, {})", b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z,
@@ -189,6 +194,37 @@ std::string worker_path() {
   return "";
 }
 
+// The box bytes: one memfd mapped by both processes. The parent grows it before a larger
+// request; each side maps it at the size of the largest box so far.
+class SharedBox {
+ public:
+  explicit SharedBox(int fd) : fd_(fd) {}
+  ~SharedBox() {
+    if (data_ != nullptr) ::munmap(data_, size_);
+    if (fd_ >= 0) ::close(fd_);
+  }
+  SharedBox(const SharedBox&) = delete;
+  SharedBox& operator=(const SharedBox&) = delete;
+  int fd() const { return fd_; }
+  // Maps at least `bytes` (growing the file first when `grow`); errno-style result, 0 on success.
+  int reserve(std::size_t bytes, bool grow) {
+    if (bytes <= size_) return 0;
+    if (grow && ::ftruncate(fd_, off_t(bytes)) != 0) return errno;
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, 0);
+    if (p == MAP_FAILED) return errno;
+    if (data_ != nullptr) ::munmap(data_, size_);
+    data_ = static_cast<std::byte*>(p);
+    size_ = bytes;
+    return 0;
+  }
+  std::byte* data() const { return data_; }
+
+ private:
+  int fd_ = -1;
+  std::byte* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
 // ---- the parent's side -------------------------------------------------------------------------
 
 class IsolatedReader final : public VolumeReader {
@@ -218,6 +254,11 @@ class IsolatedReader final : public VolumeReader {
     const std::string what = "reading the box " + box_text(box);
     json reply;
     if (!dead_.empty()) throw InputError(dead_);
+    if (const int err = box_->reserve(dst.size(), true)) {
+      throw IoError(describe_errno(
+          spec_, "cannot map " + std::to_string(dst.size()) + " bytes shared with svx-read-worker",
+          err));
+    }
     if (!send_line(socket_, {{"op", "read"},
                              {"lo", to_json(box.lo)},
                              {"hi", to_json(box.hi)},
@@ -226,10 +267,7 @@ class IsolatedReader final : public VolumeReader {
       fail();
     }
     if (!reply.value("ok", false)) rethrow(reply);
-    if (!recv_all(socket_, dst.data(), dst.size())) {
-      note_death(what);
-      fail();
-    }
+    if (!dst.empty()) std::memcpy(dst.data(), box_->data(), dst.size());
   }
 
   void verify() const override {
@@ -247,24 +285,33 @@ class IsolatedReader final : public VolumeReader {
       throw IoError(describe_errno(spec, "cannot create the socket to svx-read-worker", errno));
     }
     socket_ = sv[0];
-    // The worker's end goes to its fd 3 (dup2 clears close-on-exec there; an end that already
-    // is fd 3 is moved first, since dup2 onto itself would leave the flag set). Its stdout goes
-    // to our stderr, so a library printing there cannot corrupt the protocol.
-    int child = sv[1];
-    if (child == kWorkerSocket) {
-      child = ::fcntl(sv[1], F_DUPFD_CLOEXEC, kWorkerSocket + 1);
+    lines_ = std::make_unique<LineReader>(socket_);
+    const int memory = ::memfd_create("svx-read-worker", MFD_CLOEXEC);
+    if (memory < 0) {
       ::close(sv[1]);
+      throw IoError(
+          describe_errno(spec, "cannot create the memory shared with svx-read-worker", errno));
     }
+    box_ = std::make_unique<SharedBox>(memory);
+    // The worker's socket and memory go to its fds 3 and 4 (dup2 clears close-on-exec there).
+    // Both are first moved above them, so that no dup2 is onto itself (which would keep the
+    // flag) or onto the other's source. Its stdout goes to our stderr, so a library printing
+    // there cannot corrupt the protocol.
+    const int child_socket = ::fcntl(sv[1], F_DUPFD_CLOEXEC, 10);
+    ::close(sv[1]);
+    const int child_memory = ::fcntl(memory, F_DUPFD_CLOEXEC, 10);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, child, kWorkerSocket);
+    posix_spawn_file_actions_adddup2(&actions, child_socket, kWorkerSocket);
+    posix_spawn_file_actions_adddup2(&actions, child_memory, kWorkerMemory);
     posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
     const std::string options_text = options_to_json(options).dump();
     std::vector<char*> argv{const_cast<char*>(worker.c_str()), const_cast<char*>(spec.c_str()),
                             const_cast<char*>(options_text.c_str()), nullptr};
     const int rc = ::posix_spawn(&pid_, worker.c_str(), &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
-    ::close(child);
+    ::close(child_socket);
+    ::close(child_memory);
     if (rc != 0) {
       pid_ = 0;
       throw IoError(describe_errno(spec, "cannot start " + worker, rc));
@@ -273,7 +320,7 @@ class IsolatedReader final : public VolumeReader {
 
   bool receive_reply(const std::string& what, json& reply) const {
     std::string line;
-    if (!recv_line(socket_, line)) {
+    if (!lines_->next(line)) {
       note_death(what);
       return false;
     }
@@ -310,6 +357,8 @@ class IsolatedReader final : public VolumeReader {
 
   std::string spec_, library_;
   int socket_ = -1;
+  std::unique_ptr<LineReader> lines_;
+  std::unique_ptr<SharedBox> box_;
   mutable pid_t pid_ = 0;
   mutable std::mutex mutex_;
   mutable std::string dead_;  // why the worker is gone, once it is
@@ -337,18 +386,20 @@ class InProcessReader final : public VolumeReader {
 
 int serve(const VolumeReader& reader) {
   std::string line;
-  std::vector<std::byte> buffer;
-  while (recv_line(kWorkerSocket, line)) {
+  SharedBox box(kWorkerMemory);
+  LineReader lines(kWorkerSocket);
+  while (lines.next(line)) {
     json reply{{"ok", true}};
-    bool with_bytes = false;
     try {
       const json request = json::parse(line);
       const std::string op = request.at("op").get<std::string>();
       if (op == "read") {
-        const Box3 box{index_from(request.at("lo")), index_from(request.at("hi"))};
-        buffer.resize(request.at("bytes").get<std::size_t>());
-        reader.read_box(box, buffer);
-        with_bytes = true;
+        const Box3 b{index_from(request.at("lo")), index_from(request.at("hi"))};
+        const auto bytes = request.at("bytes").get<std::size_t>();
+        if (const int err = box.reserve(bytes, false)) {
+          throw IoError(describe_errno("svx-read-worker", "cannot map the shared box", err));
+        }
+        reader.read_box(b, std::span<std::byte>(box.data(), bytes));
       } else if (op == "verify") {
         reader.verify();
       } else {
@@ -358,7 +409,6 @@ int serve(const VolumeReader& reader) {
       reply = error_reply(e);
     }
     if (!send_line(kWorkerSocket, reply)) return 0;
-    if (with_bytes && !send_all(kWorkerSocket, buffer.data(), buffer.size())) return 0;
   }
   return 0;  // the parent closed the socket
 }
@@ -380,7 +430,7 @@ std::unique_ptr<VolumeReader> open_isolated_volume(const std::string& spec,
 }
 
 int run_read_worker(int argc, char** argv) {
-  if (argc != 3 || ::fcntl(kWorkerSocket, F_GETFD) < 0) {
+  if (argc != 3 || ::fcntl(kWorkerSocket, F_GETFD) < 0 || ::fcntl(kWorkerMemory, F_GETFD) < 0) {
     std::fprintf(stderr,
                  "svx-read-worker: started by svx to read one DICOM series or HDF5 dataset in a "
                  "process of its own (io/isolated_reader.h); not a command to run by hand\n");

@@ -8,18 +8,19 @@
 // `svx-read-worker`, a process of its own, and every box is read there:
 //
 //   parent                                   svx-read-worker SPEC OPTIONS_JSON
-//   posix_spawn, fd 0 / 1 pipes, fd 3 memfd  opens SPEC with the in-process reader
-//                              <- one line   {"ok": true, "info": {...}} or {"ok": false, ...}
-//   {"op": "read", "box": [...]} ->          reads the box into the shared memfd
+//   posix_spawn; socket pair at fd 3, memfd  opens SPEC with the in-process reader
+//   at fd 4                    <- one line   {"ok": true, "info": {...}} or {"ok": false, ...}
+//   grow the memfd, then
+//   {"op": "read", "lo", "hi", "bytes"} ->   reads the box into the memfd (mapped by both)
 //                              <- one line   {"ok": true} or {"ok": false, "kind", "message"}
 //   memcpy from the memfd into dst
-//   close fd 0                   ->          exits 0
+//   close the socket             ->          exits 0
 //
 // Errors the worker's reader throws come back as the same exception type and message. A worker
 // that dies (a signal, or an exit without a reply) makes the read an InputError naming the file,
 // the library and the signal; the reader is then unusable and says so on every later call.
-// Reads are serialised per reader (one worker each); the box bytes cross once through the
-// shared memory.
+// Reads are serialised per reader (one worker each); the box bytes are copied once more than in
+// process, out of the shared memory.
 //
 // The worker binary is $SVX_READ_WORKER, else svx-read-worker beside the running executable,
 // else the one this build made; SVX_READ_WORKER=none, or no worker found, reads in this process
