@@ -32,7 +32,8 @@
 #   loaders issue 16's first frame against the brick loader's thread count: the 2048³ labels
 #           built, then svx-render's first 1080p tolerance-1 frame with --loader-threads 4 (the
 #           automatic count on 16 cores before 2026-12-22), 8, 12, 16 and 2, alternated, three
-#           rounds, then the same at 4K (2026-12-22)
+#           rounds, then the same at 4K (2026-12-22); LOADERS and SIZES choose other counts (0:
+#           the automatic one) and sizes
 #   fuzz    issue 14 on the host's CPUs: fuzz_tiff and fuzz_inflate (the ASan + UBSan fuzz build,
 #           packed by scripts/package-device.sh --fuzz into device-pack/fuzz.tar.xz), each one
 #           libFuzzer run in fork mode over every core for FUZZ_S seconds (default 270), from a
@@ -259,10 +260,10 @@ case $PART in
   loaders)
     labels_2048
     mkdir -p "$OUT/loaders"
-    for size in 1920x1080 3840x2160; do
+    for size in ${SIZES:-1920x1080 3840x2160}; do
       rounds="1 2 3"; [[ $size == 3840x2160 ]] && rounds="1 2"
       for round in $rounds; do
-        for lt in 4 8 12 16 2; do
+        for lt in ${LOADERS:-4 8 12 16 2}; do
           timeout 40 "$ROOT/device/app/svx-render" "$OUT/first/labels.toml" --backend cuda \
             --width "${size%x*}" --height "${size#*x}" --tolerance 1 --repeat 3 --cache-mb 16384 \
             --loader-threads "$lt" -o "/tmp/loaders-$lt.png" \
