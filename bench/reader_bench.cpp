@@ -1,7 +1,7 @@
 // svx_reader_bench: the cost of reading a box through the TIFF-stack and Zarr readers against
 // reading the same voxels from a raw file, all in the page cache (docs/INPUTS.md reports it).
 //
-//   svx_reader_bench DIR [--dims X,Y,Z] [--repeat R]
+//   svx_reader_bench DIR [--dims X,Y,Z] [--repeat R] [--readers tiff_raw,zarr_raw,...]
 //
 // Writes DIR/v.raw (u16, with sidecar), DIR/tiff_raw/ (one uncompressed single-strip TIFF per
 // slice), DIR/tiff_deflate/ (Deflate, 16-row strips), DIR/zarr_raw/ and DIR/zarr_blosc/ (64³
@@ -196,7 +196,11 @@ int main(int argc, char** argv) {
   std::string dir;
   std::vector<int64_t> dims{512, 512, 256};
   int repeat = 5;
+  std::vector<std::string> readers{"tiff_raw", "tiff_deflate", "zarr_raw", "zarr_blosc"};
   app.add_option("dir", dir)->required();
+  app.add_option("--readers", readers, "which layouts to time beside raw")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"tiff_raw", "tiff_deflate", "zarr_raw", "zarr_blosc"}));
   app.add_option("--dims", dims)->delimiter(',')->expected(3);
   app.add_option("--repeat", repeat);
   CLI11_PARSE(app, argc, argv);
@@ -225,7 +229,8 @@ int main(int argc, char** argv) {
   for (const auto& [name, box] : boxes) {
     const double t_raw = best_seconds(*raw, box, repeat, ref);
     std::printf("%-24s %-14s %10.2f %8.2f\n", name, "raw", t_raw * 1e3, 1.0);
-    for (const char* sub : {"tiff_raw", "tiff_deflate", "zarr_raw", "zarr_blosc"}) {
+    for (const std::string& layout : readers) {
+      const char* sub = layout.c_str();
       const auto r = svx::open_volume(dir + "/" + sub);
       const double t = best_seconds(*r, box, repeat, buf);
       if (buf != ref) {

@@ -431,7 +431,11 @@ class TiffStackReader final : public VolumeReader {
   }
 
   // Uncompressed strips: read only the box's bytes with pread, as the raw reader would.
-  // strip(i) gives strip i's offset and byte count.
+  // strip(i) gives strip i's offset and byte count. Strips that lie back to back in the file —
+  // libtiff chops one large uncompressed strip into strips of about 8 KiB, and scanners write
+  // one-row strips — are read as one run: one pread for full-width rows, one covering span of at
+  // most kMaxSpanBytes otherwise (64 preads a 512 × 512 u16 slice took 5× the raw reader's time
+  // for the same bytes).
   template <typename StripAt>
   void read_raw_strips(int fd, const std::string& path, const Slice& slice, const Box3& box,
                        StripAt strip_at, std::span<std::byte> out,
@@ -442,35 +446,53 @@ class TiffStackReader final : public VolumeReader {
     const auto y0 = static_cast<uint32_t>(box.lo.y), y1 = static_cast<uint32_t>(box.hi.y);
     const std::size_t row_bytes = (x1 - x0) * esize;
     const std::size_t scanline = std::size_t(l.width) * esize;
+    const bool full_rows = row_bytes == scanline;
+    // Rows [run_y0, run_y1) whose needed bytes start at file offset run_first, one scanline apart.
+    uint64_t run_first = 0;
+    uint32_t run_y0 = y0, run_y1 = y0;
+    auto span_of = [&](uint32_t rows) { return uint64_t(rows - 1) * scanline + row_bytes; };
+    auto flush = [&] {
+      if (run_y1 == run_y0) return;
+      std::byte* dst_row = out.data() + (run_y0 - y0) * row_bytes;
+      const uint64_t span = span_of(run_y1 - run_y0);
+      if (full_rows) {
+        pread_exact(fd, path, run_first, std::span(dst_row, span));
+      } else if (span <= kMaxSpanBytes) {
+        scratch.resize(span);
+        pread_exact(fd, path, run_first, scratch);
+        for (uint32_t y = run_y0; y < run_y1; ++y) {
+          std::memcpy(dst_row + (y - run_y0) * row_bytes, scratch.data() + (y - run_y0) * scanline,
+                      row_bytes);
+        }
+      } else {  // rows too long to gather: each straight into place
+        for (uint32_t y = run_y0; y < run_y1; ++y) {
+          pread_exact(fd, path, run_first + uint64_t(y - run_y0) * scanline,
+                      std::span(dst_row + (y - run_y0) * row_bytes, row_bytes));
+        }
+      }
+    };
     const uint32_t rps = l.rows_per_strip;
     for (uint32_t strip = y0 / rps; strip * rps < y1; ++strip) {
       const uint32_t sy0 = strip * rps;
       const uint32_t cy0 = std::max(y0, sy0), cy1 = std::min(y1, sy0 + rps);
       const auto [base, count] = strip_at(strip);
       const uint64_t first = base + uint64_t(cy0 - sy0) * scanline + x0 * esize;
-      const uint64_t span = uint64_t(cy1 - cy0 - 1) * scanline + row_bytes;
-      if (first + span > base + count) {
+      if (first + span_of(cy1 - cy0) > base + count) {
         throw InputError(describe(path, fmt::format("page {}: strip {} holds {} bytes, too few "
                                                     "for its rows",
                                                     slice.page, strip, count)));
       }
-      std::byte* dst_row = out.data() + (cy0 - y0) * row_bytes;
-      if (row_bytes == scanline) {
-        pread_exact(fd, path, first, std::span(dst_row, span));
-      } else if (span <= kMaxSpanBytes) {
-        scratch.resize(span);
-        pread_exact(fd, path, first, scratch);
-        for (uint32_t y = cy0; y < cy1; ++y) {
-          std::memcpy(dst_row + (y - cy0) * row_bytes, scratch.data() + (y - cy0) * scanline,
-                      row_bytes);
-        }
-      } else {
-        for (uint32_t y = cy0; y < cy1; ++y) {
-          pread_exact(fd, path, first + uint64_t(y - cy0) * scanline,
-                      std::span(dst_row + (y - cy0) * row_bytes, row_bytes));
-        }
+      const bool continues = run_y1 > run_y0 && cy0 == run_y1 &&
+                             first == run_first + uint64_t(cy0 - run_y0) * scanline &&
+                             (full_rows || span_of(cy1 - run_y0) <= kMaxSpanBytes);
+      if (!continues) {
+        flush();
+        run_first = first;
+        run_y0 = cy0;
       }
+      run_y1 = cy1;
     }
+    flush();
     to_host_order(out, esize, slice.big_endian ? ByteOrder::kBig : ByteOrder::kLittle);
   }
 

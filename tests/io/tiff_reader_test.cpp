@@ -176,6 +176,43 @@ INSTANTIATE_TEST_SUITE_P(TypesAndLayouts, TiffStack,
                                                               VoxelType::kI16, VoxelType::kF32),
                                             ::testing::Range(0, 5)));
 
+// Uncompressed strips are read in runs of strips that lie back to back in the file (one pread
+// a run): strips written in reverse order, so that no two neighbours are adjacent in the file,
+// beside strips written in order, both of 3 rows and of 1 row, every voxel of every probe box.
+TEST(TiffReader, StripsInAnyFileOrderReadAsRuns) {
+  const VoxelType type = VoxelType::kU16;
+  const Bytes volume = volume_for(type, kDims);
+  const std::size_t row = std::size_t(kDims.x) * 2, plane = row * std::size_t(kDims.y);
+  for (const uint32_t rps : {1u, 3u}) {
+    for (const bool reversed : {false, true}) {
+      test::TempDir dir;
+      for (int64_t z = 0; z < kDims.z; ++z) {
+        TIFF* tif = TIFFOpen(dir.file("s" + std::to_string(z) + ".tif").c_str(), "w");
+        ASSERT_NE(tif, nullptr);
+        TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, uint32_t(kDims.x));
+        TIFFSetField(tif, TIFFTAG_IMAGELENGTH, uint32_t(kDims.y));
+        TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 16);
+        TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
+        TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+        TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
+        TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rps);
+        const uint32_t strips = (uint32_t(kDims.y) + rps - 1) / rps;
+        for (uint32_t k = 0; k < strips; ++k) {
+          const uint32_t s = reversed ? strips - 1 - k : k;
+          const uint32_t rows = std::min<uint32_t>(rps, uint32_t(kDims.y) - s * rps);
+          const std::byte* at = volume.data() + std::size_t(z) * plane + s * rps * row;
+          ASSERT_GE(TIFFWriteRawStrip(tif, s, const_cast<std::byte*>(at), tmsize_t(rows * row)), 0);
+        }
+        ASSERT_TRUE(TIFFWriteDirectory(tif));
+        TIFFClose(tif);
+      }
+      const auto reader = open_tiff_volume(dir.file(""));
+      SCOPED_TRACE(::testing::Message() << rps << "-row strips" << (reversed ? ", reversed" : ""));
+      test::expect_reads_match(*reader, volume);
+    }
+  }
+}
+
 TEST(TiffReader, MultiPageBigTiffIsOneVolume) {
   test::TempDir dir;
   const Bytes volume = volume_for(VoxelType::kU16, kDims);
