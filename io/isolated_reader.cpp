@@ -205,7 +205,6 @@ class SharedBox {
   }
   SharedBox(const SharedBox&) = delete;
   SharedBox& operator=(const SharedBox&) = delete;
-  int fd() const { return fd_; }
   // Maps at least `bytes` (growing the file first when `grow`); errno-style result, 0 on success.
   int reserve(std::size_t bytes, bool grow) {
     if (bytes <= size_) return 0;
@@ -225,6 +224,24 @@ class SharedBox {
   std::size_t size_ = 0;
 };
 
+// The parent's end: the socket and the worker's pid, closed and reaped when destroyed — also
+// when the reader's constructor throws (an open that failed in the worker).
+struct WorkerChannel {
+  int socket = -1;
+  pid_t pid = 0;
+  WorkerChannel() = default;
+  WorkerChannel(const WorkerChannel&) = delete;
+  WorkerChannel& operator=(const WorkerChannel&) = delete;
+  ~WorkerChannel() {
+    if (socket >= 0) ::close(socket);  // the worker reads EOF and exits
+    if (pid > 0) {
+      int status = 0;
+      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+  }
+};
+
 // ---- the parent's side -------------------------------------------------------------------------
 
 class IsolatedReader final : public VolumeReader {
@@ -237,14 +254,6 @@ class IsolatedReader final : public VolumeReader {
     if (!receive_reply("opening it", reply)) fail();
     if (!reply.value("ok", false)) rethrow(reply);
     info_ = info_from_json(reply.at("info"));
-  }
-  ~IsolatedReader() override {
-    if (socket_ >= 0) ::close(socket_);  // the worker reads EOF and exits
-    if (pid_ > 0) {
-      int status = 0;
-      while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-      }
-    }
   }
   IsolatedReader(const IsolatedReader&) = delete;
   IsolatedReader& operator=(const IsolatedReader&) = delete;
@@ -259,10 +268,10 @@ class IsolatedReader final : public VolumeReader {
           spec_, "cannot map " + std::to_string(dst.size()) + " bytes shared with svx-read-worker",
           err));
     }
-    if (!send_line(socket_, {{"op", "read"},
-                             {"lo", to_json(box.lo)},
-                             {"hi", to_json(box.hi)},
-                             {"bytes", dst.size()}}) ||
+    if (!send_line(channel_.socket, {{"op", "read"},
+                                     {"lo", to_json(box.lo)},
+                                     {"hi", to_json(box.hi)},
+                                     {"bytes", dst.size()}}) ||
         !receive_reply(what, reply)) {
       fail();
     }
@@ -274,7 +283,8 @@ class IsolatedReader final : public VolumeReader {
     std::lock_guard lock(mutex_);
     json reply;
     if (!dead_.empty()) throw InputError(dead_);
-    if (!send_line(socket_, {{"op", "verify"}}) || !receive_reply("verifying it", reply)) fail();
+    if (!send_line(channel_.socket, {{"op", "verify"}}) || !receive_reply("verifying it", reply))
+      fail();
     if (!reply.value("ok", false)) rethrow(reply);
   }
 
@@ -284,8 +294,8 @@ class IsolatedReader final : public VolumeReader {
     if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) {
       throw IoError(describe_errno(spec, "cannot create the socket to svx-read-worker", errno));
     }
-    socket_ = sv[0];
-    lines_ = std::make_unique<LineReader>(socket_);
+    channel_.socket = sv[0];
+    lines_ = std::make_unique<LineReader>(channel_.socket);
     const int memory = ::memfd_create("svx-read-worker", MFD_CLOEXEC);
     if (memory < 0) {
       ::close(sv[1]);
@@ -300,6 +310,12 @@ class IsolatedReader final : public VolumeReader {
     const int child_socket = ::fcntl(sv[1], F_DUPFD_CLOEXEC, 10);
     ::close(sv[1]);
     const int child_memory = ::fcntl(memory, F_DUPFD_CLOEXEC, 10);
+    if (child_socket < 0 || child_memory < 0) {
+      const int err = errno;
+      if (child_socket >= 0) ::close(child_socket);
+      if (child_memory >= 0) ::close(child_memory);
+      throw IoError(describe_errno(spec, "cannot pass descriptors to svx-read-worker", err));
+    }
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, child_socket, kWorkerSocket);
@@ -308,14 +324,13 @@ class IsolatedReader final : public VolumeReader {
     const std::string options_text = options_to_json(options).dump();
     std::vector<char*> argv{const_cast<char*>(worker.c_str()), const_cast<char*>(spec.c_str()),
                             const_cast<char*>(options_text.c_str()), nullptr};
-    const int rc = ::posix_spawn(&pid_, worker.c_str(), &actions, nullptr, argv.data(), environ);
+    pid_t pid = 0;
+    const int rc = ::posix_spawn(&pid, worker.c_str(), &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     ::close(child_socket);
     ::close(child_memory);
-    if (rc != 0) {
-      pid_ = 0;
-      throw IoError(describe_errno(spec, "cannot start " + worker, rc));
-    }
+    if (rc != 0) throw IoError(describe_errno(spec, "cannot start " + worker, rc));
+    channel_.pid = pid;
   }
 
   bool receive_reply(const std::string& what, json& reply) const {
@@ -337,9 +352,9 @@ class IsolatedReader final : public VolumeReader {
   void note_death(const std::string& what) const {
     int status = 0;
     pid_t got = 0;
-    while ((got = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+    while ((got = ::waitpid(channel_.pid, &status, 0)) < 0 && errno == EINTR) {
     }
-    pid_ = 0;
+    channel_.pid = 0;
     std::string how = "ended";
     if (got > 0 && WIFSIGNALED(status)) {
       const int sig = WTERMSIG(status);
@@ -356,10 +371,9 @@ class IsolatedReader final : public VolumeReader {
   [[noreturn]] void fail() const { throw InputError(dead_); }
 
   std::string spec_, library_;
-  int socket_ = -1;
+  mutable WorkerChannel channel_;
   std::unique_ptr<LineReader> lines_;
   std::unique_ptr<SharedBox> box_;
-  mutable pid_t pid_ = 0;
   mutable std::mutex mutex_;
   mutable std::string dead_;  // why the worker is gone, once it is
 };

@@ -85,7 +85,7 @@ TEST(IsolatedReader, HdfDatasetsAreReadByTheWorkerAsInThisProcess) {
   const std::string file = dir.file("v.h5");
   const Bytes volume = write_u16_hdf5(file);
   const auto before = workers().size();
-  const auto isolated = open_volume(file + ":/v");
+  auto isolated = open_volume(file + ":/v");
   EXPECT_EQ(workers().size(), before + 1) << "no svx-read-worker child while the reader is open";
   const auto local = open_volume_in_process(file + ":/v");
   const VolumeInfo &a = isolated->info(), &b = local->info();
@@ -113,6 +113,8 @@ TEST(IsolatedReader, HdfDatasetsAreReadByTheWorkerAsInThisProcess) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(wrong, 0);
   EXPECT_NO_THROW(isolated->verify());
+  isolated.reset();
+  EXPECT_EQ(workers().size(), before) << "a closed reader's worker is still there";
 }
 
 TEST(IsolatedReader, ErrorsComeBackWithTheirTypeAndMessage) {
@@ -126,12 +128,14 @@ TEST(IsolatedReader, ErrorsComeBackWithTheirTypeAndMessage) {
   } catch (const InputError& e) {
     local = e.what();
   }
+  const auto before = workers().size();
   try {
     open_volume(file + ":/missing");
     FAIL() << "no error through the worker";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), local);
   }
+  EXPECT_EQ(workers().size(), before) << "the failed open's worker is left behind (a zombie?)";
   // A box outside the volume: the worker's reader refuses it with the in-process message.
   const auto isolated = open_volume(file + ":/v");
   const auto in_process = open_volume_in_process(file + ":/v");
