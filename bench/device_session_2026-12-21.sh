@@ -34,6 +34,8 @@
 #           automatic count on 16 cores before 2026-12-22), 8, 12, 16 and 2, alternated, three
 #           rounds, then the same at 4K (2026-12-22); LOADERS and SIZES choose other counts (0:
 #           the automatic one) and sizes
+#   viewer  issue 16's viewer section alone (bench/gpu_workstation.sh SECTIONS="machine build
+#           viewer" on the 2048³ labels; VIEWER_S, default 380, bounds it) (2026-12-22)
 #   fuzz    issue 14 on the host's CPUs: fuzz_tiff and fuzz_inflate (the ASan + UBSan fuzz build,
 #           packed by scripts/package-device.sh --fuzz into device-pack/fuzz.tar.xz), each one
 #           libFuzzer run in fork mode over every core for FUZZ_S seconds (default 270), from a
@@ -248,6 +250,14 @@ case $PART in
       done
     done
     ;;
+  viewer)
+    # Issue 16's viewer targets alone: the 2048³ labels built, then bench/gpu_workstation.sh's
+    # viewer section (scripted orbits at 1080p and 4K, the first settled frame, screenshots
+    # against svx-render) with the automatic loader count of 2026-12-22.
+    BUILD_VOLUMES=labels SECTIONS="machine build viewer" BUDGET_S=$((${VIEWER_S:-380} - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    ;;
   final)
     # The host's ceiling, the rank scaling at 1 and 16 ranks on the same host, then the headless
     # viewer's orbit on the 2048³ labels with the register cap and the parallel uploads.
@@ -291,7 +301,7 @@ case $PART in
       bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
     echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, fuzz or scale" >&2; exit 2 ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, fuzz or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.
