@@ -157,6 +157,7 @@ class Volume {
     py::dict details;
     for (const auto& [k, value] : v.details) details[py::str(k)] = value;
     d["details"] = details;
+    d["warnings"] = v.warnings;  // what svx did not take as written, and a reader run in process
     return d;
   }
 

@@ -217,5 +217,6 @@ def test_zarr_written_by_zarr(tmp_path, dtype, compressor, order, separator):
     vol[4:8, 16:24, 0:16] = 9
     v = svx.open_volume(str(tmp_path / "a.zarr"))
     assert v.info["format"] == "zarr" and v.info["dims"] == (31, 29, 13)
+    assert v.info["warnings"] == []
     np.testing.assert_array_equal(v.read(), vol)
     np.testing.assert_array_equal(v.read(((5, 7, 3), (30, 28, 12))), vol[3:12, 7:28, 5:30])
