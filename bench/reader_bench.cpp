@@ -24,7 +24,6 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -231,17 +230,17 @@ int main(int argc, char** argv) {
     std::printf("%-24s %-14s %10.2f %8.2f\n", name, "raw", t_raw * 1e3, 1.0);
     for (const std::string& layout : readers) {
       const char* sub = layout.c_str();
-      const auto r = svx::open_volume(dir + "/" + sub);
+      const std::string path = dir + "/" + layout;
+      const auto r = svx::open_volume(path);
       const double t = best_seconds(*r, box, repeat, buf);
       if (buf != ref) {
         std::fprintf(stderr, "%s: voxels differ from raw\n", sub);
         return 1;
       }
-      const std::string path = dir + "/" + sub;
       double t_codec = 0.0;
-      if (std::strcmp(sub, "tiff_deflate") == 0) {
+      if (layout == "tiff_deflate") {
         t_codec = codec_seconds(tiff_strips(path, box), true, repeat);
-      } else if (std::strcmp(sub, "zarr_blosc") == 0) {
+      } else if (layout == "zarr_blosc") {
         t_codec = codec_seconds(zarr_chunks(path, box, 64), false, repeat);
       }
       if (t_codec > 0.0) {

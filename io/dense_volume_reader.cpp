@@ -17,12 +17,12 @@ namespace {
 // Largest covering span read into scratch for a batch of partial rows.
 constexpr uint64_t kMaxSpanBytes = 4ull << 20;
 
+}  // namespace
+
 std::string box_text(const Box3& b) {
   return fmt::format("[{}, {}) x [{}, {}) x [{}, {})", b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z,
                      b.hi.z);
 }
-
-}  // namespace
 
 void check_box(const VolumeInfo& info, const Box3& box, std::size_t dst_size) {
   const Box3 whole{{0, 0, 0}, info.dims};

@@ -39,5 +39,7 @@ class DenseVolumeReader final : public VolumeReader {
 // Throws InputError unless box is non-negative-sized and inside dims, and invalid_argument
 // unless dst_size == box.volume() * element_size. Shared with the HDF5 reader.
 void check_box(const VolumeInfo& info, const Box3& box, std::size_t dst_size);
+// "[x0, x1) x [y0, y1) x [z0, z1)", as the readers' messages name a box.
+std::string box_text(const Box3& box);
 
 }  // namespace svx

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/dense_volume_reader.h"
 
 extern char** environ;
 
@@ -157,11 +158,6 @@ class LineReader {
   int fd_;
   std::string pending_;
 };
-
-std::string box_text(const Box3& b) {
-  return fmt::format("[{}, {}) x [{}, {}) x [{}, {})", b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z,
-                     b.hi.z);
-}
 
 // ---- where the worker is ----------------------------------------------------------------------
 

@@ -60,13 +60,12 @@ std::unique_ptr<VolumeReader> open_by_format(const std::string& spec,
   // are read by svx-read-worker (io/isolated_reader.h), which opens them here with isolate off.
   // "file.h5:/dataset" counts as HDF5 whatever its extension.
   const std::string name = header_text::lower(spec);
-  const bool hdf5 =
-      !split_hdf5_spec(spec).second.empty() || ends_with(name, ".h5") || ends_with(name, ".hdf5");
-  if (hdf5 && isolate) return open_isolated_volume(spec, options, "libhdf5");
-  if (auto [file, dataset] = split_hdf5_spec(spec); !dataset.empty()) {
-    return open_hdf5_volume(file, dataset);
+  const auto [h5_file, h5_dataset] = split_hdf5_spec(spec);
+  if (!h5_dataset.empty() || ends_with(name, ".h5") || ends_with(name, ".hdf5")) {
+    if (isolate) return open_isolated_volume(spec, options, "libhdf5");
+    return h5_dataset.empty() ? open_hdf5_volume(spec, options.hdf5_dataset)
+                              : open_hdf5_volume(h5_file, h5_dataset);
   }
-  if (hdf5) return open_hdf5_volume(spec, options.hdf5_dataset);
   if (ends_with(name, ".raw") || ends_with(name, ".bin") || ends_with(name, ".dat")) {
     return open_raw_volume(spec, options);
   }

@@ -22,6 +22,7 @@ struct TiffLayout {
   bool big_endian = false;
   bool big_tiff = false;
   uint16_t predictor = 1;
+  bool strips_reversed = false;  // uncompressed strips written last to first (raw strip writes)
 };
 
 struct TypeTags {
@@ -98,10 +99,19 @@ void write_tiff(const std::string& path, const Bytes& volume, Index3 dims, Voxel
         }
       }
     } else {
-      TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP,
-                   l.rows_per_strip ? l.rows_per_strip : static_cast<uint32_t>(dims.y));
-      for (uint32_t y = 0; y < dims.y; ++y) {
-        ASSERT_GE(TIFFWriteScanline(tif, slice.data() + y * row, y, 0), 0);
+      const uint32_t rps = l.rows_per_strip ? l.rows_per_strip : static_cast<uint32_t>(dims.y);
+      TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rps);
+      if (l.strips_reversed) {  // no two neighbouring strips adjacent in the file
+        const uint32_t strips = (uint32_t(dims.y) + rps - 1) / rps;
+        for (uint32_t s = strips; s-- > 0;) {
+          const uint32_t rows = std::min<uint32_t>(rps, uint32_t(dims.y) - s * rps);
+          ASSERT_GE(TIFFWriteRawStrip(tif, s, slice.data() + s * rps * row, tmsize_t(rows * row)),
+                    0);
+        }
+      } else {
+        for (uint32_t y = 0; y < dims.y; ++y) {
+          ASSERT_GE(TIFFWriteScanline(tif, slice.data() + y * row, y, 0), 0);
+        }
       }
     }
     ASSERT_TRUE(TIFFWriteDirectory(tif));
@@ -182,30 +192,13 @@ INSTANTIATE_TEST_SUITE_P(TypesAndLayouts, TiffStack,
 TEST(TiffReader, StripsInAnyFileOrderReadAsRuns) {
   const VoxelType type = VoxelType::kU16;
   const Bytes volume = volume_for(type, kDims);
-  const std::size_t row = std::size_t(kDims.x) * 2, plane = row * std::size_t(kDims.y);
   for (const uint32_t rps : {1u, 3u}) {
     for (const bool reversed : {false, true}) {
       test::TempDir dir;
-      for (int64_t z = 0; z < kDims.z; ++z) {
-        TIFF* tif = TIFFOpen(dir.file("s" + std::to_string(z) + ".tif").c_str(), "w");
-        ASSERT_NE(tif, nullptr);
-        TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, uint32_t(kDims.x));
-        TIFFSetField(tif, TIFFTAG_IMAGELENGTH, uint32_t(kDims.y));
-        TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 16);
-        TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
-        TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
-        TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
-        TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rps);
-        const uint32_t strips = (uint32_t(kDims.y) + rps - 1) / rps;
-        for (uint32_t k = 0; k < strips; ++k) {
-          const uint32_t s = reversed ? strips - 1 - k : k;
-          const uint32_t rows = std::min<uint32_t>(rps, uint32_t(kDims.y) - s * rps);
-          const std::byte* at = volume.data() + std::size_t(z) * plane + s * rps * row;
-          ASSERT_GE(TIFFWriteRawStrip(tif, s, const_cast<std::byte*>(at), tmsize_t(rows * row)), 0);
-        }
-        ASSERT_TRUE(TIFFWriteDirectory(tif));
-        TIFFClose(tif);
-      }
+      TiffLayout l;
+      l.rows_per_strip = rps;
+      l.strips_reversed = reversed;
+      write_stack(dir, volume, kDims, type, l);
       const auto reader = open_tiff_volume(dir.file(""));
       SCOPED_TRACE(::testing::Message() << rps << "-row strips" << (reversed ? ", reversed" : ""));
       test::expect_reads_match(*reader, volume);
