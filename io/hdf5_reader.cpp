@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -64,6 +65,48 @@ hid_t native_type(VoxelType type) {
   return H5T_NATIVE_UINT8;
 }
 
+// libhdf5 keeps a record per chunk a read's selection touches (1.10.8: hundreds of bytes each, so
+// a box over millions of small chunks costs gigabytes: found by fuzz/fuzz_hdf5, 1.5 GB in 3.1 M
+// allocations for a 4.8 KB file). Boxes are read in pieces of at most this many chunks.
+constexpr uint64_t kMaxChunksPerRead = 4096;
+
+}  // namespace
+
+std::vector<Box3> chunk_bounded_pieces(const Box3& box, const Index3& chunk, uint64_t max_chunks) {
+  std::vector<Box3> pieces;
+  if (box.empty()) return pieces;
+  auto touched = [&](const Box3& b, int a) {
+    return uint64_t((b.hi[a] - 1) / chunk[a] - b.lo[a] / chunk[a] + 1);
+  };
+  // Splits b along `axis` (2 = z, the outermost) into runs of whole chunk layers; a layer that
+  // alone touches too many chunks is split along the next axis in.
+  auto split = [&](auto& self, const Box3& b, int axis) -> void {
+    uint64_t layer = 1;  // chunks one chunk layer of b along `axis` touches
+    for (int a = 0; a < axis; ++a) layer *= touched(b, a);
+    const uint64_t layers = touched(b, axis);
+    if (layer <= max_chunks / layers) {
+      pieces.push_back(b);
+      return;
+    }
+    const int64_t group = int64_t(std::max<uint64_t>(1, max_chunks / layer));
+    for (int64_t lo = b.lo[axis]; lo < b.hi[axis];) {
+      Box3 piece = b;
+      piece.lo[axis] = lo;
+      piece.hi[axis] = std::min(b.hi[axis], (lo / chunk[axis] + group) * chunk[axis]);
+      lo = piece.hi[axis];
+      if (layer > max_chunks) {
+        self(self, piece, axis - 1);
+      } else {
+        pieces.push_back(piece);
+      }
+    }
+  };
+  split(split, box, 2);
+  return pieces;
+}
+
+namespace {
+
 class Hdf5Reader final : public VolumeReader {
  public:
   Hdf5Reader(const std::string& file, const std::string& dataset) : dataset_path_(dataset) {
@@ -89,24 +132,32 @@ class Hdf5Reader final : public VolumeReader {
     check_box(info_, box, dst.size());
     if (box.empty()) return;
     std::lock_guard lock(hdf5_mutex());
-    const Index3 s = box.size();
-    const std::array<hsize_t, 3> start{static_cast<hsize_t>(box.lo.z),
-                                       static_cast<hsize_t>(box.lo.y),
-                                       static_cast<hsize_t>(box.lo.x)};
-    const std::array<hsize_t, 3> count{static_cast<hsize_t>(s.z), static_cast<hsize_t>(s.y),
-                                       static_cast<hsize_t>(s.x)};
+    auto zyx = [](const Index3& i) {
+      return std::array<hsize_t, 3>{static_cast<hsize_t>(i.z), static_cast<hsize_t>(i.y),
+                                    static_cast<hsize_t>(i.x)};
+    };
+    const std::array<hsize_t, 3> box_count = zyx(box.size());
     Handle file_space(H5Dget_space(dataset_.get()), H5Sclose);
-    Handle memory_space(H5Screate_simple(3, count.data(), nullptr), H5Sclose);
-    if (!file_space.valid() || !memory_space.valid() ||
-        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
-                            nullptr) < 0 ||
-        H5Dread(dataset_.get(), native_type(info_.type), memory_space.get(), file_space.get(),
-                H5P_DEFAULT, dst.data()) < 0) {
-      throw InputError(
-          describe(fmt::format("{}:{}", info_.path, dataset_path_),
-                   fmt::format("HDF5 failed to read the box [{}, {}) x [{}, {}) x "
-                               "[{}, {}) (corrupt or truncated file?)",
-                               box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z)));
+    Handle memory_space(H5Screate_simple(3, box_count.data(), nullptr), H5Sclose);
+    const std::vector<Box3> pieces =
+        chunk_.x > 0 ? chunk_bounded_pieces(box, chunk_, kMaxChunksPerRead) : std::vector{box};
+    for (const Box3& piece : pieces) {
+      const std::array<hsize_t, 3> start = zyx(piece.lo);
+      const std::array<hsize_t, 3> at = zyx(piece.lo - box.lo);
+      const std::array<hsize_t, 3> count = zyx(piece.size());
+      if (!file_space.valid() || !memory_space.valid() ||
+          H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                              nullptr) < 0 ||
+          H5Sselect_hyperslab(memory_space.get(), H5S_SELECT_SET, at.data(), nullptr, count.data(),
+                              nullptr) < 0 ||
+          H5Dread(dataset_.get(), native_type(info_.type), memory_space.get(), file_space.get(),
+                  H5P_DEFAULT, dst.data()) < 0) {
+        throw InputError(describe(
+            fmt::format("{}:{}", info_.path, dataset_path_),
+            fmt::format("HDF5 failed to read the box [{}, {}) x [{}, {}) x [{}, {}) (corrupt or "
+                        "truncated file?)",
+                        piece.lo.x, piece.hi.x, piece.lo.y, piece.hi.y, piece.lo.z, piece.hi.z)));
+      }
     }
   }
 
@@ -183,7 +234,7 @@ class Hdf5Reader final : public VolumeReader {
   // What the file really holds for the dataset: contiguous data must all be stored inside the
   // file; chunked data must have storage allocated, and no more voxels than its stored bytes
   // can expand to (a ratio only a filter can reach).
-  void check_storage(const std::string& where, const Handle& plist, uint64_t data_bytes) const {
+  void check_storage(const std::string& where, const Handle& plist, uint64_t data_bytes) {
     const H5D_layout_t layout = plist.valid() ? H5Pget_layout(plist.get()) : H5D_LAYOUT_ERROR;
     const uint64_t stored = H5Dget_storage_size(dataset_.get());
     hsize_t file_size = 0;
@@ -206,6 +257,7 @@ class Hdf5Reader final : public VolumeReader {
             fmt::format("the compact dataset stores {} bytes, expected {}", stored, data_bytes)));
       }
     } else if (layout == H5D_CHUNKED) {
+      check_chunk_shape(where, plist);
       if (stored == 0) {
         throw InputError(describe(where, "the chunked dataset stores no data (no chunk written)"));
       }
@@ -221,6 +273,39 @@ class Hdf5Reader final : public VolumeReader {
                                stored, data_bytes)));
       }
     }
+  }
+
+  // A chunk no larger than the dataset along a fixed-size axis (libhdf5 refuses to create any
+  // other; 1.10.8 reads past its chunk buffer on one a damaged file claims: found by
+  // fuzz/fuzz_hdf5, a heap overflow in H5Dread) and under HDF5's 4 GiB limit per chunk.
+  void check_chunk_shape(const std::string& where, const Handle& plist) {
+    std::array<hsize_t, 3> chunk{};
+    std::array<hsize_t, 3> extent{}, max_extent{};
+    Handle space(H5Dget_space(dataset_.get()), H5Sclose);
+    if (H5Pget_chunk(plist.get(), 3, chunk.data()) != 3 ||
+        H5Sget_simple_extent_dims(space.get(), extent.data(), max_extent.data()) != 3) {
+      throw InputError(describe(where, "the chunked dataset's chunk shape cannot be read"));
+    }
+    constexpr const char* kAxis[3] = {"z", "y", "x"};
+    uint64_t chunk_bytes = voxel_type_size(info_.type);
+    for (int a = 0; a < 3; ++a) {
+      const bool fixed = max_extent[a] != H5S_UNLIMITED;
+      if (chunk[a] == 0 || (fixed && chunk[a] > std::max<hsize_t>(max_extent[a], 1))) {
+        throw InputError(describe(
+            where, fmt::format("the chunk shape [{}, {}, {}] ([z][y][x]) is {} voxels along {}, "
+                               "outside 1..{} (the dataset's extent there)",
+                               chunk[0], chunk[1], chunk[2], chunk[a], kAxis[a],
+                               std::max<hsize_t>(max_extent[a], 1))));
+      }
+      chunk_bytes *= chunk[a];
+      if (chunk_bytes >= (uint64_t{1} << 32)) {
+        throw InputError(describe(
+            where, fmt::format("the chunk shape [{}, {}, {}] ([z][y][x]) needs 4 GiB or more per "
+                               "chunk (HDF5 allows less)",
+                               chunk[0], chunk[1], chunk[2])));
+      }
+    }
+    chunk_ = {int64_t(chunk[2]), int64_t(chunk[1]), int64_t(chunk[0])};
   }
 
   void read_spacing(const std::string& where) {
@@ -243,6 +328,7 @@ class Hdf5Reader final : public VolumeReader {
   }
 
   std::string dataset_path_;
+  Index3 chunk_;  // the chunk shape (x, y, z) of a chunked dataset; 0 otherwise
   Handle file_;
   Handle dataset_;
 };

@@ -4,7 +4,8 @@
 // as everywhere in svx. Supported element types: 8-bit unsigned, 16-bit signed/unsigned
 // integers, 32-bit floats, in either byte order (HDF5 converts to H5T_NATIVE_* on read). Any
 // layout works (contiguous, chunked, deflate-compressed): read_box selects exactly the box as a
-// hyperslab and lets HDF5 fetch only the chunks it touches.
+// hyperslab and lets HDF5 fetch only the chunks it touches, in pieces of at most a few thousand
+// chunks (chunk_bounded_pieces: libhdf5's memory per read grows with the chunks it touches).
 //
 // Spacing, if the dataset carries one of these attributes (3 numbers each):
 //   "spacing"          in x, y, z order (svx's own convention);
@@ -19,6 +20,7 @@
 #include <mutex>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "io/volume_reader.h"
 
@@ -29,6 +31,11 @@ std::recursive_mutex& hdf5_mutex();
 
 // Splits "file.h5:/path" at the ':' that follows a .h5/.hdf5 extension; {spec, ""} otherwise.
 std::pair<std::string, std::string> split_hdf5_spec(const std::string& spec);
+
+// `box` cut into boxes, in order, that each touch at most `max_chunks` chunks of shape `chunk`
+// (x, y, z; each ≥ 1): runs of whole chunk layers along z, a layer that alone touches more split
+// along y, then x. One box when it touches few enough.
+std::vector<Box3> chunk_bounded_pieces(const Box3& box, const Index3& chunk, uint64_t max_chunks);
 
 std::unique_ptr<VolumeReader> open_hdf5_volume(const std::string& file, const std::string& dataset);
 

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <atomic>
+#include <cstring>
 #include <thread>
 
 #include "core/error.h"
@@ -24,7 +25,8 @@ struct DatasetSpec {
   Bytes host_data;
   Index3 dims = kDims;
   bool chunked_deflate = false;
-  std::string spacing_attribute;  // "", "spacing" or "element_size_um"
+  std::array<hsize_t, 3> chunk{3, 4, 5};  // [z][y][x], when chunked
+  std::string spacing_attribute;          // "", "spacing" or "element_size_um"
   std::array<double, 3> spacing_values{};
   int rank = 3;
 };
@@ -62,8 +64,7 @@ void write_hdf5(const std::string& file, const std::vector<DatasetSpec>& dataset
                                     : H5Screate_simple(2, extent.data() + 1, nullptr);
     const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     if (d.chunked_deflate) {
-      const std::array<hsize_t, 3> chunk{3, 4, 5};
-      H5Pset_chunk(dcpl, 3, chunk.data());
+      H5Pset_chunk(dcpl, 3, d.chunk.data());
       H5Pset_deflate(dcpl, 6);
     }
     const hid_t ds = H5Dcreate2(f, d.path.c_str(), d.file_type, space, lcpl, dcpl, H5P_DEFAULT);
@@ -189,6 +190,84 @@ TEST(Hdf5Reader, ErrorsNameTheFileAndDataset) {
   Bytes dst(8);
   SVX_EXPECT_THROW_WITH(reader->read_box({{10, 0, 0}, {12, 2, 2}}, dst), InputError, file,
                         "outside");
+}
+
+// A damaged layout message claiming a chunk far larger than the dataset (fuzz/fuzz_hdf5's finding:
+// libhdf5 1.10.8 then reads past its chunk buffer inside H5Dread) is refused at open, naming the
+// shape. The file is a valid chunked dataset whose chunk dimensions are patched in place.
+TEST(Hdf5Reader, ChunkLargerThanTheDatasetIsAnError) {
+  test::TempDir dir;
+  const std::string file = dir.file("chunk.h5");
+  write_hdf5(file, {spec("/v", H5T_STD_U16LE, H5T_NATIVE_UINT16, test::make_volume<uint16_t>(kDims),
+                         kDims, /*chunked_deflate=*/true)});
+  ASSERT_NO_THROW(open_volume(file + ":/v"));
+  // The layout message's chunk dimensions, 4 bytes each: z y x (the write's {3, 4, 5}), element
+  // size 2.
+  Bytes bytes = test::read_file(file);
+  const uint32_t pattern[4] = {3, 4, 5, 2};
+  std::size_t found = 0, at = 0;
+  for (std::size_t i = 0; i + sizeof(pattern) <= bytes.size(); ++i) {
+    if (std::memcmp(bytes.data() + i, pattern, sizeof(pattern)) == 0) {
+      ++found;
+      at = i;
+    }
+  }
+  ASSERT_EQ(found, 1u) << "the layout message's chunk dimensions";
+  const uint32_t huge = 16711681;  // the fuzzer's value
+  std::memcpy(bytes.data() + at, &huge, sizeof(huge));
+  test::write_file(file, bytes);
+  SVX_EXPECT_THROW_WITH(open_volume(file + ":/v"), InputError, file, "chunk shape [16711681, 4, 5]",
+                        "along z", "outside 1..8");
+}
+
+// Boxes over more chunks than libhdf5 should track in one read come in pieces that tile the box,
+// each on whole chunk layers and within the bound.
+TEST(Hdf5Reader, ChunkBoundedPiecesTileTheBox) {
+  const Index3 chunk{5, 3, 2};
+  for (const Box3& box : {Box3{{0, 0, 0}, {40, 30, 20}}, Box3{{3, 1, 1}, {38, 29, 19}},
+                          Box3{{4, 2, 1}, {5, 3, 2}}, Box3{{0, 0, 0}, {1000, 1, 1}}}) {
+    for (const uint64_t max_chunks : {1, 3, 7, 8, 64, 5000}) {
+      SCOPED_TRACE(::testing::Message() << box.lo.x << "," << box.hi.x << " max " << max_chunks);
+      const std::vector<Box3> pieces = chunk_bounded_pieces(box, chunk, max_chunks);
+      uint64_t voxels = 0;
+      for (const Box3& p : pieces) {
+        ASSERT_FALSE(p.empty());
+        for (int a = 0; a < 3; ++a) {
+          EXPECT_GE(p.lo[a], box.lo[a]);
+          EXPECT_LE(p.hi[a], box.hi[a]);
+          // Inner piece borders lie on chunk borders.
+          if (p.lo[a] != box.lo[a]) {
+            EXPECT_EQ(p.lo[a] % chunk[a], 0);
+          }
+        }
+        uint64_t touched = 1;
+        for (int a = 0; a < 3; ++a)
+          touched *= uint64_t((p.hi[a] - 1) / chunk[a] - p.lo[a] / chunk[a] + 1);
+        EXPECT_LE(touched, std::max<uint64_t>(max_chunks, 1));
+        voxels += uint64_t(p.volume());
+        for (const Box3& q : pieces) {
+          if (&q == &p) continue;
+          bool apart = false;
+          for (int a = 0; a < 3; ++a) apart = apart || p.hi[a] <= q.lo[a] || q.hi[a] <= p.lo[a];
+          EXPECT_TRUE(apart) << "pieces overlap";
+        }
+      }
+      EXPECT_EQ(voxels, uint64_t(box.volume()));  // disjoint and inside: they tile the box
+    }
+  }
+  EXPECT_EQ(chunk_bounded_pieces(Box3{{0, 0, 0}, {10, 6, 4}}, chunk, 12).size(), 1u);
+}
+
+// A dataset of one-voxel chunks: every box, read in pieces, has the written voxels.
+TEST(Hdf5Reader, ReadsBoxesOverManySmallChunks) {
+  test::TempDir dir;
+  const std::string file = dir.file("small_chunks.h5");
+  const Index3 dims{64, 48, 4};  // 12 288 chunks
+  const Bytes u8 = test::make_volume<uint8_t>(dims);
+  DatasetSpec d = spec("/v", H5T_STD_U8LE, H5T_NATIVE_UINT8, u8, dims, /*chunked_deflate=*/true);
+  d.chunk = {1, 1, 1};
+  write_hdf5(file, {d});
+  test::expect_reads_match(*open_volume(file + ":/v"), u8);
 }
 
 TEST(Hdf5Reader, SplitsSpecsAtTheExtension) {
