@@ -1,5 +1,6 @@
 #include "render/brick_loader.h"
 
+#include <algorithm>
 #include <exception>
 
 #include "render/macro_ranges.h"
@@ -35,14 +36,24 @@ void BrickLoader::request(const std::vector<NodeKey>& wanted) {
   work_.notify_all();
 }
 
-std::vector<LoadedBrick> BrickLoader::take(bool wait) {
+std::vector<LoadedBrick> BrickLoader::take(bool wait, std::size_t max) {
   std::unique_lock lock(mutex_);
   if (wait)
     done_.wait(lock, [&] { return !finished_.empty() || (queue_.empty() && in_flight_ == 0); });
   std::vector<LoadedBrick> out;
-  out.swap(finished_);
-  for (const LoadedBrick& b : out) outstanding_.erase(b.key);
+  const std::size_t n = std::min(max, finished_.size());
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    outstanding_.erase(finished_.front().key);
+    out.push_back(std::move(finished_.front()));
+    finished_.pop_front();
+  }
   return out;
+}
+
+std::size_t BrickLoader::ready() const {
+  std::lock_guard lock(mutex_);
+  return finished_.size();
 }
 
 std::size_t BrickLoader::pending() const {

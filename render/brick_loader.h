@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <mutex>
@@ -59,8 +60,11 @@ class BrickLoader {
   BrickLoader& operator=(const BrickLoader&) = delete;
 
   void request(const std::vector<NodeKey>& wanted);
-  // Finished bricks; with `wait`, blocks until at least one is ready (or nothing is pending).
-  std::vector<LoadedBrick> take(bool wait);
+  // Finished bricks, the first `max` in the order they finished (the rest stay, neither taken
+  // nor queued again); with `wait`, blocks until at least one is ready (or nothing is pending).
+  std::vector<LoadedBrick> take(bool wait, std::size_t max = SIZE_MAX);
+  // Finished bricks not taken yet.
+  std::size_t ready() const;
   // Keys queued or being read.
   std::size_t pending() const;
   LoaderCounters counters() const;
@@ -76,7 +80,7 @@ class BrickLoader {
   std::deque<NodeKey> queue_;
   std::unordered_set<NodeKey, NodeKeyHash> outstanding_;  // in flight or finished, not taken
   std::size_t in_flight_ = 0;
-  std::vector<LoadedBrick> finished_;
+  std::deque<LoadedBrick> finished_;  // in the order they finished
   LoaderCounters counters_;
   bool stop_ = false;
   std::vector<std::thread> threads_;

@@ -36,7 +36,10 @@ void add_render_flags(CLI::App& app, RenderFlags& f, FlagProgram program) {
                  view ? "brick cache budget in MiB (per database)"
                       : "brick cache budget in MiB (device memory for cuda)");
   app.add_option("--loader-threads", f.loader_threads,
-                 "brick loader threads (0: automatic, half the cores up to 4)");
+                 "brick loader threads (0: automatic, three quarters of the cores up to 12)");
+  app.add_option("--upload-budget-ms", f.upload_budget_ms,
+                 "progressive frames: at most this long moving loaded bricks into the cache per "
+                 "frame, the rest in later frames (default 8)");
 }
 
 void apply_render_flags(const RenderFlags& f, RenderSettings& s) {
@@ -52,6 +55,8 @@ void apply_render_flags(const RenderFlags& f, RenderSettings& s) {
   if (f.cache_mb) s.renderer.cache_bytes = checked_cache_bytes(*f.cache_mb, "--cache-mb");
   if (f.loader_threads)
     s.renderer.loader_threads = checked_loader_threads(*f.loader_threads, "--loader-threads");
+  if (f.upload_budget_ms)
+    s.draw.upload_budget_ms = checked_upload_budget(*f.upload_budget_ms, "--upload-budget-ms");
 }
 
 RenderSettings load_render_settings(const RenderFlags& flags) {

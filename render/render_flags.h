@@ -31,6 +31,7 @@ struct RenderFlags {
   std::optional<int> level;
   std::optional<int64_t> cache_mb;
   std::optional<int> loader_threads;
+  std::optional<double> upload_budget_ms;
 };
 
 // Which program registers them: the help texts differ where the flag means something else

@@ -59,6 +59,11 @@ int checked_loader_threads(int64_t threads, std::string_view what) {
   return int(threads);
 }
 
+double checked_upload_budget(double ms, std::string_view what) {
+  if (!(ms >= 0.0 && ms <= 10000.0)) out_of_range(what, ms, "0 to 10000 ms");
+  return ms;
+}
+
 FrameSettings frame_settings(const DrawSettings& draw, const CameraView& camera, Mode auto_mode,
                              const DatabaseHeader& header, const char* level_what) {
   FrameSettings fs;
@@ -69,6 +74,7 @@ FrameSettings frame_settings(const DrawSettings& draw, const CameraView& camera,
   fs.cut = draw.cut;
   if (draw.level) fs.level = checked_level(*draw.level, header, level_what);
   fs.wait_complete = draw.wait_complete;
+  fs.upload_budget_ms = draw.upload_budget_ms;
   return fs;
 }
 

@@ -73,6 +73,7 @@ struct DrawSettings {
   RenderParams params;  // step, early termination, lighting (params.mode: from `mode`)
   CutSettings cut;      // pixel tolerance and the cut's other knobs (max_bricks: the renderer's)
   bool wait_complete = true;
+  double upload_budget_ms = kDefaultUploadBudgetMs;  // progressive frames (render/renderer.h)
 };
 
 struct RenderSettings {
@@ -94,6 +95,7 @@ float checked_step(double cells, std::string_view what);                 // in [
 float checked_early_termination(double opacity, std::string_view what);  // in (0, 1]
 uint64_t checked_cache_bytes(int64_t mib, std::string_view what);    // 1 MiB .. 16 TiB, as bytes
 int checked_loader_threads(int64_t threads, std::string_view what);  // 0 (automatic) .. 256
+double checked_upload_budget(double ms, std::string_view what);      // finite, in [0, 10 000]
 
 // The renderer's input for one frame: `draw` as it is, the mode resolved (auto: `auto_mode`,
 // what the database holds), the level checked against `header` (InputError naming

@@ -216,8 +216,15 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
     }
     stats.wait_seconds = since(wait_start) - upload_seconds_;
   } else {
-    auto batch = loader_->take(false);
-    stats.bricks_uploaded += integrate(batch, nullptr);
+    // Loaded bricks, a batch at a time, while the frame's upload budget lasts.
+    const auto upload_start = Clock::now();
+    for (;;) {
+      auto batch = loader_->take(false, kUploadBatch);
+      if (batch.empty()) break;
+      stats.bricks_uploaded += integrate(batch, nullptr);
+      if (since(upload_start) * 1e3 >= settings.upload_budget_ms) break;
+    }
+    stats.bricks_waiting = loader_->ready();
     resolve_resident(wanted);
     std::vector<NodeKey> keys;
     for (uint32_t i : wanted) {
@@ -305,7 +312,8 @@ nlohmann::json to_json(const FrameStats& s) {
       {"cache",
        {{"slots", s.cache_slots},
         {"resident", s.bricks_resident},
-        {"uploaded", s.bricks_uploaded}}},
+        {"uploaded", s.bricks_uploaded},
+        {"waiting", s.bricks_waiting}}},
       {"stand_ins", s.stand_ins},
       {"holes", s.holes},
       {"complete", s.complete},

@@ -32,11 +32,13 @@ namespace svx::render {
 struct RendererOptions {
   BackendKind backend = BackendKind::kCpu;
   uint64_t cache_bytes = uint64_t(1) << 30;  // brick pool budget (device memory for CUDA)
-  // Brick loader threads (Berkeley DB reads + LZO decoding); 0 = automatic: half the cores,
-  // at most 4 (on an H100 host the first 1920×1080 frame of a 2048³ volume takes 1.89 s with one
-  // loader and 0.86 s with 4; more gain nothing: docs/RESULTS.md).
+  // Brick loader threads (Berkeley DB reads + LZO decoding); 0 = automatic: three quarters of
+  // the cores, at most 12 (on a 16-core H100 host the first 1920×1080 frame of a 2048³ volume
+  // took 653 ms with 4 loaders and 324–339 ms with 12; 16 gained nothing: docs/RENDERING.md).
   int loader_threads = 0;
 };
+
+inline constexpr double kDefaultUploadBudgetMs = 8.0;
 
 // One frame's input, usually made by frame_settings() from the settings chain
 // (render/render_settings.h, also svx-accuracy's); tests fill it directly.
@@ -51,6 +53,11 @@ struct FrameSettings {
   // depth limit and constant refinement.
   std::optional<uint32_t> level;
   bool wait_complete = true;
+  // Progressive frames (wait_complete false) move loaded bricks into the pool, kUploadBatch at a
+  // time, until this much of the frame has gone to it; the rest wait in the loader for the next
+  // frame (at least one batch per frame). Without it, the frame after a cut's bricks arrive
+  // uploads them all at once (2048³ labels, 1 762 bricks: 60 ms of a 68 ms frame on an H100).
+  double upload_budget_ms = kDefaultUploadBudgetMs;
   bool count_steps = true;  // per-ray counters (DDA steps) for the stats
 };
 
@@ -77,6 +84,7 @@ struct FrameStats {
   uint32_t cache_slots = 0;
   uint32_t bricks_resident = 0;
   uint64_t bricks_uploaded = 0;  // this frame
+  uint64_t bricks_waiting = 0;   // loaded, left in the loader by the upload budget (progressive)
   uint64_t stand_ins = 0;        // brick leaves drawn from an ancestor (progressive)
   uint64_t holes = 0;            // brick leaves with nothing resident to draw (progressive)
   bool complete = true;          // every brick of the cut was drawn from its own brick
@@ -123,6 +131,9 @@ class Renderer {
   // Keys queued or being read by the loader threads (the viewer's overlay, docs/VIEWER.md).
   std::size_t loader_pending() const { return loader_->pending(); }
   const BrickCache& cache() const { return cache_; }
+
+  // Bricks a progressive frame moves into the pool between two looks at its upload budget.
+  static constexpr std::size_t kUploadBatch = 32;
 
  private:
   uint64_t integrate(std::vector<LoadedBrick>& bricks,

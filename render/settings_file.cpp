@@ -154,7 +154,7 @@ void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
     const char* ctx = "[render]";
     f.reject_unknown_keys(*r, ctx,
                           {"pixel_tolerance", "reconstruction", "level", "step",
-                           "early_termination", "cache_mb", "wait_complete"});
+                           "early_termination", "cache_mb", "wait_complete", "upload_budget_ms"});
     double number = 0.0;
     if (f.optional(*r, ctx, "pixel_tolerance", number))
       d.cut.pixel_tolerance =
@@ -170,6 +170,9 @@ void apply_settings_file(const std::filesystem::path& path, RenderSettings& s) {
     if (int64_t mib = 0; f.optional(*r, ctx, "cache_mb", mib))
       s.renderer.cache_bytes = checked_cache_bytes(mib, at(*r, "cache_mb", "render.cache_mb"));
     f.optional(*r, ctx, "wait_complete", d.wait_complete);
+    if (f.optional(*r, ctx, "upload_budget_ms", number))
+      d.upload_budget_ms =
+          checked_upload_budget(number, at(*r, "upload_budget_ms", "render.upload_budget_ms"));
   }
 }
 RenderSettings load_settings_file(const std::filesystem::path& path) {

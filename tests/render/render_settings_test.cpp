@@ -68,6 +68,7 @@ TEST(RenderSettings, OneDefaultForEachKnob) {
   EXPECT_TRUE(s.camera.keyframes[0].orbit);
   EXPECT_FALSE(s.draw.mode.has_value());
   EXPECT_TRUE(s.draw.wait_complete);
+  EXPECT_EQ(s.draw.upload_budget_ms, FrameSettings{}.upload_budget_ms);
 }
 
 TEST(RenderSettings, FlagsApplyOverTheSceneFile) {
@@ -76,7 +77,7 @@ TEST(RenderSettings, FlagsApplyOverTheSceneFile) {
   std::ofstream(scene) << "database = \"from-file.svxdb\"\n"
                        << "[image]\nwidth = 100\nheight = 50\n"
                        << "[render]\npixel_tolerance = 2.0\nreconstruction = \"nearest\"\n"
-                       << "cache_mb = 16\nlevel = 1\n"
+                       << "cache_mb = 16\nlevel = 1\nupload_budget_ms = 3.5\n"
                        << "[effects]\nshading = true\n";
   const RenderSettings file = settings_from({scene});
   EXPECT_EQ(file.database, "from-file.svxdb");
@@ -87,12 +88,16 @@ TEST(RenderSettings, FlagsApplyOverTheSceneFile) {
   EXPECT_EQ(file.draw.level, 1);
   EXPECT_EQ(file.draw.effects, parse_effects("shading"));
   EXPECT_EQ(file.renderer.cache_bytes, uint64_t(16) << 20);
+  EXPECT_EQ(file.draw.upload_budget_ms, 3.5);
+  EXPECT_EQ(frame_settings(file.draw, CameraView{}, Mode::kSplit, header(svx::ValueKind::kLabel))
+                .upload_budget_ms,
+            3.5);
 
   const RenderSettings flagged = settings_from(
       {scene, "-d",         "flag.svxdb", "--width",          "64",        "--tolerance",
        "0.5", "--effects",  "fog",        "--reconstruction", "trilinear", "--level",
        "0",   "--cache-mb", "8",          "--loader-threads", "2",         "--backend",
-       "cpu", "--tf",       "tf.json"});
+       "cpu", "--tf",       "tf.json",    "--upload-budget-ms", "0"});
   EXPECT_EQ(flagged.database, "flag.svxdb");
   EXPECT_EQ(flagged.image.width, 64);
   EXPECT_EQ(flagged.image.height, 50);  // the file's
@@ -104,6 +109,7 @@ TEST(RenderSettings, FlagsApplyOverTheSceneFile) {
   EXPECT_EQ(flagged.renderer.loader_threads, 2);
   EXPECT_EQ(flagged.renderer.backend, BackendKind::kCpu);
   EXPECT_EQ(flagged.transfer.file, "tf.json");
+  EXPECT_EQ(flagged.draw.upload_budget_ms, 0.0);
 
   // --reconstruction auto keeps the file's mode (as before the settings chain).
   EXPECT_EQ(settings_from({scene, "--reconstruction", "auto"}).draw.mode, Mode::kNearest);
@@ -144,6 +150,9 @@ TEST(RenderSettings, RangesCheckedForFlagsAndFileAlike) {
   EXPECT_EQ(flag_error({"--cache-mb", "-5"}), "--cache-mb -5: expected 1 to 16777216 MiB");
   EXPECT_EQ(flag_error({"--loader-threads", "-2"}),
             "--loader-threads -2: expected 0 (automatic) to 256 threads");
+  EXPECT_EQ(flag_error({"--upload-budget-ms", "-1"}), "--upload-budget-ms -1: expected 0 to 10000 ms");
+  EXPECT_EQ(flag_error({"--upload-budget-ms", "nan"}),
+            "--upload-budget-ms nan: expected 0 to 10000 ms");
   EXPECT_EQ(flag_error({"--width", "64", "--cache-mb", "2"}), "");
 
   const fs::path dir = svx::testing::fresh_temp_dir("settings-ranges");
@@ -160,6 +169,8 @@ TEST(RenderSettings, RangesCheckedForFlagsAndFileAlike) {
             f + ":3:8: render.step 0: expected 1/64 to 8 cells");
   EXPECT_EQ(file_error("[render]\nearly_termination = 1.5\n"),
             f + ":3:21: render.early_termination 1.5: expected an opacity in (0, 1]");
+  EXPECT_EQ(file_error("[render]\nupload_budget_ms = 1e9\n"),
+            f + ":3:20: render.upload_budget_ms 1000000000: expected 0 to 10000 ms");
   EXPECT_EQ(file_error("[render]\ncache_mb = -1\n"),
             f + ":3:12: render.cache_mb -1: expected 1 to 16777216 MiB");
   EXPECT_EQ(file_error("[render]\npixel_tolerance = 0.0\n"),

@@ -131,6 +131,44 @@ TEST_F(Streaming, ProgressiveConvergesToCompleteFrame) {
   for (std::size_t i = 0; i < img.size(); ++i) ASSERT_EQ(img[i].r, want[i].r);
 }
 
+// With no upload budget a progressive frame moves one batch of loaded bricks into the pool; the
+// rest wait in the loader (never requested twice) and later frames take them, to the same image.
+TEST_F(Streaming, UploadBudgetSpreadsBricksOverFrames) {
+  const auto tf = labels_tf({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  Renderer ref(*db_, {});
+  ref.set_transfer_function(tf);
+  std::vector<Rgba> want;
+  const uint64_t bricks = frame(ref, kCam, 0.25f, want).cut.brick_leaves;
+  ASSERT_GT(bricks, Renderer::kUploadBatch) << "the test needs a cut of more than one batch";
+
+  Renderer r(*db_, {});
+  r.set_transfer_function(tf);
+  FrameSettings fs;
+  fs.camera = kCam;
+  fs.cut.pixel_tolerance = 0.25f;
+  fs.params.mode = r.default_mode();
+  fs.wait_complete = false;
+  fs.upload_budget_ms = 0.0;
+  std::vector<Rgba> img;
+  FrameStats s = r.render(fs, img);
+  // Let every requested brick load, so that the next frames have more than a batch ready.
+  for (int i = 0; i < 5000 && r.loader_pending() > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  uint64_t frames = 0, most_waiting = 0;
+  for (; frames < 200 && !s.complete; ++frames) {
+    s = r.render(fs, img);
+    EXPECT_LE(s.bricks_uploaded, Renderer::kUploadBatch);
+    most_waiting = std::max(most_waiting, s.bricks_waiting);
+    for (int i = 0; i < 5000 && r.loader_pending() > 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(s.complete);
+  EXPECT_GE(frames, (bricks + Renderer::kUploadBatch - 1) / Renderer::kUploadBatch);
+  EXPECT_GT(most_waiting, 0u);
+  EXPECT_EQ(r.loader_counters().loaded, bricks);  // none read twice
+  for (std::size_t i = 0; i < img.size(); ++i) ASSERT_EQ(img[i].r, want[i].r);
+}
+
 // 4096³ voxels, N = 2, S = 32: depth_count 7. A box of label 1 at [2048, 2176)³ is aligned to
 // the cells of every level, so every level is exact; everything else is constant 0 and only
 // the nodes on the path to the box are stored (5 bricks, 41 summaries).
