@@ -2,8 +2,8 @@
 # the TBB CPU backend and, when nvcc exists, the CUDA backend. No MPI.
 set(SVX_RENDER_SOURCES
   brick_cache.cpp brick_loader.cpp camera.cpp cpu_backend.cpp image_io.cpp lod_cut.cpp
-  render_names.cpp render_settings.cpp renderer.cpp settings_file.cpp transfer_function.cpp
-  transfer_resolve.cpp)
+  render_names.cpp render_settings.cpp renderer.cpp settings_file.cpp summary_store.cpp
+  transfer_function.cpp transfer_resolve.cpp)
 add_library(svx_render STATIC ${SVX_RENDER_SOURCES})
 target_link_libraries(svx_render
   PUBLIC svx_db svx_core TBB::tbb nlohmann_json::nlohmann_json Threads::Threads
@@ -30,8 +30,12 @@ if(SVX_HAVE_CUDA)
   target_compile_definitions(svx_render PRIVATE SVX_RENDER_HAVE_CUDA=1)
 endif()
 
-# The effects benchmark lives in bench/ with the others but is defined here, beside its library.
+# The effects and cut benchmarks live in bench/ with the others but are defined here, beside
+# their library.
 if(SVX_BUILD_BENCH)
   add_executable(svx_render_effects_bench ${PROJECT_SOURCE_DIR}/bench/render_effects_bench.cpp)
   target_link_libraries(svx_render_effects_bench PRIVATE svx_render svx_merge svx_synth benchmark::benchmark svx_warnings)
+  # The cut's cost per frame on a scene's database (docs/RENDERING.md).
+  add_executable(svx_lod_cut_bench ${PROJECT_SOURCE_DIR}/bench/lod_cut_bench.cpp)
+  target_link_libraries(svx_lod_cut_bench PRIVATE svx_render_flags svx_render benchmark::benchmark svx_warnings)
 endif()

@@ -79,16 +79,17 @@ VolumeGeometry volume_geometry(const DatabaseHeader& h) {
   return g;
 }
 
-LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const CameraView& camera,
-                  const TransferTable& tf, const CutSettings& settings) {
+void select_cut(SummaryStore& summaries, const DatabaseHeader& header, const CameraView& camera,
+                const TransferTable& tf, const CutSettings& settings, LodCut& cut) {
   const auto start = std::chrono::steady_clock::now();
   const VolumeGeometry g = volume_geometry(header);
   const Frustum frustum(camera);
   const uint32_t leaf_depth = uint32_t(header.depth_count - 1);
   const float max_spacing = std::max({g.spacing.x, g.spacing.y, g.spacing.z});
 
-  LodCut cut;
-  std::vector<NodeKey> keys;  // parallel to cut.nodes
+  std::vector<NodeKey>& keys = cut.scratch.keys;
+  std::vector<SummaryStore::Ref>& refs = cut.scratch.summaries;
+  std::vector<uint8_t>& hidden = cut.scratch.hidden;
 
   auto node_box = [&](const NodeKey& k) {
     const double w = double(header.node_width(k.depth));
@@ -100,15 +101,9 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
             std::min(float(double(k.z + 1) * w * header.spacing[2]), g.extent.z)};
     return b;
   };
-  auto exists = [&](const NodeKey& k) {
-    const int64_t w = header.node_width(k.depth);
-    return int64_t(k.x) * w < header.dims.x && int64_t(k.y) * w < header.dims.y &&
-           int64_t(k.z) * w < header.dims.z;
-  };
   // Classifies a node into a leaf of the cut.
-  std::vector<uint8_t> hidden;  // parallel to cut.nodes: kEmpty only because transparent here
   bool last_hidden = false;
-  auto classify = [&](const NodeKey& k) {
+  auto classify = [&](const NodeKey& k, SummaryStore::Ref ref) {
     last_hidden = false;
     CutNode n;
     n.kind = kEmpty;
@@ -116,8 +111,7 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
     n.bx = k.x;
     n.by = k.y;
     n.bz = k.z;
-    if (!exists(k)) return n;
-    const NodeSummary* s = summaries.find(k);
+    const NodeSummary* s = summaries.summary(ref);  // null outside the volume
     if (s == nullptr) return n;
     if (!tf.visible(*s)) {
       ++cut.stats.transparent;
@@ -143,13 +137,7 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
     return d <= 0.0f ? std::numeric_limits<float>::infinity() : cell * camera.focal_px / d;
   };
 
-  struct Item {
-    float size;
-    uint32_t index;
-    bool operator<(const Item& o) const {
-      return size < o.size || (size == o.size && index > o.index);
-    }
-  };
+  using Item = LodCut::FrontierItem;
   // refine_constant: constant nodes, and nodes transparent at their own level, may hold visible
   // detail below (their summary describes their own cells only), so they are refined too.
   auto refinable = [&](const CutNode& n, bool transparent) {
@@ -162,7 +150,7 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
   // comes first — so the frontier is a plain stack, without a heap's cost (a third of the cut's
   // time in the profile). The budget needs largest first: a stack run that meets it returns
   // false, and the caller starts again with the frontier kept as a heap (`largest_first`).
-  std::vector<Item> frontier;
+  std::vector<Item>& frontier = cut.scratch.frontier;
   auto refine = [&](bool largest_first) {
     auto push = [&](Item item) {
       frontier.push_back(item);
@@ -175,12 +163,16 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
       return item;
     };
     frontier.clear();
-    cut = LodCut{};
+    cut.nodes.clear();
+    cut.brick_leaves.clear();
+    cut.stats = CutStats{};
     keys.clear();
+    refs.clear();
     hidden.clear();
-    cut.nodes.push_back(classify(root));
+    cut.nodes.push_back(classify(root, SummaryStore::kRoot));
     hidden.push_back(last_hidden ? 1 : 0);
     keys.push_back(root);
+    refs.push_back(SummaryStore::kRoot);
     uint64_t bricks = cut.nodes[0].kind == kBrick ? 1 : 0;
     if (bricks > settings.max_bricks) {
       if (!largest_first) return false;
@@ -194,17 +186,17 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
           it.size <= settings.pixel_tolerance)
         continue;
       const uint64_t own = cut.nodes[it.index].kind == kBrick ? 1 : 0;
+      const SummaryStore::Ref first_ref = summaries.children(refs[it.index], k);
       if (own == 0) {  // a constant node (refine_constant): only if its children were stored
         bool any = false;
-        for (unsigned c = 0; c < 8 && !any; ++c)
-          any = exists(k.child(c)) && summaries.find(k.child(c)) != nullptr;
+        for (unsigned c = 0; c < 8 && !any; ++c) any = summaries.summary(first_ref + c) != nullptr;
         if (!any) continue;
       }
       CutNode children[8];
       bool child_hidden[8];
       uint64_t child_bricks = 0;
       for (unsigned c = 0; c < 8; ++c) {
-        children[c] = classify(k.child(c));
+        children[c] = classify(k.child(c), first_ref + c);
         child_hidden[c] = last_hidden;
         if (children[c].kind == kBrick) ++child_bricks;
       }
@@ -221,6 +213,7 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
         cut.nodes.push_back(children[c]);
         hidden.push_back(child_hidden[c] ? 1 : 0);
         keys.push_back(k.child(c));
+        refs.push_back(first_ref + c);
         if (refinable(children[c], child_hidden[c])) push({projected(k.child(c)), first + c});
       }
     }
@@ -245,15 +238,21 @@ LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const C
         break;
     }
   }
-  // Coarse first: the loader serves them in this order, so stand-ins arrive before detail.
-  std::stable_sort(cut.brick_leaves.begin(), cut.brick_leaves.end(), [&](uint32_t a, uint32_t b) {
-    return cut.nodes[a].brick_depth < cut.nodes[b].brick_depth;
-  });
+  // Coarse first: the loader serves them in this order, so stand-ins arrive before detail. A
+  // stable counting sort by depth (the index order within a depth kept).
+  std::vector<uint32_t>& first_of_depth = cut.scratch.depth_starts;
+  first_of_depth.assign(header.depth_count + 1, 0);
+  for (uint32_t i : cut.brick_leaves) ++first_of_depth[cut.nodes[i].brick_depth + 1];
+  for (std::size_t d = 1; d < first_of_depth.size(); ++d)
+    first_of_depth[d] += first_of_depth[d - 1];
+  std::vector<uint32_t>& by_depth = cut.scratch.by_depth;
+  by_depth.resize(cut.brick_leaves.size());
+  for (uint32_t i : cut.brick_leaves) by_depth[first_of_depth[cut.nodes[i].brick_depth]++] = i;
+  cut.brick_leaves.swap(by_depth);
   cut.stats.nodes = cut.nodes.size();
   cut.stats.brick_leaves = cut.brick_leaves.size();
   cut.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return cut;
 }
 
 }  // namespace svx::render

@@ -68,12 +68,38 @@ struct LodCut {
   std::vector<CutNode> nodes;
   std::vector<uint32_t> brick_leaves;  // indices into nodes, coarse first
   CutStats stats;
+
+  // select_cut's working memory, kept with the cut so that a cut chosen again into the same
+  // LodCut (the renderer's, every frame) allocates nothing once the vectors have grown.
+  struct FrontierItem {
+    float size;  // projected cell size, pixels
+    uint32_t index;
+    bool operator<(const FrontierItem& o) const {
+      return size < o.size || (size == o.size && index > o.index);
+    }
+  };
+  struct Scratch {
+    std::vector<NodeKey> keys;                 // parallel to nodes
+    std::vector<SummaryStore::Ref> summaries;  // parallel to nodes: the node's summary entry
+    std::vector<uint8_t> hidden;  // parallel to nodes: kEmpty only because transparent here
+    std::vector<FrontierItem> frontier;
+    std::vector<uint32_t> depth_starts;
+    std::vector<uint32_t> by_depth;
+  } scratch;
 };
 
 // World geometry of a database's octree (spacing, extent, brick layout).
 VolumeGeometry volume_geometry(const DatabaseHeader& header);
 
-LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header, const CameraView& camera,
-                  const TransferTable& tf, const CutSettings& settings);
+// Chooses the cut into `cut` (its previous contents replaced, its memory reused).
+void select_cut(SummaryStore& summaries, const DatabaseHeader& header, const CameraView& camera,
+                const TransferTable& tf, const CutSettings& settings, LodCut& cut);
+inline LodCut select_cut(SummaryStore& summaries, const DatabaseHeader& header,
+                         const CameraView& camera, const TransferTable& tf,
+                         const CutSettings& settings) {
+  LodCut cut;
+  select_cut(summaries, header, camera, tf, settings, cut);
+  return cut;
+}
 
 }  // namespace svx::render

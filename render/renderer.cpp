@@ -144,7 +144,8 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   CutSettings cs = settings.cut;
   cs.max_bricks = cache_.slots();
   if (settings.level) force_level(cs, *settings.level);
-  LodCut cut = select_cut(summaries_, header(), settings.camera, table_, cs);
+  select_cut(summaries_, header(), settings.camera, table_, cs, cut_);
+  LodCut& cut = cut_;
   stats.cut_seconds = cut.stats.seconds;
 
   // Points a brick leaf at the brick of its nearest resident ancestor (a stand-in); the

@@ -149,6 +149,7 @@ class Renderer {
   BrickCache cache_;
   std::unique_ptr<BrickLoader> loader_;
   TransferTable table_;
+  LodCut cut_;  // the frame's cut; kept, so that the next frame's reuses its memory
   // Keys the loader could not load, with the reason: never requested again.
   std::unordered_map<NodeKey, std::string, NodeKeyHash> absent_;
   uint64_t frame_ = 0;

@@ -2,10 +2,13 @@
 // Node summaries (core/node_summary.h) as the cut needs them: read from the database on first
 // use and kept, so a frame only touches the nodes its cut visits, and later frames (or a new
 // transfer function) touch the disk not at all. Render thread only.
+//
+// Kept as the octree itself: an entry per node read, a node's eight children in consecutive
+// entries, each entry holding the index of its first child. The cut walks down from the root by
+// index (render/lod_cut.cpp), with no hashing and siblings side by side in memory.
 
 #include <cstdint>
-#include <optional>
-#include <unordered_map>
+#include <vector>
 
 #include "core/node_key.h"
 #include "core/node_summary.h"
@@ -25,18 +28,35 @@ struct NodeKeyHash {
 
 class SummaryStore {
  public:
-  explicit SummaryStore(const DatabaseReader& reader) : reader_(reader) {}
-  // nullptr when the database has no summary for the node (outside the volume).
-  const NodeSummary* find(const NodeKey& key) {
-    auto it = cache_.find(key);
-    if (it == cache_.end()) it = cache_.emplace(key, reader_.node(key)).first;
-    return it->second ? &*it->second : nullptr;
+  // A node's entry; the root's is kRoot.
+  using Ref = uint32_t;
+  static constexpr Ref kRoot = 0;
+
+  explicit SummaryStore(const DatabaseReader& reader);
+
+  // nullptr when the database has no summary for the node (or it lies outside the volume).
+  const NodeSummary* summary(Ref node) const {
+    const Entry& e = entries_[node];
+    return e.present ? &e.summary : nullptr;
   }
-  uint64_t reads() const { return cache_.size(); }
+  // The entry of the node's first child (child c at the result + c); the eight are read from the
+  // database on the first call. `key` is the node's own.
+  Ref children(Ref node, const NodeKey& key);
+  // Summaries read from the database so far.
+  uint64_t reads() const { return reads_; }
 
  private:
+  static constexpr Ref kUnread = 0xFFFFFFFFu;
+  struct Entry {
+    NodeSummary summary;
+    bool present = false;
+    Ref first_child = kUnread;
+  };
+  Entry read(const NodeKey& key);
+
   const DatabaseReader& reader_;
-  std::unordered_map<NodeKey, std::optional<NodeSummary>, NodeKeyHash> cache_;
+  std::vector<Entry> entries_;
+  uint64_t reads_ = 0;
 };
 
 }  // namespace svx::render
