@@ -40,6 +40,14 @@
 #           packed by scripts/package-device.sh --fuzz into device-pack/fuzz.tar.xz), each one
 #           libFuzzer run in fork mode over every core for FUZZ_S seconds (default 270), from a
 #           random seed; a failure's reproducers and log come back under fuzz-TARGET/
+#   large   issue 16's larger-than-the-cache section alone (bench/gpu_workstation.sh
+#           SECTIONS="machine build large": svx-render --progressive over the 120-frame path
+#           and the viewer's orbit with a quarter of the cut's cache), then issue 17's
+#           svx_reader_bench on the host's cores (READER_REPEAT, default 20) (2026-12-22)
+#   verify  after the upload budget and the tree-walked cut (2026-12-22): the 2048³ labels built,
+#           issue 16's svx-render rows (split against trilinear, 1080p and 4K, tolerance 1 and
+#           2) and the larger-than-the-cache section (bench/gpu_workstation.sh SECTIONS="machine
+#           build render large"), then the headless viewer's orbit (SECTIONS="machine viewer")
 #   scale   issue 13 on the host's CPUs only: the rank scaling whole (1-rank baselines beside 16
 #           ranks on one host), then the tiled preset's labels at 1024³, 2048³ and 4096³
 #           (bench/scale_run.sh: time per voxel at constant content per voxel), in one call
@@ -283,6 +291,24 @@ case $PART in
       done
     done
     ;;
+  large)
+    BUILD_VOLUMES=labels SECTIONS="machine build large" BUDGET_S=$((${LARGE_S:-420} - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    mkdir -p "$OUT/readers"
+    nproc >"$OUT/readers/cores.txt"
+    timeout $((580 - SECONDS)) "$ROOT/device/bench/svx_reader_bench" /tmp/svx-rb \
+      --repeat "${READER_REPEAT:-20}" >"$OUT/readers/bench.txt" 2>&1
+    echo "reader bench: exit $? at ${SECONDS}s" >>"$OUT/readers/bench.txt"
+    ;;
+  verify)
+    BUILD_VOLUMES=labels SECTIONS="machine build render large" BUDGET_S=$((420 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    BUILD_VOLUMES=labels SECTIONS="machine viewer" BUDGET_S=$((580 - SECONDS)) \
+      OUT="$OUT/ws-viewer" ws >"$OUT/ws-viewer.log" 2>&1
+    echo "viewer: exit $? at ${SECONDS}s" >>"$OUT/ws-viewer.log"
+    ;;
   fuzz)
     for t in ${FUZZ_TARGETS:-tiff inflate}; do
       LD_LIBRARY_PATH=$ROOT/device/fuzz/lib:$LD_LIBRARY_PATH SVX_FUZZ_SEED=0 \
@@ -301,7 +327,7 @@ case $PART in
       bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
     echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, fuzz or scale" >&2; exit 2 ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, large, verify, fuzz or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

@@ -52,6 +52,7 @@ cp build/app/svx build/app/svx-render build/app/svx-view device/app/
 # with -DSVX_CUDA_MIN_BLOCKS=4), carried beside it when present.
 for v in out/cuda-variants/svx-render-*; do [[ -f $v ]] && cp "$v" device/app/; done
 cp build/bench/svx_fixture_build device/bench/
+cp build/bench/svx_reader_bench device/bench/  # bench/device_session_2026-12-21.sh PART=large
 cp build/tests/cuda/svx_cuda_tests device/tests/
 cp build/tests/cuda/svx_interop_tests device/tests/  # bench/gpu_interop.sh
 cp build/tests/svx_stability_tests device/tests/  # bench/gpu_stability.sh (with svx_cuda_tests)
