@@ -93,11 +93,18 @@ TEST(RenderSettings, FlagsApplyOverTheSceneFile) {
                 .upload_budget_ms,
             3.5);
 
-  const RenderSettings flagged = settings_from(
-      {scene, "-d",         "flag.svxdb", "--width",          "64",        "--tolerance",
-       "0.5", "--effects",  "fog",        "--reconstruction", "trilinear", "--level",
-       "0",   "--cache-mb", "8",          "--loader-threads", "2",         "--backend",
-       "cpu", "--tf",       "tf.json",    "--upload-budget-ms", "0"});
+  const RenderSettings flagged = settings_from({scene,        "-d",
+                                                "flag.svxdb", "--width",
+                                                "64",         "--tolerance",
+                                                "0.5",        "--effects",
+                                                "fog",        "--reconstruction",
+                                                "trilinear",  "--level",
+                                                "0",          "--cache-mb",
+                                                "8",          "--loader-threads",
+                                                "2",          "--backend",
+                                                "cpu",        "--tf",
+                                                "tf.json",    "--upload-budget-ms",
+                                                "0"});
   EXPECT_EQ(flagged.database, "flag.svxdb");
   EXPECT_EQ(flagged.image.width, 64);
   EXPECT_EQ(flagged.image.height, 50);  // the file's
@@ -150,7 +157,8 @@ TEST(RenderSettings, RangesCheckedForFlagsAndFileAlike) {
   EXPECT_EQ(flag_error({"--cache-mb", "-5"}), "--cache-mb -5: expected 1 to 16777216 MiB");
   EXPECT_EQ(flag_error({"--loader-threads", "-2"}),
             "--loader-threads -2: expected 0 (automatic) to 256 threads");
-  EXPECT_EQ(flag_error({"--upload-budget-ms", "-1"}), "--upload-budget-ms -1: expected 0 to 10000 ms");
+  EXPECT_EQ(flag_error({"--upload-budget-ms", "-1"}),
+            "--upload-budget-ms -1: expected 0 to 10000 ms");
   EXPECT_EQ(flag_error({"--upload-budget-ms", "nan"}),
             "--upload-budget-ms nan: expected 0 to 10000 ms");
   EXPECT_EQ(flag_error({"--width", "64", "--cache-mb", "2"}), "");
