@@ -7,11 +7,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "db/database_reader.h"
@@ -61,7 +60,8 @@ BENCHMARK(BM_CutBudgetQuarter)->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') {
-    std::fprintf(stderr, "usage: %s SCENE.toml [--width W --height H] [benchmark flags]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s SCENE.toml [--width W --height H] [benchmark flags]\n",
+                 argv[0]);
     return 2;
   }
   RenderFlags flags;
@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
   scene.camera = path_camera(settings, 0, h);
   scene.cut = settings.draw.cut;
   // Reads the summaries the cut visits, as the first frame does.
-  scene.bricks = select_cut(*scene.summaries, h, scene.camera, scene.table, scene.cut).stats.brick_leaves;
+  scene.bricks =
+      select_cut(*scene.summaries, h, scene.camera, scene.table, scene.cut).stats.brick_leaves;
   g_scene = &scene;
   argv[rest] = argv[0];
   int n = argc - rest;
