@@ -9,12 +9,15 @@
 
 #include <cuda_runtime.h>
 
+#include <algorithm>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "render/brick_pool.h"
 #include "render/cuda/cuda_parallel_for.cuh"
 #include "render/cuda/device_buffer.cuh"
+#include "render/cuda/staged_upload.cuh"
 #include "render/display_pixel.h"
 #include "render/effect_dispatch.h"
 #include "render/ray_caster.h"
@@ -78,6 +81,9 @@ class CudaBackend final : public RenderBackend {
   std::string device_description() const override { return description_; }
   void allocate(uint32_t slots, int brick_size, bool split) override {
     pool_.allocate(slots, brick_size, split);
+    // The renderer's uploads run on TBB's threads (one per core) and its own.
+    cuda::reserve_staged_uploads(std::size_t(std::max(1u, std::thread::hardware_concurrency())) +
+                                 1);
   }
   void upload_split(uint32_t slot, const uint32_t* codes, const uint16_t* front,
                     const uint16_t* back, const uint16_t* ranges) override {

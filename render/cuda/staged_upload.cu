@@ -1,6 +1,8 @@
 #include <cuda_runtime.h>
 
 #include <cstring>
+#include <mutex>
+#include <vector>
 
 #include "render/cuda/device_buffer.cuh"
 #include "render/cuda/staged_upload.cuh"
@@ -43,7 +45,55 @@ class ThreadStage {
   std::size_t used_ = 0;
 };
 
+// The stages, lent to one copy at a time. Never destroyed, nor are the stages: a destructor at
+// exit would call the CUDA runtime after its own teardown (svx-render crashed there on the H200
+// when each thread's stage had one); the process's exit releases the pinned memory.
+class StagePool {
+ public:
+  static StagePool& instance() {
+    static StagePool* pool = new StagePool;
+    return *pool;
+  }
+  void reserve(std::size_t stages) {
+    for (;;) {
+      {
+        std::lock_guard lock(mutex_);
+        if (created_ >= stages) return;
+        ++created_;
+      }
+      ThreadStage* s = new ThreadStage;
+      std::lock_guard lock(mutex_);
+      free_.push_back(s);
+    }
+  }
+  ThreadStage* acquire() {
+    {
+      std::lock_guard lock(mutex_);
+      if (!free_.empty()) {
+        ThreadStage* s = free_.back();
+        free_.pop_back();
+        return s;
+      }
+      ++created_;
+    }
+    return new ThreadStage;  // more copies at once than reserved
+  }
+  void release(ThreadStage* s) {
+    std::lock_guard lock(mutex_);
+    free_.push_back(s);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<ThreadStage*> free_;
+  std::size_t created_ = 0;
+};
+
 }  // namespace
+
+void reserve_staged_uploads(std::size_t concurrent) {
+  StagePool::instance().reserve(concurrent);
+}
 
 void staged_upload(void* device_dst, const void* host_src, std::size_t bytes, const char* what) {
   if (bytes == 0) return;
@@ -51,11 +101,15 @@ void staged_upload(void* device_dst, const void* host_src, std::size_t bytes, co
     check(cudaMemcpy(device_dst, host_src, bytes, cudaMemcpyHostToDevice), what);
     return;
   }
-  // Never destroyed: a destructor at thread exit would call the CUDA runtime after its own
-  // teardown at process exit (svx-render crashed there on the H200); the process's exit
-  // releases the pinned memory. One per thread that uploads (the renderer's and TBB's).
-  thread_local ThreadStage* stage = new ThreadStage;
-  stage->copy(device_dst, host_src, bytes, what);
+  StagePool& pool = StagePool::instance();
+  ThreadStage* stage = pool.acquire();
+  try {
+    stage->copy(device_dst, host_src, bytes, what);
+  } catch (...) {
+    pool.release(stage);
+    throw;
+  }
+  pool.release(stage);
 }
 
 }  // namespace svx::render::cuda
