@@ -59,7 +59,7 @@ struct Options {
   std::vector<std::string> recon{"split"};
   // svx-build's defaults (BuildConfig), so the databases measured are the ones users get.
   int n = BuildConfig{}.split.block_width, m = BuildConfig{}.split.overlap,
-      mi = BuildConfig{}.inner_overlap, brick = BuildConfig{}.brick_size,
+      mi = -1 /* the value kind's default */, brick = BuildConfig{}.brick_size,
       iterations = BuildConfig{}.split.max_iterations;
   double threshold = BuildConfig{}.split.separation_threshold;
   std::string solver{solver_name(SplitParams{}.solver)};
@@ -281,7 +281,7 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
   c.reconstruction = recon;
   c.split.block_width = o.n;
   c.split.overlap = o.m;
-  c.inner_overlap = o.mi;
+  if (o.mi >= 0) c.inner_overlap = o.mi;
   c.split.separation_threshold = o.threshold;
   c.split.max_iterations = o.iterations;
   c.split.solver = parse_solver(o.solver, "--solver");
@@ -297,10 +297,11 @@ BuildConfig config_for(const Options& o, ValueKind kind, Reconstruction recon) {
   return c;
 }
 
-nlohmann::json knobs(const Options& o) {
+// The knobs as built: the inner overlap resolved for the value kind.
+nlohmann::json knobs(const Options& o, ValueKind kind) {
   return {{"n", o.n},
           {"m", o.m},
-          {"mi", o.mi},
+          {"mi", o.mi >= 0 ? o.mi : BuildConfig::default_inner_overlap(kind)},
           {"brick", o.brick},
           {"threshold", o.threshold},
           {"iterations", o.iterations},
@@ -363,7 +364,7 @@ void run_scene(const Options& o) {
     j["dims"] = o.dims;
     j["value_kind"] = std::string(value_kind_name(kind));
     j["noise"] = kind == ValueKind::kIntensity ? o.noise : 0.0;
-    j["knobs"] = knobs(o);
+    j["knobs"] = knobs(o, kind);
     j["tag"] = o.tag;
     append(o, j);
     std::cerr << fmt::format("{} {} {}: build {:.2f} s, {} bytes\n", o.tag, o.scene, rs, b.seconds,
@@ -438,7 +439,7 @@ void run_volume(const Options& o) {
     j["input"] = o.input;
     j["dims"] = {info.dims.x, info.dims.y, info.dims.z};
     j["value_kind"] = std::string(value_kind_name(kind));
-    j["knobs"] = knobs(o);
+    j["knobs"] = knobs(o, kind);
     j["tag"] = o.tag;
     append(o, j);
     std::cerr << fmt::format("{} {} {}: build {:.2f} s\n", o.tag, o.input, rs, b.seconds);
@@ -456,7 +457,8 @@ int main(int argc, char** argv) {
         ->delimiter(',');
     c->add_option("--block-width,-N", o.n, "N (2, 4)");
     c->add_option("--overlap,-M", o.m, "M of the leaves (0-2)");
-    c->add_option("--inner-overlap", o.mi, "M of the inner levels (0-2)");
+    c->add_option("--inner-overlap", o.mi,
+                  "M of the inner levels (0-2; default: 2 for intensities, 0 for labels)");
     c->add_option("--brick-size", o.brick, "S: split voxels per brick edge");
     c->add_option("--threshold", o.threshold, "2-means separation threshold");
     c->add_option("--iterations", o.iterations, "Lloyd iteration cap");

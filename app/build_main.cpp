@@ -354,7 +354,8 @@ int main(int argc, char** argv) {
                  "label | intensity | auto (default: guessed from the input, and printed)");
   app.add_option("--block-width", o.block_width, "N: voxels per split-voxel edge (2 or 4)");
   app.add_option("--overlap", o.overlap, "M: overlap layers of the leaves (0..2)");
-  app.add_option("--inner-overlap", o.inner_overlap, "M of the inner levels (0..2)");
+  app.add_option("--inner-overlap", o.inner_overlap,
+                 "M of the inner levels (0..2; default: 2 for intensities, 0 for labels)");
   app.add_option("--brick-size", o.brick_size, "S: split voxels per brick edge");
   app.add_option("--threshold", o.threshold, "separation threshold of the 2-means (sample units)");
   app.add_option("--iterations", o.iterations, "Lloyd iteration cap");

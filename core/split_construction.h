@@ -72,15 +72,16 @@ struct SplitParams {
   // Intensities only (labels always use the rule of the paper and the dominant value).
   SplitChoice choice = SplitChoice::kError;
   // The inner levels' (BuildConfig::inner_split). Their grid is already a box-filtered mean
-  // (inner_resample); fitted there with side means it blurs level after level, so the inner
-  // levels fit the cut and decide by error but keep side medians (inner_side_values), which
-  // stay pure at blurred edges (docs/ACCURACY.md measures the alternatives).
+  // (inner_resample). With the inner overlap of intensities (2) the side means fit the coarse
+  // levels best (bonsai's coarsest silhouette 3.27 px against the medians' 3.55); without
+  // overlap side medians were better, staying pure at the blurred edges the mean resampling
+  // makes (inner_side_values; docs/ACCURACY.md measures the alternatives).
   SplitChoice inner_choice = SplitChoice::kError;
   double split_margin = 0.1;    // kError: required relative error reduction over uniform
   bool partial_volume = true;   // kError: plane at the (F + B) / 2 crossing, not mid-gap
   bool axis_candidates = true;  // kError: the three axes are candidate normals too
-  SplitValues side_values = SplitValues::kMean;          // kError, the leaves
-  SplitValues inner_side_values = SplitValues::kMedian;  // kError, the inner levels
+  SplitValues side_values = SplitValues::kMean;        // kError, the leaves
+  SplitValues inner_side_values = SplitValues::kMean;  // kError, the inner levels
   InnerResample inner_resample = InnerResample::kMean;
 
   // The leaves' choice, and the inner levels' too where it is the paper's rule: kThreshold

@@ -134,7 +134,7 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
         {"reconstruction", reconstruction_name(config.reconstruction)},
         {"block_width", p.block_width},
         {"overlap", p.overlap},
-        {"inner_overlap", config.inner_overlap},
+        {"inner_overlap", config.resolved_inner_overlap()},
         {"brick_size", config.brick_size},
         {"separation_threshold", p.separation_threshold},
         {"max_iterations", p.max_iterations},

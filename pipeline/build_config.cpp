@@ -14,8 +14,8 @@ void BuildConfig::validate() const {
   if (split.overlap < 0 || split.overlap > 2) {
     fail(fmt::format("overlap = {}: expected 0, 1 or 2", split.overlap));
   }
-  if (inner_overlap < 0 || inner_overlap > 2) {
-    fail(fmt::format("inner_overlap = {}: expected 0, 1 or 2", inner_overlap));
+  if (inner_overlap && (*inner_overlap < 0 || *inner_overlap > 2)) {
+    fail(fmt::format("inner_overlap = {}: expected 0, 1 or 2", *inner_overlap));
   }
   if (brick_size < 2 || brick_size > 256) {
     fail(fmt::format("brick_size = {}: expected 2..256", brick_size));

@@ -16,10 +16,18 @@ struct BuildConfig {
   ValueKind value_kind = ValueKind::kIntensity;
   Reconstruction reconstruction = Reconstruction::kSplit;
   SplitParams split;  // the leaves' construction (split.overlap: M of the leaves)
-  // M of the inner levels. Overlap is counted in samples of each level's grid, so a fixed M
-  // reaches 2^k source voxels at level k: M = 2 helps the leaves' planes but displaces those of
-  // coarse levels, where the block then spans curved surfaces (docs/ACCURACY.md measures it).
-  int inner_overlap = 0;
+  // M of the inner levels; unset: kDefaultInnerOverlap of the value kind. Overlap is counted in
+  // samples of each level's grid, so a fixed M reaches 2^k source voxels at level k. For labels
+  // M = 2 displaces the planes of coarse levels, where the block then spans curved surfaces, so
+  // they default to 0; intensities default to 2, whose wider windows the error-fitted
+  // construction turns into better coarse levels on CT-like data (docs/ACCURACY.md measures both).
+  std::optional<int> inner_overlap;
+  static constexpr int default_inner_overlap(ValueKind kind) {
+    return kind == ValueKind::kIntensity ? 2 : 0;
+  }
+  int resolved_inner_overlap() const {
+    return inner_overlap.value_or(default_inner_overlap(value_kind));
+  }
   int brick_size = 32;  // S: split voxels per brick edge
   // f32 inputs: the value range mapped onto the samples, and the sample width (8 or 16).
   std::optional<std::pair<float, float>> f32_range;
@@ -28,7 +36,7 @@ struct BuildConfig {
   // The construction parameters of inner levels: `split` with the inner overlap.
   SplitParams inner_split() const {
     SplitParams p = split;
-    p.overlap = inner_overlap;
+    p.overlap = resolved_inner_overlap();
     p.choice = split.inner_choice;
     p.side_values = split.inner_side_values;
     return p;

@@ -48,7 +48,7 @@ BuildJob load_build_job(const std::filesystem::path& path) {
     // Integers that fit an int; BuildConfig::validate() holds the rules for their values.
     f.optional(*b, "", "block_width", p.block_width);
     f.optional(*b, "", "overlap", p.overlap);
-    f.optional(*b, "", "inner_overlap", c.inner_overlap);
+    if (int m = 0; f.optional(*b, "", "inner_overlap", m)) c.inner_overlap = m;
     f.optional(*b, "", "brick_size", c.brick_size);
     f.optional(*b, "", "max_iterations", p.max_iterations);
     f.optional(*b, "", "separation_threshold", p.separation_threshold);

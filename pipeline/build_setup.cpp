@@ -41,7 +41,7 @@ PlanInputs make_plan_inputs(const VolumeInfo& info, const BuildConfig& config,
   if (config.reconstruction == Reconstruction::kSplit) {
     p.block_width = config.split.block_width;
     p.overlap = config.split.overlap;
-    p.inner_overlap = config.inner_overlap;
+    p.inner_overlap = config.resolved_inner_overlap();
     p.brick_size = config.brick_size;
   } else {
     // Grid pyramids: one value per cell, nodes with the same footprint as the split octree's.
@@ -81,7 +81,7 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
       {"reconstruction", reconstruction_name(config.reconstruction)},
       {"block_width", s.block_width},
       {"overlap", s.overlap},
-      {"inner_overlap", config.inner_overlap},
+      {"inner_overlap", config.resolved_inner_overlap()},
       {"brick_size", config.brick_size},
       {"separation_threshold", s.separation_threshold},
       {"max_iterations", s.max_iterations},

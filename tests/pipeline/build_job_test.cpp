@@ -47,7 +47,13 @@ TEST(BuildJob, InnerOverlapIsItsOwnKnob) {
   EXPECT_NO_THROW(job.config.validate());
 
   std::ofstream(dir / "default.toml") << "input = \"v.nrrd\"\n[build]\noverlap = 2\n";
-  EXPECT_EQ(load_build_job(dir / "default.toml").config.inner_overlap, 0);
+  // Unset: the value kind's default, 2 for intensities and 0 for labels (docs/ACCURACY.md).
+  BuildConfig unset = load_build_job(dir / "default.toml").config;
+  EXPECT_FALSE(unset.inner_overlap.has_value());
+  unset.value_kind = ValueKind::kIntensity;
+  EXPECT_EQ(unset.inner_split().overlap, 2);
+  unset.value_kind = ValueKind::kLabel;
+  EXPECT_EQ(unset.inner_split().overlap, 0);
 
   std::ofstream(dir / "bad.toml") << "input = \"v.nrrd\"\n[build]\ninner_overlap = 3\n";
   const BuildJob bad = load_build_job(dir / "bad.toml");
