@@ -73,16 +73,19 @@ if [[ $scenes == 1 ]]; then
     # N and M.
     run "${s[@]}" --tag N4 --recon split -N 4
     run "${s[@]}" --tag N4-linear --recon linear -N 4 --no-planes
-    run "${s[@]}" --tag M0 --recon split -M 0 --png-dir "$out/png"
+    run "${s[@]}" --tag M0 --recon split -M 0 --inner-overlap 0 --png-dir "$out/png"
     run "${s[@]}" --tag M1 --recon split -M 1
-    # The inner levels' M (default 0): the paper's M = 2 at every level, and 1.
+    # The inner levels' M (default 0 for labels, 2 for intensities): the paper's M = 2 at every
+    # level, 1, and 0 (with side medians, the intensities' default before 2026-12-22).
     run "${s[@]}" --tag inner2 --recon split --inner-overlap 2 --png-dir "$out/png"
     run "${s[@]}" --tag inner1 --recon split --inner-overlap 1
+    run "${s[@]}" --tag inner0 --recon split --inner-overlap 0 --inner-values median
     if [[ $scene == intensity ]]; then
       # Separation threshold (paper: 10 on 8-bit data) and the 2-means solver.
       for t in 2 5 20 40 80; do run "${s[@]}" --tag "threshold$t" --recon split --threshold "$t"; done
       # The paper's construction (split wherever 2-means separates; dominant inner values).
-      run "${s[@]}" --tag old --recon split --construction threshold --inner-resample dominant
+      run "${s[@]}" --tag old --recon split --construction threshold --inner-resample dominant \
+        --inner-overlap 0
       for i in 1 2 4; do run "${s[@]}" --tag "lloyd$i" --recon split --iterations "$i"; done
       run "${s[@]}" --tag exact --recon split --solver exact
     fi
@@ -94,10 +97,13 @@ if [[ $real == 1 ]]; then
   run volume "$here/data/bonsai.nii.gz" "${v[@]}" --kind intensity
   run volume "$here/data/frogtissue.mhd" "${v[@]}" --kind label --extinction 0.05
   run volume "$here/data/torsoLabel.nii.gz" "${v[@]}" --kind label --extinction 0.05
-  # M = 0 everywhere, and the paper's M = 2 at every level, on the real volumes.
-  for variant in "real-M0 -M 0" "real-inner2 --inner-overlap 2"; do
-    read -r tag flag value <<<"$variant"
-    m=("${common[@]}" --repeat 1 --recon split "$flag" "$value" --tag "$tag")
+  # M = 0 everywhere, M = 2 at every level (the paper's) and inner M = 0 (the labels' default), on
+  # the real volumes.
+  for variant in "real-M0 -M 0 --inner-overlap 0" "real-inner2 --inner-overlap 2" \
+    "real-inner0 --inner-overlap 0 --inner-values median"; do
+    read -r tag flags <<<"$variant"
+    read -r -a flags <<<"$flags"
+    m=("${common[@]}" --repeat 1 --recon split "${flags[@]}" --tag "$tag")
     run volume "$here/data/bonsai.nii.gz" "${m[@]}" --kind intensity
     run volume "$here/data/frogtissue.mhd" "${m[@]}" --kind label --extinction 0.05
     run volume "$here/data/torsoLabel.nii.gz" "${m[@]}" --kind label --extinction 0.05
@@ -130,18 +136,19 @@ if [[ $ct == 1 ]]; then
     run volume "$vol" "${c[@]}" --recon split,nearest,linear --tag ct --png-dir "$out/png"
     # Old: the paper's threshold rule with dominant inner values (format 1.1's construction).
     run volume "$vol" "${c[@]}" --recon split --construction threshold --inner-resample dominant \
-      --tag ct-old --png-dir "$out/png"
+      --inner-overlap 0 --tag ct-old --png-dir "$out/png"
     # Ablations: which half of the change does what.
     run volume "$vol" "${c[@]}" --recon split --inner-resample dominant --tag ct-error-dominant
     run volume "$vol" "${c[@]}" --recon split --inner-construction threshold --tag ct-inner-threshold
-    run volume "$vol" "${c[@]}" --recon split --inner-values mean --tag ct-inner-mean
+    run volume "$vol" "${c[@]}" --recon split --inner-values median --tag ct-inner-median
+    run volume "$vol" "${c[@]}" --recon split --inner-overlap 0 --inner-values median --tag ct-inner0
   done
   vol="${inputs[0]}"  # knobs of the new construction, on the anisotropic phantom
   for mg in 0 0.3; do run volume "$vol" "${c[@]}" --recon split --margin "$mg" --tag "ct-margin$mg"; done
   run volume "$vol" "${c[@]}" --recon split --no-partial-volume --tag ct-midgap
   run volume "$vol" "${c[@]}" --recon split -M 0 --tag ct-M0
   run volume "$vol" "${c[@]}" --recon split -M 0 --construction threshold --inner-resample dominant \
-    --tag ct-old-M0
+    --inner-overlap 0 --tag ct-old-M0
 fi
 echo "accuracy_sweep.sh: measurements took $(( $(date +%s) - start )) s" >&2
 

@@ -3,7 +3,9 @@
 # generated ≥ 2-gigavoxel volume, labels and 8-bit intensities, measured in one run:
 #   io-floor      reading the input once through the same reader (svx info --stats, 1 thread)
 #   split-1r1t    split build, 1 rank × 1 thread              → Mvoxel/s per core
-#   inner2-1r1t   the same with --inner-overlap 2 (M = 2 at every level, as format 1.0 built)
+#   inner2-1r1t   the same with --inner-overlap 2 (M = 2 at every level, as format 1.0 built; the
+#                 intensities' default since 2026-12-22)
+#   inner0-1r1t   the same with --inner-overlap 0 (the labels' default; the intensities' before)
 #   split-2r1t    split build, 2 ranks × 1 thread (mpirun)    → rank scaling
 #   split-1r2t    split build, 1 rank × 2 threads             → thread scaling
 #   nearest-1r1t  nearest pyramid, linear-1r1t linear pyramid → the split/linear cost ratio
@@ -79,6 +81,7 @@ for kind in $KINDS; do
   }
   build split-1r1t -- --threads 1
   build inner2-1r1t -- --threads 1 --inner-overlap 2  # the paper's M = 2 at every level (format 1.0)
+  build inner0-1r1t -- --threads 1 --inner-overlap 0 --inner-values median  # intensities' old default
   build split-2r1t mpirun -np 2 -- --threads 1
   build split-1r2t -- --threads 2
   build nearest-1r1t -- --threads 1 --reconstruction nearest
