@@ -32,6 +32,7 @@ std::optional<uint32_t> BrickCache::insert(const NodeKey& key, uint64_t frame) {
   }
   e.key = key;
   e.used = true;
+  ++inserts_;
   map_[key] = slot;
   touch(slot, frame);
   return slot;

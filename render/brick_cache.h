@@ -26,6 +26,8 @@ class BrickCache {
   uint32_t slots() const { return uint32_t(entries_.size()); }
   uint32_t resident() const { return uint32_t(map_.size()); }
   uint64_t evictions() const { return evictions_; }
+  // Bricks inserted so far: equal counts, the same keys in the same slots.
+  uint64_t changes() const { return inserts_; }
 
   // The slot holding `key`'s brick, or nullopt. Does not touch.
   std::optional<uint32_t> find(const NodeKey& key) const;
@@ -46,6 +48,7 @@ class BrickCache {
   std::list<uint32_t> order_;  // most recently used first
   std::unordered_map<NodeKey, uint32_t, NodeKeyHash> map_;
   uint64_t evictions_ = 0;
+  uint64_t inserts_ = 0;
 };
 
 }  // namespace svx::render

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -46,6 +47,12 @@ namespace {
 // 1080p frame of the 2048³ labels (7 057 bricks) took 1.22 s with 2 loaders, 0.65 s with 4 (the
 // automatic count before), 0.36 with 8, 0.32 with 12 and 0.31–0.41 with 16 (docs/RENDERING.md):
 // the loaders decode LZO, the render and upload threads need the rest.
+bool same_cut_settings(const CutSettings& a, const CutSettings& b) {
+  return a.pixel_tolerance == b.pixel_tolerance && a.max_bricks == b.max_bricks &&
+         a.max_depth == b.max_depth && a.refine_constant == b.refine_constant &&
+         a.frustum_cull == b.frustum_cull;
+}
+
 int resolve_loader_threads(int requested) {
   if (requested > 0) return requested;
   const int cores = int(std::thread::hardware_concurrency());
@@ -79,6 +86,7 @@ Mode Renderer::default_mode() const {
 
 void Renderer::set_transfer_function(const TransferFunction& tf) {
   table_ = TransferTable(tf, header().value_bits);
+  ++tf_version_;  // the cut's transparent nodes change with it
   backend_->set_transfer(table_.entries(), table_.visible_below());
 }
 
@@ -127,27 +135,10 @@ FrameStats Renderer::render_rgba8(const FrameSettings& settings, const Rgba8Targ
   return render_frame(settings, nullptr, &target);
 }
 
-FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
-                                  const Rgba8Target* target) {
-  const auto start = Clock::now();
-  ++frame_;
-  upload_seconds_ = 0.0;
-  FrameStats stats;
-  stats.frame = frame_;
-  const Mode expected = default_mode();
-  const bool grid_mode = settings.params.mode != Mode::kSplit;
-  if ((expected == Mode::kSplit) == grid_mode)
-    throw InputError(fmt::format(
-        "{}: the database holds {} bricks; mode '{}' cannot draw them", reader_->path().string(),
-        reconstruction_name(header().reconstruction), grid_mode ? "nearest/trilinear" : "split"));
-
-  CutSettings cs = settings.cut;
-  cs.max_bricks = cache_.slots();
-  if (settings.level) force_level(cs, *settings.level);
-  select_cut(summaries_, header(), settings.camera, table_, cs, cut_);
+// Fixes every brick leaf of cut_ to its cache slot, loading what is missing (wait_complete) or
+// drawing it from a resident ancestor meanwhile (progressive), into `stats`.
+void Renderer::resolve_cut(const FrameSettings& settings, FrameStats& stats) {
   LodCut& cut = cut_;
-  stats.cut_seconds = cut.stats.seconds;
-
   // Points a brick leaf at the brick of its nearest resident ancestor (a stand-in); the
   // ancestor's key, or nullopt with the leaf left as it was when none is resident.
   auto draw_from_ancestor = [&](CutNode& n, NodeKey k) -> std::optional<NodeKey> {
@@ -244,6 +235,56 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
     stats.settled = wanted.empty();
   }
   if (stats.broken > 0) stats.complete = false;
+}
+
+FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
+                                  const Rgba8Target* target) {
+  const auto start = Clock::now();
+  ++frame_;
+  upload_seconds_ = 0.0;
+  FrameStats stats;
+  stats.frame = frame_;
+  const Mode expected = default_mode();
+  const bool grid_mode = settings.params.mode != Mode::kSplit;
+  if ((expected == Mode::kSplit) == grid_mode)
+    throw InputError(fmt::format(
+        "{}: the database holds {} bricks; mode '{}' cannot draw them", reader_->path().string(),
+        reconstruction_name(header().reconstruction), grid_mode ? "nearest/trilinear" : "split"));
+
+  CutSettings cs = settings.cut;
+  cs.max_bricks = cache_.slots();
+  if (settings.level) force_level(cs, *settings.level);
+  // The cut depends on the view, the cut settings and the transfer function only: the same again
+  // is the same cut. Drawn complete last time, with the cache unchanged since, it is also the same
+  // resolved cut, slots and all (a steady frame, an effect or lighting change, a refined frame
+  // seen again).
+  const bool same_view = memo_.valid && memo_.tf_version == tf_version_ &&
+                         std::memcmp(&memo_.camera, &settings.camera, sizeof(CameraView)) == 0 &&
+                         same_cut_settings(memo_.settings, cs);
+  const bool same_resolution = same_view && memo_.complete &&
+                               memo_.cache_changes == cache_.changes() &&
+                               memo_.absent == absent_.size();
+  if (!same_view) {
+    select_cut(summaries_, header(), settings.camera, table_, cs, cut_);
+    stats.cut_seconds = cut_.stats.seconds;
+    unresolved_nodes_ = cut_.nodes;
+    memo_ = {true, settings.camera, cs, tf_version_, false, 0, 0};
+  } else if (!same_resolution) {
+    stats.cut_reused = true;
+    const auto copy_start = Clock::now();
+    cut_.nodes = unresolved_nodes_;  // resolution rewrites slots and stand-ins
+    stats.cut_seconds = since(copy_start);
+  }
+  if (same_resolution) {
+    stats.cut_reused = stats.resolution_reused = true;
+    stats.bricks_waiting = loader_->ready();  // complete and settled, nothing requested
+  } else {
+    resolve_cut(settings, stats);
+    memo_.complete = stats.complete;
+    memo_.cache_changes = cache_.changes();
+    memo_.absent = absent_.size();
+  }
+  const LodCut& cut = cut_;
   stats.upload_seconds = upload_seconds_;
 
   FrameView view;
@@ -308,7 +349,9 @@ nlohmann::json to_json(const FrameStats& s) {
         {"transparent_skipped", s.cut.transparent},
         {"frustum_culled", s.cut.culled},
         {"max_depth", s.cut.max_depth},
-        {"budget_limited", s.cut.budget_limited}}},
+        {"budget_limited", s.cut.budget_limited},
+        {"reused", s.cut_reused},
+        {"resolution_reused", s.resolution_reused}}},
       {"summaries_read", s.summaries_read},
       {"cache",
        {{"slots", s.cache_slots},

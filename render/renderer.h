@@ -74,8 +74,13 @@ std::string describe(const BrokenBrick& b);
 
 struct FrameStats {
   uint64_t frame = 0;
-  double seconds = 0.0;         // the whole frame
-  double cut_seconds = 0.0;     // cut selection
+  double seconds = 0.0;      // the whole frame
+  double cut_seconds = 0.0;  // cut selection
+  // The view, cut settings and transfer function were the last frame's: its cut drawn again
+  // (cut_reused), with its slots too when it was complete and the cache has not changed since
+  // (resolution_reused).
+  bool cut_reused = false;
+  bool resolution_reused = false;
   double wait_seconds = 0.0;    // blocked on the loader (wait_complete)
   double upload_seconds = 0.0;  // bricks into the pool
   double kernel_seconds = 0.0;  // the backend's frame: ray casting, display, copy to the host
@@ -138,6 +143,7 @@ class Renderer {
  private:
   uint64_t integrate(std::vector<LoadedBrick>& bricks,
                      const std::unordered_set<NodeKey, NodeKeyHash>* only);
+  void resolve_cut(const FrameSettings& settings, FrameStats& stats);
   // Both render calls: the frame goes to `image` when target is null, else to *target.
   FrameStats render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
                           const Rgba8Target* target);
@@ -150,6 +156,19 @@ class Renderer {
   std::unique_ptr<BrickLoader> loader_;
   TransferTable table_;
   LodCut cut_;  // the frame's cut; kept, so that the next frame's reuses its memory
+  std::vector<CutNode> unresolved_nodes_;  // cut_'s nodes as select_cut made them
+  // What cut_ was made from, and whether its resolution drew every brick leaf from its own brick
+  // with the cache as it is now (render_frame then draws cut_ again as it stands).
+  struct CutMemo {
+    bool valid = false;
+    CameraView camera;
+    CutSettings settings;
+    uint64_t tf_version = 0;
+    bool complete = false;
+    uint64_t cache_changes = 0;
+    std::size_t absent = 0;
+  } memo_;
+  uint64_t tf_version_ = 0;
   // Keys the loader could not load, with the reason: never requested again.
   std::unordered_map<NodeKey, std::string, NodeKeyHash> absent_;
   uint64_t frame_ = 0;

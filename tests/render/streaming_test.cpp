@@ -169,6 +169,65 @@ TEST_F(Streaming, UploadBudgetSpreadsBricksOverFrames) {
   for (std::size_t i = 0; i < img.size(); ++i) ASSERT_EQ(img[i].r, want[i].r);
 }
 
+// The same view again is the same cut, and once drawn complete the same resolved cut: the image
+// is the same, and so is a fresh renderer's after any change of view, transfer function or cache.
+TEST_F(Streaming, SameViewAgainReusesTheCutExactly) {
+  const auto tf = labels_tf({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  const auto tf2 = labels_tf({{1, {0, 1, 0}, 0.3f}});
+  const CameraView other = make_camera({100, -60, 40}, {32, 32, 32}, {0, 0, 1}, 40, 64, 64);
+  auto same = [](const std::vector<Rgba>& a, const std::vector<Rgba>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].r != b[i].r || a[i].g != b[i].g || a[i].b != b[i].b || a[i].a != b[i].a)
+        return false;
+    return true;
+  };
+  auto fresh = [&](const CameraView& cam, const TransferFunction& t, uint64_t cache_bytes) {
+    RendererOptions o;
+    o.cache_bytes = cache_bytes;
+    Renderer f(*db_, o);
+    f.set_transfer_function(t);
+    std::vector<Rgba> img;
+    frame(f, cam, 0.5f, img);
+    return img;
+  };
+  for (const uint64_t cache_bytes : {uint64_t(1) << 30, uint64_t(0)}) {
+    SCOPED_TRACE(cache_bytes == 0 ? "a cache of a third of the cut" : "a large cache");
+    RendererOptions o;
+    o.cache_bytes = cache_bytes;
+    if (cache_bytes == 0) {  // evictions between the views: slots change hands
+      Renderer probe(*db_, {});
+      probe.set_transfer_function(tf);
+      std::vector<Rgba> img;
+      const FrameStats s = frame(probe, kCam, 0.5f, img);
+      o.cache_bytes = std::max<uint64_t>(1, s.cut.brick_leaves / 3) * (uint64_t(1) << 30) /
+                      probe.cache().slots();
+    }
+    Renderer r(*db_, o);
+    r.set_transfer_function(tf);
+    std::vector<Rgba> img;
+    FrameStats s = frame(r, kCam, 0.5f, img);
+    EXPECT_FALSE(s.cut_reused);
+    s = frame(r, kCam, 0.5f, img);
+    EXPECT_TRUE(s.cut_reused);
+    EXPECT_TRUE(s.resolution_reused);  // drawn complete, the cache unchanged
+    EXPECT_TRUE(same(img, fresh(kCam, tf, o.cache_bytes)));
+    s = frame(r, other, 0.5f, img);
+    EXPECT_FALSE(s.cut_reused);
+    EXPECT_TRUE(same(img, fresh(other, tf, o.cache_bytes)));
+    s = frame(r, kCam, 0.5f, img);
+    EXPECT_FALSE(s.cut_reused);  // the memo holds the other view
+    EXPECT_TRUE(same(img, fresh(kCam, tf, o.cache_bytes)));
+    r.set_transfer_function(tf2);
+    s = frame(r, kCam, 0.5f, img);
+    EXPECT_FALSE(s.cut_reused);
+    EXPECT_TRUE(same(img, fresh(kCam, tf2, o.cache_bytes)));
+    s = frame(r, kCam, 0.5f, img);
+    EXPECT_TRUE(s.resolution_reused);
+    EXPECT_TRUE(same(img, fresh(kCam, tf2, o.cache_bytes)));
+  }
+}
+
 // 4096³ voxels, N = 2, S = 32: depth_count 7. A box of label 1 at [2048, 2176)³ is aligned to
 // the cells of every level, so every level is exact; everything else is constant 0 and only
 // the nodes on the path to the box are stored (5 bricks, 41 summaries).
