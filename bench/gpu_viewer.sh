@@ -33,6 +33,7 @@ cd "$ROOT"
 mkdir -p "$PKG/x/root" && tar -xJf "$PKG/x/root.tar.xz" -C "$PKG/x/root"
 tar -xJf "$PKG/x/root.tar.xz" -C / --skip-old-files
 export LIBGL_DRIVERS_PATH=$PKG/x/root/usr/lib/x86_64-linux-gnu/dri
+export PATH=$PKG/x/bin:$PATH  # xdotool, for the test of real mouse, wheel and key events
 # shellcheck source=/dev/null
 source "$PKG/mpi/env.sh"  # the test builds its databases with svx-build
 

@@ -108,6 +108,8 @@ if [[ $x == 1 ]]; then
   tar -cJf device/x/root.tar.xz -C / usr/bin/Xvfb usr/bin/xkbcomp usr/share/X11/xkb \
     usr/lib/x86_64-linux-gnu/dri/swrast_dri.so usr/lib/xorg/protocol.txt
   copy_libs /usr/bin/Xvfb /usr/bin/xkbcomp /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so
+  # xdotool drives the window test's mouse, wheel and keys (found on PATH: bench/gpu_viewer.sh).
+  mkdir -p device/x/bin && cp /usr/bin/xdotool device/x/bin/ && copy_libs /usr/bin/xdotool
   # The window's client side is glvnd's (libGL, libGLX, in device/lib from svx-view's ldd). An
   # Xvfb has no NVIDIA GLX server side, so the vendor library must be Mesa's: libGLX_mesa.so.0
   # (glvnd dlopens it by name from LD_LIBRARY_PATH when __GLX_VENDOR_LIBRARY_NAME=mesa) and what
