@@ -69,6 +69,13 @@ int run(const Options& o) {
       {"pixel_tolerance", fs.cut.pixel_tolerance},
       {"level", settings.draw.level ? nlohmann::json(*settings.draw.level) : nlohmann::json()},
       {"cache_bytes", settings.renderer.cache_bytes},
+      {"open_ms",
+       {{"backend", renderer.open_stats().backend_ms},
+        {"database", renderer.open_stats().database_ms},
+        {"pool", renderer.open_stats().pool_ms},
+        {"total",
+         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start)
+             .count()}}},
       {"frames", nlohmann::json::array()}};
   // Frames go to the PNG as 8-bit pixels (composited where they were rendered: a quarter of the
   // float frame's bytes leave the GPU); the float frame only when it is written too.

@@ -61,15 +61,31 @@ int resolve_loader_threads(int requested) {
 
 }  // namespace
 
+// f(), its duration added to `ms`.
+template <class F>
+auto timed(double& ms, F&& f) {
+  const auto start = Clock::now();
+  auto result = f();
+  ms += since(start) * 1e3;
+  return result;
+}
+
 Renderer::Renderer(const std::filesystem::path& database, const RendererOptions& options)
-    : backend_(options.backend == BackendKind::kCuda ? make_cuda_backend() : make_cpu_backend()),
-      reader_(open_reader(database)),
-      summaries_(*reader_),
+    : backend_(timed(open_stats_.backend_ms,
+                     [&] {
+                       return options.backend == BackendKind::kCuda ? make_cuda_backend()
+                                                                    : make_cpu_backend();
+                     })),
+      reader_(timed(open_stats_.database_ms, [&] { return open_reader(database); })),
+      summaries_(timed(open_stats_.database_ms, [&] { return SummaryStore(*reader_); })),
       cache_(slot_count(reader_->header(), options.cache_bytes, database)),
       loader_(
           std::make_unique<BrickLoader>(*reader_, resolve_loader_threads(options.loader_threads))) {
   const DatabaseHeader& h = reader_->header();
-  backend_->allocate(cache_.slots(), h.brick_size, h.reconstruction == Reconstruction::kSplit);
+  timed(open_stats_.pool_ms, [&] {
+    backend_->allocate(cache_.slots(), h.brick_size, h.reconstruction == Reconstruction::kSplit);
+    return 0;
+  });
   // Until a transfer function is set, everything is transparent.
   TransferFunction none;
   none.kind = h.value_kind;

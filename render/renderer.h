@@ -108,6 +108,14 @@ struct FrameStats {
 
 nlohmann::json to_json(const FrameStats& s);
 
+// Where opening went (milliseconds): the backend (for CUDA, the device's context), the database
+// and its root summary, the brick pool (and, for CUDA, the upload staging buffers).
+struct OpenStats {
+  double backend_ms = 0.0;
+  double database_ms = 0.0;
+  double pool_ms = 0.0;
+};
+
 class Renderer {
  public:
   // Throws IoError / FormatError for the database, InputError when the cache budget cannot
@@ -136,6 +144,7 @@ class Renderer {
   // Keys queued or being read by the loader threads (the viewer's overlay, docs/VIEWER.md).
   std::size_t loader_pending() const { return loader_->pending(); }
   const BrickCache& cache() const { return cache_; }
+  const OpenStats& open_stats() const { return open_stats_; }
 
   // Bricks a progressive frame moves into the pool between two looks at its upload budget.
   static constexpr std::size_t kUploadBatch = 32;
@@ -148,6 +157,7 @@ class Renderer {
   FrameStats render_frame(const FrameSettings& settings, std::vector<Rgba>* image,
                           const Rgba8Target* target);
 
+  OpenStats open_stats_;  // before the members it times
   // The backend first: "no CUDA device" is reported before any file is touched.
   std::unique_ptr<RenderBackend> backend_;
   std::unique_ptr<DatabaseReader> reader_;
