@@ -88,7 +88,7 @@ int run(const Options& o) {
                            true};
   uint64_t broken_frames = 0;
   std::optional<BrokenBrick> first_broken;
-  std::unordered_set<svx::NodeKey, NodeKeyHash> reported;
+  std::unordered_set<svx::NodeKey, svx::NodeKeyHash> reported;
   for (int f = 0; f < frames; ++f) {
     fs.camera = path_camera(settings, f, h);
     for (int r = 0; r < std::max(1, o.repeat); ++r) {

@@ -3,6 +3,7 @@
 // has the eight children (d+1, 2x+i, 2y+j, 2z+k), i, j, k ∈ {0, 1} (Entwine's D-X-Y-Z rule).
 
 #include <compare>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -32,5 +33,16 @@ struct NodeKey {
 
 // "d-x-y-z", the form used in messages and by `svx info`.
 std::string to_string(const NodeKey& key);
+
+// For unordered containers of keys (the renderer's cache, loader and reports).
+struct NodeKeyHash {
+  std::size_t operator()(const NodeKey& k) const {
+    uint64_t h = uint64_t(k.depth) * 0x9E3779B97F4A7C15ull;
+    h ^= uint64_t(k.x) + 0x7F4A7C15ull + (h << 6) + (h >> 2);
+    h ^= uint64_t(k.y) + 0x85EBCA6Bull + (h << 6) + (h >> 2);
+    h ^= uint64_t(k.z) + 0xC2B2AE35ull + (h << 6) + (h >> 2);
+    return std::size_t(h);
+  }
+};
 
 }  // namespace svx

@@ -16,7 +16,7 @@ struct BuildConfig {
   ValueKind value_kind = ValueKind::kIntensity;
   Reconstruction reconstruction = Reconstruction::kSplit;
   SplitParams split;  // the leaves' construction (split.overlap: M of the leaves)
-  // M of the inner levels; unset: kDefaultInnerOverlap of the value kind. Overlap is counted in
+  // M of the inner levels; unset: default_inner_overlap(value_kind). Overlap is counted in
   // samples of each level's grid, so a fixed M reaches 2^k source voxels at level k. For labels
   // M = 2 displaces the planes of coarse levels, where the block then spans curved surfaces, so
   // they default to 0; intensities default to 2, whose wider windows the error-fitted

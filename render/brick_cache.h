@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "core/node_key.h"
-#include "render/summary_store.h"
 
 namespace svx::render {
 

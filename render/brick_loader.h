@@ -23,7 +23,6 @@
 #include "core/node_key.h"
 #include "core/split_brick.h"
 #include "db/database_reader.h"
-#include "render/summary_store.h"
 
 namespace svx::render {
 

@@ -16,16 +16,6 @@
 
 namespace svx::render {
 
-struct NodeKeyHash {
-  std::size_t operator()(const NodeKey& k) const {
-    uint64_t h = uint64_t(k.depth) * 0x9E3779B97F4A7C15ull;
-    h ^= uint64_t(k.x) + 0x7F4A7C15ull + (h << 6) + (h >> 2);
-    h ^= uint64_t(k.y) + 0x85EBCA6Bull + (h << 6) + (h >> 2);
-    h ^= uint64_t(k.z) + 0xC2B2AE35ull + (h << 6) + (h >> 2);
-    return std::size_t(h);
-  }
-};
-
 class SummaryStore {
  public:
   // A node's entry; the root's is kRoot.
