@@ -280,10 +280,10 @@ class Hdf5Reader final : public VolumeReader {
   // fuzz/fuzz_hdf5, a heap overflow in H5Dread) and under HDF5's 4 GiB limit per chunk.
   void check_chunk_shape(const std::string& where, const Handle& plist) {
     std::array<hsize_t, 3> chunk{};
-    std::array<hsize_t, 3> extent{}, max_extent{};
+    std::array<hsize_t, 3> max_extent{};
     Handle space(H5Dget_space(dataset_.get()), H5Sclose);
     if (H5Pget_chunk(plist.get(), 3, chunk.data()) != 3 ||
-        H5Sget_simple_extent_dims(space.get(), extent.data(), max_extent.data()) != 3) {
+        H5Sget_simple_extent_dims(space.get(), nullptr, max_extent.data()) != 3) {
       throw InputError(describe(where, "the chunked dataset's chunk shape cannot be read"));
     }
     constexpr const char* kAxis[3] = {"z", "y", "x"};

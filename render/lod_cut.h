@@ -39,6 +39,8 @@ struct CutSettings {
   // structures). Off by default: the cut then keeps every constant node as a leaf.
   bool refine_constant = false;
   bool frustum_cull = true;
+
+  bool operator==(const CutSettings&) const = default;
 };
 
 // Settings that cut exactly at octree depth `depth` (0 = root, depth_count − 1 = leaves, as

@@ -43,12 +43,6 @@ NodeKey key_of(const CutNode& n) {
 
 namespace {
 
-bool same_cut_settings(const CutSettings& a, const CutSettings& b) {
-  return a.pixel_tolerance == b.pixel_tolerance && a.max_bricks == b.max_bricks &&
-         a.max_depth == b.max_depth && a.refine_constant == b.refine_constant &&
-         a.frustum_cull == b.frustum_cull;
-}
-
 // Automatic: three quarters of the cores, at most 12. Measured on a 16-core H100 host, the first
 // 1080p frame of the 2048³ labels (7 057 bricks) took 1.22 s with 2 loaders, 0.65 s with 4 (the
 // automatic count before), 0.36 with 8, 0.32 with 12 and 0.31–0.41 with 16 (docs/RENDERING.md):
@@ -276,7 +270,7 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   // seen again).
   const bool same_view = memo_.valid && memo_.tf_version == tf_version_ &&
                          std::memcmp(&memo_.camera, &settings.camera, sizeof(CameraView)) == 0 &&
-                         same_cut_settings(memo_.settings, cs);
+                         memo_.settings == cs;
   const bool same_resolution = same_view && memo_.complete &&
                                memo_.cache_changes == cache_.changes() &&
                                memo_.absent == absent_.size();
