@@ -54,14 +54,15 @@ int run(const Options& o) {
   const svx::DatabaseHeader& h = renderer.header();
   renderer.set_transfer_function(resolve_transfer_function(
       settings.transfer, h, renderer.database().metadata(), settings.database));
+  const double open_total_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start)
+          .count();
   FrameSettings fs = frame_settings(settings.draw, CameraView{}, renderer.default_mode(), h);
   const ImageSettings& image = settings.image;
   const int frames = settings.camera.frames;
 
   nlohmann::json stats = {
       {"database", settings.database.string()},
-      {"backend", renderer.backend().name()},
-      {"device", renderer.backend().device_description()},
       {"width", image.width},
       {"height", image.height},
       {"mode", mode_name(fs.params.mode)},
@@ -69,13 +70,6 @@ int run(const Options& o) {
       {"pixel_tolerance", fs.cut.pixel_tolerance},
       {"level", settings.draw.level ? nlohmann::json(*settings.draw.level) : nlohmann::json()},
       {"cache_bytes", settings.renderer.cache_bytes},
-      {"open_ms",
-       {{"backend", renderer.open_stats().backend_ms},
-        {"database", renderer.open_stats().database_ms},
-        {"pool", renderer.open_stats().pool_ms},
-        {"total",
-         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - open_start)
-             .count()}}},
       {"frames", nlohmann::json::array()}};
   // Frames go to the PNG as 8-bit pixels (composited where they were rendered: a quarter of the
   // float frame's bytes leave the GPU); the float frame only when it is written too.
@@ -135,6 +129,16 @@ int run(const Options& o) {
       write_png(frame_path(o.output, f, frames), pixels8, image.width, image.height);
     }
   }
+  // The backend was made while the first frame loaded its bricks (render/renderer.h's OpenStats):
+  // what opening cost, known once that frame has waited for it.
+  stats["backend"] = renderer.backend().name();
+  stats["device"] = renderer.backend().device_description();
+  const OpenStats& opened = renderer.open_stats();
+  stats["open_ms"] = {{"backend", opened.backend_ms},
+                      {"database", opened.database_ms},
+                      {"pool", opened.pool_ms},
+                      {"waited", opened.waited_ms},
+                      {"total", open_total_ms}};
   nlohmann::json kernels = nlohmann::json::object();
   for (const auto& [name, t] : renderer.backend().timer().times())
     kernels[name] = {

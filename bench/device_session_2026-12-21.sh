@@ -48,6 +48,12 @@
 #           issue 16's svx-render rows (split against trilinear, 1080p and 4K, tolerance 1 and
 #           2) and the larger-than-the-cache section (bench/gpu_workstation.sh SECTIONS="machine
 #           build render large"), then the headless viewer's orbit (SECTIONS="machine viewer")
+#   first   issue 16's first frame from opening after the backend was made in the background
+#           (2026-12-22, fourth session): the 2048³ labels built, then svx-render (the new one)
+#           against svx-render-before (the commit before, out/cuda-variants/), alternated, four
+#           rounds of 1080p and 4K at tolerance 1, each run's since_open_ms and open_ms in
+#           first-frame/summary.txt; then the svx-render rows, the larger-than-the-cache section
+#           and the headless viewer's orbit as PART=verify does, within the call's budget
 #   scale   issue 13 on the host's CPUs only: the rank scaling whole (1-rank baselines beside 16
 #           ranks on one host), then the tiled preset's labels at 1024³, 2048³ and 4096³
 #           (bench/scale_run.sh: time per voxel at constant content per voxel), in one call
@@ -291,6 +297,47 @@ case $PART in
       done
     done
     ;;
+  first)
+    labels_2048
+    mkdir -p "$OUT/first-frame"
+    for round in 1 2 3 4; do
+      for bin in svx-render svx-render-before; do
+        for size in 1920x1080 3840x2160; do
+          timeout 40 "$ROOT/device/app/$bin" "$OUT/first/labels.toml" --backend cuda \
+            --width "${size%x*}" --height "${size#*x}" --tolerance 1 --repeat 3 --cache-mb 16384 \
+            -o /tmp/first.png --stats "$OUT/first-frame/$bin-$size-r$round.json" \
+            >>"$OUT/first-frame/log.txt" 2>&1
+          echo "$bin $size round $round: exit $? at ${SECONDS}s" >>"$OUT/first-frame/log.txt"
+        done
+      done
+    done
+    python3 - "$OUT/first-frame" >"$OUT/first-frame/summary.txt" 2>&1 <<'PY'
+import glob, json, os, statistics, sys
+d = sys.argv[1]
+rows = {}
+for f in sorted(glob.glob(f"{d}/*.json")):
+    name = os.path.basename(f)[:-5]
+    binary, size, rnd = name.rsplit("-", 2)
+    s = json.load(open(f))
+    fr = s["frames"][0]
+    o = s.get("open_ms", {})
+    rows.setdefault((binary, size), []).append(fr["since_open_ms"])
+    print(f"{name}: since_open {fr['since_open_ms']:.1f} ms, frame {fr['frame_ms']:.1f} "
+          f"(upload {fr['upload_ms']:.1f}, wait {fr['wait_ms']:.1f}, cut {fr['cut_ms']:.1f}, "
+          f"kernel {fr['kernel_ms']:.1f}), open_ms {json.dumps(o)}, steady "
+          f"{statistics.median(x['frame_ms'] for x in s['frames'][1:]):.2f} ms, "
+          f"{s['frames'][0]['cut']['brick_leaves']} bricks, device {s.get('device')}")
+for (binary, size), v in sorted(rows.items()):
+    print(f"{binary} {size}: first frame from opening median {statistics.median(v):.1f} ms, "
+          f"min {min(v):.1f}, max {max(v):.1f} over {len(v)} runs")
+PY
+    BUILD_VOLUMES=labels SECTIONS="machine build render large" BUDGET_S=$((470 - SECONDS)) \
+      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+    BUILD_VOLUMES=labels SECTIONS="machine viewer" BUDGET_S=$((585 - SECONDS)) \
+      OUT="$OUT/ws-viewer" ws >"$OUT/ws-viewer.log" 2>&1
+    echo "viewer: exit $? at ${SECONDS}s" >>"$OUT/ws-viewer.log"
+    ;;
   large)
     BUILD_VOLUMES=labels SECTIONS="machine build large" BUDGET_S=$((${LARGE_S:-420} - SECONDS)) \
       OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
@@ -327,7 +374,7 @@ case $PART in
       bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
     echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, large, verify, fuzz or scale" >&2; exit 2 ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, first, large, verify, fuzz or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

@@ -65,21 +65,29 @@ auto timed(double& ms, F&& f) {
 }
 
 Renderer::Renderer(const std::filesystem::path& database, const RendererOptions& options)
-    : backend_(timed(open_stats_.backend_ms,
-                     [&] {
-                       return options.backend == BackendKind::kCuda ? make_cuda_backend()
-                                                                    : make_cpu_backend();
-                     })),
-      reader_(timed(open_stats_.database_ms, [&] { return open_reader(database); })),
+    : reader_(timed(open_stats_.database_ms, [&] { return open_reader(database); })),
       summaries_(timed(open_stats_.database_ms, [&] { return SummaryStore(*reader_); })),
       cache_(slot_count(reader_->header(), options.cache_bytes, database)),
       loader_(
           std::make_unique<BrickLoader>(*reader_, resolve_loader_threads(options.loader_threads))) {
   const DatabaseHeader& h = reader_->header();
-  timed(open_stats_.pool_ms, [&] {
-    backend_->allocate(cache_.slots(), h.brick_size, h.reconstruction == Reconstruction::kSplit);
-    return 0;
-  });
+  // The backend (the CUDA context: 0.22-0.39 s on an H100 host) and its pool in the background,
+  // while the first frame selects its cut and its bricks are read and decoded; the frame waits
+  // for them when it first uploads (ready_backend).
+  pending_backend_ =
+      std::async(std::launch::async,
+                 [kind = options.backend, slots = cache_.slots(), brick_size = int(h.brick_size),
+                  split = h.reconstruction == Reconstruction::kSplit] {
+                   MadeBackend made;
+                   made.backend = timed(made.backend_ms, [&] {
+                     return kind == BackendKind::kCuda ? make_cuda_backend() : make_cpu_backend();
+                   });
+                   timed(made.pool_ms, [&] {
+                     made.backend->allocate(slots, brick_size, split);
+                     return 0;
+                   });
+                   return made;
+                 });
   // Until a transfer function is set, everything is transparent.
   TransferFunction none;
   none.kind = h.value_kind;
@@ -90,18 +98,41 @@ Renderer::~Renderer() {
   loader_.reset();
 }
 
+RenderBackend& Renderer::ready_backend() {
+  if (!backend_) {
+    if (backend_failure_) std::rethrow_exception(backend_failure_);
+    const auto start = Clock::now();
+    try {
+      MadeBackend made = pending_backend_.get();
+      backend_ = std::move(made.backend);
+      open_stats_.backend_ms = made.backend_ms;
+      open_stats_.pool_ms = made.pool_ms;
+    } catch (...) {
+      backend_failure_ = std::current_exception();  // the same error for every later call
+      throw;
+    }
+    open_stats_.waited_ms = since(start) * 1e3;
+  }
+  if (pushed_tf_version_ != tf_version_) {
+    backend_->set_transfer(table_.entries(), table_.visible_below());
+    pushed_tf_version_ = tf_version_;
+  }
+  return *backend_;
+}
+
 Mode Renderer::default_mode() const {
   return mode_for(header().reconstruction);
 }
 
 void Renderer::set_transfer_function(const TransferFunction& tf) {
   table_ = TransferTable(tf, header().value_bits);
-  ++tf_version_;  // the cut's transparent nodes change with it
-  backend_->set_transfer(table_.entries(), table_.visible_below());
+  ++tf_version_;  // the cut's transparent nodes change with it; the backend's table at the next
+                  // frame (ready_backend)
 }
 
 uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
                              const std::unordered_set<NodeKey, NodeKeyHash>* only) {
+  RenderBackend& device = ready_backend();  // the first frame's first batch waits here
   const auto start = Clock::now();
   // The cache's bookkeeping in order, then the copies into the pool side by side: one thread's
   // copies run at a few GB/s (a host memcpy per array, and for CUDA the staging into pinned
@@ -125,10 +156,10 @@ uint64_t Renderer::integrate(std::vector<LoadedBrick>& bricks,
   tbb::parallel_for(std::size_t(0), to_upload.size(), [&](std::size_t i) {
     const auto [slot, b] = to_upload[i];
     if (b->split) {
-      backend_->upload_split(slot, b->split->plane_codes().data(), b->split->front().data(),
-                             b->split->back().data(), b->ranges.data());
+      device.upload_split(slot, b->split->plane_codes().data(), b->split->front().data(),
+                          b->split->back().data(), b->ranges.data());
     } else {
-      backend_->upload_grid(slot, b->grid->values().data(), b->ranges.data());
+      device.upload_grid(slot, b->grid->values().data(), b->ranges.data());
     }
   });
   upload_seconds_ += since(start);
@@ -140,7 +171,7 @@ FrameStats Renderer::render(const FrameSettings& settings, std::vector<Rgba>& im
 }
 
 FrameStats Renderer::render_rgba8(const FrameSettings& settings, const Rgba8Target& target) {
-  if (!target.host && !backend_->renders_rgba8())  // before the cut: nothing requested for nothing
+  if (!target.host && !ready_backend().renders_rgba8())  // before the cut: nothing requested
     throw DeviceError("the " + backend_->name() + " backend renders into host memory only");
   return render_frame(settings, nullptr, &target);
 }
@@ -304,10 +335,11 @@ FrameStats Renderer::render_frame(const FrameSettings& settings, std::vector<Rgb
   RayTotals totals;
   const auto kernel_start = Clock::now();
   RayTotals* counted = settings.count_steps ? &totals : nullptr;
+  RenderBackend& device = ready_backend();
   if (target != nullptr) {
-    backend_->render_rgba8(view, cut.nodes, settings.effects, *target, counted);
+    device.render_rgba8(view, cut.nodes, settings.effects, *target, counted);
   } else {
-    backend_->render(view, cut.nodes, settings.effects, *image, counted);
+    device.render(view, cut.nodes, settings.effects, *image, counted);
   }
   stats.kernel_seconds = since(kernel_start);
   stats.dda_steps = totals.dda_steps;

@@ -10,7 +10,9 @@
 // is missing is requested and drawn from the coarser stand-in meanwhile.
 
 #include <cstdint>
+#include <exception>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -109,23 +111,29 @@ struct FrameStats {
 nlohmann::json to_json(const FrameStats& s);
 
 // Where opening went (milliseconds): the backend (for CUDA, the device's context), the database
-// and its root summary, the brick pool (and, for CUDA, the upload staging buffers).
+// and its root summary, the brick pool (and, for CUDA, the upload staging buffers). The backend
+// and its pool are made on a thread of their own while the database opens and the first frame
+// reads and decodes its bricks (which need no device); `waited_ms` is how long the render thread
+// then waited for them, the part of backend_ms + pool_ms that was not hidden.
 struct OpenStats {
   double backend_ms = 0.0;
   double database_ms = 0.0;
   double pool_ms = 0.0;
+  double waited_ms = 0.0;
 };
 
 class Renderer {
  public:
   // Throws IoError / FormatError for the database, InputError when the cache budget cannot
-  // hold one brick, DeviceError when the backend cannot run.
+  // hold one brick. The backend is made in the background (OpenStats): DeviceError, when it
+  // cannot run, comes from the first call that needs it (backend(), open_stats(), a frame).
   Renderer(const std::filesystem::path& database, const RendererOptions& options);
   ~Renderer();
 
   const DatabaseHeader& header() const { return reader_->header(); }
   const DatabaseReader& database() const { return *reader_; }
-  RenderBackend& backend() { return *backend_; }
+  // Waits for the backend and its pool (OpenStats).
+  RenderBackend& backend() { return ready_backend(); }
   // The mode that suits the database: split for split bricks, trilinear for linear pyramids,
   // nearest for nearest pyramids.
   Mode default_mode() const;
@@ -144,12 +152,19 @@ class Renderer {
   // Keys queued or being read by the loader threads (the viewer's overlay, docs/VIEWER.md).
   std::size_t loader_pending() const { return loader_->pending(); }
   const BrickCache& cache() const { return cache_; }
-  const OpenStats& open_stats() const { return open_stats_; }
+  // Waits for the backend, whose times it includes.
+  const OpenStats& open_stats() {
+    ready_backend();
+    return open_stats_;
+  }
 
   // Bricks a progressive frame moves into the pool between two looks at its upload budget.
   static constexpr std::size_t kUploadBatch = 32;
 
  private:
+  // The backend with its pool allocated and the current transfer table, waiting for the thread
+  // that makes them the first time (rethrowing its error).
+  RenderBackend& ready_backend();
   uint64_t integrate(std::vector<LoadedBrick>& bricks,
                      const std::unordered_set<NodeKey, NodeKeyHash>* only);
   void resolve_cut(const FrameSettings& settings, FrameStats& stats);
@@ -158,8 +173,17 @@ class Renderer {
                           const Rgba8Target* target);
 
   OpenStats open_stats_;  // before the members it times
-  // The backend first: "no CUDA device" is reported before any file is touched.
+  // The backend as its thread makes it (with its pool and times), started once the database is
+  // open; then backend_, or the error it failed with. The task owns copies of what it reads.
+  struct MadeBackend {
+    std::unique_ptr<RenderBackend> backend;
+    double backend_ms = 0.0;
+    double pool_ms = 0.0;
+  };
+  std::future<MadeBackend> pending_backend_;
   std::unique_ptr<RenderBackend> backend_;
+  std::exception_ptr backend_failure_;
+  uint64_t pushed_tf_version_ = 0;  // the transfer table backend_ holds
   std::unique_ptr<DatabaseReader> reader_;
   SummaryStore summaries_;
   BrickCache cache_;

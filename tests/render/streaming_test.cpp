@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 
 #include "render/renderer.h"
 #include "tests/support/render_databases.h"
@@ -231,6 +232,50 @@ TEST_F(Streaming, SameViewAgainReusesTheCutExactly) {
 // 4096³ voxels, N = 2, S = 32: depth_count 7. A box of label 1 at [2048, 2176)³ is aligned to
 // the cells of every level, so every level is exact; everything else is constant 0 and only
 // the nodes on the path to the box are stored (5 bricks, 41 summaries).
+// The backend is made in the background while the first frame loads its bricks: the first frame
+// waits for it at its first upload, the frames equal a renderer's whose backend was long ready,
+// and opening's times are filled in once the backend is there.
+TEST_F(Streaming, BackendMadeWhileTheFirstFrameLoads) {
+  const auto tf = labels_tf({{1, {1, 0, 0}, 0.2f}, {2, {0, 0, 1}, 0.2f}});
+  Renderer settled(*db_, {});
+  settled.set_transfer_function(tf);
+  (void)settled.backend();  // waited for before any frame
+  std::vector<Rgba> want, got;
+  frame(settled, kCam, 0.5f, want);
+
+  Renderer r(*db_, {});
+  r.set_transfer_function(tf);  // held until the backend is there
+  const FrameStats s = frame(r, kCam, 0.5f, got);
+  EXPECT_GT(s.bricks_uploaded, 0u);
+  EXPECT_EQ(got.size(), want.size());
+  EXPECT_EQ(0, std::memcmp(got.data(), want.data(), got.size() * sizeof(Rgba)));
+  const OpenStats& o = r.open_stats();
+  EXPECT_GE(o.waited_ms, 0.0);
+  EXPECT_GT(o.backend_ms + o.pool_ms, 0.0);
+  EXPECT_EQ(r.backend().name(), "cpu");
+}
+
+// A backend that cannot run (CUDA on a machine without a device) is reported by the first frame
+// as DeviceError, and again by every later call, never as another error; a database that cannot
+// be opened is reported by the constructor. Skipped where CUDA runs.
+TEST_F(Streaming, BackendFailureComesFromTheFirstFrameEveryTime) {
+  try {
+    (void)make_cuda_backend();
+    GTEST_SKIP() << "a CUDA device is available here";
+  } catch (const DeviceError&) {
+  }
+  RendererOptions cuda;
+  cuda.backend = BackendKind::kCuda;
+  Renderer r(*db_, cuda);  // opens the database; the backend's failure waits
+  r.set_transfer_function(labels_tf({{1, {1, 0, 0}, 0.2f}}));
+  std::vector<Rgba> img;
+  EXPECT_THROW(frame(r, kCam, 0.5f, img), DeviceError);
+  EXPECT_THROW(frame(r, kCam, 0.5f, img), DeviceError);
+  EXPECT_THROW((void)r.backend(), DeviceError);
+  EXPECT_THROW((void)r.open_stats(), DeviceError);
+  EXPECT_THROW(Renderer(*dir_ / "absent.svxdb", cuda), IoError);
+}
+
 TEST(HugeSparse, Renders4096CubedExactly) {
   const fs::path dir = temp_dir("huge");
   DatabaseHeader h;
