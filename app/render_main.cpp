@@ -83,6 +83,10 @@ int run(const Options& o) {
   uint64_t broken_frames = 0;
   std::optional<BrokenBrick> first_broken;
   std::unordered_set<svx::NodeKey, svx::NodeKeyHash> reported;
+  // Progressive frames are timed as frames of a running renderer (none waits for the disk): the
+  // backend is waited for here, not inside the first of them. Waited-for frames keep the overlap
+  // of its making with their bricks' loading.
+  if (o.progressive) (void)renderer.backend();
   for (int f = 0; f < frames; ++f) {
     fs.camera = path_camera(settings, f, h);
     for (int r = 0; r < std::max(1, o.repeat); ++r) {

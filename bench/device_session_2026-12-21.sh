@@ -54,6 +54,10 @@
 #           rounds of 1080p and 4K at tolerance 1, each run's since_open_ms and open_ms in
 #           first-frame/summary.txt; then the svx-render rows, the larger-than-the-cache section
 #           and the headless viewer's orbit as PART=verify does, within the call's budget
+#   viewer-ab  the headless viewer's orbits (bench/gpu_workstation.sh SECTIONS="machine viewer"),
+#           this build's binaries (device/app) against an earlier commit's (device/app-before,
+#           out/cuda-variants/app-before when packed), alternated, two rounds, on the 2048³ labels
+#           (split only); then the larger-than-the-cache section with this build's (2026-12-22)
 #   scale   issue 13 on the host's CPUs only: the rank scaling whole (1-rank baselines beside 16
 #           ranks on one host), then the tiled preset's labels at 1024³, 2048³ and 4096³
 #           (bench/scale_run.sh: time per voxel at constant content per voxel), in one call
@@ -303,7 +307,9 @@ case $PART in
     for round in 1 2 3 4; do
       for bin in svx-render svx-render-before; do
         for size in 1920x1080 3840x2160; do
-          timeout 40 "$ROOT/device/app/$bin" "$OUT/first/labels.toml" --backend cuda \
+          exe=$ROOT/device/app/$bin
+          [[ $bin == svx-render-before ]] && exe=$ROOT/device/app-before/svx-render
+          timeout 40 "$exe" "$OUT/first/labels.toml" --backend cuda \
             --width "${size%x*}" --height "${size#*x}" --tolerance 1 --repeat 3 --cache-mb 16384 \
             -o /tmp/first.png --stats "$OUT/first-frame/$bin-$size-r$round.json" \
             >>"$OUT/first-frame/log.txt" 2>&1
@@ -337,6 +343,19 @@ PY
     BUILD_VOLUMES=labels SECTIONS="machine viewer" BUDGET_S=$((585 - SECONDS)) \
       OUT="$OUT/ws-viewer" ws >"$OUT/ws-viewer.log" 2>&1
     echo "viewer: exit $? at ${SECONDS}s" >>"$OUT/ws-viewer.log"
+    ;;
+  viewer-ab)
+    labels_2048
+    mkdir -p /tmp/svx-ws && ln -sf /tmp/svx-labels-2048.svxdb /tmp/svx-ws/labels-2048.svxdb
+    for round in 1 2; do
+      for b in app app-before; do
+        BIN=$ROOT/device/$b SECTIONS="machine viewer" BUDGET_S=110 OUT="$OUT/viewer-$b-r$round" \
+          ws >"$OUT/viewer-$b-r$round.log" 2>&1
+        echo "viewer $b round $round: exit $? at ${SECONDS}s" >>"$OUT/viewer-ab.log"
+      done
+    done
+    SECTIONS="machine large" BUDGET_S=$((580 - SECONDS)) OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
     ;;
   large)
     BUILD_VOLUMES=labels SECTIONS="machine build large" BUDGET_S=$((${LARGE_S:-420} - SECONDS)) \
@@ -374,7 +393,7 @@ PY
       bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048 4096}" label) >"$OUT/scale-tiled.log" 2>&1
     echo "tiled scale run: exit $? at ${SECONDS}s" >>"$OUT/scale-tiled.log"
     ;;
-  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, first, large, verify, fuzz or scale" >&2; exit 2 ;;
+  *) echo "PART must be 1, 2, 3, short, check, render, upload, gpu, rows, final, loaders, viewer, first, viewer-ab, large, verify, fuzz or scale" >&2; exit 2 ;;
 esac
 # At most 8 files come back from $OUT: everything but the images in one
 # archive, the workstation summary beside it.

@@ -58,7 +58,7 @@ FRAMES=${FRAMES:-120}
 CT_NOISE=${CT_NOISE:-0}
 read -r HD UHD <<<"$SIZES"
 KEEP_INPUT=${KEEP_INPUT:-0}
-BIN=$PKG/app
+BIN=${BIN:-$PKG/app}  # another build's binaries (e.g. $PKG/app-before) for a before / after
 mkdir -p "$OUT" "$WORK"
 START=$(date +%s)
 export LD_LIBRARY_PATH=$PKG/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}

@@ -51,6 +51,9 @@ cp build/app/svx build/app/svx-render build/app/svx-view device/app/
 # Variants of svx-render built for an experiment (e.g. out/cuda-variants/svx-render-b4, built
 # with -DSVX_CUDA_MIN_BLOCKS=4), carried beside it when present.
 for v in out/cuda-variants/svx-render-*; do [[ -f $v ]] && cp "$v" device/app/; done
+# Whole sets of another build's binaries (e.g. out/cuda-variants/app-before/{svx-render,svx-view}
+# of an earlier commit) as device/app-before, for bench/gpu_workstation.sh BIN=… side by side.
+for d in out/cuda-variants/app-*/; do [[ -d $d ]] && cp -r "$d" device/; done
 cp build/bench/svx_fixture_build device/bench/
 cp build/bench/svx_reader_bench device/bench/  # bench/device_session_2026-12-21.sh PART=large
 cp build/tests/cuda/svx_cuda_tests device/tests/
