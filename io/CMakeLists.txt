@@ -1,9 +1,9 @@
 # Volume readers (raw, NRRD, NIfTI-1, MetaImage, HDF5, TIFF stacks, Zarr, DICOM). The octree
 # database is db/.
 add_library(svx_io STATIC
-  byte_source.cpp dense_volume_reader.cpp dicom_reader.cpp hdf5_reader.cpp header_text.cpp
+  byte_source.cpp chunk_runs.cpp dense_volume_reader.cpp dicom_reader.cpp hdf5_chunk_locator.cpp hdf5_reader.cpp header_text.cpp
   inflate_index.cpp isolated_reader.cpp metaimage_reader.cpp natural_order.cpp nifti_reader.cpp nrrd_reader.cpp
-  raw_reader.cpp tiff_reader.cpp value_kind_guess.cpp value_mapping.cpp volume_limits.cpp
+  process_io.cpp raw_reader.cpp tiff_reader.cpp value_kind_guess.cpp value_mapping.cpp volume_limits.cpp
   volume_reader.cpp zarr_reader.cpp)
 target_link_libraries(svx_io
   PUBLIC svx_core

@@ -2,13 +2,22 @@
 
 #include <fmt/format.h>
 #include <hdf5.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
 
 #include "core/error.h"
+#include "io/byte_order.h"
+#include "io/chunk_runs.h"
 #include "io/dense_volume_reader.h"
+#include "io/hdf5_chunk_locator.h"
 #include "io/volume_limits.h"
 
 namespace svx {
@@ -116,6 +125,7 @@ class Hdf5Reader final : public VolumeReader {
       open(file, dataset);
     } catch (...) {
       // Close while still holding the lock (members would otherwise close after it is released).
+      locator_.reset();
       dataset_.reset();
       file_.reset();
       throw;
@@ -124,6 +134,7 @@ class Hdf5Reader final : public VolumeReader {
 
   ~Hdf5Reader() override {
     std::lock_guard lock(hdf5_mutex());
+    locator_.reset();
     dataset_.reset();
     file_.reset();
   }
@@ -132,6 +143,10 @@ class Hdf5Reader final : public VolumeReader {
     check_box(info_, box, dst.size());
     if (box.empty()) return;
     std::lock_guard lock(hdf5_mutex());
+    if (direct_) {
+      read_direct(box, dst);
+      return;
+    }
     auto zyx = [](const Index3& i) {
       return std::array<hsize_t, 3>{static_cast<hsize_t>(i.z), static_cast<hsize_t>(i.y),
                                     static_cast<hsize_t>(i.x)};
@@ -229,6 +244,148 @@ class Hdf5Reader final : public VolumeReader {
     const uint64_t data_bytes = checked_volume_bytes(where, info_.dims, info_.type);
     check_storage(where, plist, data_bytes);
     read_spacing(where);
+    if (chunk_.x > 0 && !info_.compressed) prepare_direct(file, plist, type);
+    if (chunk_.x > 0) {
+      info_.details.emplace_back(
+          "chunk reads", direct_ ? "direct (the bytes each box needs)" : "libhdf5 (whole chunks)");
+    }
+  }
+
+  // An uncompressed chunked dataset is read without H5Dread: for every chunk a box touches,
+  // libhdf5 locates it (io/hdf5_chunk_locator.h) and svx reads only the byte runs the box needs
+  // (io/chunk_runs.h) — H5Dread reads whole chunks (or, with its chunk cache off, every run
+  // through a slow path), which made a rank read up to 5 times its slab. Only where the stored
+  // bytes are the voxels: a standard integer or IEEE float type. Anything else, a libhdf5 without
+  // the locator, and SVX_HDF5_DIRECT=0 read through H5Dread.
+  void prepare_direct(const std::string& file, const Handle& plist, const Handle& type) {
+    if (const char* env = std::getenv("SVX_HDF5_DIRECT"); env && std::string_view(env) == "0") {
+      return;
+    }
+    const hid_t standard[] = {H5T_STD_U8LE,  H5T_STD_U8BE,  H5T_STD_U16LE,  H5T_STD_U16BE,
+                              H5T_STD_I16LE, H5T_STD_I16BE, H5T_IEEE_F32LE, H5T_IEEE_F32BE};
+    if (!Hdf5ChunkLocator::available() ||
+        std::none_of(std::begin(standard), std::end(standard),
+                     [&](hid_t t) { return H5Tequal(type.get(), t) > 0; })) {
+      return;
+    }
+    // The fill value of chunks never written, as H5Dread gives it (0 unless the file defines
+    // another), in the file's byte order like the stored voxels.
+    const std::size_t esize = voxel_type_size(info_.type);
+    std::vector<std::byte> fill(esize);
+    H5D_fill_value_t fill_status = H5D_FILL_VALUE_UNDEFINED;
+    if (H5Pfill_value_defined(plist.get(), &fill_status) < 0) return;
+    if (fill_status != H5D_FILL_VALUE_UNDEFINED &&
+        H5Pget_fill_value(plist.get(), native_type(info_.type), fill.data()) < 0) {
+      return;
+    }
+    to_host_order(fill, esize, info_.byte_order);  // a swap both ways
+    locator_ = Hdf5ChunkLocator::open(file, dataset_path_, uint64_t(chunk_.product()) * esize);
+    struct stat st {};
+    if (!locator_ || ::fstat(locator_->fd(), &st) != 0) {
+      locator_.reset();
+      return;
+    }
+    file_bytes_ = uint64_t(st.st_size);
+    fill_ = std::move(fill);
+    direct_ = true;
+  }
+
+  // read_box for the direct path (prepare_direct): chunk by chunk, its needed runs pread into a
+  // staging buffer, rows copied into dst, dst swapped to host order once at the end.
+  void read_direct(const Box3& box, std::span<std::byte> dst) const {
+    const std::string where = fmt::format("{}:{}", info_.path, dataset_path_);
+    const uint64_t esize = voxel_type_size(info_.type);
+    const uint64_t chunk_bytes = uint64_t(chunk_.product()) * esize;
+    const Index3 size = box.size();
+    const Index3 first{box.lo.x / chunk_.x, box.lo.y / chunk_.y, box.lo.z / chunk_.z};
+    const Index3 last{(box.hi.x - 1) / chunk_.x, (box.hi.y - 1) / chunk_.y,
+                      (box.hi.z - 1) / chunk_.z};
+    for (int64_t cz = first.z; cz <= last.z; ++cz) {
+      for (int64_t cy = first.y; cy <= last.y; ++cy) {
+        for (int64_t cx = first.x; cx <= last.x; ++cx) {
+          const Index3 origin{cx * chunk_.x, cy * chunk_.y, cz * chunk_.z};
+          const Box3 in_box = intersect(box, Box3{origin, origin + chunk_});
+          const Box3 part{in_box.lo - origin, in_box.hi - origin};  // in the chunk's coordinates
+          const Index3 n = part.size();
+          const uint64_t row_bytes = uint64_t(n.x) * esize;
+          // dst's byte of the voxel `in_box.lo + (0, y, z)`.
+          auto dst_row = [&](int64_t y, int64_t z) {
+            const Index3 at = in_box.lo - box.lo;
+            return dst.data() +
+                   (uint64_t((at.z + z) * size.y + at.y + y) * uint64_t(size.x) + uint64_t(at.x)) *
+                       esize;
+          };
+          const std::array<hsize_t, 3> offset{hsize_t(origin.z), hsize_t(origin.y),
+                                              hsize_t(origin.x)};
+          const std::optional<Hdf5ChunkLocator::Chunk> chunk = locator_->locate(offset);
+          if (!chunk) {
+            throw InputError(describe(where, fmt::format("HDF5 cannot locate the chunk at ({}, {}, "
+                                                         "{}) (corrupt or truncated file?)",
+                                                         origin.x, origin.y, origin.z)));
+          }
+          if (!chunk->allocated) {  // never written: the fill value
+            for (int64_t z = 0; z < n.z; ++z) {
+              for (int64_t y = 0; y < n.y; ++y) {
+                std::byte* row = dst_row(y, z);
+                for (uint64_t b = 0; b < row_bytes; b += esize)
+                  std::memcpy(row + b, fill_.data(), esize);
+              }
+            }
+            continue;
+          }
+          const uint64_t address = chunk->address;
+          if (chunk->bytes != chunk_bytes || chunk->filter_mask != 0 || address > file_bytes_ ||
+              file_bytes_ - address < chunk_bytes) {
+            throw InputError(describe(
+                where, fmt::format("the chunk at ({}, {}, {}) claims {} bytes at byte {} with "
+                                   "filter mask {:#x}; an unfiltered chunk holds {} bytes inside "
+                                   "the file of {} bytes (the file is damaged)",
+                                   origin.x, origin.y, origin.z, chunk->bytes, address,
+                                   chunk->filter_mask, chunk_bytes, file_bytes_)));
+          }
+          const std::vector<ByteRun> runs = chunk_byte_runs(chunk_, part, esize);
+          const uint64_t span_lo = runs.front().offset;
+          const uint64_t span = runs.back().offset + runs.back().bytes - span_lo;
+          if (staging_.size() < span) staging_.resize(span);
+          for (const ByteRun& run : runs) {
+            pread_all(where, origin, staging_.data() + (run.offset - span_lo), run.bytes,
+                      address + run.offset);
+          }
+          for (int64_t z = 0; z < n.z; ++z) {
+            for (int64_t y = 0; y < n.y; ++y) {
+              const uint64_t at =
+                  (uint64_t((part.lo.z + z) * chunk_.y + part.lo.y + y) * uint64_t(chunk_.x) +
+                   uint64_t(part.lo.x)) *
+                  esize;
+              std::memcpy(dst_row(y, z), staging_.data() + (at - span_lo), row_bytes);
+            }
+          }
+        }
+      }
+    }
+    to_host_order(dst, esize, info_.byte_order);
+  }
+
+  void pread_all(const std::string& where, const Index3& origin, std::byte* out, uint64_t bytes,
+                 uint64_t at) const {
+    while (bytes > 0) {
+      const ssize_t n = ::pread(locator_->fd(), out, std::size_t(bytes), off_t(at));
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        throw IoError(describe_errno(
+            where,
+            fmt::format("cannot read the chunk at ({}, {}, {})", origin.x, origin.y, origin.z),
+            errno));
+      }
+      if (n == 0) {
+        throw InputError(describe(where, fmt::format("the file ends inside the chunk at ({}, {}, "
+                                                     "{}) (truncated since it was opened?)",
+                                                     origin.x, origin.y, origin.z)));
+      }
+      out += n;
+      at += uint64_t(n);
+      bytes -= uint64_t(n);
+    }
   }
 
   // What the file really holds for the dataset: contiguous data must all be stored inside the
@@ -331,6 +488,14 @@ class Hdf5Reader final : public VolumeReader {
   Index3 chunk_;  // the chunk shape (x, y, z) of a chunked dataset; 0 otherwise
   Handle file_;
   Handle dataset_;
+  // The direct path (prepare_direct): the chunk locator (whose descriptor of the file the runs
+  // are read from), the file's size at opening, one fill element in the file's byte order, and
+  // the runs' staging buffer (read_box holds the HDF5 lock).
+  bool direct_ = false;
+  std::unique_ptr<Hdf5ChunkLocator> locator_;
+  uint64_t file_bytes_ = 0;
+  std::vector<std::byte> fill_;
+  mutable std::vector<std::byte> staging_;
 };
 
 }  // namespace

@@ -3,9 +3,14 @@
 // read with the HDF5 C API. The dataset is in C order, HDF5 dims [z][y][x], so x is fastest
 // as everywhere in svx. Supported element types: 8-bit unsigned, 16-bit signed/unsigned
 // integers, 32-bit floats, in either byte order (HDF5 converts to H5T_NATIVE_* on read). Any
-// layout works (contiguous, chunked, deflate-compressed): read_box selects exactly the box as a
-// hyperslab and lets HDF5 fetch only the chunks it touches, in pieces of at most a few thousand
-// chunks (chunk_bounded_pieces: libhdf5's memory per read grows with the chunks it touches).
+// layout works (contiguous, chunked, deflate-compressed). An uncompressed chunked dataset is
+// read chunk by chunk without H5Dread: libhdf5 locates each chunk the box touches and svx reads
+// only the byte runs of it the box needs (io/chunk_runs.h), so a box costs its own bytes, not
+// its chunks' (up to 5× more for a unit's box: docs/SCALING.md); chunks never written give the
+// fill value. Everything else (compressed chunks, contiguous and compact data, unusual types or
+// file drivers, SVX_HDF5_DIRECT=0) selects exactly the box as a hyperslab and lets HDF5 fetch
+// the chunks it touches, in pieces of at most a few thousand chunks (chunk_bounded_pieces:
+// libhdf5's memory per read grows with the chunks it touches).
 //
 // Spacing, if the dataset carries one of these attributes (3 numbers each):
 //   "spacing"          in x, y, z order (svx's own convention);

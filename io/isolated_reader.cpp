@@ -247,7 +247,7 @@ class IsolatedReader final : public VolumeReader {
       : spec_(spec), library_(std::move(library)) {
     spawn(worker, spec, options);
     json reply;
-    if (!receive_reply("opening it", reply)) fail();
+    if (!receive_reply("opening it", reply)) fail("opening it");
     if (!reply.value("ok", false)) rethrow(reply);
     info_ = info_from_json(reply.at("info"));
   }
@@ -269,7 +269,7 @@ class IsolatedReader final : public VolumeReader {
                                      {"hi", to_json(box.hi)},
                                      {"bytes", dst.size()}}) ||
         !receive_reply(what, reply)) {
-      fail();
+      fail(what);
     }
     if (!reply.value("ok", false)) rethrow(reply);
     if (!dst.empty()) std::memcpy(dst.data(), box_->data(), dst.size());
@@ -280,8 +280,22 @@ class IsolatedReader final : public VolumeReader {
     json reply;
     if (!dead_.empty()) throw InputError(dead_);
     if (!send_line(channel_.socket, {{"op", "verify"}}) || !receive_reply("verifying it", reply))
-      fail();
+      fail("verifying it");
     if (!reply.value("ok", false)) rethrow(reply);
+  }
+
+  // The worker's own counters; the last ones it gave once it has gone (its reads still count).
+  ProcessIo worker_io() const override {
+    std::lock_guard lock(mutex_);
+    json reply;
+    if (!dead_.empty()) return last_io_;
+    if (!send_line(channel_.socket, {{"op", "io"}})) {
+      note_death("counting its reads");
+    } else if (receive_reply("counting its reads", reply) && reply.value("ok", false)) {
+      last_io_.rchar = reply.value("rchar", last_io_.rchar);
+      last_io_.read_bytes = reply.value("read_bytes", last_io_.read_bytes);
+    }
+    return last_io_;
   }
 
  private:
@@ -364,14 +378,21 @@ class IsolatedReader final : public VolumeReader {
                                         library_, how, what, library_, library_));
   }
 
-  [[noreturn]] void fail() const { throw InputError(dead_); }
+  // The worker is gone (a request could not be sent, or no reply came): the error of this and
+  // every later call. A send fails only once the worker has closed its end (it has ended, or is
+  // ending), so note_death's wait returns.
+  [[noreturn]] void fail(const std::string& what) const {
+    if (dead_.empty()) note_death(what);
+    throw InputError(dead_);
+  }
 
   std::string spec_, library_;
   mutable WorkerChannel channel_;
   std::unique_ptr<LineReader> lines_;
   std::unique_ptr<SharedBox> box_;
   mutable std::mutex mutex_;
-  mutable std::string dead_;  // why the worker is gone, once it is
+  mutable std::string dead_;   // why the worker is gone, once it is
+  mutable ProcessIo last_io_;  // the worker's counters when it last gave them
 };
 
 // The fallback: the reader of this process, its volume's warnings saying so.
@@ -386,6 +407,7 @@ class InProcessReader final : public VolumeReader {
     inner_->read_box(box, dst);
   }
   void verify() const override { inner_->verify(); }
+  ProcessIo worker_io() const override { return inner_->worker_io(); }
 
  private:
   std::unique_ptr<VolumeReader> inner_;
@@ -412,6 +434,10 @@ int serve(const VolumeReader& reader) {
         reader.read_box(b, std::span<std::byte>(box.data(), bytes));
       } else if (op == "verify") {
         reader.verify();
+      } else if (op == "io") {
+        const ProcessIo io = self_process_io();
+        reply["rchar"] = io.rchar;
+        reply["read_bytes"] = io.read_bytes;
       } else {
         throw std::runtime_error("svx-read-worker: unknown request '" + op + "'");
       }

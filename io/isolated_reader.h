@@ -14,6 +14,8 @@
 //   {"op": "read", "lo", "hi", "bytes"} ->   reads the box into the memfd (mapped by both)
 //                              <- one line   {"ok": true} or {"ok": false, "kind", "message"}
 //   memcpy from the memfd into dst
+//   {"op": "io"}                         ->  its /proc/self/io (VolumeReader::worker_io)
+//                              <- one line   {"ok": true, "rchar", "read_bytes"}
 //   close the socket             ->          exits 0
 //
 // Errors the worker's reader throws come back as the same exception type and message. A worker

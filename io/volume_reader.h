@@ -15,6 +15,7 @@
 
 #include "core/index3.h"
 #include "core/voxel_type.h"
+#include "io/process_io.h"
 
 namespace svx {
 
@@ -56,6 +57,10 @@ class VolumeReader {
   // naming the file on a mismatch or truncation. A no-op for uncompressed inputs. svx-build
   // calls it once per build, since box reads decode only what they need.
   virtual void verify() const {}
+  // What other processes have read for this reader since they started (svx-read-worker's
+  // /proc/self/io, io/isolated_reader.h); zeros for a reader that reads in this process. A
+  // process's own counters plus these are all the reading its boxes cost.
+  virtual ProcessIo worker_io() const { return {}; }
 
  protected:
   VolumeInfo info_;

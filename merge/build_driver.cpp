@@ -3,9 +3,9 @@
 #include <sys/resource.h>
 
 #include <chrono>
-#include <fstream>
 
 #include "core/error.h"
+#include "io/process_io.h"
 #include "io/raw_reader.h"
 #include "merge/database_metadata.h"
 #include "pipeline/build_lock.h"
@@ -25,18 +25,6 @@ double peak_rss_mib() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
-}
-
-// This process's read counters (/proc/self/io): {rchar, read_bytes}; zeros where unavailable.
-std::pair<uint64_t, uint64_t> io_counters() {
-  std::ifstream in("/proc/self/io");
-  std::string key;
-  uint64_t value = 0, rchar = 0, read_bytes = 0;
-  while (in >> key >> value) {
-    if (key == "rchar:") rchar = value;
-    if (key == "read_bytes:") read_bytes = value;
-  }
-  return {rchar, read_bytes};
 }
 
 // Every file under `root` and their bytes.
@@ -160,14 +148,18 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   for (int depth = leaf; depth >= 0; --depth) {
     if (run.merge_only && depth == leaf) continue;
     if (run.leaves_only && depth < leaf) break;
-    const auto before = io_counters();
+    // The rank's reads and those of its reader's worker process (HDF5, DICOM), whose reads of
+    // the file would otherwise not count.
+    ProcessIo before = self_process_io();
+    before += reader.worker_io();
     build_level(reader, context, work, depth, transport.size(), on_unit, mine,
                 below_in_this_run ? while_waiting : std::function<void()>());
     below_in_this_run = true;
     if (depth == leaf) {
-      const auto after = io_counters();
-      read_bytes = after.first - before.first;
-      storage_bytes = after.second - before.second;
+      ProcessIo after = self_process_io();
+      after += reader.worker_io();
+      read_bytes = after.rchar - before.rchar;
+      storage_bytes = after.read_bytes - before.read_bytes;
     }
   }
   transport.barrier(poll);

@@ -32,7 +32,8 @@ struct RankReport {
   double wait_seconds = 0;  // waiting for units of the level below that other ranks built
   double peak_rss_mib = 0;
   uint64_t units_built = 0, units_skipped = 0;
-  // Input read by this rank's leaf level: bytes its read calls returned (/proc/self/io rchar),
+  // Input read by this rank's leaf level: bytes its read calls returned (/proc/self/io rchar,
+  // with its reader's worker process's: VolumeReader::worker_io),
   // bytes fetched from storage (read_bytes; 0 for what the page cache held), and the bytes of
   // the leaf units' own boxes (without the overlap halo) that it built.
   uint64_t input_read_bytes = 0, input_storage_bytes = 0, own_input_bytes = 0;

@@ -32,7 +32,7 @@ svx_add_test_suite(svx_db_tests db
           database_format_test.cpp database_roundtrip_test.cpp
   LIBS svx_db)
 svx_add_test_suite(svx_io_tests io
-  SOURCES bad_input_test.cpp byte_order_test.cpp dicom_reader_test.cpp hdf5_reader_test.cpp
+  SOURCES bad_input_test.cpp byte_order_test.cpp chunk_runs_test.cpp dicom_reader_test.cpp hdf5_reader_test.cpp
           inflate_index_test.cpp isolated_reader_test.cpp metaimage_reader_test.cpp nifti_reader_test.cpp
           nrrd_reader_test.cpp raw_reader_test.cpp real_volumes_test.cpp tiff_reader_test.cpp
           value_mapping_test.cpp volume_reader_test.cpp zarr_reader_test.cpp
@@ -42,9 +42,9 @@ svx_add_test_suite(svx_partition_tests partition
   LIBS svx_partition)
 svx_add_test_suite(svx_pipeline_tests pipeline
   SOURCES baseline_pyramid_test.cpp build_fingerprint_test.cpp build_guard_test.cpp
-          build_input_test.cpp build_job_test.cpp level_builds_test.cpp unit_file_test.cpp
-          work_segments_test.cpp
-  LIBS svx_merge svx_pipeline svx_io svx_db)
+          build_input_test.cpp build_job_test.cpp input_read_ratio_test.cpp level_builds_test.cpp
+          unit_file_test.cpp work_segments_test.cpp
+  LIBS svx_merge svx_pipeline svx_io svx_db svx_hdf5)
 svx_add_test_suite(svx_merge_tests merge
   SOURCES octree_builder_test.cpp
   LIBS svx_merge svx_io svx_db)

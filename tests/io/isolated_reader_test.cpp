@@ -170,6 +170,33 @@ TEST(IsolatedReader, AWorkerThatDiesIsAnErrorNamingFileLibraryAndSignal) {
   SVX_EXPECT_THROW_WITH(reader->verify(), InputError, "signal 9");  // and every later call
 }
 
+// The worker's reads of the file count (svx-build's input_read_bytes adds them to the rank's
+// own): its /proc/self/io grows by at least the box's bytes; a dead worker's last counters stay;
+// a reader of this process has none of its own.
+TEST(IsolatedReader, WorkerIoCountsTheWorkersReads) {
+  test::TempDir dir;
+  const std::string file = dir.file("v.h5");
+  write_u16_hdf5(file);
+  const auto before = workers();
+  const auto reader = open_volume(file + ":/v");
+  const std::vector<pid_t> now = workers();
+  ASSERT_EQ(now.size(), before.size() + 1);
+  const ProcessIo opened = reader->worker_io();
+  EXPECT_GT(opened.rchar, 0u) << "opening the file reads it";
+  const Box3 box{{0, 0, 0}, kDims};
+  test::read_box(*reader, box);
+  const ProcessIo read = reader->worker_io();
+  EXPECT_GE(read.rchar - opened.rchar, uint64_t(box.volume()) * 2);
+  ASSERT_EQ(::kill(now.back(), SIGKILL), 0);
+  EXPECT_THROW(test::read_box(*reader, box), InputError);
+  EXPECT_EQ(reader->worker_io().rchar, read.rchar);
+
+  const ScopedEnv env("SVX_READ_WORKER", "none");
+  const auto local = open_volume(file + ":/v");
+  test::read_box(*local, box);
+  EXPECT_EQ(local->worker_io().rchar, 0u);
+}
+
 TEST(IsolatedReader, NoneReadsInThisProcessAndSaysSo) {
   test::TempDir dir;
   const std::string file = dir.file("v.h5");
