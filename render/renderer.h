@@ -112,9 +112,10 @@ nlohmann::json to_json(const FrameStats& s);
 
 // Where opening went (milliseconds): the backend (for CUDA, the device's context), the database
 // and its root summary, the brick pool (and, for CUDA, the upload staging buffers). The backend
-// and its pool are made on a thread of their own while the database opens and the first frame
-// reads and decodes its bricks (which need no device); `waited_ms` is how long the render thread
-// then waited for them, the part of backend_ms + pool_ms that was not hidden.
+// and its pool are made on a thread of their own, started once the database is open, while the
+// first frame selects its cut and its bricks are read and decoded (which needs no device);
+// `waited_ms` is how long the render thread then waited for them, the part of backend_ms +
+// pool_ms that was not hidden (within the first waited-for frame's wait_ms).
 struct OpenStats {
   double backend_ms = 0.0;
   double database_ms = 0.0;
