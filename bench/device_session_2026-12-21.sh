@@ -147,6 +147,16 @@ contention() {
   ) >"$OUT/contention.log" 2>&1
   echo "contention: exit $? at ${SECONDS}s" >>"$OUT/contention.log"
 }
+# Issue 16's svx-render rows and the larger-than-the-cache section (the call's budget up to $1 s),
+# then the headless viewer's orbit (up to $2 s), on the 2048³ labels.
+verify_rows() {
+  BUILD_VOLUMES=labels SECTIONS="machine build render large" BUDGET_S=$(($1 - SECONDS)) \
+    OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
+  echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
+  BUILD_VOLUMES=labels SECTIONS="machine viewer" BUDGET_S=$(($2 - SECONDS)) \
+    OUT="$OUT/ws-viewer" ws >"$OUT/ws-viewer.log" 2>&1
+  echo "viewer: exit $? at ${SECONDS}s" >>"$OUT/ws-viewer.log"
+}
 case $PART in
   1)
     stability "${STABILITY_S:-90}"
@@ -337,12 +347,7 @@ for (binary, size), v in sorted(rows.items()):
     print(f"{binary} {size}: first frame from opening median {statistics.median(v):.1f} ms, "
           f"min {min(v):.1f}, max {max(v):.1f} over {len(v)} runs")
 PY
-    BUILD_VOLUMES=labels SECTIONS="machine build render large" BUDGET_S=$((470 - SECONDS)) \
-      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
-    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
-    BUILD_VOLUMES=labels SECTIONS="machine viewer" BUDGET_S=$((585 - SECONDS)) \
-      OUT="$OUT/ws-viewer" ws >"$OUT/ws-viewer.log" 2>&1
-    echo "viewer: exit $? at ${SECONDS}s" >>"$OUT/ws-viewer.log"
+    verify_rows 470 585
     ;;
   viewer-ab)
     labels_2048
@@ -368,12 +373,7 @@ PY
     echo "reader bench: exit $? at ${SECONDS}s" >>"$OUT/readers/bench.txt"
     ;;
   verify)
-    BUILD_VOLUMES=labels SECTIONS="machine build render large" BUDGET_S=$((420 - SECONDS)) \
-      OUT="$OUT/ws" ws >"$OUT/ws.log" 2>&1
-    echo "workstation: exit $? at ${SECONDS}s" >>"$OUT/ws.log"
-    BUILD_VOLUMES=labels SECTIONS="machine viewer" BUDGET_S=$((580 - SECONDS)) \
-      OUT="$OUT/ws-viewer" ws >"$OUT/ws-viewer.log" 2>&1
-    echo "viewer: exit $? at ${SECONDS}s" >>"$OUT/ws-viewer.log"
+    verify_rows 420 580
     ;;
   fuzz)
     for t in ${FUZZ_TARGETS:-tiff inflate}; do
