@@ -204,7 +204,6 @@ std::unique_ptr<Hdf5ChunkLocator> Hdf5ChunkLocator::open(const std::string& file
     return nullptr;
   }
   l->fd_ = *static_cast<const int*>(handle);
-  l->chunk_bytes_ = chunk_bytes;
   l->sink_.reset(new (std::nothrow) std::byte[chunk_bytes]);
   if (!l->sink_) return nullptr;
   return l;
@@ -215,28 +214,11 @@ Hdf5ChunkLocator::~Hdf5ChunkLocator() {
   if (file_ >= 0) H5Fclose(file_);
 }
 
-std::optional<uint64_t> Hdf5ChunkLocator::stored_bytes(const std::array<hsize_t, 3>& offset) const {
-  hsize_t bytes = 0;
-  if (H5Dget_chunk_storage_size(dataset_, offset.data(), &bytes) < 0) return std::nullopt;
-  return uint64_t(bytes);
-}
-
 std::optional<Hdf5ChunkLocator::Chunk> Hdf5ChunkLocator::locate(
     const std::array<hsize_t, 3>& offset) const {
-  const std::optional<uint64_t> bytes = stored_bytes(offset);
-  if (!bytes || *bytes == 0) {
-    // 1.10.8 fails the size of a chunk never written; the walk of the index (slow, but only for
-    // such chunks) tells one from a failure.
-    unsigned mask = 0;
-    haddr_t address = 0;
-    hsize_t size = 0;
-    if (H5Dget_chunk_info_by_coord(dataset_, offset.data(), &mask, &address, &size) >= 0 &&
-        address == HADDR_UNDEF) {
-      return Chunk{};  // never written
-    }
-    return std::nullopt;
-  }
-  if (*bytes != chunk_bytes_) return Chunk{true, HADDR_UNDEF, *bytes, 0};
+  // One index lookup: H5Dread_chunk finds the chunk and asks the driver for its stored bytes,
+  // which the capture records instead of reading (the sink is never written, whatever size the
+  // index claims; the reader checks that size against an uncompressed chunk's).
   uint32_t filters = 0;
   herr_t rc = 0;
   Capture got;
@@ -245,11 +227,19 @@ std::optional<Hdf5ChunkLocator::Chunk> Hdf5ChunkLocator::locate(
     rc = H5Dread_chunk(dataset_, H5P_DEFAULT, offset.data(), &filters, sink_.get());
     got = capture;
   }
-  // Exactly one raw read, of the chunk's stored size.
-  if (rc < 0 || got.reads != 1 || got.address == HADDR_UNDEF || got.size != *bytes) {
-    return std::nullopt;
+  if (rc >= 0 && got.reads == 1 && got.address != HADDR_UNDEF && got.size > 0) {
+    return Chunk{true, uint64_t(got.address), uint64_t(got.size), filters};
   }
-  return Chunk{true, uint64_t(got.address), uint64_t(got.size), filters};
+  // 1.10.8 fails H5Dread_chunk of a chunk never written; the walk of the index (slow, but only
+  // for such chunks) tells one from a failure.
+  unsigned mask = 0;
+  haddr_t address = 0;
+  hsize_t size = 0;
+  if (H5Dget_chunk_info_by_coord(dataset_, offset.data(), &mask, &address, &size) >= 0 &&
+      address == HADDR_UNDEF) {
+    return Chunk{};  // never written
+  }
+  return std::nullopt;
 }
 
 #else  // another libhdf5: no locator, reads go through H5Dread
@@ -262,9 +252,6 @@ std::unique_ptr<Hdf5ChunkLocator> Hdf5ChunkLocator::open(const std::string&, con
   return nullptr;
 }
 Hdf5ChunkLocator::~Hdf5ChunkLocator() = default;
-std::optional<uint64_t> Hdf5ChunkLocator::stored_bytes(const std::array<hsize_t, 3>&) const {
-  return std::nullopt;
-}
 std::optional<Hdf5ChunkLocator::Chunk> Hdf5ChunkLocator::locate(
     const std::array<hsize_t, 3>&) const {
   return std::nullopt;

@@ -27,7 +27,7 @@ class Hdf5ChunkLocator {
 
   // Opens `file` read-only through the locating driver, and `dataset` in it; nullptr where
   // libhdf5 refuses (the caller then reads through H5Dread). `chunk_bytes`: one uncompressed
-  // chunk's bytes, the most a located read may claim.
+  // chunk's bytes, the size of the buffer H5Dread_chunk is handed while locating.
   static std::unique_ptr<Hdf5ChunkLocator> open(const std::string& file, const std::string& dataset,
                                                 uint64_t chunk_bytes);
   ~Hdf5ChunkLocator();
@@ -40,12 +40,10 @@ class Hdf5ChunkLocator {
     uint64_t bytes = 0;      // as the index stores it
     uint32_t filter_mask = 0;
   };
-  // The chunk whose first voxel is `offset` ([z][y][x]); nullopt where libhdf5 fails or the
-  // index claims a chunk of other than `chunk_bytes` (the caller reports the damage).
+  // The chunk whose first voxel is `offset` ([z][y][x]), its address and size as the index
+  // claims them (the caller checks them against the file and an uncompressed chunk's bytes);
+  // nullopt where libhdf5 fails.
   std::optional<Chunk> locate(const std::array<hsize_t, 3>& offset) const;
-  // The index's size of that chunk; nullopt where libhdf5 fails (as 1.10.8 does for a chunk
-  // never written).
-  std::optional<uint64_t> stored_bytes(const std::array<hsize_t, 3>& offset) const;
 
   // The locating open's descriptor of the file (read-only; valid while the locator lives).
   int fd() const { return fd_; }
@@ -55,7 +53,6 @@ class Hdf5ChunkLocator {
   hid_t file_ = H5I_INVALID_HID;
   hid_t dataset_ = H5I_INVALID_HID;
   int fd_ = -1;
-  uint64_t chunk_bytes_ = 0;
   std::unique_ptr<std::byte[]> sink_;  // H5Dread_chunk's buffer: never written while locating
 };
 
