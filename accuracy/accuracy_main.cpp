@@ -73,6 +73,7 @@ struct Options {
   // The error construction at the inner levels: median or mean.
   std::string inner_values{split_values_name(SplitParams{}.inner_side_values)};
   int width = 320, height = 240, repeat = 3;
+  float azimuth = 0.0f;  // degrees the study's view is turned about the vertical axis
   std::vector<float> tolerances;
   std::vector<std::string> effects;
   bool levels = true;
@@ -83,6 +84,7 @@ struct Options {
   std::string out = "out/accuracy.jsonl";
   std::string tag;
   std::string png_dir;
+  std::string float_dir;   // the frames and the reference as float RGBA (alpha kept)
   std::string png_prefix;  // set per input: scene name or volume file stem
 };
 
@@ -254,6 +256,14 @@ nlohmann::json measure(const Options& o, const Built& b, Reconstruction recon,
                                                             accuracy::level_of_depth(h, d)),
                           f.image, w, hgt, {1, 1, 1});
       }
+      if (!o.float_dir.empty()) {
+        fs::create_directories(o.float_dir);
+        render::write_float_image(
+            fs::path(o.float_dir) / fmt::format("{}-{}-{}-L{}.rgba", o.png_prefix, o.tag,
+                                                reconstruction_name(recon),
+                                                accuracy::level_of_depth(h, d)),
+            f.image, w, hgt);
+      }
     }
   }
   for (float tol : o.tolerances) {
@@ -308,6 +318,7 @@ nlohmann::json knobs(const Options& o, ValueKind kind) {
           {"solver", o.solver},
           {"width", o.width},
           {"height", o.height},
+          {"azimuth", o.azimuth},
           {"refine_constant", o.refine_constant},
           {"construction", o.construction},
           {"inner_construction", o.inner_construction},
@@ -339,8 +350,8 @@ void run_scene(const Options& o) {
     synth::generate_volume(scene, nhdr.string(), go);
   }
   const auto reader = open_volume(nhdr.string());
-  const render::CameraView cam =
-      accuracy::study_camera({float(o.dims), float(o.dims), float(o.dims)}, o.width, o.height);
+  const render::CameraView cam = accuracy::study_camera(
+      {float(o.dims), float(o.dims), float(o.dims)}, o.width, o.height, o.azimuth);
   for (const std::string& rs : o.recon) {
     const Reconstruction recon = parse_recon(rs);
     const Built b = build(*reader, config_for(o, kind, recon),
@@ -391,7 +402,7 @@ void run_volume(const Options& o) {
   const render::Float3 extent{float(double(info.dims.x) * info.spacing[0]),
                               float(double(info.dims.y) * info.spacing[1]),
                               float(double(info.dims.z) * info.spacing[2])};
-  const render::CameraView cam = accuracy::study_camera(extent, o.width, o.height);
+  const render::CameraView cam = accuracy::study_camera(extent, o.width, o.height, o.azimuth);
   // The reference: the nearest pyramid's leaf level is the volume itself.
   const Built ref = build(*reader, config_for(o, kind, Reconstruction::kNearest),
                           dir / "reference-nearest.svxdb");
@@ -426,6 +437,13 @@ void run_volume(const Options& o) {
     render::DrawSettings full = draw_settings(o, render::Mode::kNearest);
     full.cut.refine_constant = true;
     reference = render_frame(r, cam, full, 0).image;
+  }
+  if (!o.float_dir.empty()) {
+    fs::create_directories(o.float_dir);
+    render::write_float_image(
+        fs::path(o.float_dir) /
+            fmt::format("{}-reference.rgba", fs::path(o.input).stem().stem().string()),
+        reference, o.width, o.height);
   }
   for (const std::string& rs : o.recon) {
     const Reconstruction recon = parse_recon(rs);
@@ -488,6 +506,9 @@ int main(int argc, char** argv) {
     c->add_option("--out", o.out, "JSON lines file to append to");
     c->add_option("--tag", o.tag, "name of this measurement");
     c->add_option("--png-dir", o.png_dir, "write the per-level frames as PNG here");
+    c->add_option("--azimuth", o.azimuth, "turn the view about the vertical axis (degrees)");
+    c->add_option("--float-dir", o.float_dir,
+                  "write the per-level frames (and a volume's reference) as float RGBA here");
   };
   CLI::App* sc = app.add_subcommand("scene", "an analytic scene, exact reference");
   sc->add_option("--scene", o.scene, "labels or intensity");

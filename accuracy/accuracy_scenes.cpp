@@ -60,10 +60,14 @@ render::TransferFunction intensity_scene_tf() {
   return tf;
 }
 
-render::CameraView study_camera(render::Float3 e, int width, int height) {
+render::CameraView study_camera(render::Float3 e, int width, int height, float azimuth_degrees) {
   const render::Float3 c{0.5f * e.x, 0.5f * e.y, 0.5f * e.z};
   const float D = std::max({e.x, e.y, e.z});
-  const render::Float3 eye{c.x - 1.25f * D, c.y - 1.0f * D, c.z + 0.85f * D};
+  // The study's view, turned about the vertical axis through the centre by the azimuth.
+  const double a = double(azimuth_degrees) * 3.14159265358979323846 / 180.0;
+  const double dx = -1.25 * D, dy = -1.0 * D;
+  const render::Float3 eye{c.x + float(dx * std::cos(a) - dy * std::sin(a)),
+                           c.y + float(dx * std::sin(a) + dy * std::cos(a)), c.z + 0.85f * D};
   return render::make_camera(eye, c, {0, 0, 1}, 42.0f, width, height);
 }
 

@@ -35,6 +35,7 @@ render::TransferFunction guard_label_tf(const std::vector<uint64_t>& label_count
 render::TransferFunction intensity_scene_tf();
 
 // A three-quarter view of the whole volume box [0, extent] (world units).
-render::CameraView study_camera(render::Float3 extent, int width, int height);
+render::CameraView study_camera(render::Float3 extent, int width, int height,
+                                float azimuth_degrees = 0.0f);
 
 }  // namespace svx::accuracy
