@@ -39,24 +39,31 @@ SVX_INLINE float sign_not_zero(float v) {
 
 SVX_INLINE float dequantise_symmetric(uint32_t code, uint32_t levels) {
   const float half = float(levels - 1) * 0.5f;
-  return (float(code) - half) / half;
+  return (float(code) - half) * (1.0f / half);
 }
 
 }  // namespace detail
 
-// Decodes a plane code into a unit normal and offset.
-SVX_HOST_DEVICE inline Plane decode_plane(uint32_t code) {
+// Decodes a plane code into the octahedral point of its normal (not unit length: |n|₁ = 1) and
+// its offset for the unit normal. The renderer uses this form: a plane test needs only the
+// sign of n·q + d·|n|, so it normalises once, after the cell's scaling, not twice. The fold of
+// the octahedron's lower half is a select, not a branch (the normals of neighbouring cells are
+// unpredictable); the dequantisation multiplies by the step's reciprocal.
+SVX_HOST_DEVICE inline Plane decode_plane_octahedral(uint32_t code) {
   const float u = detail::dequantise_symmetric(code & 0x3FFu, kNormalLevels);
   const float v = detail::dequantise_symmetric((code >> 10) & 0x3FFu, kNormalLevels);
   const float w = detail::dequantise_symmetric((code >> 20) & 0xFFFu, kOffsetLevels);
-  float x = u, y = v;
   const float z = 1.0f - std::fabs(u) - std::fabs(v);
-  if (z < 0.0f) {
-    x = (1.0f - std::fabs(v)) * detail::sign_not_zero(u);
-    y = (1.0f - std::fabs(u)) * detail::sign_not_zero(v);
-  }
-  const float inv_len = 1.0f / std::sqrt(x * x + y * y + z * z);
-  return Plane{x * inv_len, y * inv_len, z * inv_len, w * kMaxPlaneOffset};
+  const float fx = (1.0f - std::fabs(v)) * detail::sign_not_zero(u);
+  const float fy = (1.0f - std::fabs(u)) * detail::sign_not_zero(v);
+  return Plane{z < 0.0f ? fx : u, z < 0.0f ? fy : v, z, w * kMaxPlaneOffset};
+}
+
+// Decodes a plane code into a unit normal and offset.
+SVX_HOST_DEVICE inline Plane decode_plane(uint32_t code) {
+  const Plane o = decode_plane_octahedral(code);
+  const float inv_len = 1.0f / std::sqrt(o.nx * o.nx + o.ny * o.ny + o.nz * o.nz);
+  return Plane{o.nx * inv_len, o.ny * inv_len, o.nz * inv_len, o.d};
 }
 
 SVX_HOST_DEVICE inline uint32_t pack_plane_code(uint32_t u, uint32_t v, uint32_t w) {

@@ -169,16 +169,20 @@ SVX_INLINE void split_cell(const FrameView& v, const Ray& ray, const BrickFrame&
   // Both sides transparent: compositing would add nothing (composite's first test); skip the
   // plane decode and the normal.
   if (!(mf.a > 0.0f) && !(mb.a > 0.0f)) return;
-  const Plane pl = decode_plane(v.pool.plane_codes[index]);
+  // The normal as decoded, not unit (core/plane_codec.h): the plane's sign and its crossing do
+  // not change with its scale, so the offset is scaled by |n| instead of n by 1 / |n|.
+  const Plane pl = decode_plane_octahedral(v.pool.plane_codes[index]);
+  const float d = pl.d * sqrtf(pl.nx * pl.nx + pl.ny * pl.ny + pl.nz * pl.nz);
   const Float3 centre{bf.origin.x + (float(cell[0]) + 0.5f) * bf.cell.x,
                       bf.origin.y + (float(cell[1]) + 0.5f) * bf.cell.y,
                       bf.origin.z + (float(cell[2]) + 0.5f) * bf.cell.z};
   const Float3 pin = ray.origin + ray.dir * t_in - centre;
   const Float3 pout = ray.origin + ray.dir * t_out - centre;
-  // The plane in world units about the centre: f(p) = nc · p + d, its normal nc / |nc|.
+  // The plane in world units about the centre: f(p) = nc · p + d (times |n|), its normal
+  // nc / |nc|.
   const Float3 nc{pl.nx * bf.inv_cell.x, pl.ny * bf.inv_cell.y, pl.nz * bf.inv_cell.z};
-  const float f_in = nc.x * pin.x + nc.y * pin.y + nc.z * pin.z + pl.d;
-  const float f_out = nc.x * pout.x + nc.y * pout.y + nc.z * pout.z + pl.d;
+  const float f_in = nc.x * pin.x + nc.y * pin.y + nc.z * pin.z + d;
+  const float f_out = nc.x * pout.x + nc.y * pout.y + nc.z * pout.z + d;
   const Float3 normal = normalize(nc);
   const bool front_first = f_in > 0.0f;
   const bool front_last = f_out > 0.0f;
