@@ -97,9 +97,11 @@ void use_zeroed_allocations() {
 // the other: LabelCli.EqualBuilds…). Copies of such references also stay behind in a page's
 // free space when Berkeley DB moves items (a page split). After the file is closed, BdbFile
 // walks every page of the btree from the root (internal and leaf pages: a few per thousand
-// bricks; the overflow pages that hold the bricks are not read) and zeroes each page's free
-// space, the three unset bytes of every overflow reference and the padding of every item
-// (items take a multiple of 4 bytes; an internal item's last 2 held stack bytes too).
+// bricks) and zeroes each page's free space, the three unset bytes of every overflow reference
+// and the padding of every item (items take a multiple of 4 bytes; an internal item's last 2
+// held stack bytes too). Of the overflow pages that hold the bricks it reads only the last of
+// each chain, whose unused tail holds an evicted page's bytes once the file outgrows the cache
+// (make_bytes_reproducible).
 constexpr std::size_t kPageHeaderBytes =
     26;                                    // lsn, pgno, prev, next, entries, hf_offset, level, type
 constexpr off_t kMetaPageSizeOffset = 20;  // DBMETA.pagesize
@@ -107,6 +109,7 @@ constexpr off_t kMetaRootOffset = 88;      // BTMETA.root
 constexpr uint8_t kPageInternal = 3;       // P_IBTREE
 constexpr uint8_t kPageLeaf = 5;           // P_LBTREE
 constexpr uint8_t kItemOverflow = 3;       // B_OVERFLOW
+constexpr uint8_t kPageOverflow = 7;       // P_OVERFLOW: hf_offset is its bytes of data
 
 // The Berkeley DB meta page (page 0) holds a 20-byte file id at offset 52 (DBMETA.uid, after
 // lsn, pgno, magic, version, pagesize, encrypt_alg, type, metaflags, unused, free, last_pgno,
@@ -195,11 +198,16 @@ void BdbFile::check(int rc, const std::string& what) const {
 }
 
 void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value) {
+  put(key, value, crc32_of(value));
+}
+
+void BdbFile::put(std::span<const uint8_t> key, std::span<const uint8_t> value,
+                  uint32_t value_crc) {
   Dbt k = input_dbt(key);
   Dbt v = input_dbt(value);
   check(db_->put(nullptr, &k, &v, 0), "cannot write record");
   // Order-independent digests of what was put, for the file id (close()).
-  const uint64_t h = mix64((uint64_t(crc32_of(key)) << 32) | crc32_of(value));
+  const uint64_t h = mix64((uint64_t(crc32_of(key)) << 32) | value_crc);
   content_sum_ += h;
   content_xor_ ^= mix64(h);
 }
@@ -299,12 +307,51 @@ void BdbFile::make_bytes_reproducible() const {
   const uint64_t pages = uint64_t(st.st_size) / page_size;
 
   std::vector<uint8_t> page(page_size);
-  const auto read_page = [&](uint32_t pgno) {
+  const auto read_page_into = [&](std::vector<uint8_t>& into, uint32_t pgno) {
     if (pgno == 0 || pgno >= pages) throw fail(fmt::format("page number {} out of range", pgno), 0);
     std::size_t done = 0;
-    if (const int err = read_all_at(fd, page, uint64_t(pgno) * page_size, done))
+    if (const int err = read_all_at(fd, into, uint64_t(pgno) * page_size, done))
       throw fail("cannot read a page", err);
-    if (done != page.size()) throw fail("a page past the end of the file", 0);
+    if (done != into.size()) throw fail("a page past the end of the file", 0);
+  };
+  const auto read_page = [&](uint32_t pgno) { read_page_into(page, pgno); };
+  // The last page of an overflow chain (first page `first`, `length` bytes of data): past its
+  // data, the bytes of whatever page Berkeley DB's cache held in that memory before, once the
+  // file outgrew the cache — which page, depends on where the cache's buffers lie in the
+  // process's memory. Zeroed. A bulk put allocates a chain's pages one after another, so the
+  // last is first + n − 1 (checked against its header); otherwise the chain is followed.
+  std::vector<uint8_t> tail_page(page_size);
+  const uint32_t capacity = page_size - uint32_t(kPageHeaderBytes);
+  const auto zero_overflow_tail = [&](uint32_t first, uint32_t length) {
+    const uint32_t n =
+        uint32_t(std::max<uint64_t>(1, (uint64_t(length) + capacity - 1) / capacity));
+    const uint32_t on_last = uint32_t(length - uint64_t(n - 1) * capacity);
+    const auto read_tail_page = [&](uint32_t pgno) { read_page_into(tail_page, pgno); };
+    const auto is_last = [&](uint32_t pgno, uint32_t prev) {  // page pgno is in tail_page
+      return tail_page[25] == kPageOverflow && u32(&tail_page[8]) == pgno &&
+             u32(&tail_page[16]) == 0 && u16(&tail_page[22]) == on_last &&
+             (n == 1 || u32(&tail_page[12]) == prev);
+    };
+    const uint64_t guess = uint64_t(first) + n - 1;
+    uint32_t last = guess < pages ? uint32_t(guess) : 0;
+    if (last != 0) read_tail_page(last);
+    if (last == 0 || !is_last(last, last - 1)) {
+      last = first;
+      for (uint32_t i = 1;; ++i) {
+        read_tail_page(last);
+        if (tail_page[25] != kPageOverflow || i > n) throw fail("unexpected overflow chain", 0);
+        const uint32_t next = u32(&tail_page[16]);
+        if (next == 0) break;
+        last = next;
+      }
+      if (u16(&tail_page[22]) != on_last) throw fail("unexpected overflow chain", 0);
+    }
+    const auto from = tail_page.begin() + std::ptrdiff_t(kPageHeaderBytes + on_last);
+    if (std::any_of(from, tail_page.end(), [](uint8_t v) { return v != 0; })) {
+      std::fill(from, tail_page.end(), uint8_t(0));
+      if (const int err = write_all_at(fd, tail_page, off_t(last) * page_size))
+        throw fail("cannot write a page", err);
+    }
   };
   // Every page of the btree, from the root: its free space (between the item index and the
   // lowest item, where Berkeley DB leaves copies of items it moved, stack bytes included) is
@@ -336,6 +383,7 @@ void BdbFile::make_bytes_reproducible() const {
       } else if ((b[2] & 0x7f) == kItemOverflow) {  // BOVERFLOW (12 bytes)
         b[0] = b[1] = b[3] = 0;
         used = 12;
+        zero_overflow_tail(u32(b + 4), u32(b + 8));
       } else {  // B_KEYDATA: len u16, type u8, bytes
         used = 3 + std::size_t(u16(b));
       }

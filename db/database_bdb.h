@@ -45,8 +45,11 @@ class BdbFile {
 
   const std::string& path() const { return path_; }
 
-  // Replaces an existing value.
+  // Replaces an existing value. `value_crc` is a CRC-32 standing for the value in the file id
+  // (close()): crc32_of(value), or a checksum the value already carries over all its other bytes
+  // (a record's header CRC), so that a bulk writer need not read the bytes once more.
   void put(std::span<const uint8_t> key, std::span<const uint8_t> value);
+  void put(std::span<const uint8_t> key, std::span<const uint8_t> value, uint32_t value_crc);
   void remove(std::span<const uint8_t> key);
   std::optional<BdbBuffer> get(std::span<const uint8_t> key) const;
 

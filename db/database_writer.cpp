@@ -152,16 +152,16 @@ void DatabaseWriter::put_node(const NodeKey& key, const NodeSummary& summary) {
   impl_->open_db().put(encode_node_key(kNodeTag, key), encode_node_record(summary));
 }
 
-void DatabaseWriter::put_record(const NodeKey& key, RecordKind kind,
-                                std::span<const uint8_t> record) {
+DatabaseWriter::CheckedRecord DatabaseWriter::check_record(const NodeKey& key, RecordKind kind,
+                                                           std::span<const uint8_t> record) const {
   const RecordType type = kind == RecordKind::kBrick ? RecordType::kBrick : RecordType::kNode;
   impl_->check_key(key, type);
   // Magic, version, sizes, CRC and codec, and the payload size this database's bricks or
   // summaries must have: a damaged checkpoint never lands (the CRC covers every stored byte).
-  with_record_context(impl_->path.string(), describe_record(type, key), [&] {
+  const uint32_t crc = with_record_context(impl_->path.string(), describe_record(type, key), [&] {
     const DatabaseHeader& h = impl_->header;
     const RecordHeader rh =
-        check_record(record, kind == RecordKind::kNode ? kNodeMagic : kBrickMagic);
+        dbformat::check_record(record, kind == RecordKind::kNode ? kNodeMagic : kBrickMagic);
     const std::size_t expected = kind == RecordKind::kNode ? kNodePayloadSize
                                  : h.reconstruction == Reconstruction::kSplit
                                      ? split_brick_payload_size(h.brick_size, h.value_bits)
@@ -169,10 +169,19 @@ void DatabaseWriter::put_record(const NodeKey& key, RecordKind kind,
     if (rh.raw_size != expected) {
       throw FormatError(fmt::format("payload of {} bytes, expected {}", rh.raw_size, expected));
     }
-    return 0;
+    return rh.crc;
   });
-  impl_->open_db().put(encode_node_key(kind == RecordKind::kBrick ? kBrickTag : kNodeTag, key),
-                       record);
+  return {key, kind, record, crc};
+}
+
+void DatabaseWriter::put_record(const CheckedRecord& r) {
+  impl_->open_db().put(encode_node_key(r.kind == RecordKind::kBrick ? kBrickTag : kNodeTag, r.key),
+                       r.bytes, r.crc);
+}
+
+void DatabaseWriter::put_record(const NodeKey& key, RecordKind kind,
+                                std::span<const uint8_t> record) {
+  put_record(check_record(key, kind, record));
 }
 
 void DatabaseWriter::put_metadata(const nlohmann::json& metadata) {

@@ -35,6 +35,19 @@ class DatabaseWriter {
   void put_node(const NodeKey& key, const NodeSummary& summary);
   // A record already encoded by db/record_bytes.h (a build checkpoint); checked, then stored as is.
   void put_record(const NodeKey& key, RecordKind kind, std::span<const uint8_t> record);
+  // The two halves of put_record, for a bulk writer that checks records on several threads and
+  // puts them on one: check_record is safe to call concurrently (it reads only the header given
+  // at construction) and throws FormatError naming the database and the record; the checked
+  // record refers to the caller's bytes, which must outlive the put.
+  struct CheckedRecord {
+    NodeKey key;
+    RecordKind kind = RecordKind::kNode;
+    std::span<const uint8_t> bytes;
+    uint32_t crc = 0;  // its header's CRC-32 (over every other byte of the record)
+  };
+  CheckedRecord check_record(const NodeKey& key, RecordKind kind,
+                             std::span<const uint8_t> record) const;
+  void put_record(const CheckedRecord& record);
   // Build parameters, value histogram, default transfer function (UTF-8 JSON).
   void put_metadata(const nlohmann::json& metadata);
 

@@ -1,7 +1,9 @@
 #pragma once
 // The merge phase, second half: every committed unit's records, in key order, into the one
 // database file (bulk puts in btree order), with per-level statistics and the value histogram
-// gathered on the way.
+// gathered on the way. Units are read back and checked on the build's threads, a few ahead of
+// the one thread that puts them in the plan's order (docs/SCALING.md, "The assembly on several
+// threads").
 
 #include <cstdint>
 #include <vector>

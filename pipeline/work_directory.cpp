@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "core/durable_file.h"
@@ -175,6 +176,7 @@ struct WorkDirectory::State {
   // Segments opened for reading, dropped at every refresh (a shared file system's cached view
   // of a file is renewed by opening it again).
   mutable std::map<std::size_t, Fd> readers;
+  mutable std::mutex readers_mutex;  // load_unit from several threads
 
   ~State() {
     if (fd >= 0) ::close(fd);
@@ -531,6 +533,12 @@ std::size_t WorkDirectory::committed_units() const {
   return state_->units.size();
 }
 
+uint64_t WorkDirectory::largest_unit_bytes() const {
+  uint64_t largest = 0;
+  for (const auto& [unit, location] : state_->units) largest = std::max(largest, location.length);
+  return largest;
+}
+
 void WorkDirectory::commit_unit(const UnitFile& unit) {
   State& st = *state_;
   if (!st.attached) throw Error("internal: work directory " + root_.string() + " not prepared");
@@ -587,9 +595,13 @@ UnitFile WorkDirectory::load_unit(const WorkUnit& unit) const {
   }
   const State::Location& loc = it->second;
   const fs::path path = segments_dir(root_) / st.segments[loc.segment].file;
-  auto reader = st.readers.find(loc.segment);
-  if (reader == st.readers.end()) reader = st.readers.emplace(loc.segment, open_read(path)).first;
-  const int fd = reader->second.get();
+  int fd = -1;
+  {
+    const std::lock_guard lock(st.readers_mutex);
+    auto reader = st.readers.find(loc.segment);
+    if (reader == st.readers.end()) reader = st.readers.emplace(loc.segment, open_read(path)).first;
+    fd = reader->second.get();  // pread needs no lock
+  }
   // Not value-initialised: the read fills every byte (zeroing it first was 9 % of an assembly).
   const std::size_t size = kRecordHeaderBytes + std::size_t(loc.length);
   const std::unique_ptr<uint8_t[]> buffer(new uint8_t[size]);

@@ -90,8 +90,12 @@ class WorkDirectory {
   // Appends the unit to this rank's segment and fsyncs it; IoError naming the segment.
   void commit_unit(const UnitFile& unit);
   // FormatError / IoError naming the segment and offset when the unit is missing or damaged.
+  // Safe to call from several threads at once (the assembly reads ahead in parallel), as long
+  // as nothing refreshes or commits meanwhile.
   UnitFile load_unit(const WorkUnit& unit) const;
   std::size_t committed_units() const;
+  // The largest committed unit's bytes as stored (what load_unit holds of it).
+  uint64_t largest_unit_bytes() const;
 
   // Reads what the directory holds without changing anything (also while a build appends).
   WorkInspection inspect() const;

@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <vector>
 
 #include "db/database_payload.h"
@@ -350,6 +353,52 @@ TEST_F(BerkeleyDbBytes, OverflowReferencesAreZeroedAndEqualPutsGiveEqualFiles) {
   EXPECT_GT(internal, 0u) << "the btree has no internal page: the descent is not exercised";
   EXPECT_EQ(overflow_refs, 1000u);
   EXPECT_EQ(dirty, 0u) << "overflow references with unset bytes";
+}
+
+// What EqualPutsInTwoProcesses… runs in a process of its own: this test binary again, with
+// SVX_TEST_BDB_WRITE naming the file (disabled: not a test of its own).
+TEST_F(BerkeleyDbBytes, DISABLED_WriterProcess) {
+  const char* out = std::getenv("SVX_TEST_BDB_WRITE");
+  ASSERT_NE(out, nullptr) << "run by EqualPutsInTwoProcessesGiveEqualFilesPastTheWriterCache";
+  BdbFile db(out, BdbFile::Mode::kCreate);
+  std::mt19937 rng(7);
+  uint64_t bytes = 0;
+  for (uint32_t i = 0; bytes < uint64_t(kWriterCacheBytes) * 5 / 4; ++i) {
+    // Keys out of order and values of every size: on-page summaries and bricks of one to four
+    // overflow pages.
+    const uint32_t id = uint32_t(rng());
+    std::vector<uint8_t> key(14, 0);
+    key[0] = i % 2 ? 'B' : 'N';
+    for (int b = 0; b < 4; ++b) key[10 + std::size_t(b)] = uint8_t(id >> (24 - 8 * b));
+    std::vector<uint8_t> value(i % 2 ? 2000 + rng() % 30000 : 60);
+    for (auto& v : value) v = uint8_t(rng());
+    db.put(key, value);
+    bytes += value.size();
+  }
+  db.close();
+}
+
+// Past the writer's cache (kWriterCacheBytes) Berkeley DB evicts pages and reuses their memory
+// for new ones, whose unused tails (the last page of each brick's overflow chain, say) keep
+// bytes of the page that was there before — which page, depended on the file id Berkeley DB
+// makes for a new file: two svx-build runs writing the same 100 MB database differed in 2.6 MB
+// of such tails until the writer fixed the id while writing. Within one process (or a fork)
+// the files came out equal even so: each is written by a fresh process.
+TEST_F(BerkeleyDbBytes, EqualPutsInTwoProcessesGiveEqualFilesPastTheWriterCache) {
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  for (const char* name : {"a.db", "b.db"}) {
+    const std::string command =
+        "SVX_TEST_BDB_WRITE='" + file(name).string() + "' '" + self +
+        "' --gtest_also_run_disabled_tests"
+        " --gtest_filter=BerkeleyDbBytes.DISABLED_WriterProcess > /dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  }
+  const std::vector<uint8_t> a = bytes_of_file(file("a.db")), b = bytes_of_file(file("b.db"));
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), std::size_t(kWriterCacheBytes));
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differing += a[i] != b[i];
+  EXPECT_EQ(differing, 0u) << "equal puts past the writer's cache: the files differ";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The single-process build end to end: raw volume → database → read back. Checks the level
 // structure, that split voxels reproduce the volume at leaves and inner levels, constant-node
-// elision, determinism across thread counts, and that a failed build leaves no database.
+// elision, determinism across thread counts, and that a failed build or assembly leaves no
+// database.
 
 #include "merge/octree_builder.h"
 
@@ -12,10 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "../pipeline/test_volume.h"
+#include "core/durable_file.h"
 #include "core/error.h"
 #include "db/database_reader.h"
 #include "db/database_writer.h"
+#include "merge/database_assembly.h"
 #include "merge/database_metadata.h"
+#include "pipeline/build_setup.h"
 
 namespace svx {
 namespace {
@@ -159,15 +163,25 @@ TEST(OctreeBuilder, InnerLevelsKeepASphereSilhouette) {
   }
 }
 
-TEST(OctreeBuilder, IdenticalDatabasesForAnyThreadCount) {
-  const auto dir = fresh_temp_dir("threads");
-  const Index3 dims{50, 37, 41};
-  write_u8_volume(dir / "v.raw", dims, [](int64_t x, int64_t y, int64_t z) {
+// Two materials with a little texture each, in oblique layers: an intensity volume that splits.
+void write_layered_volume(const std::filesystem::path& path, Index3 dims) {
+  write_u8_volume(path, dims, [](int64_t x, int64_t y, int64_t z) {
     return uint8_t((x * 7 + y * 3 + z * 5) % 200 < 100 ? 40 + (x + y) % 9 : 180 + z % 11);
   });
+}
+
+BuildConfig intensity_config() {
   BuildConfig c;
   c.value_kind = ValueKind::kIntensity;
   c.brick_size = 8;
+  return c;
+}
+
+TEST(OctreeBuilder, IdenticalDatabasesForAnyThreadCount) {
+  const auto dir = fresh_temp_dir("threads");
+  const Index3 dims{50, 37, 41};
+  write_layered_volume(dir / "v.raw", dims);
+  const BuildConfig c = intensity_config();
   build(dir / "v.raw", dims, c, dir / "one.svxdb", 1);
   build(dir / "v.raw", dims, c, dir / "two.svxdb", 2);
   const DatabaseReader a(dir / "one.svxdb"), b(dir / "two.svxdb");
@@ -192,6 +206,56 @@ TEST(OctreeBuilder, FailedBuildLeavesNoDatabase) {
   options.type = VoxelType::kU8;
   EXPECT_THROW(open_volume((dir / "v.raw").string(), options), InputError);
   EXPECT_FALSE(std::filesystem::exists(dir / "v.svxdb"));
+}
+
+// A unit damaged after the build checked its checkpoints (between the levels and the assembly)
+// fails the assembly, whose units are read back on several threads, with the error of the
+// thread that read it — the segment, the byte and the unit named — and leaves no database.
+TEST(OctreeBuilder, AUnitDamagedBeforeTheAssemblyFailsItNamingTheSegment) {
+  const auto dir = fresh_temp_dir("damaged-assembly");
+  const Index3 dims{64, 48, 40};
+  write_layered_volume(dir / "v.raw", dims);
+  const BuildConfig c = intensity_config();
+  VolumeOpenOptions options;
+  options.dims = dims;
+  options.type = VoxelType::kU8;
+  const auto reader = open_volume((dir / "v.raw").string(), options);
+  const DatabaseHeader header = make_database_header(reader->info(), c);
+  {
+    DatabaseWriter first(dir / "first.svxdb", header, true);
+    build_octree(*reader, c, first, {}, dir / "work");  // kept: a work root was given
+  }
+  const BuildPlan plan(make_plan_inputs(reader->info(), c, 0));
+  WorkDirectory work(dir / "work");
+  // Resumed as a build would: every unit intact. Then one is damaged on disk.
+  ASSERT_GT(work.prepare(build_fingerprint(reader->info().path, reader->info(), c, plan), false),
+            4u);
+  const WorkInspection found = work.inspect();
+  ASSERT_GT(found.units.size(), 4u);
+  const WorkInspection::Unit& victim = found.units[found.units.size() / 2];
+  const auto segment = dir / "work" / "segments" / found.segments[victim.segment].file;
+  std::vector<uint8_t> bytes = read_whole_file(segment);
+  bytes[std::size_t(victim.offset + 56 + victim.length / 2)] ^= 0x40;
+  write_file_atomically(segment, bytes);
+
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const BuildContext context{
+      plan, c, header,
+      ValueMapping::for_kind(VoxelType::kU8, c.value_kind, c.f32_range, c.f32_bits)};
+  std::string message;
+  {
+    DatabaseWriter out(dir / "out.svxdb", header, true);
+    try {
+      assemble_database(context, work, out);
+    } catch (const FormatError& e) {
+      message = e.what();
+    }
+  }  // not committed: the partial file goes
+  EXPECT_NE(message.find(segment.filename().string()), std::string::npos) << message;
+  EXPECT_NE(message.find("checksum"), std::string::npos) << message;
+  EXPECT_NE(message.find(to_string(victim.unit)), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.svxdb"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.svxdb.partial"));
 }
 
 }  // namespace
