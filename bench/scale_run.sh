@@ -57,19 +57,24 @@ for size in $SIZES; do
       echo "scale_run: $id not started: this call's time is spent; rerun the same command" >&2
       exit 3
     fi
+    # --overwrite on the first attempt only: it starts over, discarding the work directory that a
+    # later attempt resumes from (until 2026-12-22 every attempt passed it, so no 4096³
+    # intensity build that needed two calls could ever finish).
+    fresh=()
+    [[ -f $attempts ]] || fresh=(--overwrite)
     t0=$(date +%s.%N)
     set +e
     timeout -k 15 "$left" mpirun -np "$RANKS" "${oversubscribe[@]}" --bind-to none -x LD_LIBRARY_PATH \
       "$BIN/svx-build" "synth:preset=$PRESET:dims=$size:kind=$kind:type=u8" --kind "$kind" \
-      -o "$db" --overwrite -q --threads "$THREADS" --memory-limit "$LIMIT" \
+      -o "$db" "${fresh[@]}" -q --threads "$THREADS" --memory-limit "$LIMIT" \
       --summary-json "$WORK/$id.json" >>"$OUT/log.txt" 2>&1
     rc=$?
     set -e
     t1=$(date +%s.%N)
     python3 -c "print(float('$t1') - float('$t0'))" >>"$attempts"
     if ((rc != 0)); then
-      units=$(find "$db.work/units" -name '*.unit' 2>/dev/null | wc -l)
-      echo "scale_run: $id stopped (exit $rc) after $(tail -1 "$attempts") s with $units units committed;" \
+      units=$("$BIN/svx" info "$db.work" 2>/dev/null | grep 'committed units' || echo "no work directory")
+      echo "scale_run: $id stopped (exit $rc) after $(tail -1 "$attempts") s ($units);" \
         "rerun the same command to resume it (end of $OUT/log.txt below)" >&2
       tail -5 "$OUT/log.txt" >&2
       exit 3
