@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 #include <malloc.h>
 #include <sys/resource.h>
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -173,7 +172,8 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
            {{"levels", r.level_seconds},
             {"rank_busy", busy},
             {"rank_wait", wait},
-            {"assembly", r.assembly_seconds}}}};
+            {"assembly", r.assembly_seconds}}},
+          {"assembly_threads", r.assembly_threads}};
 }
 
 // Fault injection for the checkpoint tests: SIGKILL this process after it committed N units.
@@ -247,9 +247,6 @@ int run(const Overrides& o, svx::Transport& transport) {
   }
   agree_on_setup_error(transport, setup_error);
   const svx::BuildJob& job = setup->job;
-  std::optional<tbb::global_control> threads;
-  if (o.threads)
-    threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(*o.threads));
   const uint64_t memory_limit = setup->memory_limit;
   const svx::VolumeReader* reader = setup->reader.get();
   const svx::VolumeInfo& info = reader->info();
@@ -258,6 +255,7 @@ int run(const Overrides& o, svx::Transport& transport) {
   build.input = job.input;
   build.output = job.output;
   build.memory_limit = memory_limit;
+  build.threads = o.threads.value_or(0);
   build.overwrite = o.overwrite;
   build.restart = o.restart;
   build.merge_only = o.merge_only;
@@ -380,7 +378,9 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->expected(2);
   app.add_option("--f32-bits", o.f32_bits, "f32 input: sample width, 8 or 16");
-  app.add_option("--threads", o.threads, "worker threads (default: all cores)");
+  app.add_option("--threads", o.threads,
+                 "worker threads per rank (default: the cores it may run on); the assembly "
+                 "takes the threads of every rank on rank 0's node");
   app.add_option("--summary-json", o.summary_json, "also write the final summary as JSON");
   app.add_option("--reconstruction", o.reconstruction,
                  "split (default) | nearest | linear (baseline pyramids)");

@@ -98,6 +98,7 @@ print(json.dumps({
     "peak_rss_mib": s["peak_rss_mib"], "work_bytes": s["work_bytes"], "work_files": s["work_files"],
     "output_bytes": s["output_bytes"], "levels_seconds": ph["levels"],
     "assembly_seconds": ph["assembly"], "assembly_share": ph["assembly"] / s["seconds"],
+    "assembly_threads": s.get("assembly_threads"),
     "assembly_mbps": s["output_bytes"] / ph["assembly"] / 1e6 if ph["assembly"] > 0 else 0,
     "dd_fsync_mbps": float(dd_mbps), "rank_busy": ph["rank_busy"], "rank_wait": ph.get("rank_wait"), "rank_balance": s["rank_balance"],
     "units_built": s["units_built"], "units_resumed": s["units_resumed"], "content_crc": crc}))

@@ -1,14 +1,19 @@
 #include "merge/build_driver.h"
 
 #include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 
 #include "core/error.h"
 #include "io/process_io.h"
 #include "io/raw_reader.h"
 #include "merge/database_metadata.h"
 #include "pipeline/build_lock.h"
+#include "pipeline/cpu_set.h"
 #include "pipeline/output_guard.h"
 
 namespace svx {
@@ -41,6 +46,31 @@ std::pair<uint64_t, uint64_t> tree_size(const fs::path& root) {
   return {files, bytes};
 }
 
+// What a rank offers the assembly: its thread count (the CPUs it may use when none was set) and
+// its CPU mask.
+std::string assembly_offer(int threads) {
+  const CpuSet mine = CpuSet::of_this_thread();
+  const int32_t n = threads > 0 ? threads : std::max(1, mine.count());
+  std::string offer(sizeof n, '\0');
+  std::memcpy(offer.data(), &n, sizeof n);
+  return offer + mine.bytes();
+}
+
+// The assembly's CPUs from the offers of the ranks on the root's node: the union of their masks,
+// as many threads as they had together (at most one a CPU).
+std::pair<CpuSet, int> assembly_cpus(const std::vector<std::string>& offers) {
+  CpuSet cpus = CpuSet::of_this_thread();
+  int threads = 0;
+  for (const std::string& o : offers) {
+    if (o.size() < sizeof(int32_t)) throw FormatError("internal: a short assembly offer");
+    int32_t n = 0;
+    std::memcpy(&n, o.data(), sizeof n);
+    threads += n;
+    cpus.unite(CpuSet::from_bytes(o.substr(sizeof n)));
+  }
+  return {cpus, std::clamp(threads, 1, std::max(1, cpus.count()))};
+}
+
 }  // namespace
 
 BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, const BuildRun& run,
@@ -48,6 +78,10 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   const auto start = Clock::now();
   const bool root = transport.root();
   config.validate();
+  // The rank's thread count, for everything but the assembly (below).
+  std::optional<tbb::global_control> rank_threads;
+  if (run.threads > 0)
+    rank_threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(run.threads));
   const VolumeInfo& info = reader.info();
   const DatabaseHeader header = make_database_header(info, config);
   const BuildPlan plan(make_plan_inputs(info, config, run.memory_limit));
@@ -174,6 +208,8 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   const std::vector<double> read = transport.gather(double(read_bytes));
   const std::vector<double> storage = transport.gather(double(storage_bytes));
   const std::vector<double> own = transport.gather(double(mine.own_input_bytes));
+  const std::vector<std::string> offers =
+      transport.gather_on_root_node(assembly_offer(run.threads));
 
   BuildReport report;
   report.layout = plan.layout();
@@ -190,12 +226,24 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   std::tie(report.work_files, report.work_bytes) = tree_size(work.root());
   if (run.leaves_only) return report;
 
-  // The assembly: every unit's records, in key order, into the one database.
+  // The assembly: every unit's records, in key order, into the one database. Only the root
+  // works now, so it runs on the CPUs and as many threads as every rank on its node had (its
+  // records are the same for any count).
   const auto assembly_start = Clock::now();
   std::optional<DatabaseWriter> own_database;
   if (external == nullptr) own_database.emplace(run.output, header, run.overwrite);
   DatabaseWriter& database = external ? *external : *own_database;
-  AssemblyReport assembled = assemble_database(context, work, database);
+  const auto [node_cpus, assembly_threads] = assembly_cpus(offers);
+  rank_threads.reset();
+  AssemblyReport assembled;
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                    std::size_t(assembly_threads));
+    tbb::task_arena arena(assembly_threads);
+    const CpuSetScope on_node(arena, node_cpus);
+    arena.execute([&] { assembled = assemble_database(context, work, database); });
+  }
+  report.assembly_threads = assembly_threads;
   report.levels = std::move(assembled.levels);
   report.histogram = std::move(assembled.histogram);
   report.label_counts = std::move(assembled.label_counts);

@@ -52,6 +52,7 @@ struct BuildReport {
   // assembly (every file and byte under it), and the database written.
   std::vector<RankReport> ranks;
   double level_seconds = 0.0, assembly_seconds = 0.0;
+  int assembly_threads = 0;  // the threads of every rank on the root's node (run_build)
   uint64_t work_files = 0, work_bytes = 0;
   uint64_t output_bytes = 0;
   std::size_t resumed_units_found = 0;  // committed units found when the build started
@@ -63,6 +64,7 @@ struct BuildRun {
   std::filesystem::path output;     // the database (unused when run_build gets a writer)
   std::filesystem::path work_root;  // checkpoints; empty: "<output>.work"
   uint64_t memory_limit = 0;        // per rank, for unit buffers (BuildPlan)
+  int threads = 0;                  // per rank (TBB); 0: as many as the CPUs it may run on
   bool overwrite = false;           // replace an existing database
   bool restart = false;             // discard the checkpoints of a different build
   bool merge_only = false;          // every leaf unit must be committed; build only what is above

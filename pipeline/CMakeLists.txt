@@ -3,7 +3,7 @@
 # its own library so nothing else links MPI.
 add_library(svx_pipeline STATIC
   box_cache_reader.cpp brick_samples.cpp brick_summary.cpp build_config.cpp build_input.cpp
-  build_job.cpp build_lock.cpp build_setup.cpp child_level.cpp level_builds.cpp
+  build_job.cpp build_lock.cpp build_setup.cpp child_level.cpp cpu_set.cpp level_builds.cpp
   loopback_transport.cpp output_guard.cpp unit_builder.cpp unit_file.cpp unit_queue.cpp
   work_directory.cpp)
 target_link_libraries(svx_pipeline PUBLIC svx_partition svx_io svx_db svx_synth TBB::tbb nlohmann_json::nlohmann_json

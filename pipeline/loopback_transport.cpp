@@ -8,7 +8,8 @@
 
 namespace svx {
 
-LoopbackHub::LoopbackHub(int ranks) : ranks_(ranks), values_(std::size_t(ranks), 0.0) {
+LoopbackHub::LoopbackHub(int ranks)
+    : ranks_(ranks), values_(std::size_t(ranks), 0.0), strings_(std::size_t(ranks)) {
   if (ranks < 1) throw InputError("loopback transport: expected at least 1 rank");
 }
 
@@ -67,6 +68,17 @@ std::vector<double> LoopbackTransport::gather(double value) {
   if (rank_ == 0) {
     std::lock_guard lock(hub_.mutex_);
     all = hub_.values_;
+  }
+  hub_.collect(rank_, [] {}, {});
+  return all;
+}
+
+std::vector<std::string> LoopbackTransport::gather_on_root_node(const std::string& value) {
+  hub_.collect(rank_, [&] { hub_.strings_[std::size_t(rank_)] = value; }, {});
+  std::vector<std::string> all;
+  if (rank_ == 0) {
+    std::lock_guard lock(hub_.mutex_);
+    all = hub_.strings_;
   }
   hub_.collect(rank_, [] {}, {});
   return all;

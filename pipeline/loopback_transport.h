@@ -39,6 +39,7 @@ class LoopbackHub {
   bool failed_ = false;
   std::string text_;
   std::vector<double> values_;
+  std::vector<std::string> strings_;
   std::pair<uint64_t, uint64_t> progress_{0, 0};
 };
 
@@ -49,6 +50,8 @@ class LoopbackTransport final : public Transport {
   int size() const override { return hub_.ranks(); }
   std::string broadcast(const std::string& from_root) override;
   std::vector<double> gather(double value) override;
+  // Every rank: they are threads of one process.
+  std::vector<std::string> gather_on_root_node(const std::string& value) override;
   void barrier(const std::function<void()>& poll) override;
   void report_progress(uint64_t work, uint64_t resumed) override;
   std::pair<uint64_t, uint64_t> drain_progress() override;

@@ -53,6 +53,39 @@ std::vector<double> MpiTransport::gather(double value) {
   return all;
 }
 
+std::vector<std::string> MpiTransport::gather_on_root_node(const std::string& value) {
+  // The ranks of one shared-memory node, ordered by world rank: world rank 0 is rank 0 of its
+  // node's communicator, and every node gathers on its first rank (only the root keeps it).
+  MPI_Comm node = MPI_COMM_NULL;
+  check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank(), MPI_INFO_NULL, &node),
+        "node communicator");
+  int node_rank = 0, node_size = 1;
+  MPI_Comm_rank(node, &node_rank);
+  MPI_Comm_size(node, &node_size);
+  const int length = int(value.size());
+  std::vector<int> lengths(node_rank == 0 ? std::size_t(node_size) : 0);
+  std::vector<int> offsets(lengths.size());
+  int rc = MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, node);
+  std::string all;
+  if (rc == MPI_SUCCESS) {
+    int total = 0;
+    for (std::size_t i = 0; i < lengths.size(); ++i) {
+      offsets[i] = total;
+      total += lengths[i];
+    }
+    all.resize(std::size_t(total));
+    rc = MPI_Gatherv(value.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(),
+                     MPI_CHAR, 0, node);
+  }
+  MPI_Comm_free(&node);
+  check(rc, "gather on the node");
+  std::vector<std::string> values;
+  if (rank() != 0) return values;
+  for (std::size_t i = 0; i < lengths.size(); ++i)
+    values.push_back(all.substr(std::size_t(offsets[i]), std::size_t(lengths[i])));
+  return values;
+}
+
 void MpiTransport::barrier(const std::function<void()>& poll) {
   MPI_Request request;
   check(MPI_Ibarrier(MPI_COMM_WORLD, &request), "barrier");

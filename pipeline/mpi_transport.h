@@ -39,6 +39,7 @@ class MpiTransport final : public Transport {
   int size() const override { return session_.size(); }
   std::string broadcast(const std::string& from_root) override;
   std::vector<double> gather(double value) override;
+  std::vector<std::string> gather_on_root_node(const std::string& value) override;
   void barrier(const std::function<void()>& poll) override;
   void report_progress(uint64_t work, uint64_t resumed) override;
   std::pair<uint64_t, uint64_t> drain_progress() override;

@@ -25,6 +25,9 @@ class Transport {
   virtual std::string broadcast(const std::string& from_root) = 0;
   // Every rank's value, on the root (empty elsewhere).
   virtual std::vector<double> gather(double value) = 0;
+  // The values of the ranks that share the root's node (its memory and CPUs), the root's
+  // first, on the root (empty elsewhere).
+  virtual std::vector<std::string> gather_on_root_node(const std::string& value) = 0;
   // Waits for every rank, calling `poll` meanwhile (the root drains progress messages).
   virtual void barrier(const std::function<void()>& poll) = 0;
 

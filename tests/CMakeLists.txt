@@ -42,7 +42,8 @@ svx_add_test_suite(svx_partition_tests partition
   LIBS svx_partition)
 svx_add_test_suite(svx_pipeline_tests pipeline
   SOURCES baseline_pyramid_test.cpp build_fingerprint_test.cpp build_guard_test.cpp
-          build_input_test.cpp build_job_test.cpp input_read_ratio_test.cpp level_builds_test.cpp
+          build_input_test.cpp build_job_test.cpp cpu_set_test.cpp input_read_ratio_test.cpp
+          level_builds_test.cpp
           unit_file_test.cpp work_segments_test.cpp
   LIBS svx_merge svx_pipeline svx_io svx_db svx_hdf5)
 svx_add_test_suite(svx_merge_tests merge
@@ -107,7 +108,7 @@ find_program(SVX_MPIRUN mpirun)
 if(SVX_MPIRUN)
   set(svx_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   foreach(case identical_label identical_intensity kill_injected kill_external changed_config
-               summary_totals merge_only bad_input full_disk)
+               summary_totals assembly_threads merge_only bad_input full_disk)
     add_test(NAME mpi.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_mpi_case.sh ${PROJECT_BINARY_DIR}/app ${case})
     set_tests_properties(mpi.${case} PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 300

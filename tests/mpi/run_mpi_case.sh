@@ -12,6 +12,8 @@
 #   changed_config  a changed build after a crash is refused naming the key; --restart accepts
 #                   it; the same build resumes on another rank count
 #   summary_totals  the summary of a resumed 2-rank build counts every rank's units
+#   assembly_threads  2 ranks bound to a core each, --threads 1: the assembly runs on both
+#                   ranks' threads (the summary's assembly_threads), the database as 1 rank's
 #   merge_only      --merge-only after the rank phase (or after --no-merge); a missing leaf
 #                   unit is named (units are made missing by damaging their records)
 #   bad_input       truncated raw file, wrong dims, unwritable output directory, missing input
@@ -364,6 +366,24 @@ case_summary_totals() {
     fail "summary of a 2-rank resume: expected units_resumed $found: $(grep units_ "$T/a.json")"
   grep -q "\"units_built\": $((total - found))," "$T/a.json" ||
     fail "summary of a 2-rank resume: expected units_built $((total - found)): $(grep units_ "$T/a.json")"
+}
+
+# ---------------------------------------------------------------------------------------------
+# Once the levels are done only rank 0 works: the assembly takes the threads of every rank on
+# its node. Fails on the code before: the assembly ran on rank 0's --threads (1).
+case_assembly_threads() {
+  synth v intensity "$DIMS"
+  local cfg=(--kind intensity --brick-size 8 --threads 1)
+  run one "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/one.svxdb" --summary-json "$T/one.json"
+  expect_ok one
+  grep -q '"assembly_threads": 1,\?$' "$T/one.json" ||
+    fail "1 rank, --threads 1: expected assembly_threads 1: $(grep assembly_threads "$T/one.json")"
+  run two mpirun -np 2 --bind-to core "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two.svxdb" --summary-json "$T/two.json"
+  expect_ok two
+  grep -q '"assembly_threads": 2,\?$' "$T/two.json" ||
+    fail "2 ranks, --threads 1: expected assembly_threads 2: $(grep assembly_threads "$T/two.json")"
+  [ "$(crc "$T/two.svxdb")" = "$(crc "$T/one.svxdb")" ] || fail "2 ranks' database differs from 1 rank's"
+  cmp -s "$T/two.svxdb" "$T/one.svxdb" || fail "2 ranks' database bytes differ from 1 rank's"
 }
 
 # ---------------------------------------------------------------------------------------------
