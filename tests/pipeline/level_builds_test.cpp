@@ -253,8 +253,10 @@ TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
         leaf_now = leaf_depth = std::max(leaf_depth, unit.depth);
       }
       if (rank == 1 && unit.depth == leaf_now) {
-        // A slow rank: long after each of its leaf units is committed.
-        std::this_thread::sleep_for(std::chrono::milliseconds(150));
+        // A slow rank: long after each of its leaf units is committed — long also against a
+        // unit's build under the sanitizers on a loaded machine (150 ms once failed there: rank
+        // 0's leaves took long enough that every inner unit it claimed waited for rank 1's last).
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
         std::lock_guard lock(m);
         last_leaf_done_on_1 = Clock::now();
       } else if (rank == 0 && unit.depth < leaf_now) {
