@@ -163,6 +163,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
     } else {
       transport.report_progress(w, skipped ? w : 0);
     }
+    if (!skipped) transport.announce_commit();  // a rank waiting for it reads this rank's segment
     if (run.after_unit) run.after_unit(unit, skipped);
   };
   const auto poll = [&] {
@@ -174,9 +175,17 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   const auto levels_start = Clock::now();
   RankWork mine;
   uint64_t read_bytes = 0, storage_bytes = 0;
-  const std::function<void()> while_waiting = [&] {
-    poll();
-    transport.check_peers();
+  // An inner unit's wait for children: notices in slices of 50 ms (the root's progress drained,
+  // a failed rank noticed between them), the whole directory read after a second without one.
+  const CommitWait wait = [&](bool first) {
+    for (int slice = 0; slice < 20; ++slice) {
+      std::vector<int> ranks =
+          transport.wait_for_commits(first && slice == 0, std::chrono::milliseconds(50));
+      poll();
+      transport.check_peers();
+      if (!ranks.empty()) return ranks;
+    }
+    return std::vector<int>();
   };
   bool below_in_this_run = false;  // the level below was built by this run (maybe still is)
   for (int depth = leaf; depth >= 0; --depth) {
@@ -187,7 +196,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
     ProcessIo before = self_process_io();
     before += reader.worker_io();
     build_level(reader, context, work, depth, transport.size(), on_unit, mine,
-                below_in_this_run ? while_waiting : std::function<void()>());
+                below_in_this_run ? wait : CommitWait());
     below_in_this_run = true;
     if (depth == leaf) {
       ProcessIo after = self_process_io();
@@ -197,6 +206,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
     }
   }
   transport.barrier(poll);
+  transport.settle_commits();
   const double level_seconds = since(levels_start);
 
   // Every rank's share, on the root.
@@ -208,6 +218,8 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   const std::vector<double> read = transport.gather(double(read_bytes));
   const std::vector<double> storage = transport.gather(double(storage_bytes));
   const std::vector<double> own = transport.gather(double(mine.own_input_bytes));
+  const std::vector<double> rereads = transport.gather(double(mine.directory_refreshes));
+  const std::vector<double> segment_rereads = transport.gather(double(mine.segment_refreshes));
   const std::vector<std::string> offers =
       transport.gather_on_root_node(assembly_offer(run.threads));
 
@@ -221,7 +233,8 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   report.level_seconds = level_seconds;
   for (std::size_t r = 0; r < busy.size(); ++r) {
     report.ranks.push_back({busy[r], waited[r], rss[r], uint64_t(built[r]), uint64_t(skipped[r]),
-                            uint64_t(read[r]), uint64_t(storage[r]), uint64_t(own[r])});
+                            uint64_t(read[r]), uint64_t(storage[r]), uint64_t(own[r]),
+                            uint64_t(rereads[r]), uint64_t(segment_rereads[r])});
   }
   std::tie(report.work_files, report.work_bytes) = tree_size(work.root());
   if (run.leaves_only) return report;

@@ -37,6 +37,9 @@ struct RankReport {
   // bytes fetched from storage (read_bytes; 0 for what the page cache held), and the bytes of
   // the leaf units' own boxes (without the overlap halo) that it built.
   uint64_t input_read_bytes = 0, input_storage_bytes = 0, own_input_bytes = 0;
+  // Waiting for other ranks' units: the work directory read again whole (after a second
+  // without a commit notice), and one rank's segment read again (on its notice).
+  uint64_t directory_refreshes = 0, segment_refreshes = 0;
 };
 
 struct BuildReport {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <optional>
-#include <thread>
 
 #include "pipeline/box_cache_reader.h"
 #include "pipeline/unit_queue.h"
@@ -33,22 +32,27 @@ std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int de
 
 namespace {
 
-// Until every unit in `units` is committed: the directory refreshed, `while_waiting` called and a
-// pause (0.2 ms, doubling to 5 ms) between looks.
-void wait_for_units(WorkDirectory& work, const std::vector<WorkUnit>& units,
-                    const std::function<void()>& while_waiting, RankWork& stats) {
+// Until every unit in `units` is committed: the segments of the ranks that announced commits
+// read again, or the whole directory when none did for a while.
+void wait_for_units(WorkDirectory& work, const std::vector<WorkUnit>& units, const CommitWait& wait,
+                    RankWork& stats) {
   const auto all_committed = [&] {
     return std::all_of(units.begin(), units.end(),
                        [&](const WorkUnit& u) { return work.has_unit(u); });
   };
   if (all_committed()) return;
   const auto start = std::chrono::steady_clock::now();
-  for (auto pause = std::chrono::microseconds(200);;
-       pause = std::min(2 * pause, decltype(pause)(5000))) {
-    work.refresh();
+  for (bool first = true;; first = false) {
+    const std::vector<int> ranks = wait(first);
+    if (ranks.empty()) {
+      work.refresh();
+      ++stats.directory_refreshes;
+    }
+    for (int r : ranks) {
+      work.refresh_rank(r);
+      ++stats.segment_refreshes;
+    }
     if (all_committed()) break;
-    while_waiting();
-    std::this_thread::sleep_for(pause);
   }
   stats.wait_seconds +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -57,8 +61,7 @@ void wait_for_units(WorkDirectory& work, const std::vector<WorkUnit>& units,
 }  // namespace
 
 void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirectory& work, int depth,
-                 int ranks, const UnitCallback& on_unit, RankWork& stats,
-                 const std::function<void()>& while_waiting) {
+                 int ranks, const UnitCallback& on_unit, RankWork& stats, const CommitWait& wait) {
   using Clock = std::chrono::steady_clock;
   const BuildPlan& plan = c.plan;
   const OctreeLayout& layout = plan.layout();
@@ -75,8 +78,8 @@ void build_level(const VolumeReader& reader, const BuildContext& c, WorkDirector
     if (!leaf) {
       if (!children) children.emplace(plan, c.header, work, depth + 1);
       for (std::size_t i : groups[std::size_t(g)]) {
-        if (while_waiting && !work.has_unit(units[i]))
-          wait_for_units(work, children->units_for(units[i]), while_waiting, stats);
+        if (wait && !work.has_unit(units[i]))
+          wait_for_units(work, children->units_for(units[i]), wait, stats);
       }
     }
     const auto start = Clock::now();

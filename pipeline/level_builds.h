@@ -29,6 +29,8 @@ struct RankWork {
   uint64_t units_built = 0;
   uint64_t units_skipped = 0;
   uint64_t own_input_bytes = 0;  // leaf units built: voxels of their own boxes (no halo) × size
+  // While waiting: the work directory read again whole, and one rank's segment read again.
+  uint64_t directory_refreshes = 0, segment_refreshes = 0;
 };
 
 // The claimable items of a level (indices into `units`, plan.units(depth)), in claim order:
@@ -40,14 +42,19 @@ struct RankWork {
 std::vector<std::vector<std::size_t>> claim_groups(const BuildPlan& plan, int depth, bool leaf,
                                                    const std::vector<WorkUnit>& units, int ranks);
 
+// How an inner unit waits for children that other ranks are still building: called with
+// `first` when a wait begins, it returns the ranks that committed units since it last
+// returned (their segments are read again), or an empty list after a while without news (the
+// whole directory is). It may throw to end the wait (another rank failed).
+using CommitWait = std::function<std::vector<int>(bool first)>;
+
 // Builds the units of `depth` that this rank claims, until the level's queue is exhausted.
 // `ranks`: how many draw from the queue (the grain of the level's tail; never the content).
-// `while_waiting`: empty when every unit of the level below is committed already (a merge-only
-// run); otherwise the level below was built in this run, perhaps still by other ranks, and an
-// inner unit whose children are not all committed yet waits for them, calling `while_waiting`
-// between looks (it may throw to end the wait: another rank failed).
+// `wait`: empty when every unit of the level below is committed already (a merge-only run);
+// otherwise the level below was built in this run, perhaps still by other ranks, and an inner
+// unit whose children are not all committed yet waits for them through it.
 void build_level(const VolumeReader& reader, const BuildContext& context, WorkDirectory& work,
                  int depth, int ranks, const UnitCallback& on_unit, RankWork& stats,
-                 const std::function<void()>& while_waiting);
+                 const CommitWait& wait);
 
 }  // namespace svx

@@ -9,7 +9,10 @@
 namespace svx {
 
 LoopbackHub::LoopbackHub(int ranks)
-    : ranks_(ranks), values_(std::size_t(ranks), 0.0), strings_(std::size_t(ranks)) {
+    : ranks_(ranks),
+      values_(std::size_t(ranks), 0.0),
+      strings_(std::size_t(ranks)),
+      commits_(std::size_t(ranks), 0) {
   if (ranks < 1) throw InputError("loopback transport: expected at least 1 rank");
 }
 
@@ -99,6 +102,29 @@ void LoopbackTransport::report_progress(uint64_t work, uint64_t resumed) {
 void LoopbackTransport::check_peers() {
   std::lock_guard lock(hub_.mutex_);
   if (hub_.failed_) throw RankFailed("another rank of the build failed");
+}
+
+void LoopbackTransport::announce_commit() {
+  std::lock_guard lock(hub_.mutex_);
+  ++hub_.commits_[std::size_t(rank_)];
+  hub_.changed_.notify_all();
+}
+
+std::vector<int> LoopbackTransport::wait_for_commits(bool, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(hub_.mutex_);
+  std::vector<int> ranks;
+  const auto told = [&] {
+    for (int r = 0; r < hub_.ranks_; ++r) {
+      if (r != rank_ && hub_.commits_[std::size_t(r)] != seen_[std::size_t(r)]) {
+        seen_[std::size_t(r)] = hub_.commits_[std::size_t(r)];
+        ranks.push_back(r);
+      }
+    }
+    return hub_.failed_ || !ranks.empty();
+  };
+  hub_.changed_.wait_for(lock, timeout, told);
+  if (hub_.failed_) throw RankFailed("another rank of the build failed");
+  return ranks;
 }
 
 std::pair<uint64_t, uint64_t> LoopbackTransport::drain_progress() {

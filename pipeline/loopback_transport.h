@@ -41,11 +41,13 @@ class LoopbackHub {
   std::vector<double> values_;
   std::vector<std::string> strings_;
   std::pair<uint64_t, uint64_t> progress_{0, 0};
+  std::vector<uint64_t> commits_;  // units each rank committed (announce_commit)
 };
 
 class LoopbackTransport final : public Transport {
  public:
-  LoopbackTransport(LoopbackHub& hub, int rank) : hub_(hub), rank_(rank) {}
+  LoopbackTransport(LoopbackHub& hub, int rank)
+      : hub_(hub), rank_(rank), seen_(std::size_t(hub.ranks()), 0) {}
   int rank() const override { return rank_; }
   int size() const override { return hub_.ranks(); }
   std::string broadcast(const std::string& from_root) override;
@@ -56,10 +58,15 @@ class LoopbackTransport final : public Transport {
   void report_progress(uint64_t work, uint64_t resumed) override;
   std::pair<uint64_t, uint64_t> drain_progress() override;
   void check_peers() override;  // RankFailed once another rank's body threw
+  void announce_commit() override;
+  // RankFailed once another rank's body threw.
+  std::vector<int> wait_for_commits(bool first, std::chrono::milliseconds timeout) override;
+  void settle_commits() override {}
 
  private:
   LoopbackHub& hub_;
   int rank_;
+  std::vector<uint64_t> seen_;  // each rank's commits when this rank was last told
 };
 
 // Runs `body` once per rank, each on its own thread with its own LoopbackTransport. When one

@@ -12,6 +12,8 @@ namespace svx {
 namespace {
 
 constexpr int kProgressTag = 12;
+constexpr int kSubscribeTag = 13;  // "tell me when you commit": no payload
+constexpr int kNoticeTag = 14;     // "I committed": the sender's commit count
 
 void check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) {
@@ -94,7 +96,9 @@ void MpiTransport::barrier(const std::function<void()>& poll) {
     check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "barrier");
     if (poll) poll();
     if (done) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    serve();  // ranks still waiting for units may subscribe with this one
+    take_notices(true);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 }
 
@@ -113,6 +117,126 @@ MpiTransport::~MpiTransport() {
     MPI_Wait(&p->request, MPI_STATUS_IGNORE);
     delete p;
   }
+  // Left only when the build failed before settle_commits: the messages are a few bytes, sent
+  // eagerly; their requests are released without waiting for a receiver that may be gone.
+  for (Pending* p : sent_) {
+    MPI_Request_free(&p->request);
+    delete p;
+  }
+}
+
+void MpiTransport::send(int rank, int tag, uint64_t value) {
+  std::erase_if(sent_, [](Pending* p) {
+    int done = 0;
+    MPI_Test(&p->request, &done, MPI_STATUS_IGNORE);
+    if (done) delete p;
+    return done != 0;
+  });
+  auto* p = new Pending{{value, 0}, MPI_REQUEST_NULL};
+  check(MPI_Isend(p->work, tag == kNoticeTag ? 1 : 0, MPI_UINT64_T, rank, tag, MPI_COMM_WORLD,
+                  &p->request),
+        "commit notice");
+  sent_.push_back(p);
+  ++messages_sent_;
+}
+
+void MpiTransport::notify(int rank) {
+  told_[std::size_t(rank)] = commits_;
+  send(rank, kNoticeTag, commits_);
+}
+
+void MpiTransport::serve() {
+  if (told_.empty()) told_.assign(std::size_t(size()), 0);
+  while (true) {
+    int flag = 0;
+    MPI_Status status;
+    check(MPI_Iprobe(MPI_ANY_SOURCE, kSubscribeTag, MPI_COMM_WORLD, &flag, &status), "subscribe");
+    if (!flag) return;
+    check(MPI_Recv(nullptr, 0, MPI_UINT64_T, status.MPI_SOURCE, kSubscribeTag, MPI_COMM_WORLD,
+                   MPI_STATUS_IGNORE),
+          "subscribe");
+    ++messages_received_;
+    const int w = status.MPI_SOURCE;
+    if (commits_ > told_[std::size_t(w)]) {
+      notify(w);
+    } else if (std::find(owed_.begin(), owed_.end(), w) == owed_.end()) {
+      owed_.push_back(w);
+    }
+  }
+}
+
+std::vector<int> MpiTransport::take_notices(bool discard) {
+  std::vector<int> from;
+  while (true) {
+    int flag = 0;
+    MPI_Status status;
+    check(MPI_Iprobe(MPI_ANY_SOURCE, kNoticeTag, MPI_COMM_WORLD, &flag, &status), "commit notice");
+    if (!flag) return from;
+    uint64_t count = 0;
+    check(MPI_Recv(&count, 1, MPI_UINT64_T, status.MPI_SOURCE, kNoticeTag, MPI_COMM_WORLD,
+                   MPI_STATUS_IGNORE),
+          "commit notice");
+    ++messages_received_;
+    if (!discard && std::find(from.begin(), from.end(), status.MPI_SOURCE) == from.end())
+      from.push_back(status.MPI_SOURCE);
+  }
+}
+
+void MpiTransport::announce_commit() {
+  if (told_.empty()) told_.assign(std::size_t(size()), 0);
+  ++commits_;
+  serve();
+  for (int w : owed_) notify(w);
+  owed_.clear();
+}
+
+std::vector<int> MpiTransport::wait_for_commits(bool first, std::chrono::milliseconds timeout) {
+  if (told_.empty()) told_.assign(std::size_t(size()), 0);
+  if (first) {
+    for (int r = 0; r < size(); ++r)
+      if (r != rank()) send(r, kSubscribeTag, 0);
+  }
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (auto pause = std::chrono::microseconds(100);;
+       pause = std::min(2 * pause, decltype(pause)(2000))) {
+    serve();
+    std::vector<int> from = take_notices(false);
+    if (!from.empty()) {
+      for (int r : from) send(r, kSubscribeTag, 0);  // still waiting, presumably: next notice
+      return from;
+    }
+    if (std::chrono::steady_clock::now() >= end) return from;
+    std::this_thread::sleep_for(pause);
+  }
+}
+
+void MpiTransport::settle_commits() {
+  // No rank waits any more, so no subscription is sent from here on; what is in flight is
+  // received and dropped until every message sent has been received somewhere.
+  while (true) {
+    while (true) {
+      int flag = 0;
+      MPI_Status status;
+      check(MPI_Iprobe(MPI_ANY_SOURCE, kSubscribeTag, MPI_COMM_WORLD, &flag, &status), "subscribe");
+      if (!flag) break;
+      check(MPI_Recv(nullptr, 0, MPI_UINT64_T, status.MPI_SOURCE, kSubscribeTag, MPI_COMM_WORLD,
+                     MPI_STATUS_IGNORE),
+            "subscribe");
+      ++messages_received_;
+    }
+    take_notices(true);
+    int64_t in_flight = messages_sent_ - messages_received_, total = 0;
+    check(MPI_Allreduce(&in_flight, &total, 1, MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD),
+          "commit notices");
+    if (total == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  for (Pending* p : sent_) {
+    MPI_Wait(&p->request, MPI_STATUS_IGNORE);
+    delete p;
+  }
+  sent_.clear();
+  owed_.clear();
 }
 
 void MpiTransport::report_progress(uint64_t work, uint64_t resumed) {

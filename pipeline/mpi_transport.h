@@ -43,11 +43,29 @@ class MpiTransport final : public Transport {
   void barrier(const std::function<void()>& poll) override;
   void report_progress(uint64_t work, uint64_t resumed) override;
   std::pair<uint64_t, uint64_t> drain_progress() override;
+  void announce_commit() override;
+  std::vector<int> wait_for_commits(bool first, std::chrono::milliseconds timeout) override;
+  void settle_commits() override;
 
  private:
+  // Answers the subscriptions of waiting ranks (below); every call that waits makes it.
+  void serve();
+  void notify(int rank);
+  void send(int rank, int tag, uint64_t value);
+  std::vector<int> take_notices(bool discard);
+
   const MpiSession& session_;
   struct Pending;
   std::vector<Pending*> pending_;  // progress sends not yet completed
+  // Commit notices. A waiting rank subscribes with every other rank; a rank answers each
+  // subscription with one notice, at once when it committed units since it last told that
+  // rank, else at its next commit. A notice names its sender, and its receiver subscribes
+  // again to that rank while it still waits.
+  uint64_t commits_ = 0;
+  std::vector<uint64_t> told_;  // commits_ when each rank was last sent a notice
+  std::vector<int> owed_;       // ranks whose subscription waits for this rank's next commit
+  std::vector<Pending*> sent_;  // subscriptions and notices not yet completed
+  int64_t messages_sent_ = 0, messages_received_ = 0;
 };
 
 }  // namespace svx

@@ -5,6 +5,7 @@
 // (pipeline/loopback_transport.h) between threads of one process (one rank, or several for
 // tests). Every call but report_progress is collective: every rank makes it, in the same order.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -35,6 +36,15 @@ class Transport {
   virtual void report_progress(uint64_t work, uint64_t resumed) = 0;
   // Root: {work, resumed} the other ranks reported since the last call.
   virtual std::pair<uint64_t, uint64_t> drain_progress() = 0;
+  // Commit notices, not collective: instead of polling the work directory, a rank waiting
+  // for units other ranks build learns which ranks committed. announce_commit: after each unit
+  // this rank commits. wait_for_commits: the ranks that committed a unit since this rank was
+  // last told (by this or an earlier wait), or empty once `timeout` has passed; `first` when a
+  // new wait begins. settle_commits (collective, once no rank waits any more): no notice is
+  // left in flight.
+  virtual void announce_commit() = 0;
+  virtual std::vector<int> wait_for_commits(bool first, std::chrono::milliseconds timeout) = 0;
+  virtual void settle_commits() = 0;
   // Not collective: throws when another rank of the build has failed, where only this call can
   // tell (a rank waiting outside a collective, e.g. for a unit another rank builds). An MPI job
   // needs none: a failed rank ends the job (MPI_Abort).

@@ -505,23 +505,35 @@ void WorkDirectory::attach(int rank) {
 void WorkDirectory::refresh() {
   State& st = *state_;
   st.readers.clear();
-  const fs::path dir = segments_dir(root_);
-  for (const WorkInspection::Segment& s : list_segments(dir)) {
+  for (const WorkInspection::Segment& s : list_segments(segments_dir(root_))) {
     if (s.attempt != st.attempt || (st.fd >= 0 && s.rank == st.rank)) continue;
-    const std::size_t i = st.segment_index(s.file);
-    const fs::path path = dir / s.file;
-    const Fd fd = open_read(path);
-    const uint64_t size = size_of(fd.get(), path);
-    uint64_t& at = st.segments[i].walked;
-    if (at == 0) {
-      if (!segment_header_ok(fd.get(), size, path, s.rank, s.attempt)) continue;
-      at = kSegmentHeaderBytes;
-    }
-    // Headers only: the payload's checksum is checked when the unit is loaded.
-    while (const auto r = read_record(fd.get(), at, size, path, false)) {
-      st.units.emplace(r->header.unit, State::Location{i, at, r->header.length});
-      at += kRecordHeaderBytes + r->header.length;
-    }
+    walk_segment(s.file, s.rank);
+  }
+}
+
+void WorkDirectory::refresh_rank(int rank) {
+  State& st = *state_;
+  if (st.fd >= 0 && uint32_t(rank) == st.rank) return;  // its own units are known
+  const std::string file = segment_file(uint32_t(rank), st.attempt);
+  st.readers.erase(st.segment_index(file));
+  walk_segment(file, uint32_t(rank));
+}
+
+void WorkDirectory::walk_segment(const std::string& file, uint32_t rank) {
+  State& st = *state_;
+  const std::size_t i = st.segment_index(file);
+  const fs::path path = segments_dir(root_) / file;
+  const Fd fd = open_read(path);
+  const uint64_t size = size_of(fd.get(), path);
+  uint64_t& at = st.segments[i].walked;
+  if (at == 0) {
+    if (!segment_header_ok(fd.get(), size, path, rank, st.attempt)) return;
+    at = kSegmentHeaderBytes;
+  }
+  // Headers only: the payload's checksum is checked when the unit is loaded.
+  while (const auto r = read_record(fd.get(), at, size, path, false)) {
+    st.units.emplace(r->header.unit, State::Location{i, at, r->header.length});
+    at += kRecordHeaderBytes + r->header.length;
   }
 }
 

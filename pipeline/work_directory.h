@@ -85,6 +85,9 @@ class WorkDirectory {
   // Learns the units this run's other ranks committed so far. Safe while they append: a record
   // is taken once its header is intact, and commit_unit writes the header after the payload.
   void refresh();
+  // The same for one rank's segment of this run only (it announced a commit: Transport),
+  // without listing the directory.
+  void refresh_rank(int rank);
 
   bool has_unit(const WorkUnit& unit) const;
   // Appends the unit to this rank's segment and fsyncs it; IoError naming the segment.
@@ -111,6 +114,8 @@ class WorkDirectory {
  private:
   struct State;
   void write_index(const WorkInspection& found);
+  // Takes the records of a segment of this run past what was read of it before.
+  void walk_segment(const std::string& file, uint32_t rank);
 
   std::filesystem::path root_;
   std::unique_ptr<State> state_;

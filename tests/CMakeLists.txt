@@ -108,7 +108,7 @@ find_program(SVX_MPIRUN mpirun)
 if(SVX_MPIRUN)
   set(svx_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   foreach(case identical_label identical_intensity kill_injected kill_external changed_config
-               summary_totals assembly_threads merge_only bad_input full_disk)
+               summary_totals assembly_threads commit_notices merge_only bad_input full_disk)
     add_test(NAME mpi.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_mpi_case.sh ${PROJECT_BINARY_DIR}/app ${case})
     set_tests_properties(mpi.${case} PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 300

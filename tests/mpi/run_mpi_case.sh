@@ -14,6 +14,8 @@
 #   summary_totals  the summary of a resumed 2-rank build counts every rank's units
 #   assembly_threads  2 ranks bound to a core each, --threads 1: the assembly runs on both
 #                   ranks' threads (the summary's assembly_threads), the database as 1 rank's
+#   commit_notices  rank 1 slow: rank 0 waits for its units and reads its segment when told,
+#                   not the whole work directory every few milliseconds
 #   merge_only      --merge-only after the rank phase (or after --no-merge); a missing leaf
 #                   unit is named (units are made missing by damaging their records)
 #   bad_input       truncated raw file, wrong dims, unwritable output directory, missing input
@@ -384,6 +386,30 @@ case_assembly_threads() {
     fail "2 ranks, --threads 1: expected assembly_threads 2: $(grep assembly_threads "$T/two.json")"
   [ "$(crc "$T/two.svxdb")" = "$(crc "$T/one.svxdb")" ] || fail "2 ranks' database differs from 1 rank's"
   cmp -s "$T/two.svxdb" "$T/one.svxdb" || fail "2 ranks' database bytes differ from 1 rank's"
+}
+
+# ---------------------------------------------------------------------------------------------
+# A rank waiting for units of another rank learns of each commit from an MPI message and reads
+# that rank's segment; the whole directory only after a second without one (polling read it
+# every 0.2-5 ms).
+case_commit_notices() {
+  synth v intensity "$DIMS"
+  local cfg=(--kind intensity --brick-size 8 --threads 1)
+  run one "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/one.svxdb"
+  expect_ok one
+  run two mpirun -np 1 "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two.svxdb" --summary-json "$T/two.json" : \
+    -np 1 env SVX_TEST_UNIT_DELAY_MS=300 "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two.svxdb" --summary-json "$T/two.json"
+  expect_ok two
+  python3 - "$T/two.json" <<'PY' || fail "rank 0's waits: $(grep -A3 'rank_wait\|refreshes' "$T/two.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))
+wait = s["phase_seconds"]["rank_wait"][0]
+full, seg = s["rank_directory_refreshes"][0], s["rank_segment_refreshes"][0]
+print(f"rank 0 waited {wait:.3f} s: {seg} segment reads on notice, {full} directory reads")
+assert wait > 0.2, "rank 0 never waited: the case proves nothing"
+assert seg >= 1 and full <= wait + 1
+PY
+  [ "$(crc "$T/two.svxdb")" = "$(crc "$T/one.svxdb")" ] || fail "2 ranks' content differs from 1 rank's"
 }
 
 # ---------------------------------------------------------------------------------------------

@@ -272,6 +272,42 @@ TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
   EXPECT_EQ(f.crc_of(out), one);
 }
 
+// A rank waiting for another rank's units reads that rank's segment when told of a commit
+// (Transport::announce_commit), not the whole work directory every few milliseconds: with the
+// other rank committing every half second, it reads the directory at most once per second of
+// waiting (the fallback when no notice comes), where polling read it hundreds of times.
+TEST(LevelBuilds, AWaitingRankReadsTheSegmentsItIsToldOf) {
+  const Fixture f("notices", {40, 36, 96}, ValueKind::kLabel, 2, 2);
+  const uint32_t one = f.single("one");
+  const fs::path out = f.dir / "two.svxdb";
+  BuildReport root_report;
+  run_loopback_ranks(2, [&](Transport& transport) {
+    BuildRun run;
+    run.input = "v.raw";
+    run.output = out;
+    run.overwrite = true;
+    if (transport.rank() == 1) {
+      run.after_unit = [](const WorkUnit&, bool) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      };
+    }
+    std::optional<DatabaseWriter> writer;
+    if (transport.root()) writer.emplace(out, f.header(), true);
+    BuildReport r = run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
+    if (writer) {
+      writer->commit();
+      root_report = std::move(r);
+    }
+  });
+  ASSERT_EQ(root_report.ranks.size(), 2u);
+  const RankReport& waiter = root_report.ranks[0];
+  ASSERT_GT(waiter.wait_seconds, 0.2) << "rank 0 never waited for rank 1: the test proves nothing";
+  EXPECT_GE(waiter.segment_refreshes, 1u);
+  EXPECT_LE(double(waiter.directory_refreshes), waiter.wait_seconds + 1.0)
+      << "rank 0 waited " << waiter.wait_seconds << " s";
+  EXPECT_EQ(f.crc_of(out), one);
+}
+
 // A rank that fails leaves a claimed unit unbuilt (the second of its pair of rows); the rank
 // waiting for it in the level above is released (the build fails with the first rank's error,
 // no hang), and the next run resumes to the same content.
