@@ -146,7 +146,6 @@ void MpiTransport::notify(int rank) {
 }
 
 void MpiTransport::serve() {
-  if (told_.empty()) told_.assign(std::size_t(size()), 0);
   while (true) {
     int flag = 0;
     MPI_Status status;
@@ -183,7 +182,6 @@ std::vector<int> MpiTransport::take_notices(bool discard) {
 }
 
 void MpiTransport::announce_commit() {
-  if (told_.empty()) told_.assign(std::size_t(size()), 0);
   ++commits_;
   serve();
   for (int w : owed_) notify(w);
@@ -191,7 +189,6 @@ void MpiTransport::announce_commit() {
 }
 
 std::vector<int> MpiTransport::wait_for_commits(bool first, std::chrono::milliseconds timeout) {
-  if (told_.empty()) told_.assign(std::size_t(size()), 0);
   if (first) {
     for (int r = 0; r < size(); ++r)
       if (r != rank()) send(r, kSubscribeTag, 0);

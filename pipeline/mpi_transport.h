@@ -30,7 +30,8 @@ class MpiSession {
 
 class MpiTransport final : public Transport {
  public:
-  explicit MpiTransport(const MpiSession& session) : session_(session) {}
+  explicit MpiTransport(const MpiSession& session)
+      : session_(session), told_(std::size_t(session.size()), 0) {}
   ~MpiTransport() override;
   MpiTransport(const MpiTransport&) = delete;
   MpiTransport& operator=(const MpiTransport&) = delete;
