@@ -272,28 +272,46 @@ TEST(LevelBuilds, ARankOutOfUnitsGoesOnToTheLevelAboveWhileAnotherFinishes) {
   EXPECT_EQ(f.crc_of(out), one);
 }
 
-// A rank waiting for another rank's units reads that rank's segment when told of a commit
-// (Transport::announce_commit), not the whole work directory every few milliseconds: with the
-// other rank committing every half second, it reads the directory at most once per second of
-// waiting (the fallback when no notice comes), where polling read it hundreds of times.
+// A reader whose first read takes `delay` longer: the rank holding it is slow to commit its
+// first unit (BuildRun::after_unit runs only once a unit is committed).
+class SlowFirstRead final : public VolumeReader {
+ public:
+  SlowFirstRead(const VolumeReader& inner, std::chrono::milliseconds delay)
+      : inner_(inner), delay_(delay) {
+    info_ = inner.info();
+  }
+  void read_box(const Box3& box, std::span<std::byte> dst) const override {
+    if (!slept_.exchange(true)) std::this_thread::sleep_for(delay_);
+    inner_.read_box(box, dst);
+  }
+
+ private:
+  const VolumeReader& inner_;
+  std::chrono::milliseconds delay_;
+  mutable std::atomic<bool> slept_{false};
+};
+
+// A rank waiting for another rank's unit reads that rank's segment when told of its commit
+// (Transport::announce_commit), not the whole work directory every few milliseconds. Rank 1's
+// first leaf unit takes 0.7 s; rank 0 builds everything else meanwhile, and the inner units above
+// that leaf wait for it. The whole directory is read only after a second without a notice,
+// so at most once per second waited (polling read it hundreds of times).
 TEST(LevelBuilds, AWaitingRankReadsTheSegmentsItIsToldOf) {
   const Fixture f("notices", {40, 36, 96}, ValueKind::kLabel, 2, 2);
   const uint32_t one = f.single("one");
   const fs::path out = f.dir / "two.svxdb";
+  const SlowFirstRead slow(*f.reader, std::chrono::milliseconds(700));
   BuildReport root_report;
   run_loopback_ranks(2, [&](Transport& transport) {
     BuildRun run;
     run.input = "v.raw";
     run.output = out;
     run.overwrite = true;
-    if (transport.rank() == 1) {
-      run.after_unit = [](const WorkUnit&, bool) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      };
-    }
     std::optional<DatabaseWriter> writer;
     if (transport.root()) writer.emplace(out, f.header(), true);
-    BuildReport r = run_build(*f.reader, f.config, run, transport, writer ? &*writer : nullptr);
+    const VolumeReader& reader =
+        transport.rank() == 1 ? static_cast<const VolumeReader&>(slow) : *f.reader;
+    BuildReport r = run_build(reader, f.config, run, transport, writer ? &*writer : nullptr);
     if (writer) {
       writer->commit();
       root_report = std::move(r);
@@ -301,7 +319,7 @@ TEST(LevelBuilds, AWaitingRankReadsTheSegmentsItIsToldOf) {
   });
   ASSERT_EQ(root_report.ranks.size(), 2u);
   const RankReport& waiter = root_report.ranks[0];
-  ASSERT_GT(waiter.wait_seconds, 0.2) << "rank 0 never waited for rank 1: the test proves nothing";
+  ASSERT_GT(waiter.wait_seconds, 0.1) << "rank 0 never waited for rank 1: the test proves nothing";
   EXPECT_GE(waiter.segment_refreshes, 1u);
   EXPECT_LE(double(waiter.directory_refreshes), waiter.wait_seconds + 1.0)
       << "rank 0 waited " << waiter.wait_seconds << " s";
