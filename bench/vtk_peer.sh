@@ -41,6 +41,7 @@ done
 sed -e "s|^database = .*|database = \"$OUT/bonsai-split.svxdb\"|" configs/scenes/bonsai.toml >"$OUT/scene.toml"
 
 : >"$OUT/rounds.jsonl"
+rm -f "$OUT/base-split.json" "$OUT/base-trilinear.json"  # an earlier run's BASELINE rows
 for round in $(seq "$ROUNDS"); do
   vtk=$(xvfb-run -a -s "-screen 0 1024x768x24" $PY bench/vtk_cpu_peer.py data/bonsai.nii.gz "$SIZE" "$SIZE" "$FRAMES" "$OUT/vtk.png")
   "$BUILD/app/svx-render" "$OUT/scene.toml" --width "$SIZE" --height "$SIZE" --effects shading \
