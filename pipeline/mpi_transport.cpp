@@ -145,17 +145,20 @@ void MpiTransport::notify(int rank) {
   send(rank, kNoticeTag, commits_);
 }
 
+int MpiTransport::take_subscription() {
+  int flag = 0;
+  MPI_Status status;
+  check(MPI_Iprobe(MPI_ANY_SOURCE, kSubscribeTag, MPI_COMM_WORLD, &flag, &status), "subscribe");
+  if (!flag) return -1;
+  check(MPI_Recv(nullptr, 0, MPI_UINT64_T, status.MPI_SOURCE, kSubscribeTag, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE),
+        "subscribe");
+  ++messages_received_;
+  return status.MPI_SOURCE;
+}
+
 void MpiTransport::serve() {
-  while (true) {
-    int flag = 0;
-    MPI_Status status;
-    check(MPI_Iprobe(MPI_ANY_SOURCE, kSubscribeTag, MPI_COMM_WORLD, &flag, &status), "subscribe");
-    if (!flag) return;
-    check(MPI_Recv(nullptr, 0, MPI_UINT64_T, status.MPI_SOURCE, kSubscribeTag, MPI_COMM_WORLD,
-                   MPI_STATUS_IGNORE),
-          "subscribe");
-    ++messages_received_;
-    const int w = status.MPI_SOURCE;
+  for (int w = take_subscription(); w >= 0; w = take_subscription()) {
     if (commits_ > told_[std::size_t(w)]) {
       notify(w);
     } else if (std::find(owed_.begin(), owed_.end(), w) == owed_.end()) {
@@ -211,15 +214,7 @@ void MpiTransport::settle_commits() {
   // No rank waits any more, so no subscription is sent from here on; what is in flight is
   // received and dropped until every message sent has been received somewhere.
   while (true) {
-    while (true) {
-      int flag = 0;
-      MPI_Status status;
-      check(MPI_Iprobe(MPI_ANY_SOURCE, kSubscribeTag, MPI_COMM_WORLD, &flag, &status), "subscribe");
-      if (!flag) break;
-      check(MPI_Recv(nullptr, 0, MPI_UINT64_T, status.MPI_SOURCE, kSubscribeTag, MPI_COMM_WORLD,
-                     MPI_STATUS_IGNORE),
-            "subscribe");
-      ++messages_received_;
+    while (take_subscription() >= 0) {
     }
     take_notices(true);
     int64_t in_flight = messages_sent_ - messages_received_, total = 0;

@@ -51,6 +51,7 @@ class MpiTransport final : public Transport {
  private:
   // Answers the subscriptions of waiting ranks (below); every call that waits makes it.
   void serve();
+  int take_subscription();  // the subscriber received, or -1 when none is waiting
   void notify(int rank);
   void send(int rank, int tag, uint64_t value);
   std::vector<int> take_notices(bool discard);
