@@ -1,7 +1,9 @@
 #include "pipeline/cpu_set.h"
 
+#include <chrono>
 #include <cstring>
 #include <optional>
+#include <thread>
 
 #include "core/error.h"
 
@@ -58,20 +60,31 @@ CpuSetScope::CpuSetScope(tbb::task_arena& arena, const CpuSet& cpus)
 }
 
 CpuSetScope::~CpuSetScope() {
+  // Workers linger in an arena for a moment after its work; stop observing once they are out
+  // (cpu_set.h). A worker that stays longer only costs the proxy, never the build.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (workers_inside_.load(std::memory_order_acquire) > 0 &&
+         std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
   observe(false);  // waits for the callbacks in progress
   set_this_thread(caller_);
 }
 
 void CpuSetScope::on_scheduler_entry(bool worker) {
   if (!worker) return;  // the caller was moved by the constructor
+  workers_inside_.fetch_add(1, std::memory_order_acq_rel);
   mask_before_entry = CpuSet::of_this_thread();
   set_this_thread(cpus_);
 }
 
 void CpuSetScope::on_scheduler_exit(bool worker) {
-  if (!worker || !mask_before_entry) return;
-  set_this_thread(*mask_before_entry);
-  mask_before_entry.reset();
+  if (!worker) return;
+  if (mask_before_entry) {
+    set_this_thread(*mask_before_entry);
+    mask_before_entry.reset();
+  }
+  workers_inside_.fetch_sub(1, std::memory_order_acq_rel);
 }
 
 }  // namespace svx

@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_scheduler_observer.h>
 
+#include <atomic>
 #include <string>
 
 namespace svx {
@@ -33,7 +34,10 @@ class CpuSet {
 // While alive, the calling thread and every thread that enters `arena` run on `cpus`; each gets
 // its own mask back when it leaves (the calling thread at the scope's end). TBB's worker threads
 // keep the mask of the thread that made them, so those made while the build's ranks were bound
-// to one core each would otherwise stay there.
+// to one core each would otherwise stay there. The scope's end waits (up to a few seconds) for
+// the workers to leave the arena before it stops observing: oneTBB 2021 (Debian 12's) loses the
+// observer's 40-byte proxy when a worker still inside the arena holds it at that moment
+// (LeakSanitizer failed 5 tests of the sanitized suite in CI; tests/pipeline/cpu_set_test.cpp).
 class CpuSetScope final : public tbb::task_scheduler_observer {
  public:
   CpuSetScope(tbb::task_arena& arena, const CpuSet& cpus);
@@ -47,6 +51,7 @@ class CpuSetScope final : public tbb::task_scheduler_observer {
  private:
   CpuSet cpus_;
   CpuSet caller_;  // the calling thread's mask before
+  std::atomic<int> workers_inside_{0};
 };
 
 }  // namespace svx

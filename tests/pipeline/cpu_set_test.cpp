@@ -8,11 +8,13 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #include "core/error.h"
+#include "tests/support/command.h"
 
 namespace svx {
 namespace {
@@ -80,6 +82,22 @@ TEST(CpuSetScope, WorkersBoundToOneCpuRunOnTheWholeSet) {
     // The caller has its mask back (the workers get theirs as they leave the arena).
     EXPECT_EQ(CpuSet::of_this_thread(), one);
   }).join();
+}
+
+// The scope above, each time in a process of its own that ends right after it, as svx-build
+// ends after its assembly. oneTBB 2021 (Debian 12's) lost the observer's 40-byte proxy when the
+// scope stopped observing while a worker was still in the arena; in the sanitized suite
+// (scripts/fuzz.sh) LeakSanitizer then fails that process. The code before the fix failed 5 of
+// 72 such processes on the loaded 2-core machine, 0 of 72 since.
+TEST(CpuSetScope, ScopesLeaveNoObserverBehind) {
+  if (CpuSet::of_this_thread().count() < 2) GTEST_SKIP() << "needs 2 CPUs";
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  for (int run = 0; run < 12; ++run) {
+    const testing::CommandResult r = testing::run(
+        "'" + self + "' --gtest_filter=CpuSetScope.WorkersBoundToOneCpuRunOnTheWholeSet");
+    ASSERT_EQ(r.exit_code, 0) << "process " << run << ":\n" << r.output;
+    ASSERT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace
