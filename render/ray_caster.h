@@ -341,22 +341,40 @@ SVX_INLINE TrilinearAxis trilinear_axis(float g, int s, uint64_t stride) {
   return {uint64_t(i0) * stride, uint64_t(i1) * stride, g - float(c), i0};
 }
 
-SVX_INLINE float trilinear_at(const FrameView& v, uint64_t base, const TrilinearAxis& x,
-                              const TrilinearAxis& y, const TrilinearAxis& z) {
+// The eight cells of a trilinear lookup, c[x + 2y + 4z] (x, y, z: the lower or upper cell per
+// axis), with the weights of the upper ones.
+struct TrilinearCell {
+  float c[8];
+  float fx, fy, fz;
+  SVX_INLINE float value() const {
+    const float c00 = c[0] + (c[1] - c[0]) * fx, c10 = c[2] + (c[3] - c[2]) * fx;
+    const float c01 = c[4] + (c[5] - c[4]) * fx, c11 = c[6] + (c[7] - c[6]) * fx;
+    const float c0 = c00 + (c10 - c00) * fy, c1 = c01 + (c11 - c01) * fy;
+    return c0 + (c1 - c0) * fz;
+  }
+  // The gradient of the trilinear interpolant itself, per cell of each axis: the derivative
+  // along each axis of the field value() reconstructs, from the same eight cells.
+  SVX_INLINE Float3 gradient() const {
+    auto bilerp = [](float p, float q, float r, float t, float u, float w) {
+      const float pq = p + (q - p) * u, rt = r + (t - r) * u;
+      return pq + (rt - pq) * w;
+    };
+    return {bilerp(c[1] - c[0], c[3] - c[2], c[5] - c[4], c[7] - c[6], fy, fz),
+            bilerp(c[2] - c[0], c[3] - c[1], c[6] - c[4], c[7] - c[5], fx, fz),
+            bilerp(c[4] - c[0], c[5] - c[1], c[6] - c[2], c[7] - c[3], fx, fy)};
+  }
+};
+
+SVX_INLINE TrilinearCell trilinear_cell(const FrameView& v, uint64_t base, const TrilinearAxis& x,
+                                        const TrilinearAxis& y, const TrilinearAxis& z) {
   auto at = [&](uint64_t ox, uint64_t oy, uint64_t oz) {
     return float(v.pool.grid[base + ox + oy + oz]);
   };
-  const float c000 = at(x.o0, y.o0, z.o0), c100 = at(x.o1, y.o0, z.o0);
-  const float c010 = at(x.o0, y.o1, z.o0), c110 = at(x.o1, y.o1, z.o0);
-  const float c001 = at(x.o0, y.o0, z.o1), c101 = at(x.o1, y.o0, z.o1);
-  const float c011 = at(x.o0, y.o1, z.o1), c111 = at(x.o1, y.o1, z.o1);
-  const float c00 = c000 + (c100 - c000) * x.f;
-  const float c10 = c010 + (c110 - c010) * x.f;
-  const float c01 = c001 + (c101 - c001) * x.f;
-  const float c11 = c011 + (c111 - c011) * x.f;
-  const float c0 = c00 + (c10 - c00) * y.f;
-  const float c1 = c01 + (c11 - c01) * y.f;
-  return c0 + (c1 - c0) * z.f;
+  return {{at(x.o0, y.o0, z.o0), at(x.o1, y.o0, z.o0), at(x.o0, y.o1, z.o0), at(x.o1, y.o1, z.o0),
+           at(x.o0, y.o0, z.o1), at(x.o1, y.o0, z.o1), at(x.o0, y.o1, z.o1), at(x.o1, y.o1, z.o1)},
+          x.f,
+          y.f,
+          z.f};
 }
 
 // The central difference of the trilinear value along one axis, value(g + ½) − value(g − ½),
@@ -420,8 +438,15 @@ SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const fl
 // brick, clamped at its borders (the neighbouring bricks are not fetched: the stated
 // approximation of the linear baseline, a half-cell band at brick faces reconstructs with the
 // nearest value along that axis). Positions are in the brick's grid coordinates, g0 + gd·t per
-// axis (one multiply-add). The gradient is the central difference over ± half a cell along
-// each axis (central_difference: 12 reads an axis).
+// axis (one multiply-add).
+//
+// The gradient (shading, boundary) follows the pixel footprint (smooth_gradient): where a cell
+// of the leaf covers more than kSmoothGradientPixels pixels, the central difference over ± half
+// a cell along each axis (central_difference: 12 reads an axis), continuous across cell faces;
+// elsewhere the gradient of the interpolant itself (TrilinearCell::gradient: the sample's own
+// eight cells, no reads), whose jumps at cell faces are then a pixel or two apart. At 512² of
+// bonsai the two images differ by an RMSE of 0.007 and the frame is about 1.3× faster
+// (docs/RENDERING.md, "The gradient by footprint").
 //
 // Empty-space skipping: where the macro cell holding a sample's lower cells is transparent
 // (macro_transparent), every sample in it is. The lower cells' indices are monotone along the
@@ -429,6 +454,16 @@ SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const fl
 // is estimated from the macro cell's exit and checked (stepping back at most twice, then
 // giving up on the jump). The image equals a sample-by-sample walk's; the counters count the
 // samples read.
+inline constexpr float kSmoothGradientPixels = 2.0f;
+
+// Whether cells of world size `cell` along a ray leaving the eye in direction `dir` project to
+// more than kSmoothGradientPixels pixels anywhere past ray parameter t (the nearest point is
+// the largest: depth z = t·(dir · forward)).
+SVX_INLINE bool smooth_gradient(const CameraView& camera, Float3 dir, float t, float cell) {
+  const float z = t * dot(dir, camera.forward);
+  return cell * camera.focal_px > kSmoothGradientPixels * z;
+}
+
 template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {
@@ -454,6 +489,7 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
     for (int a = 0; a < 3; ++a) ax[a] = trilinear_axis(g0[a] + gd[a] * t, s, stride[a]);
     return t;
   };
+  const bool smooth = smooth_gradient(v.camera, ray.dir, t0, min3(bf.cell.x, bf.cell.y, bf.cell.z));
   uint32_t visible_macro = ~0u;  // the last macro cell found to hold visible values
   for (int k = 0; k < n; ++k) {
     TrilinearAxis ax[3];
@@ -478,18 +514,19 @@ SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const R
       }
       visible_macro = macro;
     }
-    const float value = trilinear_at(v, base, ax[0], ax[1], ax[2]);
+    const TrilinearCell cell = trilinear_cell(v, base, ax[0], ax[1], ax[2]);
+    const float value = cell.value();
     ++counters.dda_steps;
     const Rgba m = transfer_linear(v.tf, value);
     if constexpr ((E & (kShading | kSpecular | kBoundary)) != 0) {
       if (m.a > 0.0f) {
-        const Float3 grad{
-            central_difference(v, base, g0[0] + gd[0] * t, s, stride[0], ax[1], ax[2]) *
-                bf.inv_cell.x,
-            central_difference(v, base, g0[1] + gd[1] * t, s, stride[1], ax[0], ax[2]) *
-                bf.inv_cell.y,
-            central_difference(v, base, g0[2] + gd[2] * t, s, stride[2], ax[0], ax[1]) *
-                bf.inv_cell.z};
+        const Float3 d =
+            smooth
+                ? Float3{central_difference(v, base, g0[0] + gd[0] * t, s, stride[0], ax[1], ax[2]),
+                         central_difference(v, base, g0[1] + gd[1] * t, s, stride[1], ax[0], ax[2]),
+                         central_difference(v, base, g0[2] + gd[2] * t, s, stride[2], ax[0], ax[1])}
+                : cell.gradient();
+        const Float3 grad{d.x * bf.inv_cell.x, d.y * bf.inv_cell.y, d.z * bf.inv_cell.z};
         const float gl = length(grad);
         if (gl > 0.0f) {
           const Float3 normal = grad * (1.0f / gl);

@@ -58,7 +58,7 @@ if(TARGET svx_render)
     SOURCES brick_cache_test.cpp corrupt_record_test.cpp device_layout_test.cpp
             empty_space_skipping_test.cpp
             label_volume_test.cpp lod_cut_test.cpp ray_caster_test.cpp render_names_test.cpp
-            render_settings_test.cpp streaming_test.cpp
+            render_settings_test.cpp streaming_test.cpp trilinear_gradient_test.cpp
     LIBS svx_accuracy svx_render svx_render_flags svx_merge svx_synth CLI11::CLI11)
 endif()
 if(TARGET svx-view)
