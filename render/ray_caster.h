@@ -432,6 +432,16 @@ SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const fl
   return t;
 }
 
+inline constexpr float kSmoothGradientPixels = 2.0f;
+
+// Whether cells of world size `cell` along a ray leaving the eye in direction `dir` project to
+// more than kSmoothGradientPixels pixels anywhere past ray parameter t (the nearest point is
+// the largest: depth z = t·(dir · forward)).
+SVX_INLINE bool smooth_gradient(const CameraView& camera, Float3 dir, float t, float cell) {
+  const float z = t * dot(dir, camera.forward);
+  return cell * camera.focal_px > kSmoothGradientPixels * z;
+}
+
 // Fixed-step trilinear sampling over [t0, t1]: n = ⌈l / h⌉ equal steps of the leaf interval,
 // each sample at its step's middle standing for the whole step (opacity from the step length),
 // so consecutive leaves tile the ray without gaps or overlaps. Values are trilinear in one grid
@@ -445,7 +455,7 @@ SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const fl
 // a cell along each axis (central_difference: 12 reads an axis), continuous across cell faces;
 // elsewhere the gradient of the interpolant itself (TrilinearCell::gradient: the sample's own
 // eight cells, no reads), whose jumps at cell faces are then a pixel or two apart. At 512² of
-// bonsai the two images differ by an RMSE of 0.007 and the frame is about 1.3× faster
+// bonsai the two images differ by an RMSE of 0.007 and the frame is about 1.25× faster
 // (docs/RENDERING.md, "The gradient by footprint").
 //
 // Empty-space skipping: where the macro cell holding a sample's lower cells is transparent
@@ -454,16 +464,6 @@ SVX_INLINE float macro_exit(const float (&g0)[3], const float (&gd)[3], const fl
 // is estimated from the macro cell's exit and checked (stepping back at most twice, then
 // giving up on the jump). The image equals a sample-by-sample walk's; the counters count the
 // samples read.
-inline constexpr float kSmoothGradientPixels = 2.0f;
-
-// Whether cells of world size `cell` along a ray leaving the eye in direction `dir` project to
-// more than kSmoothGradientPixels pixels anywhere past ray parameter t (the nearest point is
-// the largest: depth z = t·(dir · forward)).
-SVX_INLINE bool smooth_gradient(const CameraView& camera, Float3 dir, float t, float cell) {
-  const float z = t * dot(dir, camera.forward);
-  return cell * camera.focal_px > kSmoothGradientPixels * z;
-}
-
 template <uint32_t E>
 SVX_INLINE void march_trilinear(const FrameView& v, const CutNode& leaf, const Ray& ray, float t0,
                                 float t1, Rgba& acc, RayCounters& counters) {

@@ -35,9 +35,12 @@ TEST(TrilinearCell, GradientIsTheInterpolantsDerivative) {
     EXPECT_NEAR(cell.value(), trilinear(cell.c, cell.fx, cell.fy, cell.fz), 0.02);
     // The interpolant is linear along each axis: the derivative is the difference across the cell.
     const Float3 g = cell.gradient();
-    const double dx = trilinear(cell.c, 1.0, cell.fy, cell.fz) - trilinear(cell.c, 0.0, cell.fy, cell.fz);
-    const double dy = trilinear(cell.c, cell.fx, 1.0, cell.fz) - trilinear(cell.c, cell.fx, 0.0, cell.fz);
-    const double dz = trilinear(cell.c, cell.fx, cell.fy, 1.0) - trilinear(cell.c, cell.fx, cell.fy, 0.0);
+    const double dx =
+        trilinear(cell.c, 1.0, cell.fy, cell.fz) - trilinear(cell.c, 0.0, cell.fy, cell.fz);
+    const double dy =
+        trilinear(cell.c, cell.fx, 1.0, cell.fz) - trilinear(cell.c, cell.fx, 0.0, cell.fz);
+    const double dz =
+        trilinear(cell.c, cell.fx, cell.fy, 1.0) - trilinear(cell.c, cell.fx, cell.fy, 0.0);
     ASSERT_NEAR(g.x, dx, 0.05) << "trial " << trial;
     ASSERT_NEAR(g.y, dy, 0.05) << "trial " << trial;
     ASSERT_NEAR(g.z, dz, 0.05) << "trial " << trial;
@@ -62,8 +65,8 @@ TEST(TrilinearCell, ALinearFieldHasItsSlopeEverywhere) {
 }
 
 TEST(TrilinearGradient, FollowsThePixelFootprint) {
-  const CameraView cam = make_camera({0.0f, 0.0f, -100.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f},
-                                     30.0f, 512, 512);
+  const CameraView cam =
+      make_camera({0.0f, 0.0f, -100.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, 30.0f, 512, 512);
   const Float3 centre = cam.forward;  // the ray through the image centre
   const float cell = 1.0f;
   // A cell at depth z covers cell · focal_px / z pixels.
