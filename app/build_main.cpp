@@ -128,7 +128,8 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
                  wait = nlohmann::json::array(), read = nlohmann::json::array(),
                  storage = nlohmann::json::array(), own = nlohmann::json::array(),
                  ratio = nlohmann::json::array(), built = nlohmann::json::array(),
-                 rereads = nlohmann::json::array(), segment_rereads = nlohmann::json::array();
+                 directory_refreshes = nlohmann::json::array(),
+                 segment_refreshes = nlohmann::json::array();
   uint64_t built_units = 0, resumed_units = 0;
   double busiest = 0, least_busy = 1e300;
   for (const svx::RankReport& k : r.ranks) {
@@ -141,8 +142,8 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
     ratio.push_back(k.own_input_bytes ? double(k.input_read_bytes) / double(k.own_input_bytes)
                                       : 0.0);
     built.push_back(k.units_built);
-    rereads.push_back(k.directory_refreshes);
-    segment_rereads.push_back(k.segment_refreshes);
+    directory_refreshes.push_back(k.directory_refreshes);
+    segment_refreshes.push_back(k.segment_refreshes);
     built_units += k.units_built;
     resumed_units += k.units_skipped;
     busiest = std::max(busiest, k.busy_seconds);
@@ -165,8 +166,8 @@ nlohmann::json summary_json(const svx::BuildReport& r, const std::filesystem::pa
           {"units_resumed", resumed_units},
           {"rank_units_built", built},
           {"rank_balance", busiest > 0 ? least_busy / busiest : 1.0},
-          {"rank_directory_refreshes", rereads},
-          {"rank_segment_refreshes", segment_rereads},
+          {"rank_directory_refreshes", directory_refreshes},
+          {"rank_segment_refreshes", segment_refreshes},
           {"input_read_bytes", read},
           {"input_storage_bytes", storage},
           {"own_input_bytes", own},

@@ -218,8 +218,9 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   const std::vector<double> read = transport.gather(double(read_bytes));
   const std::vector<double> storage = transport.gather(double(storage_bytes));
   const std::vector<double> own = transport.gather(double(mine.own_input_bytes));
-  const std::vector<double> rereads = transport.gather(double(mine.directory_refreshes));
-  const std::vector<double> segment_rereads = transport.gather(double(mine.segment_refreshes));
+  const std::vector<double> directory_refreshes =
+      transport.gather(double(mine.directory_refreshes));
+  const std::vector<double> segment_refreshes = transport.gather(double(mine.segment_refreshes));
   const std::vector<std::string> offers =
       transport.gather_on_root_node(assembly_offer(run.threads));
 
@@ -234,7 +235,7 @@ BuildReport run_build(const VolumeReader& reader, const BuildConfig& config, con
   for (std::size_t r = 0; r < busy.size(); ++r) {
     report.ranks.push_back({busy[r], waited[r], rss[r], uint64_t(built[r]), uint64_t(skipped[r]),
                             uint64_t(read[r]), uint64_t(storage[r]), uint64_t(own[r]),
-                            uint64_t(rereads[r]), uint64_t(segment_rereads[r])});
+                            uint64_t(directory_refreshes[r]), uint64_t(segment_refreshes[r])});
   }
   std::tie(report.work_files, report.work_bytes) = tree_size(work.root());
   if (run.leaves_only) return report;

@@ -53,46 +53,45 @@ AssemblyReport assemble_database(const BuildContext& c, WorkDirectory& work,
   // drops the items in flight without destroying them, so what they own lives here.
   std::vector<std::unique_ptr<LoadedUnit>> loaded(order.size());
   std::size_t next = 0;
+  const auto take = [&](tbb::flow_control& fc) -> std::size_t {
+    if (next == order.size()) fc.stop();
+    return next++;
+  };
+  const auto load = [&](std::size_t i) {  // any thread
+    auto u = std::make_unique<LoadedUnit>();
+    u->depth = order[i].depth;
+    u->file = work.load_unit(order[i].unit);
+    u->records.reserve(u->file.records.size());
+    for (const UnitRecord& rec : u->file.records)
+      u->records.push_back(database.check_record(rec.key, rec.kind, rec.bytes));
+    loaded[i] = std::move(u);
+    return i;
+  };
+  const auto put = [&](std::size_t i) {  // one thread, in the plan's order
+    const std::unique_ptr<LoadedUnit> u = std::move(loaded[i]);
+    LevelReport& level = report.levels[std::size_t(u->depth)];
+    for (const DatabaseWriter::CheckedRecord& rec : u->records) {
+      database.put_record(rec);
+      if (rec.kind == RecordKind::kBrick) {
+        ++level.stored_bricks;
+        level.stored_bytes += rec.bytes.size();
+        continue;
+      }
+      ++level.nodes;
+      level.cells += uint64_t(layout.cells_in_volume(rec.key).volume());
+      level.split_cells += decode_node_record(rec.bytes).split_count;
+    }
+    for (std::size_t b = 0; b < u->file.histogram.size() && b < 256; ++b)
+      report.histogram[b] += u->file.histogram[b];
+    for (const auto& [value, voxels] : u->file.label_counts) {
+      if (value < report.label_counts.size()) report.label_counts[value] += voxels;
+    }
+  };
   tbb::parallel_pipeline(
       std::size_t(tokens),
-      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                          [&](tbb::flow_control& fc) -> std::size_t {
-                                            if (next == order.size()) fc.stop();
-                                            return next++;
-                                          }) &
-          tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
-                                                     [&](std::size_t i) {
-                                                       auto u = std::make_unique<LoadedUnit>();
-                                                       u->depth = order[i].depth;
-                                                       u->file = work.load_unit(order[i].unit);
-                                                       u->records.reserve(u->file.records.size());
-                                                       for (const UnitRecord& rec : u->file.records)
-                                                         u->records.push_back(database.check_record(
-                                                             rec.key, rec.kind, rec.bytes));
-                                                       loaded[i] = std::move(u);
-                                                       return i;
-                                                     }) &
-          tbb::make_filter<std::size_t, void>(
-              tbb::filter_mode::serial_in_order, [&](std::size_t i) {
-                const std::unique_ptr<LoadedUnit> u = std::move(loaded[i]);
-                LevelReport& level = report.levels[std::size_t(u->depth)];
-                for (const DatabaseWriter::CheckedRecord& rec : u->records) {
-                  database.put_record(rec);
-                  if (rec.kind == RecordKind::kBrick) {
-                    ++level.stored_bricks;
-                    level.stored_bytes += rec.bytes.size();
-                    continue;
-                  }
-                  ++level.nodes;
-                  level.cells += uint64_t(layout.cells_in_volume(rec.key).volume());
-                  level.split_cells += decode_node_record(rec.bytes).split_count;
-                }
-                for (std::size_t b = 0; b < u->file.histogram.size() && b < 256; ++b)
-                  report.histogram[b] += u->file.histogram[b];
-                for (const auto& [value, voxels] : u->file.label_counts) {
-                  if (value < report.label_counts.size()) report.label_counts[value] += voxels;
-                }
-              }));
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order, take) &
+          tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel, load) &
+          tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, put));
   return report;
 }
 
