@@ -157,7 +157,14 @@ int MpiTransport::take_subscription() {
   return status.MPI_SOURCE;
 }
 
+void MpiTransport::progress() {
+  int flag = 0;
+  check(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE),
+        "progress");
+}
+
 void MpiTransport::serve() {
+  progress();
   for (int w = take_subscription(); w >= 0; w = take_subscription()) {
     if (commits_ > told_[std::size_t(w)]) {
       notify(w);
@@ -168,6 +175,7 @@ void MpiTransport::serve() {
 }
 
 std::vector<int> MpiTransport::take_notices(bool discard) {
+  progress();
   std::vector<int> from;
   while (true) {
     int flag = 0;
@@ -246,6 +254,7 @@ void MpiTransport::report_progress(uint64_t work, uint64_t resumed) {
 }
 
 std::pair<uint64_t, uint64_t> MpiTransport::drain_progress() {
+  progress();
   std::pair<uint64_t, uint64_t> total{0, 0};
   while (true) {
     int flag = 0;

@@ -51,6 +51,12 @@ class MpiTransport final : public Transport {
  private:
   // Answers the subscriptions of waiting ranks (below); every call that waits makes it.
   void serve();
+  // Lets MPI take in what arrived while this rank made no MPI call (a unit's build): Open MPI's
+  // MPI_Iprobe matches only messages already taken in, then progresses, so the first probe
+  // after seconds of building missed a subscription sent meanwhile, and its sender waited a
+  // second more for the directory read (tests/mpi commit_notices); the root's progress count
+  // lagged a unit behind.
+  static void progress();
   int take_subscription();  // the subscriber received, or -1 when none is waiting
   void notify(int rank);
   void send(int rank, int tag, uint64_t value);

@@ -392,13 +392,20 @@ case_assembly_threads() {
 # A rank waiting for units of another rank learns of each commit from an MPI message and reads
 # that rank's segment; the whole directory only after a second without one (polling read it
 # every 0.2-5 ms).
+#
+# Rank 1 pauses 2 s after each unit it commits (SVX_TEST_UNIT_DELAY_MS). Its first claim is a
+# pair of leaves (pipeline/level_builds.h claim_groups): the second is built only after the first
+# unit's pause, and the unit above that reads both is one of the first rank 0 claims once it has
+# built every other leaf, which takes it well under 2 s (about 1 s with the sanitizers, 2 cores
+# shared with another test). So rank 0 waits for it by construction; with a 300 ms pause it
+# sometimes reached that unit after the pause, never waited, and the case failed (CI, stop 29).
 case_commit_notices() {
   synth v intensity "$DIMS"
   local cfg=(--kind intensity --brick-size 8 --threads 1)
   run one "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/one.svxdb"
   expect_ok one
   run two mpirun -np 1 "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two.svxdb" --summary-json "$T/two.json" : \
-    -np 1 env SVX_TEST_UNIT_DELAY_MS=300 "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two.svxdb" --summary-json "$T/two.json"
+    -np 1 env SVX_TEST_UNIT_DELAY_MS=2000 "$BUILD" "$T/v.nhdr" "${cfg[@]}" -o "$T/two.svxdb" --summary-json "$T/two.json"
   expect_ok two
   python3 - "$T/two.json" <<'PY' || fail "rank 0's waits: $(grep -A3 'rank_wait\|refreshes' "$T/two.json")"
 import json, sys
