@@ -57,8 +57,10 @@ std::vector<ReferencePixel> analytic_render(const synth::Scene& scene,
                                             const render::CameraView& cam,
                                             const std::vector<render::Rgba>& table) {
   std::vector<ReferencePixel> img(std::size_t(cam.width) * std::size_t(cam.height));
-  const synth::Box volume{{0, 0, 0},
-                          {double(scene.dims.x), double(scene.dims.y), double(scene.dims.z)}};
+  const synth::Box volume{
+      {0, 0, 0},
+      {double(scene.dims.x) * scene.spacing.x, double(scene.dims.y) * scene.spacing.y,
+       double(scene.dims.z) * scene.spacing.z}};
   for (int py = 0; py < cam.height; ++py)
     for (int px = 0; px < cam.width; ++px) {
       const render::Ray ray = cam.ray(px, py);

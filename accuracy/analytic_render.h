@@ -22,7 +22,8 @@ struct ReferencePixel {
   double r = 0, g = 0, b = 0, a = 0;  // premultiplied
 };
 
-// The exact unshaded render of `scene` (volume box [0, dims]) with transfer table `table`.
+// The exact unshaded render of `scene` (volume box [0, dims · spacing], the shapes in those
+// world units) with transfer table `table`.
 std::vector<ReferencePixel> analytic_render(const synth::Scene& scene,
                                             const render::CameraView& cam,
                                             const std::vector<render::Rgba>& table);

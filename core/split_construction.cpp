@@ -16,6 +16,40 @@ namespace {
 
 constexpr int kMaxSamples = (4 + 2 * 2) * (4 + 2 * 2) * (4 + 2 * 2);
 
+// The samples of a block that take part: the N own ones plus m[a] overlap layers either side
+// along axis a, e[a] = N + 2·m[a] per axis, x fastest.
+struct Window {
+  int e[3];
+  int m[3];
+};
+
+Window window_of(const SplitParams& p) {
+  Window w{};
+  for (int a = 0; a < 3; ++a) {
+    w.m[a] = p.overlap_along(a);
+    w.e[a] = p.block_width + 2 * w.m[a];
+  }
+  return w;
+}
+
+// The window's samples of the (N + 2M)³ block: the block itself where every axis uses all M
+// layers, else copied into `buffer`.
+std::span<const uint16_t> windowed(std::span<const uint16_t> block, const SplitParams& p,
+                                   const Window& w, std::array<uint16_t, kMaxSamples>& buffer) {
+  const int m = p.overlap, e = p.samples_per_edge();
+  if (w.m[0] == m && w.m[1] == m && w.m[2] == m) return block;
+  std::size_t i = 0;
+  for (int z = 0; z < w.e[2]; ++z) {
+    for (int y = 0; y < w.e[1]; ++y) {
+      const std::size_t row =
+          std::size_t(m - w.m[0]) + std::size_t(e) * (std::size_t(y + m - w.m[1]) +
+                                                      std::size_t(e) * std::size_t(z + m - w.m[2]));
+      for (int x = 0; x < w.e[0]; ++x) buffer[i++] = block[row + std::size_t(x)];
+    }
+  }
+  return std::span<const uint16_t>(buffer.data(), i);
+}
+
 // Integer coordinate sums of one class, in sample indices (centre offset added at the end).
 struct ClassMoments {
   uint64_t count = 0;
@@ -23,16 +57,16 @@ struct ClassMoments {
 };
 
 // Builds the plane from two classes' moments; returns false when the barycentres coincide.
-bool plane_from_moments(const ClassMoments& f, const ClassMoments& b, const SplitParams& p,
-                        Plane& plane) {
-  // Barycentres in voxels from the split voxel's corner: index − M + 0.5.
-  const double offset = 0.5 - p.overlap;
-  const double fx = double(f.sx) / double(f.count) + offset;
-  const double fy = double(f.sy) / double(f.count) + offset;
-  const double fz = double(f.sz) / double(f.count) + offset;
-  const double bx = double(b.sx) / double(b.count) + offset;
-  const double by = double(b.sy) / double(b.count) + offset;
-  const double bz = double(b.sz) / double(b.count) + offset;
+bool plane_from_moments(const ClassMoments& f, const ClassMoments& b, const Window& w,
+                        const SplitParams& p, Plane& plane) {
+  // Barycentres in voxels from the split voxel's corner: index − m + 0.5 per axis.
+  const double ox = 0.5 - w.m[0], oy = 0.5 - w.m[1], oz = 0.5 - w.m[2];
+  const double fx = double(f.sx) / double(f.count) + ox;
+  const double fy = double(f.sy) / double(f.count) + oy;
+  const double fz = double(f.sz) / double(f.count) + oz;
+  const double bx = double(b.sx) / double(b.count) + ox;
+  const double by = double(b.sy) / double(b.count) + oy;
+  const double bz = double(b.sz) / double(b.count) + oz;
   const double dx = fx - bx, dy = fy - by, dz = fz - bz;
   const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
   if (!(dist >= p.min_barycentre_distance) || dist == 0.0) return false;
@@ -48,13 +82,13 @@ bool plane_from_moments(const ClassMoments& f, const ClassMoments& b, const Spli
 // Coordinate sums of the samples in F and in B (a sample in both counts as F). Branch-free:
 // the classes of neighbouring samples are unpredictable at a boundary.
 template <typename InF, typename InB>
-void accumulate_classes(std::span<const uint16_t> block, int edge, InF in_front, InB in_back,
+void accumulate_classes(std::span<const uint16_t> block, const Window& w, InF in_front, InB in_back,
                         ClassMoments& f, ClassMoments& b) {
   std::size_t i = 0;
   int64_t fc = 0, fx = 0, fy = 0, fz = 0, bc = 0, bx = 0, by = 0, bz = 0;
-  for (int z = 0; z < edge; ++z) {
-    for (int y = 0; y < edge; ++y) {
-      for (int x = 0; x < edge; ++x, ++i) {
+  for (int z = 0; z < w.e[2]; ++z) {
+    for (int y = 0; y < w.e[1]; ++y) {
+      for (int x = 0; x < w.e[0]; ++x, ++i) {
         const uint16_t v = block[i];
         const int64_t mf = in_front(v) ? 1 : 0;
         const int64_t mb = (1 - mf) * (in_back(v) ? 1 : 0);
@@ -76,14 +110,15 @@ struct OwnSamples {
   int64_t sum_squares = 0;
 };
 
-OwnSamples own_samples(std::span<const uint16_t> block, const SplitParams& p) {
+OwnSamples own_samples(std::span<const uint16_t> block, const Window& w, const SplitParams& p) {
   OwnSamples o;
-  const int n = p.block_width, m = p.overlap, e = p.samples_per_edge();
+  const int n = p.block_width;
   for (int z = 0; z < n; ++z) {
     for (int y = 0; y < n; ++y) {
       const uint16_t* row =
-          &block[std::size_t(m) +
-                 std::size_t(e) * (std::size_t(y + m) + std::size_t(e) * std::size_t(z + m))];
+          &block[std::size_t(w.m[0]) +
+                 std::size_t(w.e[0]) *
+                     (std::size_t(y + w.m[1]) + std::size_t(w.e[1]) * std::size_t(z + w.m[2]))];
       for (int x = 0; x < n; ++x, ++o.count) {
         const uint16_t v = row[x];
         o.value[std::size_t(o.count)] = v;
@@ -110,21 +145,27 @@ int64_t squared_error(int64_t count, int64_t s, int64_t q, int64_t c) {
 
 // A unit normal of the least-squares linear fit of the block's values (the direction in which
 // they grow), from integer moments; false for a block with no linear trend.
-bool gradient_normal(std::span<const uint16_t> block, int edge, Plane& out) {
+bool gradient_normal(std::span<const uint16_t> block, const Window& w, Plane& out) {
   int64_t s = 0, sx = 0, sy = 0, sz = 0;
   std::size_t i = 0;
-  for (int z = 0; z < edge; ++z) {
-    for (int y = 0; y < edge; ++y) {
-      for (int x = 0; x < edge; ++x, ++i) {
+  for (int z = 0; z < w.e[2]; ++z) {
+    for (int y = 0; y < w.e[1]; ++y) {
+      for (int x = 0; x < w.e[0]; ++x, ++i) {
         const int64_t v = block[i];
         s += v, sx += v * x, sy += v * y, sz += v * z;
       }
     }
   }
-  // Σ v·(x − x̄) = Σ v·x − S·(edge − 1)/2, times 2 to stay in integers.
-  const int64_t c = edge - 1;
-  const double gx = double(2 * sx - s * c), gy = double(2 * sy - s * c),
-               gz = double(2 * sz - s * c);
+  // Σ v·(x − x̄) = Σ v·x − S·(e − 1)/2 per axis, times 2 to stay in integers.
+  double gx = double(2 * sx - s * (w.e[0] - 1)), gy = double(2 * sy - s * (w.e[1] - 1)),
+         gz = double(2 * sz - s * (w.e[2] - 1));
+  // The least-squares slope divides by Σ (x − x̄)² per axis, ∝ e² − 1: a common factor of a
+  // cubic window (left out, as before), not of a box.
+  if (w.e[0] != w.e[1] || w.e[1] != w.e[2]) {
+    gx /= double(w.e[0] * w.e[0] - 1);
+    gy /= double(w.e[1] * w.e[1] - 1);
+    gz /= double(w.e[2] * w.e[2] - 1);
+  }
   const double len = std::sqrt(gx * gx + gy * gy + gz * gz);
   if (!(len > 0.0)) return false;
   out = Plane{float(gx / len), float(gy / len), float(gz / len), 0.0f};
@@ -313,8 +354,11 @@ bool all_equal(std::span<const uint16_t> block) {
 
 }  // namespace
 
-SplitResult construct_label_split(std::span<const uint16_t> block, const SplitParams& params) {
-  assert(block.size() == std::size_t(params.sample_count()));
+SplitResult construct_label_split(std::span<const uint16_t> cube, const SplitParams& params) {
+  assert(cube.size() == std::size_t(params.sample_count()));
+  const Window w = window_of(params);
+  std::array<uint16_t, kMaxSamples> buffer;
+  const std::span<const uint16_t> block = windowed(cube, params, w, buffer);
   if (all_equal(block)) return {SplitVoxel::uniform(block[0]), SplitOutcome::kConstant, 0};
 
   // Most non-constant blocks hold exactly two labels: find them in one branch-free pass.
@@ -366,10 +410,10 @@ SplitResult construct_label_split(std::span<const uint16_t> block, const SplitPa
   }
   ClassMoments fm, bm;
   accumulate_classes(
-      block, params.samples_per_edge(), [front](uint16_t v) { return v == front; },
+      block, w, [front](uint16_t v) { return v == front; },
       [back](uint16_t v) { return v == back; }, fm, bm);
   Plane plane;
-  if (!plane_from_moments(fm, bm, params, plane)) {
+  if (!plane_from_moments(fm, bm, w, params, plane)) {
     return {SplitVoxel::uniform(front), SplitOutcome::kCoincidentBarycentres, 0};
   }
   return {SplitVoxel{front, back, plane}, SplitOutcome::kSplit, 0};
@@ -379,10 +423,10 @@ namespace {
 
 // SplitChoice::kError: 2-means over the whole block proposes the normal (as in the paper);
 // the values, the offset and the decision come from the block's own samples.
-SplitResult construct_intensity_split_by_error(std::span<const uint16_t> block,
+SplitResult construct_intensity_split_by_error(std::span<const uint16_t> block, const Window& w,
                                                const SplitParams& params, uint16_t lo,
                                                uint16_t hi) {
-  const OwnSamples own = own_samples(block, params);
+  const OwnSamples own = own_samples(block, w, params);
   const SplitVoxel uniform = SplitVoxel::uniform(rounded_mean(own.sum, own.count));
   if (double(hi - lo) < params.separation_threshold) {
     return {uniform, SplitOutcome::kInseparableValues, 0};
@@ -398,16 +442,15 @@ SplitResult construct_intensity_split_by_error(std::span<const uint16_t> block,
   const uint16_t split = uint16_t(m.high_from);
   ClassMoments f, b;
   accumulate_classes(
-      block, params.samples_per_edge(), [split](uint16_t v) { return v >= split; },
-      [](uint16_t) { return true; }, f, b);
+      block, w, [split](uint16_t v) { return v >= split; }, [](uint16_t) { return true; }, f, b);
   Plane plane;
-  if (!plane_from_moments(f, b, params, plane)) {
+  if (!plane_from_moments(f, b, w, params, plane)) {
     return {uniform, SplitOutcome::kCoincidentBarycentres, m.iterations};
   }
   std::array<Plane, 5> candidates;
   std::size_t count = 0;
   candidates[count++] = plane;
-  if (gradient_normal(block, params.samples_per_edge(), candidates[count])) ++count;
+  if (gradient_normal(block, w, candidates[count])) ++count;
   if (params.axis_candidates) {
     candidates[count++] = Plane{1.0f, 0.0f, 0.0f, 0.0f};
     candidates[count++] = Plane{0.0f, 1.0f, 0.0f, 0.0f};
@@ -419,8 +462,11 @@ SplitResult construct_intensity_split_by_error(std::span<const uint16_t> block,
 
 }  // namespace
 
-SplitResult construct_intensity_split(std::span<const uint16_t> block, const SplitParams& params) {
-  assert(block.size() == std::size_t(params.sample_count()));
+SplitResult construct_intensity_split(std::span<const uint16_t> cube, const SplitParams& params) {
+  assert(cube.size() == std::size_t(params.sample_count()));
+  const Window w = window_of(params);
+  std::array<uint16_t, kMaxSamples> buffer;
+  const std::span<const uint16_t> block = windowed(cube, params, w, buffer);
   uint16_t lo = block[0], hi = block[0];
   for (uint16_t v : block) {
     lo = std::min(lo, v);
@@ -428,7 +474,7 @@ SplitResult construct_intensity_split(std::span<const uint16_t> block, const Spl
   }
   if (lo == hi) return {SplitVoxel::uniform(lo), SplitOutcome::kConstant, 0};
   if (params.choice == SplitChoice::kError)
-    return construct_intensity_split_by_error(block, params, lo, hi);
+    return construct_intensity_split_by_error(block, w, params, lo, hi);
   // One cumulative histogram: Lloyd steps become lookups and every median a binary search.
   thread_local ValueHistogram histogram;
   histogram.build(block, lo, hi);
@@ -450,14 +496,22 @@ SplitResult construct_intensity_split(std::span<const uint16_t> block, const Spl
   const uint16_t split = uint16_t(m.high_from);
   ClassMoments f, b;
   accumulate_classes(
-      block, params.samples_per_edge(), [split](uint16_t v) { return v >= split; },
-      [](uint16_t) { return true; }, f, b);
+      block, w, [split](uint16_t v) { return v >= split; }, [](uint16_t) { return true; }, f, b);
   Plane plane;
-  if (!plane_from_moments(f, b, params, plane)) {
+  if (!plane_from_moments(f, b, w, params, plane)) {
     const uint16_t larger = m.high_count >= m.low_count ? front : back;
     return {SplitVoxel::uniform(larger), SplitOutcome::kCoincidentBarycentres, m.iterations};
   }
   return {SplitVoxel{front, back, plane}, SplitOutcome::kSplit, m.iterations};
+}
+
+std::array<int, 3> world_overlap(int overlap, const std::array<double, 3>& spacing) {
+  const double finest = std::min({spacing[0], spacing[1], spacing[2]});
+  std::array<int, 3> m{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    m[a] = std::min(overlap, int(std::lround(double(overlap) * finest / spacing[a])));
+  }
+  return m;
 }
 
 uint32_t encode_split_plane(const SplitVoxel& voxel, const SplitParams& params) {

@@ -33,6 +33,8 @@
 // Integer sums, exact integer errors and fixed tie rules: deterministic like the rest.
 // SplitChoice::kThreshold is the paper's rule above (kept for comparison: --construction).
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <span>
 
@@ -91,6 +93,15 @@ struct SplitParams {
     if (c == SplitChoice::kThreshold) inner_choice = c;
   }
 
+  // The overlap each axis uses, at most `overlap` (the layers the block holds). The build gives
+  // label volumes with anisotropic spacing the same overlap in world units on every axis
+  // (world_overlap; BuildConfig::construction in pipeline/build_config.h), so that a window of 2
+  // samples along a 5× coarser axis does not span 5× more of the world, where a plate thinner than
+  // the window has material on both of its sides and the window's statistics break it into holes
+  // and stripes.
+  std::array<int, 3> axis_overlap{2, 2, 2};
+  int overlap_along(int axis) const { return std::min(overlap, axis_overlap[std::size_t(axis)]); }
+
   int samples_per_edge() const { return block_width + 2 * overlap; }
   int sample_count() const { return samples_per_edge() * samples_per_edge() * samples_per_edge(); }
 };
@@ -110,6 +121,13 @@ struct SplitResult {
   int iterations = 0;  // 2-means assignment steps (intensities)
 };
 
+// The overlap per axis that reaches as far into the world as `overlap` samples along the finest
+// axis: round(overlap · min spacing / spacing), at most `overlap` (so unit spacing keeps it on
+// every axis). Spacing 1 × 1 × 5, overlap 2: {2, 2, 0}; 1 × 1 × 1.5: {2, 2, 1}.
+std::array<int, 3> world_overlap(int overlap, const std::array<double, 3>& spacing);
+
+// `block`: the (N + 2M)³ samples of the block (M = params.overlap); along an axis whose
+// overlap_along is less than M only that many of its overlap layers take part.
 SplitResult construct_label_split(std::span<const uint16_t> block, const SplitParams& params);
 SplitResult construct_intensity_split(std::span<const uint16_t> block, const SplitParams& params);
 

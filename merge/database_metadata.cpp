@@ -39,6 +39,11 @@ std::array<double, 3> hsv_to_rgb(double hue_degrees, double s, double v) {
 
 }  // namespace
 
+// The overlap layers each axis of a construction uses, x, y, z.
+nlohmann::json used_overlap(const SplitParams& p) {
+  return {p.overlap_along(0), p.overlap_along(1), p.overlap_along(2)};
+}
+
 std::array<double, 3> label_colour(unsigned sample) {
   // R3 sequence (Roberts): the fractional parts of n·(1/φ3, 1/φ3², 1/φ3³), φ3 the plastic
   // number; hue over the full circle, saturation in [0.45, 0.95], value in [0.6, 1].
@@ -135,6 +140,10 @@ nlohmann::json make_database_metadata(const BuildConfig& config, const BuildRepo
         {"block_width", p.block_width},
         {"overlap", p.overlap},
         {"inner_overlap", config.resolved_inner_overlap()},
+        // The overlap each axis used (x, y, z): labels follow the spacing (BuildConfig::
+        // construction); the overlap above on every axis otherwise.
+        {"axis_overlap", used_overlap(config.construction(true, report.header.spacing))},
+        {"inner_axis_overlap", used_overlap(config.construction(false, report.header.spacing))},
         {"brick_size", config.brick_size},
         {"separation_threshold", p.separation_threshold},
         {"max_iterations", p.max_iterations},

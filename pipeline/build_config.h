@@ -2,6 +2,7 @@
 // Everything that determines a build's output. Two builds with equal BuildConfig (and the same
 // input) produce identical databases, whatever the thread count.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <utility>
@@ -39,6 +40,20 @@ struct BuildConfig {
     p.overlap = resolved_inner_overlap();
     p.choice = split.inner_choice;
     p.side_values = split.inner_side_values;
+    return p;
+  }
+
+  // What the construction of the leaves (`leaf`) or of the inner levels runs with on an input of
+  // `spacing`: `split` or inner_split(), and for labels the overlap per axis in world units
+  // (core/split_construction.h world_overlap). Labels take F, B and the plane from the whole
+  // window's counts and barycentres, and a window reaching 5× further along z broke plates
+  // thinner than it into holes and stripes (StabilityRender.AnisotropicSpacingOneToFive).
+  // Intensities keep M on every axis: they fit values and plane to the own samples, the window
+  // only proposes normals, and on ct-soft (1 × 1 × 1.5) the world overlap measured worse at
+  // four of five levels (docs/ACCURACY.md, "Overlap in world units").
+  SplitParams construction(bool leaf, const std::array<double, 3>& spacing) const {
+    SplitParams p = leaf ? split : inner_split();
+    if (value_kind == ValueKind::kLabel) p.axis_overlap = world_overlap(p.overlap, spacing);
     return p;
   }
 

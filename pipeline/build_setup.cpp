@@ -76,6 +76,8 @@ nlohmann::json build_fingerprint(const std::string& input, const VolumeInfo& inf
       {"input_mtime", input_mtime},
       {"data_files", data_files},
       {"dims", {info.dims.x, info.dims.y, info.dims.z}},
+      // The construction's overlap per axis follows the spacing (world_overlap).
+      {"spacing", {info.spacing[0], info.spacing[1], info.spacing[2]}},
       {"type", voxel_type_name(info.type)},
       {"value_kind", value_kind_name(config.value_kind)},
       {"reconstruction", reconstruction_name(config.reconstruction)},

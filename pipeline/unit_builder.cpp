@@ -158,6 +158,7 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
 
   std::vector<BuiltNode> nodes(std::size_t(unit.width()));
   const int s = layout.brick_size();
+  const SplitParams params = c.config.construction(true, c.header.spacing);
   Scratch scratch;
   tbb::parallel_for(int64_t(0), unit.width(), [&](int64_t i) {
     const NodeKey key = unit_key(unit, unit.x_begin + i);
@@ -168,10 +169,9 @@ UnitFile build_leaf_unit(const VolumeReader& reader, const BuildContext& c, cons
       nodes[std::size_t(i)] = finish(c, key, brick);
       return;
     }
-    with_scratch(scratch, s, c.config.split, [&](BrickSamples& bs) {
+    with_scratch(scratch, s, params, [&](BrickSamples& bs) {
       copy_cube(Index3{origin.x - m, origin.y - m, origin.z - m}, bs.edge, bs.values.data());
-      nodes[std::size_t(i)] =
-          finish(c, key, construct_brick(bs, s, c.config.split, c.config.value_kind));
+      nodes[std::size_t(i)] = finish(c, key, construct_brick(bs, s, params, c.config.value_kind));
     });
   });
   UnitFile out = assemble(unit, nodes);
@@ -263,7 +263,7 @@ UnitFile build_inner_unit(const ChildLevel& children, const BuildContext& c, con
       nodes[std::size_t(i)] = finish(c, key, brick, &children);
       return;
     }
-    SplitParams params = c.config.inner_split();
+    SplitParams params = c.config.construction(false, c.header.spacing);
     // Labels are never averaged: the mean of two labels is a label that is not there.
     if (c.config.value_kind == ValueKind::kLabel) params.inner_resample = InnerResample::kDominant;
     with_scratch(scratch, s, params, [&](BrickSamples& bs) {

@@ -358,5 +358,65 @@ TEST(DominantValue, MajorityOfTheRegion) {
   EXPECT_EQ(dominant_value(SplitVoxel::uniform(65535)), 65535);
 }
 
+// The overlap per axis in world units (issue 15): spacing 1 : 1 : 5 leaves z none, 1 : 1 : 1.5
+// one layer, unit spacing every layer; never more than the block holds.
+TEST(SplitConstruction, WorldOverlapFollowsTheSpacing) {
+  using A = std::array<int, 3>;
+  EXPECT_EQ(world_overlap(2, {1.0, 1.0, 5.0}), (A{2, 2, 0}));
+  EXPECT_EQ(world_overlap(2, {1.0, 1.0, 1.5}), (A{2, 2, 1}));
+  EXPECT_EQ(world_overlap(2, {1.0, 1.0, 1.0}), (A{2, 2, 2}));
+  EXPECT_EQ(world_overlap(2, {0.5, 2.0, 0.5}), (A{2, 1, 2}));
+  EXPECT_EQ(world_overlap(1, {3.0, 3.0, 3.0}), (A{1, 1, 1}));
+  EXPECT_EQ(world_overlap(0, {1.0, 1.0, 5.0}), (A{0, 0, 0}));
+}
+
+// An axis without overlap (axis_overlap 0) ignores the block's overlap layers along it: the
+// split voxel is the same whatever they hold, for labels and intensities; along the other axes
+// they still count. A thin plate along z (one layer of label 2 in the own samples, label 2 in
+// the layers above and below too) is split between the own layers, not lost to the window.
+TEST(SplitConstruction, AnAxisWithoutOverlapIgnoresItsOverlapLayers) {
+  for (bool labels : {true, false}) {
+    SplitParams p;
+    p.block_width = 2;
+    p.overlap = 2;
+    p.axis_overlap = {2, 2, 0};
+    const auto plate = [&](double x, double, double z) -> uint16_t {
+      const uint16_t on = labels ? 2 : 200;
+      if (z > 0.0 && z < 1.0) return x + 0.3 * z < 0.6 ? 0 : on;  // the own lower layer
+      if (z > 1.0 && z < 2.0) return 0;                           // the own upper layer
+      return on;  // overlap layers along z: the plate's material on both sides
+    };
+    const auto other = [&](double x, double y, double z) -> uint16_t {
+      return (z > 0.0 && z < 2.0) ? plate(x, y, z) : 0;
+    };
+    auto construct = [&](const std::vector<uint16_t>& b) {
+      return labels ? construct_label_split(b, p) : construct_intensity_split(b, p);
+    };
+    const SplitResult a = construct(make_block(p, plate));
+    const SplitResult b = construct(make_block(p, other));
+    ASSERT_EQ(a.outcome, SplitOutcome::kSplit) << (labels ? "labels" : "intensities");
+    EXPECT_EQ(a.voxel.front, b.voxel.front);
+    EXPECT_EQ(a.voxel.back, b.voxel.back);
+    EXPECT_EQ(a.voxel.plane.nx, b.voxel.plane.nx);
+    EXPECT_EQ(a.voxel.plane.ny, b.voxel.plane.ny);
+    EXPECT_EQ(a.voxel.plane.nz, b.voxel.plane.nz);
+    EXPECT_EQ(a.voxel.plane.d, b.voxel.plane.d);
+    // Both own layers keep their material: the plane parts z = 0.5 from z = 1.5.
+    const auto side = [&](double x, double y, double z) {
+      const Plane& pl = a.voxel.plane;
+      return pl.nx * (x / 2 - 0.5) + pl.ny * (y / 2 - 0.5) + pl.nz * (z / 2 - 0.5) + pl.d > 0;
+    };
+    EXPECT_NE(side(1.5, 1.0, 0.5), side(1.5, 1.0, 1.5)) << (labels ? "labels" : "intensities");
+    // The same block with the z overlap counted: its layers make a difference.
+    SplitParams all = p;
+    all.axis_overlap = {2, 2, 2};
+    const SplitResult c = labels ? construct_label_split(make_block(all, plate), all)
+                                 : construct_intensity_split(make_block(all, plate), all);
+    EXPECT_FALSE(c.voxel.front == a.voxel.front && c.voxel.back == a.voxel.back &&
+                 c.voxel.plane.nz == a.voxel.plane.nz && c.voxel.plane.d == a.voxel.plane.d)
+        << (labels ? "labels" : "intensities");
+  }
+}
+
 }  // namespace
 }  // namespace svx

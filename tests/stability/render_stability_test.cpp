@@ -23,10 +23,12 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <tuple>
 
 #include "accuracy/image_metrics.h"
 #include "accuracy/plane_metrics.h"
 #include "db/database_reader.h"
+#include "render/render_names.h"
 #include "render/renderer.h"
 #include "tests/support/render_databases.h"
 
@@ -538,6 +540,76 @@ TEST_P(StabilityRender, FlatVolumeOneVoxelThick) {
   expect_sane(img, "flat");
   const ReferenceError e = compare_to_reference(img, analytic_render(scene, cam, s.table()));
   EXPECT_LT(e.rmse, 0.08);
+}
+
+// Anisotropic spacing 1 : 1 : 5 (issue 15; the build's case is StabilityBuild.AnisotropicOne
+// ToFiveCtIsThreadIndependent): a 40 × 40 × 40 world sampled at 40 × 40 × 8 voxels, a sphere and
+// an oblique slab 8 units thick, i.e. under 2 voxels along z. From along each axis and
+// obliquely, split and nearest (labels) and trilinear (the same world as intensities) are sane,
+// deterministic and within a bound of the exact render; shaded frames (the gradient scaled per
+// axis) sane and deterministic. The yardstick of split is the nearest render of the same
+// samples, the voxels themselves: split's error may exceed it by 30 % (measured 7–14 %). With
+// the overlap of 2 samples on every axis, 10 units along z, the plate had material on both of
+// its sides in most windows and split's error was 1.8–3.4× nearest's (holes and streaks); the
+// overlap per axis in world units (world_overlap: 2, 2, 0 here) removed that.
+TEST_P(StabilityRender, AnisotropicSpacingOneToFive) {
+  auto world = [](ValueKind kind) {
+    synth::Scene scene;
+    scene.dims = {40, 40, 8};
+    scene.spacing = {1.0, 1.0, 5.0};
+    scene.kind = kind;
+    const bool labels = kind == ValueKind::kLabel;
+    scene.shapes.push_back({synth::Sphere{{19.3, 20.6, 18.7}, 11.4}, labels ? 1.0 : 200.0});
+    scene.shapes.push_back(
+        {synth::Slab{synth::normalized({0.35, -0.2, 0.9}), 25.0, 8.0}, labels ? 2.0 : 120.0});
+    return scene;
+  };
+  const synth::Scene labels = world(ValueKind::kLabel), intensities = world(ValueKind::kIntensity);
+  TransferFunction ramp;
+  ramp.kind = ValueKind::kIntensity;
+  ramp.points = {{0, {1.0f, 0.6f, 0.2f}, 0.0f},    {60, {1.0f, 0.6f, 0.2f}, 0.0f},
+                 {100, {0.2f, 0.5f, 1.0f}, 0.12f}, {140, {0.2f, 0.5f, 1.0f}, 0.12f},
+                 {180, {1.0f, 0.6f, 0.2f}, 0.08f}, {255, {1.0f, 0.6f, 0.2f}, 0.08f}};
+  auto db_of = [&](const synth::Scene& scene, Reconstruction r) {
+    const fs::path d = *dir_ / (std::string("spacing-") + std::string(reconstruction_name(r)) +
+                                "-" + backend_name(backend()));
+    fs::create_directories(d);
+    const fs::path db = build_db(scene, d, r, 2, 2, 8);
+    EXPECT_EQ(DatabaseReader(db).header().spacing[2], 5.0);
+    return db;
+  };
+  const TransferFunction label_tf =
+      labels_tf({{1, {1.0f, 0.6f, 0.2f}, 0.08f}, {2, {0.2f, 0.5f, 1.0f}, 0.12f}});
+  Subject split = subject(db_of(labels, Reconstruction::kSplit));
+  Subject nearest = subject(db_of(labels, Reconstruction::kNearest));
+  Subject linear = subject(db_of(intensities, Reconstruction::kLinear));
+  split.set_transfer_function(label_tf);
+  nearest.set_transfer_function(label_tf);
+  linear.set_transfer_function(ramp);
+  const Float3 eyes[] = {{20, 20, 110}, {-60, 20.5f, 20}, {19.5f, -60, 20}, {-35, -45, 75}};
+  const char* views[] = {"down z", "along x", "along y", "oblique"};
+  for (int v = 0; v < 4; ++v) {
+    const CameraView cam = make_camera(eyes[v], {20, 20, 20}, {0, 1, 0.3f}, 40, 48, 48);
+    double error[3];
+    int k = 0;
+    for (auto [s, mode, scene] :
+         {std::tuple{&split, Mode::kSplit, &labels}, std::tuple{&nearest, Mode::kNearest, &labels},
+          std::tuple{&linear, Mode::kTrilinear, &intensities}}) {
+      const std::string what = std::string(mode_name(mode)) + ", spacing 1:1:5, " + views[v];
+      const auto img = s->deterministic(settings(cam, 0.05f, mode), what.c_str());
+      expect_sane(img, what.c_str());
+      error[k] = compare_to_reference(img, analytic_render(*scene, cam, s->table())).rmse;
+      std::printf("[measured] %s %s: rmse %.5f\n", backend_name(backend()), what.c_str(), error[k]);
+      EXPECT_LT(error[k], 0.12) << what;
+      const std::string shaded = what + ", shaded";
+      expect_sane(
+          s->deterministic(settings(cam, 0.05f, mode, kShading | kBoundary), shaded.c_str()),
+          shaded.c_str());
+      ++k;
+    }
+    EXPECT_LE(error[0], 1.3 * error[1] + 0.005)
+        << views[v] << ": split " << error[0] << " against the voxels' own " << error[1];
+  }
 }
 
 TEST_P(StabilityRender, SixteenBitLabelsAtTheTopOfTheRange) {

@@ -59,9 +59,10 @@ inline synth::Scene sphere_scene() {
   return s;
 }
 
-// Scene → NRRD → svx::build_octree (split voxels).
-inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, int n, int m,
-                               int s) {
+// Scene → NRRD → svx::build_octree, as svx-build builds it: split voxels (N, M) or a nearest
+// or linear grid pyramid (`reconstruction`; n and m unused), S-cell bricks.
+inline fs::path build_db(const synth::Scene& scene, const fs::path& dir, Reconstruction r, int n,
+                         int m, int s) {
   synth::GenerateOptions go;
   go.sync = false;
   go.threads = 2;
@@ -69,6 +70,7 @@ inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, i
   const auto reader = open_volume(gen.nhdr_path);
   BuildConfig c;
   c.value_kind = scene.kind;
+  c.reconstruction = r;
   c.split.block_width = n;
   c.split.overlap = m;
   c.brick_size = s;
@@ -77,6 +79,11 @@ inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, i
   build_octree(*reader, c, w);
   w.commit();
   return out;
+}
+
+inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, int n, int m,
+                               int s) {
+  return build_db(scene, dir, Reconstruction::kSplit, n, m, s);
 }
 
 // 64³ voxels, two labels: a box (1) and a sphere (2) that overlap it, both off the voxel grid.
@@ -98,6 +105,7 @@ inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, in
   const OctreeLayout layout(dims, 1, g);
   DatabaseHeader h;
   h.dims = dims;
+  h.spacing = {scene.spacing.x, scene.spacing.y, scene.spacing.z};
   h.value_kind = scene.kind;
   h.value_bits = 8;
   h.reconstruction = r;
