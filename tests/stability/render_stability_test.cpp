@@ -545,10 +545,12 @@ TEST_P(StabilityRender, FlatVolumeOneVoxelThick) {
 // Anisotropic spacing 1 : 1 : 5 (issue 15; the build's case is StabilityBuild.AnisotropicOne
 // ToFiveCtIsThreadIndependent): a 40 × 40 × 40 world sampled at 40 × 40 × 8 voxels, a sphere and
 // an oblique slab 8 units thick, i.e. under 2 voxels along z. From along each axis and
-// obliquely, split and nearest (labels) and trilinear (the same world as intensities) are sane,
-// deterministic and within a bound of the exact render; shaded frames (the gradient scaled per
-// axis) sane and deterministic. The yardstick of split is the nearest render of the same
-// samples, the voxels themselves: split's error may exceed it by 30 % (measured 7–14 %). With
+// obliquely, split and nearest (labels), trilinear and split (the same world as intensities)
+// are sane, deterministic and within a bound of the exact render; shaded frames (the gradient
+// scaled per axis) sane and deterministic. The yardstick of label split is the nearest render
+// of the same samples, the voxels themselves: split's error may exceed it by 30 % (measured
+// 7–14 %); intensity split may not exceed trilinear on the full-resolution pyramid by 5 %
+// (measured 0.75–0.89× of it). With
 // the overlap of 2 samples on every axis, 10 units along z, the plate had material on both of
 // its sides in most windows and split's error was 1.8–3.4× nearest's (holes and streaks); the
 // overlap per axis in world units (world_overlap: 2, 2, 0 here) removed that.
@@ -571,8 +573,9 @@ TEST_P(StabilityRender, AnisotropicSpacingOneToFive) {
                  {100, {0.2f, 0.5f, 1.0f}, 0.12f}, {140, {0.2f, 0.5f, 1.0f}, 0.12f},
                  {180, {1.0f, 0.6f, 0.2f}, 0.08f}, {255, {1.0f, 0.6f, 0.2f}, 0.08f}};
   auto db_of = [&](const synth::Scene& scene, Reconstruction r) {
-    const fs::path d = *dir_ / (std::string("spacing-") + std::string(reconstruction_name(r)) +
-                                "-" + backend_name(backend()));
+    const fs::path d =
+        *dir_ / (std::string("spacing-") + std::string(reconstruction_name(r)) + "-" +
+                 std::string(value_kind_name(scene.kind)) + "-" + backend_name(backend()));
     fs::create_directories(d);
     const fs::path db = build_db(scene, d, r, 2, 2, 8);
     EXPECT_EQ(DatabaseReader(db).header().spacing[2], 5.0);
@@ -583,6 +586,8 @@ TEST_P(StabilityRender, AnisotropicSpacingOneToFive) {
   Subject split = subject(db_of(labels, Reconstruction::kSplit));
   Subject nearest = subject(db_of(labels, Reconstruction::kNearest));
   Subject linear = subject(db_of(intensities, Reconstruction::kLinear));
+  Subject split_i = subject(db_of(intensities, Reconstruction::kSplit));
+  split_i.set_transfer_function(ramp);
   split.set_transfer_function(label_tf);
   nearest.set_transfer_function(label_tf);
   linear.set_transfer_function(ramp);
@@ -590,12 +595,15 @@ TEST_P(StabilityRender, AnisotropicSpacingOneToFive) {
   const char* views[] = {"down z", "along x", "along y", "oblique"};
   for (int v = 0; v < 4; ++v) {
     const CameraView cam = make_camera(eyes[v], {20, 20, 20}, {0, 1, 0.3f}, 40, 48, 48);
-    double error[3];
+    double error[4];
     int k = 0;
     for (auto [s, mode, scene] :
          {std::tuple{&split, Mode::kSplit, &labels}, std::tuple{&nearest, Mode::kNearest, &labels},
-          std::tuple{&linear, Mode::kTrilinear, &intensities}}) {
-      const std::string what = std::string(mode_name(mode)) + ", spacing 1:1:5, " + views[v];
+          std::tuple{&linear, Mode::kTrilinear, &intensities},
+          std::tuple{&split_i, Mode::kSplit, &intensities}}) {
+      const std::string what = std::string(mode_name(mode)) + " " +
+                               std::string(value_kind_name(scene->kind)) + ", spacing 1:1:5, " +
+                               views[v];
       const auto img = s->deterministic(settings(cam, 0.05f, mode), what.c_str());
       expect_sane(img, what.c_str());
       error[k] = compare_to_reference(img, analytic_render(*scene, cam, s->table())).rmse;
@@ -609,6 +617,8 @@ TEST_P(StabilityRender, AnisotropicSpacingOneToFive) {
     }
     EXPECT_LE(error[0], 1.3 * error[1] + 0.005)
         << views[v] << ": split " << error[0] << " against the voxels' own " << error[1];
+    EXPECT_LE(error[3], 1.05 * error[2])
+        << views[v] << ": split intensities " << error[3] << " against trilinear " << error[2];
   }
 }
 
