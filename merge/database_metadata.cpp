@@ -37,12 +37,12 @@ std::array<double, 3> hsv_to_rgb(double hue_degrees, double s, double v) {
   return {rgb[0] + m, rgb[1] + m, rgb[2] + m};
 }
 
-}  // namespace
-
 // The overlap layers each axis of a construction uses, x, y, z.
 nlohmann::json used_overlap(const SplitParams& p) {
   return {p.overlap_along(0), p.overlap_along(1), p.overlap_along(2)};
 }
+
+}  // namespace
 
 std::array<double, 3> label_colour(unsigned sample) {
   // R3 sequence (Roberts): the fractional parts of n·(1/φ3, 1/φ3², 1/φ3³), φ3 the plastic
