@@ -32,7 +32,14 @@ cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
 # unloaded before the leak check), which no suppression can name; the full unwinder reaches the
 # libmpi / libopen-pal frames below them that scripts/lsan.supp names. svx's own leaks are still
 # reported (docs/RELIABILITY.md).
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0}
+# intercept_tls_get_addr=0: LeakSanitizer of clang 14 records the dynamic TLS blocks of
+# dlopened libraries (Open MPI's components) through __tls_get_addr and, on Debian 12's glibc
+# 2.36, sometimes a bogus one ("DTLS 11 at 0x40b6-0x4000051b8"); its tracer then crashes at exit
+# ("Tracer caught signal 11") and every sanitized svx-build exits 134. Which binaries hit it
+# varies with the link (29 tests failed on some commits, none on others). Without the
+# interception dynamic TLS is not scanned; the executable's own thread_local storage (static
+# TLS) still is, and leaks are still found (docs/RELIABILITY.md).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0:intercept_tls_get_addr=0}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 if [ $# -eq 0 ]; then set -- -L fuzz; fi
