@@ -93,12 +93,8 @@ struct SplitParams {
     if (c == SplitChoice::kThreshold) inner_choice = c;
   }
 
-  // The overlap each axis uses, at most `overlap` (the layers the block holds). The build gives
-  // label volumes with anisotropic spacing the same overlap in world units on every axis
-  // (world_overlap; BuildConfig::construction in pipeline/build_config.h), so that a window of 2
-  // samples along a 5× coarser axis does not span 5× more of the world, where a plate thinner than
-  // the window has material on both of its sides and the window's statistics break it into holes
-  // and stripes.
+  // The overlap each axis uses, at most `overlap` (the layers the block holds): fewer along the
+  // coarse axes of label volumes (world_overlap; why: BuildConfig::construction).
   std::array<int, 3> axis_overlap{2, 2, 2};
   int overlap_along(int axis) const { return std::min(overlap, axis_overlap[std::size_t(axis)]); }
 
