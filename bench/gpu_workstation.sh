@@ -5,7 +5,8 @@
 # timeout is logged and the next one runs) and each capped so that the whole stays within
 # BUDGET_S:
 #   machine  card, driver, cores, disk, EGL vendor
-#   build    `svx synth` + `svx-build --threads $(nproc)`: a DIMS³ label volume (the
+#   build    `svx-build synth:… --threads $(nproc)` (the procedural input: no raw volume on the
+#            disk): a DIMS³ label volume (the
 #            intersecting preset) and a DIMS³ 16-bit intensity volume (configs/synth/
 #            ct-phantom.toml scaled to that size), each as split voxels and as a linear grid
 #            pyramid; every step timed (build.json)
@@ -33,8 +34,7 @@
 #           SECTIONS="machine build" first, then SECTIONS="render viewer large ncu tests".
 #   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: volumes and databases, reused when
 #           present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render viewer large
-#           ncu tests"), BUILD_VOLUMES ("labels ct"), REPEAT (10), THREADS (nproc), KEEP_INPUT (0: the raw volumes are
-#           deleted once built), BACKEND (cuda; cpu with a small DIMS checks the script here),
+#           ncu tests"), BUILD_VOLUMES ("labels ct"), REPEAT (10), THREADS (nproc), BACKEND (cuda; cpu with a small DIMS checks the script here),
 #           SIZES ("1920x1080 3840x2160"), FRAMES (120: camera path and orbit length),
 #           CT_NOISE (0: the phantom's Gaussian noise sigma; see below)
 # Databases already in WORK are reused, so on a warm machine a second call (e.g.
@@ -57,7 +57,6 @@ FRAMES=${FRAMES:-120}
 # costs ~5× more (256³ on 2 cores: 27.8 s with, 6.1 s without), far over the time box at 2048³.
 CT_NOISE=${CT_NOISE:-0}
 read -r HD UHD <<<"$SIZES"
-KEEP_INPUT=${KEEP_INPUT:-0}
 BIN=${BIN:-$PKG/app}  # another build's binaries (e.g. $PKG/app-before) for a before / after
 mkdir -p "$OUT" "$WORK"
 START=$(date +%s)
@@ -162,27 +161,25 @@ thickness = 1.0
 value = 30000""")
 PY
 }
-build_pair() {  # name kind synth-args...: the volume, then its split and linear databases
-  local name=$1 kind=$2 split=$WORK/$1.svxdb linear=$WORK/$1-linear.svxdb
-  shift 2
+build_pair() {  # name kind source: the split and linear databases of a procedural source
+  # (svx-build's synth: input, evaluated box by box: no raw volume on the disk)
+  local name=$1 kind=$2 source=$3 split=$WORK/$1.svxdb linear=$WORK/$1-linear.svxdb
   if [[ -f $split.done && -f $linear.done ]]; then log "$name: databases present, reused"; return 0; fi
-  [[ -f $WORK/$name.nhdr ]] || timed "synth $name" 200 "$BIN/svx" synth "$@" --threads "$THREADS" -o "$WORK/$name.nhdr" || return 1
   for r in split linear; do
     local db=$split
     [[ $r == linear ]] && db=$linear
     [[ -f $db.done ]] && continue
     rm -rf "$db" "$db.done"
-    timed "build $name $r" 240 "$BIN/svx-build" "$WORK/$name.nhdr" --kind "$kind" --reconstruction "$r" \
+    timed "build $name $r" 240 "$BIN/svx-build" "$source" --kind "$kind" --reconstruction "$r" \
       --threads "$THREADS" --overwrite --summary-json "$OUT/build-$name-$r.json" -q -o "$db" && touch "$db.done"
   done
-  du -sh "$WORK/$name.raw" "$split" "$linear" 2>/dev/null | tee -a "$OUT/log.txt"
-  [[ $KEEP_INPUT == 1 ]] || rm -f "$WORK/$name.raw"
+  du -sh "$split" "$linear" 2>/dev/null | tee -a "$OUT/log.txt"
 }
 if want build; then
   log "build: ${DIMS}³ labels and 16-bit intensities, $THREADS threads"
   [[ " $BUILD_VOLUMES " == *" labels "* ]] &&
-    build_pair "labels-$DIMS" label --preset intersecting --dims "$DIMS" --kind label
-  [[ " $BUILD_VOLUMES " == *" ct "* ]] && ct_scene "$DIMS" && build_pair "ct-$DIMS" intensity "$WORK/ct-$DIMS.toml"
+    build_pair "labels-$DIMS" label "synth:preset=intersecting:dims=$DIMS:kind=label:type=u8"
+  [[ " $BUILD_VOLUMES " == *" ct "* ]] && ct_scene "$DIMS" && build_pair "ct-$DIMS" intensity "synth:$WORK/ct-$DIMS.toml"
 fi
 
 # ---- render ----
