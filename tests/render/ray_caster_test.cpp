@@ -93,7 +93,7 @@ TEST_F(RenderFixture, NoForeignLabelColours) {
   const fs::path dir = *dir_ / "labels";
   fs::create_directories(dir);
   const fs::path split = build_split_db(s, dir, 2, 2, 8);
-  const fs::path nearest = build_grid_db(s, dir, 16, Reconstruction::kNearest);
+  const fs::path nearest = build_grid_db(s, dir / "nearest", 16, Reconstruction::kNearest);
   const auto tf = labels_tf({{1, {1, 0, 0}, 0.3f}, {2, {0, 1, 0}, 0.3f}, {3, {0, 0, 1}, 0.3f}});
   const CameraView cam = make_camera({-40, -30, 70}, {24, 24, 24}, {0, 0, 1}, 40, 80, 80);
   auto green_pixels = [](const std::vector<Rgba>& img) {
@@ -164,7 +164,7 @@ TEST_F(RenderFixture, TrilinearBaselineIsClose) {
   s.shapes[0].value = 200;
   const fs::path dir = *dir_ / "linear";
   fs::create_directories(dir);
-  const fs::path db = build_grid_db(s, dir, 16, Reconstruction::kLinear);
+  const fs::path db = build_grid_db(s, dir / "grid", 16, Reconstruction::kLinear);
   TransferFunction tf;
   tf.kind = ValueKind::kIntensity;
   tf.points = {

@@ -223,13 +223,12 @@ class StabilityRender : public BackendTest {
     // Every case's bound rests on this database: its content CRC names it across machines.
     std::printf("[measured] sphere database: content crc %08x\n",
                 DatabaseReader(*sphere_split_).scan().content_crc);
-    fs::create_directories(*dir_ / "grid");
-    sphere_nearest_ =
-        new fs::path(build_grid_db(sphere_scene(), *dir_ / "grid", 16, Reconstruction::kNearest));
+    sphere_nearest_ = new fs::path(
+        build_grid_db(sphere_scene(), *dir_ / "nearest", 16, Reconstruction::kNearest));
     synth::Scene li = sphere_scene();
     li.kind = ValueKind::kIntensity;
     li.shapes[0].value = 200;
-    sphere_linear_ = new fs::path(build_grid_db(li, *dir_ / "grid", 16, Reconstruction::kLinear));
+    sphere_linear_ = new fs::path(build_grid_db(li, *dir_ / "linear", 16, Reconstruction::kLinear));
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);

@@ -60,9 +60,11 @@ inline synth::Scene sphere_scene() {
 }
 
 // Scene → NRRD → svx::build_octree, as svx-build builds it: split voxels (N, M) or a nearest
-// or linear grid pyramid (`reconstruction`; n and m unused), S-cell bricks.
+// or linear grid pyramid (`reconstruction`; n and m unused), S-cell bricks, into DIR (made if
+// absent) as v.nhdr + v.svxdb.
 inline fs::path build_db(const synth::Scene& scene, const fs::path& dir, Reconstruction r, int n,
                          int m, int s) {
+  fs::create_directories(dir);
   synth::GenerateOptions go;
   go.sync = false;
   go.threads = 2;
@@ -86,6 +88,13 @@ inline fs::path build_split_db(const synth::Scene& scene, const fs::path& dir, i
   return build_db(scene, dir, Reconstruction::kSplit, n, m, s);
 }
 
+// The nearest or linear grid pyramid of `scene` with G-cell bricks, by the same builder.
+inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, int g,
+                              Reconstruction r) {
+  const BuildConfig defaults;  // N and M do not apply to a grid pyramid
+  return build_db(scene, dir, r, defaults.split.block_width, defaults.split.overlap, g);
+}
+
 // 64³ voxels, two labels: a box (1) and a sphere (2) that overlap it, both off the voxel grid.
 // The streaming and interop tests' scene.
 inline synth::Scene two_label_scene() {
@@ -95,96 +104,6 @@ inline synth::Scene two_label_scene() {
   s.shapes.push_back({synth::Box{{4.5, 6.2, 5.1}, {40.4, 30.3, 58.6}}, 1});
   s.shapes.push_back({synth::Sphere{{40.1, 40.7, 30.2}, 18.3}, 2});
   return s;
-}
-
-// Scene → nearest (mode / median-free: labels use the mode, intensities the average) grid
-// pyramid with G-cell bricks, written directly with put_grid_brick.
-inline fs::path build_grid_db(const synth::Scene& scene, const fs::path& dir, int g,
-                              Reconstruction r) {
-  const Index3 dims = scene.dims;
-  const OctreeLayout layout(dims, 1, g);
-  DatabaseHeader h;
-  h.dims = dims;
-  h.spacing = {scene.spacing.x, scene.spacing.y, scene.spacing.z};
-  h.value_kind = scene.kind;
-  h.value_bits = 8;
-  h.reconstruction = r;
-  h.block_width = 1;
-  h.overlap = 0;
-  h.brick_size = uint16_t(g);
-  h.depth_count = uint8_t(layout.depth_count());
-  const fs::path out =
-      dir / (std::string("grid-") + std::string(reconstruction_name(r)) + ".svxdb");
-  DatabaseWriter w(out, h, true);
-  // Level values, finest first; a level of depth d has cell_counts(d) cells.
-  std::vector<uint16_t> level(std::size_t(dims.product()));
-  for (int64_t z = 0; z < dims.z; ++z)
-    for (int64_t y = 0; y < dims.y; ++y)
-      for (int64_t x = 0; x < dims.x; ++x)
-        level[std::size_t(x + dims.x * (y + dims.y * z))] = scene.voxel(x, y, z);
-  Index3 cur = dims;
-  for (int d = layout.leaf_depth(); d >= 0; --d) {
-    const Index3 nodes = layout.node_counts(d);
-    for (int64_t nz = 0; nz < nodes.z; ++nz)
-      for (int64_t ny = 0; ny < nodes.y; ++ny)
-        for (int64_t nx = 0; nx < nodes.x; ++nx) {
-          GridBrick b(g);
-          NodeSummary s;
-          for (int k = 0; k < g; ++k)
-            for (int j = 0; j < g; ++j)
-              for (int i = 0; i < g; ++i) {
-                const int64_t cx = nx * g + i, cy = ny * g + j, cz = nz * g + k;
-                const int64_t qx = std::min(cx, cur.x - 1), qy = std::min(cy, cur.y - 1),
-                              qz = std::min(cz, cur.z - 1);
-                const uint16_t v = level[std::size_t(qx + cur.x * (qy + cur.y * qz))];
-                b.values()[b.index(i, j, k)] = v;
-                if (cx < cur.x && cy < cur.y && cz < cur.z) s.add(v, 8);
-              }
-          const NodeKey key{uint32_t(d), uint32_t(nx), uint32_t(ny), uint32_t(nz)};
-          if (s.min_value == s.max_value) {
-            s.flags = NodeSummary::kConstant;
-          } else {
-            w.put_grid_brick(key, b);
-          }
-          w.put_node(key, s);
-        }
-    if (d == 0) break;
-    // Parent level: mode (labels) or rounded mean (intensities) of the ≤ 8 children.
-    const Index3 next{(cur.x + 1) / 2, (cur.y + 1) / 2, (cur.z + 1) / 2};
-    std::vector<uint16_t> up(std::size_t(next.product()));
-    for (int64_t z = 0; z < next.z; ++z)
-      for (int64_t y = 0; y < next.y; ++y)
-        for (int64_t x = 0; x < next.x; ++x) {
-          std::vector<uint16_t> vals;
-          for (int c = 0; c < 8; ++c) {
-            const int64_t a = 2 * x + (c & 1), bb = 2 * y + ((c >> 1) & 1),
-                          cc = 2 * z + ((c >> 2) & 1);
-            if (a < cur.x && bb < cur.y && cc < cur.z)
-              vals.push_back(level[std::size_t(a + cur.x * (bb + cur.y * cc))]);
-          }
-          uint16_t v = 0;
-          if (scene.kind == ValueKind::kLabel) {
-            std::sort(vals.begin(), vals.end());
-            std::size_t best = 0, run = 0;
-            for (std::size_t i = 0; i < vals.size(); ++i) {
-              run = (i > 0 && vals[i] == vals[i - 1]) ? run + 1 : 1;
-              if (run > best) {
-                best = run;
-                v = vals[i];
-              }
-            }
-          } else {
-            double sum = 0;
-            for (uint16_t q : vals) sum += q;
-            v = uint16_t(std::lround(sum / double(vals.size())));
-          }
-          up[std::size_t(x + next.x * (y + next.y * z))] = v;
-        }
-    level.swap(up);
-    cur = next;
-  }
-  w.commit();
-  return out;
 }
 
 // A huge, sparse split database written directly: one cube of label 1, `box_lo` + box_width³
