@@ -138,11 +138,9 @@ int run(const Options& o) {
   stats["backend"] = renderer.backend().name();
   stats["device"] = renderer.backend().device_description();
   const OpenStats& opened = renderer.open_stats();
-  stats["open_ms"] = {{"backend", opened.backend_ms},
-                      {"database", opened.database_ms},
-                      {"pool", opened.pool_ms},
-                      {"waited", opened.waited_ms},
-                      {"total", open_total_ms}};
+  stats["open_ms"] = {{"backend", opened.backend_ms},     {"database", opened.database_ms},
+                      {"summaries", opened.summaries_ms}, {"pool", opened.pool_ms},
+                      {"waited", opened.waited_ms},       {"total", open_total_ms}};
   nlohmann::json kernels = nlohmann::json::object();
   for (const auto& [name, t] : renderer.backend().timer().times())
     kernels[name] = {

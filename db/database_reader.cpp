@@ -141,6 +141,14 @@ std::optional<NodeSummary> DatabaseReader::node(const NodeKey& key) const {
 
 void DatabaseReader::for_each_node(
     const std::function<void(const NodeKey&, const NodeSummary&)>& visit) const {
+  visit_nodes([&](const NodeKey& key, const NodeSummary& summary) {
+    visit(key, summary);
+    return true;
+  });
+}
+
+void DatabaseReader::visit_nodes(
+    const std::function<bool(const NodeKey&, const NodeSummary&)>& visit) const {
   const uint8_t start[1] = {kNodeTag};
   impl_->db->visit_from(start, [&](std::span<const uint8_t> key, std::span<const uint8_t> value) {
     if (key.empty() || key[0] != kNodeTag) return false;  // past the 'N' range
@@ -151,8 +159,7 @@ void DatabaseReader::for_each_node(
     const NodeSummary summary =
         with_record_context(impl_->path_text, describe_record(RecordType::kNode, parsed->node),
                             [&] { return read_node_record(value); });
-    visit(parsed->node, summary);
-    return true;
+    return visit(parsed->node, summary);
   });
 }
 

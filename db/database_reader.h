@@ -51,8 +51,10 @@ class DatabaseReader {
   std::optional<SplitBrick> split_brick(const NodeKey& key) const;
   std::optional<GridBrick> grid_brick(const NodeKey& key) const;
   std::optional<NodeSummary> node(const NodeKey& key) const;
-  // Visits node summaries in key order (depth, z, y, x).
+  // Visits node summaries in key order (depth, z, y, x): all of them, or until `visit` returns
+  // false (visit_nodes; one pass of a cursor, coarsest depth first).
   void for_each_node(const std::function<void(const NodeKey&, const NodeSummary&)>& visit) const;
+  void visit_nodes(const std::function<bool(const NodeKey&, const NodeSummary&)>& visit) const;
   nlohmann::json metadata() const;
 
   // Reads and checks every record; never throws for a bad record, lists it instead.

@@ -35,6 +35,11 @@ uint32_t slot_count(const DatabaseHeader& h, uint64_t budget, const std::filesys
   return uint32_t(std::min<uint64_t>(budget / per, 1u << 30));
 }
 
+// Nodes whose summaries opening reads in one pass (SummaryStore::prefetch): at most ~16 MiB of
+// entries; every depth of a 2048³ database at S = 32 (37 449 nodes), the depths above the leaves'
+// of a 4096³ one.
+constexpr uint64_t kPrefetchNodes = uint64_t(1) << 18;
+
 NodeKey key_of(const CutNode& n) {
   return {n.brick_depth, n.bx, n.by, n.bz};
 }
@@ -88,6 +93,8 @@ Renderer::Renderer(const std::filesystem::path& database, const RendererOptions&
                    });
                    return made;
                  });
+  // Meanwhile the summaries the first cuts need, in one pass (render/summary_store.h).
+  timed(open_stats_.summaries_ms, [&] { return summaries_.prefetch(kPrefetchNodes); });
   // Until a transfer function is set, everything is transparent.
   TransferFunction none;
   none.kind = h.value_kind;

@@ -111,7 +111,8 @@ struct FrameStats {
 nlohmann::json to_json(const FrameStats& s);
 
 // Where opening went (milliseconds): the backend (for CUDA, the device's context), the database
-// and its root summary, the brick pool (and, for CUDA, the upload staging buffers). The backend
+// and its root summary, the coarse depths' summaries (SummaryStore::prefetch, while the backend
+// is made), the brick pool (and, for CUDA, the upload staging buffers). The backend
 // and its pool are made on a thread of their own, started once the database is open, while the
 // first frame selects its cut and its bricks are read and decoded (which needs no device);
 // `waited_ms` is how long the render thread then waited for them, the part of backend_ms +
@@ -119,6 +120,7 @@ nlohmann::json to_json(const FrameStats& s);
 struct OpenStats {
   double backend_ms = 0.0;
   double database_ms = 0.0;
+  double summaries_ms = 0.0;
   double pool_ms = 0.0;
   double waited_ms = 0.0;
 };

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <vector>
+
 #include "db/database_reader.h"
 #include "render/summary_store.h"
 #include "render/transfer_function.h"
@@ -56,6 +59,44 @@ class LodCutTest : public ::testing::Test {
 };
 fs::path* LodCutTest::dir_ = nullptr;
 fs::path* LodCutTest::db_ = nullptr;
+
+// SummaryStore::prefetch reads whole depths in one pass; the cut is the same whatever was
+// prefetched, and it looks up only the nodes below the prefetched depths. 64³ at N = 2, S = 8:
+// 1 + 8 + 64 nodes in depths 0, 1, 2.
+TEST_F(LodCutTest, PrefetchedSummariesGiveTheSameCutWithFewerLookups) {
+  CutSettings s;
+  s.pixel_tolerance = 0.0f;
+  const TransferTable table(labels_tf({{1, {1, 1, 1}, 0.1f}}), 8);
+  DatabaseReader reader(*db_);
+  SummaryStore plain(reader);
+  const LodCut expected = select_cut(plain, reader.header(), far_view(), table, s);
+  ASSERT_EQ(expected.stats.max_depth, 2);
+  const auto keys = [](const LodCut& c) {
+    std::vector<std::array<uint32_t, 5>> k;
+    for (const CutNode& n : c.nodes) k.push_back({n.kind, n.brick_depth, n.bx, n.by, n.bz});
+    return k;
+  };
+  struct Case {
+    uint64_t max_nodes;
+    int depth;
+  };
+  for (const Case c : {Case{0, -1}, Case{8, 0}, Case{9, 1}, Case{72, 1}, Case{73, 2}}) {
+    SCOPED_TRACE(c.max_nodes);
+    SummaryStore store(reader);
+    EXPECT_EQ(store.prefetch(c.max_nodes), c.depth);
+    EXPECT_EQ(store.prefetched_depth(), c.depth);
+    const uint64_t before = store.reads();
+    const LodCut got = select_cut(store, reader.header(), far_view(), table, s);
+    EXPECT_EQ(keys(got), keys(expected));
+    EXPECT_EQ(got.stats.brick_leaves, expected.stats.brick_leaves);
+    // Lookups of the cut itself: none once every depth is in memory.
+    if (c.depth == 2) {
+      EXPECT_EQ(store.reads(), before);
+    } else {
+      EXPECT_GT(store.reads(), before);
+    }
+  }
+}
 
 TEST_F(LodCutTest, ZeroToleranceReachesEveryLeafBrick) {
   CutSettings s;
