@@ -34,7 +34,7 @@
 #           SECTIONS="machine build" first, then SECTIONS="render viewer large ncu tests".
 #   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: volumes and databases, reused when
 #           present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render viewer large
-#           ncu tests"), BUILD_VOLUMES ("labels ct"), REPEAT (10), THREADS (nproc), BACKEND (cuda; cpu with a small DIMS checks the script here),
+#           ncu tests"), BUILD_VOLUMES ("labels ct"), RECONS ("split linear"), REPEAT (10), THREADS (nproc), BACKEND (cuda; cpu with a small DIMS checks the script here),
 #           SIZES ("1920x1080 3840x2160"), FRAMES (120: camera path and orbit length),
 #           CT_NOISE (0: the phantom's Gaussian noise sigma; see below)
 # Databases already in WORK are reused, so on a warm machine a second call (e.g.
@@ -48,6 +48,7 @@ DIMS=${DIMS:-2048}
 BUDGET_S=${BUDGET_S:-540}
 SECTIONS=${SECTIONS:-machine build render viewer large ncu tests}
 BUILD_VOLUMES=${BUILD_VOLUMES:-labels ct}  # which volumes the build section makes
+RECONS=${RECONS:-split linear}  # which databases of each (the large section needs only split)
 REPEAT=${REPEAT:-10}
 THREADS=${THREADS:-$(nproc)}
 BACKEND=${BACKEND:-cuda}  # cpu: a smoke test of the script on a machine without a GPU
@@ -164,8 +165,11 @@ PY
 build_pair() {  # name kind source: the split and linear databases of a procedural source
   # (svx-build's synth: input, evaluated box by box: no raw volume on the disk)
   local name=$1 kind=$2 source=$3 split=$WORK/$1.svxdb linear=$WORK/$1-linear.svxdb
-  if [[ -f $split.done && -f $linear.done ]]; then log "$name: databases present, reused"; return 0; fi
-  for r in split linear; do
+  if [[ -f $split.done && ( -f $linear.done || " $RECONS " != *" linear "* ) ]]; then
+    log "$name: databases present, reused"
+    return 0
+  fi
+  for r in $RECONS; do
     local db=$split
     [[ $r == linear ]] && db=$linear
     [[ -f $db.done ]] && continue
