@@ -12,7 +12,8 @@
 #   PART=scale  the host's ceiling (one 1-rank intensity build alone, then 16 at once), the
 #               uniform and skewed intensities at 1 and 16 ranks (bench/rank_scaling.sh), then
 #               bench/scale_run.sh on the tiled intensities at 1024³ and 2048³ (assembly MB/s
-#               against dd conv=fsync, notices and directory reads per rank)
+#               against dd conv=fsync); env UNIFORM_S (250), SKEWED_S (420), SCALE_S (585): the
+#               seconds into the call by which each part must end, TILED_SIZES ("1024 2048")
 # Pack here:  scripts/build.sh (CUDA for sm_90), scripts/package-device.sh --workstation
 # Call:       run(command="tar -xJf device-pack/workstation.tar.xz && PART=P bash bench/device_session_2026-12-25.sh",
 #                 carry=["device-pack/workstation.tar.xz"])
@@ -53,14 +54,14 @@ case $PART in
       rm -f /tmp/c-*.svxdb
       echo "contention done at ${SECONDS}s"
       export BIN=$ROOT/device/app INPUT=synth LABEL_DIMS=1024 INTENSITY_DIMS=640
-      timeout $((250 - SECONDS)) env RANKS="1 16" SCENE=intersecting OUT="$OUT/rs-uniform" \
+      timeout $((${UNIFORM_S:-250} - SECONDS)) env RANKS="1 16" SCENE=intersecting OUT="$OUT/rs-uniform" \
         WORK=/tmp/svx-rs-uniform bash "$ROOT/bench/rank_scaling.sh"
       echo "uniform rank scaling: exit $? at ${SECONDS}s"
-      timeout $((420 - SECONDS)) env RANKS="1 16" SCENE=skewed OUT="$OUT/rs-skewed" \
+      timeout $((${SKEWED_S:-420} - SECONDS)) env RANKS="1 16" SCENE=skewed OUT="$OUT/rs-skewed" \
         WORK=/tmp/svx-rs-skewed bash "$ROOT/bench/rank_scaling.sh"
       echo "skewed rank scaling: exit $? at ${SECONDS}s"
       PRESET=tiled BIN="$ROOT/device/app" OUT="$OUT/scale-tiled" WORK=/tmp/svx-scale-work \
-        CALL_S=$((585 - SECONDS)) bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048}" intensity
+        CALL_S=$((${SCALE_S:-585} - SECONDS)) bash "$ROOT/bench/scale_run.sh" "${TILED_SIZES:-1024 2048}" intensity
       echo "tiled scale run: exit $? at ${SECONDS}s"
     ) >"$OUT/scale.log" 2>&1
     ;;
