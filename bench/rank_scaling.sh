@@ -77,6 +77,10 @@ print(json.dumps({"kind": kind, "scene": scene, "input": source, "dims": int(dim
                   "levels": ph["levels"], "rank_busy": ph["rank_busy"], "rank_wait": ph.get("rank_wait"),
                   "rank_balance": s["rank_balance"], "assembly": ph["assembly"],
                   "input_read_ratio": s["input_read_ratio"],
+                  # the commit notices: per rank, segments read on a notice and whole-directory
+                  # reads (the fallback after a second without news)
+                  "rank_segment_refreshes": s.get("rank_segment_refreshes"),
+                  "rank_directory_refreshes": s.get("rank_directory_refreshes"),
                   "peak_rss_mib": max(s["peak_rss_mib"]), "output_bytes": s["output_bytes"],
                   "content_crc": crc}))
 PY
@@ -91,9 +95,10 @@ rows = [json.loads(l) for l in open(sys.argv[1])]
 print(f"{sys.argv[2]} cores; mpirun -np R svx-build --threads T. seconds: the build as svx-build "
       "reports it (MPI start-up excluded; wall: the whole mpirun); busy: the least and most busy "
       "rank (building units, not waiting); balance: least / most busy; assembly: rank 0 writing "
-      "the database\n")
-print("| kind | scene | input | volume | ranks × threads | seconds | wall | Mvoxel/s | speed-up | efficiency | busy min–max s | balance | assembly s | peak RSS MiB | content CRC |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+      "the database; segment / directory reads: the ranks' totals of segments read on a commit "
+      "notice and of whole work-directory reads\n")
+print("| kind | scene | input | volume | ranks × threads | seconds | wall | Mvoxel/s | speed-up | efficiency | busy min–max s | balance | assembly s | segment / directory reads | peak RSS MiB | content CRC |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for kind in ("label", "intensity"):
     rs = [r for r in rows if r["kind"] == kind]
     if not rs:
@@ -106,6 +111,8 @@ for kind in ("label", "intensity"):
               f"{r['seconds']:.2f} | {r['wall_seconds']:.2f} | {r['mvoxels_per_s']:.1f} | {up:.2f}× | "
               f"{eff:.0%} | {min(r['rank_busy']):.2f}–{max(r['rank_busy']):.2f} | "
               f"{r['rank_balance']:.0%} | {r['assembly']:.2f} | "
+              f"{sum(r.get('rank_segment_refreshes') or [0])} / "
+              f"{sum(r.get('rank_directory_refreshes') or [0])} | "
               f"{r['peak_rss_mib']:.0f} | {r['content_crc']} |")
     crcs = {r["content_crc"] for r in rs}
     print(f"\n{kind}: {'one content CRC for every rank count' if len(crcs) == 1 else 'CONTENT CRCs DIFFER: ' + ', '.join(sorted(crcs))}\n")

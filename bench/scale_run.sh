@@ -101,6 +101,8 @@ print(json.dumps({
     "assembly_threads": s.get("assembly_threads"),
     "assembly_mbps": s["output_bytes"] / ph["assembly"] / 1e6 if ph["assembly"] > 0 else 0,
     "dd_fsync_mbps": float(dd_mbps), "rank_busy": ph["rank_busy"], "rank_wait": ph.get("rank_wait"), "rank_balance": s["rank_balance"],
+    "rank_segment_refreshes": s.get("rank_segment_refreshes"),
+    "rank_directory_refreshes": s.get("rank_directory_refreshes"),
     "units_built": s["units_built"], "units_resumed": s["units_resumed"], "content_crc": crc}))
 PY
     rm -rf "$db" "$db".* "$attempts"
