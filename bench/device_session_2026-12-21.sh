@@ -135,15 +135,7 @@ labels_2048() {
 contention() {
   (
     source "$ROOT/device/mpi/env.sh"
-    mkdir -p "$OUT/contention"
-    src=synth:preset=intersecting:dims=384:kind=intensity:type=u8
-    "$ROOT/device/app/svx-build" -q "$src" --kind intensity --threads 1 -o /tmp/c-alone.svxdb \
-      --summary-json "$OUT/contention/alone.json"
-    for i in $(seq 0 15); do
-      "$ROOT/device/app/svx-build" -q "$src" --kind intensity --threads 1 -o "/tmp/c-$i.svxdb" \
-        --summary-json "$OUT/contention/at-once-$i.json" &
-    done
-    wait
+    bash "$ROOT/bench/host_ceiling.sh" "$OUT/contention" "$ROOT/device/app"
   ) >"$OUT/contention.log" 2>&1
   echo "contention: exit $? at ${SECONDS}s" >>"$OUT/contention.log"
 }

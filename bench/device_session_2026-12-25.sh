@@ -42,16 +42,7 @@ case $PART in
       export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
       nproc
       # The host's ceiling for 16 ranks × 1 thread: the same unit work 16 times at once.
-      mkdir -p "$OUT/contention"
-      src=synth:preset=intersecting:dims=384:kind=intensity:type=u8
-      "$ROOT/device/app/svx-build" -q "$src" --kind intensity --threads 1 -o /tmp/c-alone.svxdb \
-        --summary-json "$OUT/contention/alone.json"
-      for i in $(seq 0 15); do
-        "$ROOT/device/app/svx-build" -q "$src" --kind intensity --threads 1 -o "/tmp/c-$i.svxdb" \
-          --summary-json "$OUT/contention/at-once-$i.json" &
-      done
-      wait
-      rm -f /tmp/c-*.svxdb
+      bash "$ROOT/bench/host_ceiling.sh" "$OUT/contention" "$ROOT/device/app"
       echo "contention done at ${SECONDS}s"
       export BIN=$ROOT/device/app INPUT=synth LABEL_DIMS=1024 INTENSITY_DIMS=640
       timeout $((${UNIFORM_S:-250} - SECONDS)) env RANKS="1 16" SCENE=intersecting OUT="$OUT/rs-uniform" \
