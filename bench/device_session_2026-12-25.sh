@@ -39,7 +39,6 @@ case $PART in
   scale)
     (
       source "$ROOT/device/mpi/env.sh"
-      export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
       nproc
       # The host's ceiling for 16 ranks × 1 thread: the same unit work 16 times at once.
       bash "$ROOT/bench/host_ceiling.sh" "$OUT/contention" "$ROOT/device/app"

@@ -6,10 +6,9 @@
 # BUDGET_S:
 #   machine  card, driver, cores, disk, EGL vendor
 #   build    `svx-build synth:… --threads $(nproc)` (the procedural input: no raw volume on the
-#            disk): a DIMS³ label volume (the
-#            intersecting preset) and a DIMS³ 16-bit intensity volume (configs/synth/
-#            ct-phantom.toml scaled to that size), each as split voxels and as a linear grid
-#            pyramid; every step timed (build.json)
+#            disk): a DIMS³ label volume (the intersecting preset) and a DIMS³ 16-bit intensity
+#            volume (configs/synth/ct-phantom.toml scaled to that size), each as split voxels
+#            and as a linear grid pyramid (RECONS); every step timed (build.json)
 #   render   svx-render --backend "$BACKEND", split vs trilinear (full-resolution linear pyramid),
 #            1920×1080 and 3840×2160, tolerance 1 and 2, both volumes: first frame from
 #            opening, steady median, kernel, bricks and bytes uploaded (render.json)
@@ -32,9 +31,10 @@
 #               carry=["device-pack/workstation.tar.xz"])   ($OUT is the folder that comes back)
 #           If the builds leave too little of the budget, two calls to the warm machine:
 #           SECTIONS="machine build" first, then SECTIONS="render viewer large ncu tests".
-#   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: volumes and databases, reused when
-#           present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render viewer large
-#           ncu tests"), BUILD_VOLUMES ("labels ct"), RECONS ("split linear"), REPEAT (10), THREADS (nproc), BACKEND (cuda; cpu with a small DIMS checks the script here),
+#   env:    OUT (./out/gpu-workstation), WORK (/tmp/svx-ws: the CT scene and the databases,
+#           reused when present), DIMS (2048), BUDGET_S (540), SECTIONS ("machine build render
+#           viewer large ncu tests"), BUILD_VOLUMES ("labels ct"), RECONS ("split linear"),
+#           REPEAT (10), THREADS (nproc), BACKEND (cuda; cpu with a small DIMS checks the script here),
 #           SIZES ("1920x1080 3840x2160"), FRAMES (120: camera path and orbit length),
 #           CT_NOISE (0: the phantom's Gaussian noise sigma; see below)
 # Databases already in WORK are reused, so on a warm machine a second call (e.g.
@@ -162,17 +162,13 @@ thickness = 1.0
 value = 30000""")
 PY
 }
-build_pair() {  # name kind source: the split and linear databases of a procedural source
-  # (svx-build's synth: input, evaluated box by box: no raw volume on the disk)
+build_pair() {  # name kind source: the $RECONS databases of a procedural source (svx-build's
+  # synth: input, evaluated box by box: no raw volume on the disk); finished ones are reused
   local name=$1 kind=$2 source=$3 split=$WORK/$1.svxdb linear=$WORK/$1-linear.svxdb
-  if [[ -f $split.done && ( -f $linear.done || " $RECONS " != *" linear "* ) ]]; then
-    log "$name: databases present, reused"
-    return 0
-  fi
   for r in $RECONS; do
     local db=$split
     [[ $r == linear ]] && db=$linear
-    [[ -f $db.done ]] && continue
+    if [[ -f $db.done ]]; then log "$name $r: database present, reused"; continue; fi
     rm -rf "$db" "$db.done"
     timed "build $name $r" 240 "$BIN/svx-build" "$source" --kind "$kind" --reconstruction "$r" \
       --threads "$THREADS" --overwrite --summary-json "$OUT/build-$name-$r.json" -q -o "$db" && touch "$db.done"

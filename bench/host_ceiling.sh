@@ -10,6 +10,7 @@ set -euo pipefail
 out=${1:?usage: bench/host_ceiling.sh OUT_DIR [BIN_DIR]}
 bin=${2:-$(cd "$(dirname "$0")/.." && pwd)/build/app}
 cores=$(nproc)
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1  # svx-build is an MPI program
 mkdir -p "$out"
 src=synth:preset=intersecting:dims=384:kind=intensity:type=u8
 "$bin/svx-build" -q "$src" --kind intensity --threads 1 -o /tmp/c-alone.svxdb \
